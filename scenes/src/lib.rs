@@ -1,0 +1,15 @@
+//! Matterport3D scenes: the `.house` format and region PLY meshes, read and written; the domain
+//! model of houses, levels, floors, regions, portals and objects; the region-label and mpcat40
+//! taxonomies; and a synthetic house generator that writes the same format.
+//!
+//! This crate knows nothing of physics, rendering, language or conformal prediction.
+
+pub mod mesh;
+pub mod model;
+pub mod taxonomy;
+
+pub use mesh::{MeshFace, MeshVertex, RegionMesh};
+pub use model::{
+    Aabb, Category, DoorGraph, Floor, House, Level, Object, OrientedBox, Portal, Region,
+};
+pub use taxonomy::{Mpcat40, RegionLabel};

@@ -1,0 +1,3 @@
+//! End-to-end tests of the `swpc` program, run as a user runs it. One module per subcommand.
+
+mod util;
