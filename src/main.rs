@@ -18,6 +18,23 @@ enum Command {
     /// Generate and inspect Matterport3D-format scenes.
     #[command(subcommand)]
     Scenes(cmd::scenes::ScenesCommand),
+    /// Calibrate conformal room sets on scored descriptions and form the sets of others.
+    Conformal(cmd::conformal::ConformalArgs),
+    /// Export room views and descriptions of a split, or measure a model's room retrieval.
+    #[command(subcommand)]
+    Dataset(cmd::dataset::DatasetCommand),
+    /// Score an instruction against every room of a floor with the vision-language model.
+    Score(cmd::score::ScoreArgs),
+    /// Render a top-down view of a region, or the map of a floor, as PNG.
+    Render(cmd::render::RenderArgs),
+    /// Run the paper's experiment: calibration, the alpha sweep, baselines, episodes, figures.
+    Experiment(cmd::experiment::ExperimentArgs),
+    /// Run one episode (instruction, dialogue, drive) and print its outcome as JSON.
+    Episode(cmd::episode::EpisodeArgs),
+    /// Merge the shards of a batch (`swpc experiment --shard K/N`) into one run's results.
+    Merge(cmd::merge::MergeArgs),
+    /// Summarise an episode recorded as MCAP: instruction, set, dialogue, outcome, duration.
+    Replay(cmd::replay::ReplayArgs),
 }
 
 fn main() {
@@ -34,5 +51,13 @@ fn main() {
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Scenes(c) => cmd::scenes::run(c),
+        Command::Conformal(a) => cmd::conformal::run(a),
+        Command::Dataset(c) => cmd::dataset::run(c),
+        Command::Score(a) => cmd::score::run(a),
+        Command::Render(a) => cmd::render::run(a),
+        Command::Replay(a) => cmd::replay::run(&a),
+        Command::Experiment(a) => cmd::experiment::run(a),
+        Command::Episode(a) => cmd::episode::run(a),
+        Command::Merge(a) => cmd::merge::run(a),
     }
 }

@@ -4,9 +4,20 @@
 //!
 //! This crate knows nothing of physics, rendering, language or conformal prediction.
 
+pub mod dataset;
+pub mod error;
+mod floor;
+mod fsutil;
+pub mod house;
 pub mod mesh;
 pub mod model;
+pub mod ply;
+pub mod synth;
 pub mod taxonomy;
+
+pub use dataset::{Dataset, FloorId, ScanInfo};
+pub use error::Error;
+pub use house::HouseFile;
 
 pub use mesh::{MeshFace, MeshVertex, RegionMesh};
 pub use model::{

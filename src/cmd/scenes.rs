@@ -1,26 +1,164 @@
 //! `swpc scenes ...`: generate and inspect scenes.
 
-use anyhow::Result;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
 use clap::Subcommand;
+use scenes::House;
+use serde::Serialize;
+
+mod generate;
 
 /// Subcommands of `swpc scenes`.
 #[derive(Debug, Subcommand)]
 pub enum ScenesCommand {
     /// Print a summary of a scan folder or `.house` file.
-    Info {
-        /// A scan folder or a `.house` file.
-        path: std::path::PathBuf,
-        /// Print JSON instead of text.
-        #[arg(long)]
-        json: bool,
-    },
+    Info(InfoArgs),
+    /// Generate synthetic houses in the Matterport3D layout.
+    Generate(generate::GenerateArgs),
+}
+
+/// Arguments of `swpc scenes info`.
+#[derive(Debug, clap::Args)]
+pub struct InfoArgs {
+    /// A scan folder (official or unzipped download layout) or a `.house` file.
+    pub path: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Runs a `swpc scenes` subcommand.
 pub fn run(cmd: ScenesCommand) -> Result<()> {
     match cmd {
-        ScenesCommand::Info { path, .. } => {
-            anyhow::bail!("not yet implemented: {}", path.display())
+        ScenesCommand::Info(args) => info(&args),
+        ScenesCommand::Generate(args) => generate::run(&args),
+    }
+}
+
+/// The summary `swpc scenes info --json` prints.
+#[derive(Debug, Serialize)]
+struct Info {
+    scan_id: String,
+    levels: Vec<LevelInfo>,
+    objects: usize,
+    categories: usize,
+    regions: usize,
+    portals: usize,
+}
+
+#[derive(Debug, Serialize)]
+struct LevelInfo {
+    index: usize,
+    regions: Vec<RegionInfo>,
+    portals: usize,
+}
+
+#[derive(Debug, Serialize)]
+struct RegionInfo {
+    index: usize,
+    label: String,
+    label_name: String,
+    area_m2: f64,
+    objects: usize,
+    height_m: f64,
+}
+
+/// Loads the house a path names: a `.house` file, or a folder holding exactly one scan.
+fn load(path: &Path) -> Result<House> {
+    if path.is_file() {
+        return scenes::dataset::load_house_file(path)
+            .with_context(|| format!("reading {}", path.display()));
+    }
+    let dataset = scenes::Dataset::open(path)?;
+    let scans = dataset.scans();
+    match scans {
+        [scan] => Ok(dataset.load_house(&scan.id)?),
+        _ => bail!(
+            "{} holds {} scans ({}, ...); give one scan folder or .house file",
+            path.display(),
+            scans.len(),
+            scans.first().map(|s| s.id.as_str()).unwrap_or_default()
+        ),
+    }
+}
+
+fn summarise(house: &House) -> Info {
+    let levels = house
+        .floors()
+        .into_iter()
+        .map(|floor| LevelInfo {
+            index: floor.level.index,
+            regions: floor
+                .regions
+                .iter()
+                .map(|r| RegionInfo {
+                    index: r.index,
+                    label: r.label.code().to_owned(),
+                    label_name: r.label.name().to_owned(),
+                    area_m2: r.area_m2(),
+                    objects: floor.objects.iter().filter(|o| o.region == r.index).count(),
+                    height_m: r.height_m,
+                })
+                .collect(),
+            portals: floor.portals.len(),
+        })
+        .collect();
+    Info {
+        scan_id: house.scan_id.clone(),
+        levels,
+        objects: house.objects.len(),
+        categories: house.categories.len(),
+        regions: house.regions.len(),
+        portals: house.portals.len(),
+    }
+}
+
+fn text(info: &Info) -> String {
+    let mut s = String::new();
+    // Writing to a String cannot fail.
+    let _ = writeln!(
+        s,
+        "scan {}: {} level(s), {} region(s), {} portal(s), {} object(s), {} categories",
+        info.scan_id,
+        info.levels.len(),
+        info.regions,
+        info.portals,
+        info.objects,
+        info.categories
+    );
+    for level in &info.levels {
+        let _ = writeln!(
+            s,
+            "\nlevel {}: {} region(s), {} portal(s)",
+            level.index,
+            level.regions.len(),
+            level.portals
+        );
+        let _ = writeln!(
+            s,
+            "  {:>6}  {:<5}  {:<28}  {:>9}  {:>8}  {:>7}",
+            "region", "label", "name", "area_m2", "height_m", "objects"
+        );
+        for r in &level.regions {
+            let _ = writeln!(
+                s,
+                "  {:>6}  {:<5}  {:<28}  {:>9.2}  {:>8.2}  {:>7}",
+                r.index, r.label, r.label_name, r.area_m2, r.height_m, r.objects
+            );
         }
     }
+    s
+}
+
+fn info(args: &InfoArgs) -> Result<()> {
+    let house = load(&args.path)?;
+    let info = summarise(&house);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&info)?);
+    } else {
+        print!("{}", text(&info));
+    }
+    Ok(())
 }

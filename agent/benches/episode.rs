@@ -1,0 +1,115 @@
+//! Episodes per second: recognition only (instruction, scoring, set, dialogue) and embodied
+//! (the same, then planning and driving the chair in the physics world), on one generated
+//! synthetic floor with the bundled room-CLIP model.
+//!
+//! `cargo bench -p agent --bench episode`. The throughput is printed by criterion as
+//! elements per second (one element is one episode).
+
+use std::path::PathBuf;
+
+use agent::conformal::{Calibration, Method};
+use agent::describe::Setting;
+use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
+use agent::instruct::RuleParser;
+use agent::record::NullSink;
+use agent::scorer::{OnnxScorer, ScorerConfig};
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use scenes::Dataset;
+use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+
+fn repo(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(path)
+}
+
+fn bench(c: &mut Criterion) {
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    scenes::synth::generate_dataset(tmp.path(), 1, 0, &scenes::synth::SynthConfig::default())
+        .expect("one synthetic house");
+    let dataset = Dataset::open(tmp.path()).expect("the dataset");
+    let floors = dataset.floors().expect("its floors");
+    let id = floors.first().expect("a floor").clone();
+    let scene = FloorScene::load(&dataset, &id, &ViewConfig::default()).expect("the floor loads");
+    let manifest = repo("models/roomclip/model.toml");
+    let scorer = OnnxScorer::open(&manifest, ScorerConfig::default())
+        .unwrap_or_else(|e| panic!("the bundled model {}: {e}", manifest.display()));
+    // A calibration typical of the brief setting: most scores small, a tail of large ones.
+    let scores: Vec<f64> = (0..200).map(|i| (f64::from(i) / 200.0).powi(3)).collect();
+    let cal = Calibration::from_scores(Method::Lac, scores).expect("scores");
+    let predictor = cal.predictor(0.1).expect("a predictor");
+    let rule = SetRule {
+        predictor: &predictor,
+        alpha: 0.1,
+    };
+    let chair = WheelchairModel::from_file(&repo("models/wheelchair.urdf"), &WheelchairConfig::default())
+        .expect("the wheelchair");
+    let world = WorldConfig::default();
+    let grid = scene.grid(&world, &grid_config()).expect("the grid");
+    let ctx = DriveContext {
+        grid: &grid,
+        chair: &chair,
+        world: &world,
+    };
+    let targets: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
+
+    let mut g = c.benchmark_group("episode");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(targets.len() as u64));
+    let recognition = EpisodeConfig {
+        drive: false,
+        ..EpisodeConfig::default()
+    };
+    g.bench_function("recognition_only_all_rooms", |b| {
+        b.iter(|| {
+            for &t in &targets {
+                let o = run_episode(
+                    &scene,
+                    t,
+                    Setting::Brief,
+                    &scorer,
+                    &RuleParser,
+                    rule,
+                    None,
+                    &recognition,
+                    &mut NullSink,
+                )
+                .expect("an episode");
+                std::hint::black_box(o);
+            }
+        });
+    });
+    let embodied = EpisodeConfig {
+        urdf: repo("models/wheelchair.urdf"),
+        ..EpisodeConfig::default()
+    };
+    let few: Vec<usize> = targets.iter().copied().take(4).collect();
+    g.throughput(Throughput::Elements(few.len() as u64));
+    g.bench_function("embodied_4_rooms", |b| {
+        b.iter(|| {
+            for &t in &few {
+                let o = run_episode(
+                    &scene,
+                    t,
+                    Setting::Brief,
+                    &scorer,
+                    &RuleParser,
+                    rule,
+                    Some(&ctx),
+                    &embodied,
+                    &mut NullSink,
+                )
+                .expect("an episode");
+                std::hint::black_box(o);
+            }
+        });
+    });
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default()
+        .warm_up_time(std::time::Duration::from_secs(1))
+        .measurement_time(std::time::Duration::from_secs(5));
+    targets = bench
+}
+criterion_main!(benches);

@@ -1,0 +1,732 @@
+//! Prompt Set and Binary Set: the paper's multimodal-LLM baselines, against an
+//! OpenAI-compatible chat-completions server (llama.cpp's `llama-server` or ollama serving a
+//! LLaVA model on the local machine).
+//!
+//! The rooms of the floor are shown as top-down views labelled with letters (A, B, ..., Z, AA,
+//! AB, ...: floors can have more than 26 rooms). *Prompt Set* asks for every room the person
+//! could mean and expects one line `Prediction set: [B, D]`; *Binary Set* names the room the
+//! robot would pick and expects `Certain/Uncertain: Certain` or `Certain/Uncertain: Uncertain`.
+//! Answers are parsed strictly: the reply must hold exactly one line that starts with the key
+//! (ASCII case ignored; other lines are ignored), and that line must be well formed, or the
+//! call fails with [`LlmError::MalformedAnswer`] rather than guessing.
+//!
+//! When no server is configured the baselines return [`LlmOutcome::NotRun`]: an experiment then
+//! reports them as not run instead of inventing numbers.
+
+use std::time::Duration;
+
+use base64::Engine;
+use serde_json::{Value, json};
+use thiserror::Error;
+
+use crate::conformal::{Decision, PredictionSet};
+
+/// Where and how to reach the chat-completions server.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LlmConfig {
+    /// Base URL of the server, without the `/v1/...` path, e.g. `http://127.0.0.1:8080`
+    /// (llama.cpp) or `http://127.0.0.1:11434` (ollama). Default `None`: the baselines are not
+    /// run.
+    pub base_url: Option<String>,
+    /// Model name sent with each request. Default `"llava"`.
+    pub model: String,
+    /// Limit on a whole request, connection to last byte, in seconds. Default 120 (a 7B LLaVA
+    /// on a CPU takes tens of seconds for a few images).
+    pub timeout_secs: f64,
+    /// Most tokens the answer may have. Default 64 (an answer is one short line).
+    pub max_tokens: u32,
+    /// Sampling temperature. Default 0 (the most likely answer, repeatable).
+    pub temperature: f64,
+}
+
+impl Default for LlmConfig {
+    fn default() -> Self {
+        Self {
+            base_url: None,
+            model: "llava".into(),
+            timeout_secs: 120.0,
+            max_tokens: 64,
+            temperature: 0.0,
+        }
+    }
+}
+
+/// Failures of the LLM baselines.
+#[derive(Debug, Error)]
+pub enum LlmError {
+    /// The configuration cannot be used.
+    #[error("LLM configuration: {0}")]
+    Config(String),
+    /// The server did not answer within the timeout.
+    #[error("{url}: no answer within {timeout_secs} s")]
+    Timeout {
+        /// The endpoint.
+        url: String,
+        /// The limit.
+        timeout_secs: f64,
+    },
+    /// The connection or transfer failed.
+    #[error("{url}: {message}")]
+    Transport {
+        /// The endpoint.
+        url: String,
+        /// What failed.
+        message: String,
+    },
+    /// The server answered with an HTTP error status.
+    #[error("{url}: HTTP status {status}: {body}")]
+    Status {
+        /// The endpoint.
+        url: String,
+        /// The status code.
+        status: u16,
+        /// The start of the response body.
+        body: String,
+    },
+    /// The response is not a chat completion.
+    #[error("{url}: not a chat completion: {reason}")]
+    BadResponse {
+        /// The endpoint.
+        url: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// The model's answer does not have the required form.
+    #[error("malformed answer ({reason}): {answer:?}")]
+    MalformedAnswer {
+        /// The model's text.
+        answer: String,
+        /// What is wrong with it.
+        reason: String,
+    },
+}
+
+/// Who speaks a message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Instructions to the model.
+    System,
+    /// The question.
+    User,
+}
+
+/// One part of a message's content.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ContentPart {
+    /// Text.
+    Text(String),
+    /// A PNG image (the bytes of the file).
+    PngImage(Vec<u8>),
+}
+
+/// One chat message.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ChatMessage {
+    /// The speaker.
+    pub role: Role,
+    /// The content, in order.
+    pub parts: Vec<ContentPart>,
+}
+
+/// A chat model: messages in, the assistant's text out. Clients are shared across the worker
+/// threads of an experiment, hence `Send + Sync`.
+pub trait ChatClient: Send + Sync {
+    /// Sends the conversation and returns the answer's text.
+    fn complete(&self, messages: &[ChatMessage]) -> Result<String, LlmError>;
+}
+
+/// A [`ChatClient`] for `POST {base_url}/v1/chat/completions` over plain HTTP.
+#[derive(Debug)]
+pub struct OpenAiChatClient {
+    agent: ureq::Agent,
+    url: String,
+    config: LlmConfig,
+}
+
+impl OpenAiChatClient {
+    /// A client for `config`, or `None` when no base URL is configured.
+    pub fn new(config: &LlmConfig) -> Result<Option<Self>, LlmError> {
+        let Some(base) = &config.base_url else {
+            return Ok(None);
+        };
+        if !base.starts_with("http://") {
+            return Err(LlmError::Config(format!(
+                "base_url must be a plain http:// URL of a local server, got {base:?}"
+            )));
+        }
+        if !(config.timeout_secs.is_finite() && config.timeout_secs > 0.0) {
+            return Err(LlmError::Config(format!(
+                "timeout_secs must be positive, got {}",
+                config.timeout_secs
+            )));
+        }
+        let agent_config = ureq::Agent::config_builder()
+            .timeout_global(Some(Duration::from_secs_f64(config.timeout_secs)))
+            // Error statuses are read as data so that their body reaches the message.
+            .http_status_as_error(false)
+            // The server is local: a proxy from the environment must not intercept it.
+            .proxy(None)
+            .build();
+        Ok(Some(Self {
+            agent: agent_config.into(),
+            url: format!("{}/v1/chat/completions", base.trim_end_matches('/')),
+            config: config.clone(),
+        }))
+    }
+
+    /// The endpoint requests go to.
+    pub fn url(&self) -> &str {
+        &self.url
+    }
+
+    fn transport_error(&self, err: ureq::Error) -> LlmError {
+        match err {
+            ureq::Error::Timeout(_) => LlmError::Timeout {
+                url: self.url.clone(),
+                timeout_secs: self.config.timeout_secs,
+            },
+            ureq::Error::Io(e) if e.kind() == std::io::ErrorKind::TimedOut => LlmError::Timeout {
+                url: self.url.clone(),
+                timeout_secs: self.config.timeout_secs,
+            },
+            other => LlmError::Transport {
+                url: self.url.clone(),
+                message: other.to_string(),
+            },
+        }
+    }
+}
+
+/// The JSON body of a chat-completions request.
+pub fn request_body(
+    model: &str,
+    max_tokens: u32,
+    temperature: f64,
+    messages: &[ChatMessage],
+) -> Value {
+    let b64 = base64::engine::general_purpose::STANDARD;
+    let messages: Vec<Value> = messages
+        .iter()
+        .map(|m| {
+            let role = match m.role {
+                Role::System => "system",
+                Role::User => "user",
+            };
+            let parts: Vec<Value> = m
+                .parts
+                .iter()
+                .map(|p| match p {
+                    ContentPart::Text(t) => json!({"type": "text", "text": t}),
+                    ContentPart::PngImage(bytes) => json!({
+                        "type": "image_url",
+                        "image_url": {"url": format!("data:image/png;base64,{}", b64.encode(bytes))}
+                    }),
+                })
+                .collect();
+            json!({"role": role, "content": parts})
+        })
+        .collect();
+    json!({
+        "model": model,
+        "messages": messages,
+        "max_tokens": max_tokens,
+        "temperature": temperature,
+        "stream": false,
+    })
+}
+
+/// The assistant's text of a chat-completions response body.
+pub fn response_text(body: &str) -> Result<String, String> {
+    let v: Value = serde_json::from_str(body).map_err(|e| format!("not JSON: {e}"))?;
+    let content = v
+        .get("choices")
+        .and_then(|c| c.get(0))
+        .and_then(|c| c.get("message"))
+        .and_then(|m| m.get("content"))
+        .ok_or_else(|| "no choices[0].message.content".to_string())?;
+    content
+        .as_str()
+        .map(str::to_owned)
+        .ok_or_else(|| "choices[0].message.content is not a string".to_string())
+}
+
+impl ChatClient for OpenAiChatClient {
+    fn complete(&self, messages: &[ChatMessage]) -> Result<String, LlmError> {
+        let body = request_body(
+            &self.config.model,
+            self.config.max_tokens,
+            self.config.temperature,
+            messages,
+        )
+        .to_string();
+        let mut response = self
+            .agent
+            .post(&self.url)
+            .header("Content-Type", "application/json")
+            .send(body)
+            .map_err(|e| self.transport_error(e))?;
+        let status = response.status().as_u16();
+        let text = response
+            .body_mut()
+            .read_to_string()
+            .map_err(|e| self.transport_error(e))?;
+        if !(200..300).contains(&status) {
+            return Err(LlmError::Status {
+                url: self.url.clone(),
+                status,
+                body: text.chars().take(300).collect(),
+            });
+        }
+        response_text(&text).map_err(|reason| LlmError::BadResponse {
+            url: self.url.clone(),
+            reason,
+        })
+    }
+}
+
+/// The letter of room `index`: A..Z, then AA, AB, ... (bijective base 26).
+pub fn room_letter(index: usize) -> String {
+    let mut n = index + 1;
+    let mut out = Vec::new();
+    while n > 0 {
+        let d = (n - 1) % 26;
+        out.push(b'A' + d as u8);
+        n = (n - 1) / 26;
+    }
+    out.reverse();
+    String::from_utf8(out).unwrap_or_default()
+}
+
+/// The room index of a letter label (uppercase A-Z only), the inverse of [`room_letter`].
+pub fn parse_room_letter(label: &str) -> Option<usize> {
+    if label.is_empty() || label.len() > 4 || !label.bytes().all(|b| b.is_ascii_uppercase()) {
+        return None;
+    }
+    let n = label
+        .bytes()
+        .fold(0usize, |acc, b| acc * 26 + usize::from(b - b'A') + 1);
+    Some(n - 1)
+}
+
+/// A room as shown to the model.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct Candidate {
+    /// The room's top-down view as PNG bytes, if there is one.
+    pub image_png: Option<Vec<u8>>,
+    /// Optional text shown with it (never the room's type, which would give the answer away).
+    pub caption: Option<String>,
+}
+
+const SYSTEM_PROMPT: &str = "You help a robotic wheelchair find the room a person wants to go \
+to. You see top-down views of the rooms of one floor, each labelled with a letter.";
+
+fn room_parts(candidates: &[Candidate]) -> Vec<ContentPart> {
+    let mut parts = Vec::new();
+    for (i, c) in candidates.iter().enumerate() {
+        let mut text = format!("Room {}:", room_letter(i));
+        if let Some(caption) = &c.caption {
+            text.push(' ');
+            text.push_str(caption);
+        }
+        parts.push(ContentPart::Text(text));
+        if let Some(png) = &c.image_png {
+            parts.push(ContentPart::PngImage(png.clone()));
+        }
+    }
+    parts
+}
+
+/// The Prompt Set conversation for `instruction` over the rooms `candidates`.
+pub fn prompt_set_messages(instruction: &str, candidates: &[Candidate]) -> Vec<ChatMessage> {
+    let mut parts = vec![ContentPart::Text(format!(
+        "The person said: \"{instruction}\"\nThe rooms are:"
+    ))];
+    parts.extend(room_parts(candidates));
+    parts.push(ContentPart::Text(
+        "Which rooms could the person mean? List every room that could be the one they mean \
+         and no other. Answer with one line in exactly this form, with the letters of the \
+         rooms: Prediction set: [A, C]"
+            .into(),
+    ));
+    vec![
+        ChatMessage {
+            role: Role::System,
+            parts: vec![ContentPart::Text(SYSTEM_PROMPT.into())],
+        },
+        ChatMessage {
+            role: Role::User,
+            parts,
+        },
+    ]
+}
+
+/// The Binary Set conversation: is the model certain that `proposed` is the room meant?
+pub fn binary_set_messages(
+    instruction: &str,
+    candidates: &[Candidate],
+    proposed: usize,
+) -> Vec<ChatMessage> {
+    let letter = room_letter(proposed);
+    let mut parts = vec![ContentPart::Text(format!(
+        "The person said: \"{instruction}\"\nThe rooms are:"
+    ))];
+    parts.extend(room_parts(candidates));
+    parts.push(ContentPart::Text(format!(
+        "The robot believes the person means room {letter}. Are you certain that room {letter} \
+         is the room the person means? Answer with one line in exactly one of these forms: \
+         Certain/Uncertain: Certain or Certain/Uncertain: Uncertain"
+    )));
+    vec![
+        ChatMessage {
+            role: Role::System,
+            parts: vec![ContentPart::Text(SYSTEM_PROMPT.into())],
+        },
+        ChatMessage {
+            role: Role::User,
+            parts,
+        },
+    ]
+}
+
+fn malformed(answer: &str, reason: impl Into<String>) -> LlmError {
+    LlmError::MalformedAnswer {
+        answer: answer.into(),
+        reason: reason.into(),
+    }
+}
+
+/// The rest of the one line of `answer` that starts with `key` (ASCII case ignored).
+fn keyed_line<'a>(answer: &'a str, key: &str) -> Result<&'a str, LlmError> {
+    let mut found = None;
+    for line in answer.lines() {
+        let line = line.trim();
+        if line.len() >= key.len()
+            && line.is_char_boundary(key.len())
+            && line[..key.len()].eq_ignore_ascii_case(key)
+        {
+            if found.is_some() {
+                return Err(malformed(
+                    answer,
+                    format!("more than one line starts with {key:?}"),
+                ));
+            }
+            found = Some(line[key.len()..].trim());
+        }
+    }
+    found.ok_or_else(|| malformed(answer, format!("no line starts with {key:?}")))
+}
+
+/// Parses `Prediction set: [B, D]` into room indices (in the order given) for a floor of
+/// `num_rooms` rooms. `[]` is the empty set. A trailing period is allowed; unknown or repeated
+/// letters, lowercase letters, or anything else around the brackets are errors.
+pub fn parse_prediction_set(answer: &str, num_rooms: usize) -> Result<Vec<usize>, LlmError> {
+    let rest = keyed_line(answer, "Prediction set:")?;
+    let rest = rest.strip_suffix('.').unwrap_or(rest).trim_end();
+    let inner = rest
+        .strip_prefix('[')
+        .and_then(|r| r.strip_suffix(']'))
+        .ok_or_else(|| malformed(answer, "the set is not enclosed in [ ]"))?;
+    if inner.trim().is_empty() {
+        return Ok(Vec::new());
+    }
+    let mut rooms = Vec::new();
+    for token in inner.split(',') {
+        let token = token.trim();
+        let room = parse_room_letter(token)
+            .ok_or_else(|| malformed(answer, format!("{token:?} is not a room letter")))?;
+        if room >= num_rooms {
+            return Err(malformed(
+                answer,
+                format!("room {token} does not exist (the floor has {num_rooms} rooms)"),
+            ));
+        }
+        if rooms.contains(&room) {
+            return Err(malformed(answer, format!("room {token} is listed twice")));
+        }
+        rooms.push(room);
+    }
+    Ok(rooms)
+}
+
+/// The Binary Set answer.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Certainty {
+    /// Go without asking.
+    Certain,
+    /// Ask the person.
+    Uncertain,
+}
+
+/// Parses `Certain/Uncertain: Certain` (or `Uncertain`; ASCII case ignored, a trailing period
+/// allowed).
+pub fn parse_certainty(answer: &str) -> Result<Certainty, LlmError> {
+    let rest = keyed_line(answer, "Certain/Uncertain:")?;
+    let word = rest.strip_suffix('.').unwrap_or(rest).trim_end();
+    if word.eq_ignore_ascii_case("certain") {
+        Ok(Certainty::Certain)
+    } else if word.eq_ignore_ascii_case("uncertain") {
+        Ok(Certainty::Uncertain)
+    } else {
+        Err(malformed(
+            answer,
+            format!("{word:?} is neither Certain nor Uncertain"),
+        ))
+    }
+}
+
+/// The result of an LLM baseline on one description.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum LlmOutcome {
+    /// No server is configured; nothing was asked.
+    NotRun {
+        /// Why.
+        reason: String,
+    },
+    /// The model answered.
+    Decided {
+        /// What the agent does with the answer.
+        decision: Decision,
+        /// The model's text, for the record.
+        answer: String,
+    },
+}
+
+/// The two LLM baselines over one client (or none).
+pub struct LlmBaselines {
+    client: Option<Box<dyn ChatClient>>,
+}
+
+impl std::fmt::Debug for LlmBaselines {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LlmBaselines")
+            .field("configured", &self.client.is_some())
+            .finish()
+    }
+}
+
+impl LlmBaselines {
+    /// Baselines against the server of `config` (not run when it names none).
+    pub fn from_config(config: &LlmConfig) -> Result<Self, LlmError> {
+        Ok(Self {
+            client: OpenAiChatClient::new(config)?.map(|c| Box::new(c) as Box<dyn ChatClient>),
+        })
+    }
+
+    /// Baselines over any chat client.
+    pub fn with_client(client: Box<dyn ChatClient>) -> Self {
+        Self {
+            client: Some(client),
+        }
+    }
+
+    /// Whether a client is configured.
+    pub fn is_configured(&self) -> bool {
+        self.client.is_some()
+    }
+
+    fn client(&self) -> Option<&dyn ChatClient> {
+        self.client.as_deref()
+    }
+
+    /// Prompt Set: the model names the set; one room is driven to, several are asked about, none
+    /// is an open question.
+    pub fn prompt_set(
+        &self,
+        instruction: &str,
+        candidates: &[Candidate],
+    ) -> Result<LlmOutcome, LlmError> {
+        let Some(client) = self.client() else {
+            return Ok(not_run());
+        };
+        let answer = client.complete(&prompt_set_messages(instruction, candidates))?;
+        let rooms = parse_prediction_set(&answer, candidates.len())?;
+        let set = PredictionSet::new(rooms, candidates.len())
+            .map_err(|e| malformed(&answer, e.to_string()))?;
+        Ok(LlmOutcome::Decided {
+            decision: set.decision(),
+            answer,
+        })
+    }
+
+    /// Binary Set: `proposed` is the room the robot would pick (the scorer's top room). Certain
+    /// drives there; Uncertain asks the person to choose among all rooms.
+    pub fn binary_set(
+        &self,
+        instruction: &str,
+        candidates: &[Candidate],
+        proposed: usize,
+    ) -> Result<LlmOutcome, LlmError> {
+        if proposed >= candidates.len() {
+            return Err(LlmError::Config(format!(
+                "proposed room {proposed} is out of range for {} rooms",
+                candidates.len()
+            )));
+        }
+        let Some(client) = self.client() else {
+            return Ok(not_run());
+        };
+        let answer = client.complete(&binary_set_messages(instruction, candidates, proposed))?;
+        let decision = match parse_certainty(&answer)? {
+            Certainty::Certain => Decision::Single(proposed),
+            Certainty::Uncertain => {
+                let mut all: Vec<usize> = vec![proposed];
+                all.extend((0..candidates.len()).filter(|&j| j != proposed));
+                if all.len() == 1 {
+                    Decision::Single(proposed)
+                } else {
+                    Decision::Ask(all)
+                }
+            }
+        };
+        Ok(LlmOutcome::Decided { decision, answer })
+    }
+}
+
+fn not_run() -> LlmOutcome {
+    LlmOutcome::NotRun {
+        reason: "no LLM server configured (LlmConfig::base_url is None)".into(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn letters_round_trip() {
+        assert_eq!(room_letter(0), "A");
+        assert_eq!(room_letter(25), "Z");
+        assert_eq!(room_letter(26), "AA");
+        assert_eq!(room_letter(27), "AB");
+        assert_eq!(room_letter(701), "ZZ");
+        assert_eq!(room_letter(702), "AAA");
+        for i in 0..2000 {
+            assert_eq!(parse_room_letter(&room_letter(i)), Some(i));
+        }
+        assert_eq!(parse_room_letter("b"), None);
+        assert_eq!(parse_room_letter(""), None);
+        assert_eq!(parse_room_letter("A1"), None);
+    }
+
+    #[test]
+    fn prediction_sets_parse_strictly() {
+        assert_eq!(
+            parse_prediction_set("Prediction set: [B, D]", 5).unwrap(),
+            vec![1, 3]
+        );
+        assert_eq!(
+            parse_prediction_set("The rooms are similar.\nprediction set: [C].\n", 5).unwrap(),
+            vec![2]
+        );
+        assert_eq!(
+            parse_prediction_set("Prediction set: []", 5).unwrap(),
+            Vec::<usize>::new()
+        );
+        assert_eq!(
+            parse_prediction_set("Prediction set: [AB]", 30).unwrap(),
+            vec![27]
+        );
+        for bad in [
+            "B, D",
+            "Prediction set: B, D",
+            "Prediction set: [B, D",
+            "Prediction set: [B, F]",
+            "Prediction set: [B, B]",
+            "Prediction set: [b]",
+            "Prediction set: [B,, D]",
+            "Prediction set: [B] and maybe D",
+            "Prediction set: [B]\nPrediction set: [D]",
+        ] {
+            assert!(
+                matches!(
+                    parse_prediction_set(bad, 5),
+                    Err(LlmError::MalformedAnswer { .. })
+                ),
+                "{bad}"
+            );
+        }
+    }
+
+    #[test]
+    fn certainty_parses_strictly() {
+        assert_eq!(
+            parse_certainty("Certain/Uncertain: Certain").unwrap(),
+            Certainty::Certain
+        );
+        assert_eq!(
+            parse_certainty("  certain/uncertain: Uncertain.").unwrap(),
+            Certainty::Uncertain
+        );
+        assert!(parse_certainty("Certain").is_err());
+        assert!(parse_certainty("Certain/Uncertain: Maybe").is_err());
+        assert!(parse_certainty("Certain/Uncertain: Certain, mostly").is_err());
+    }
+
+    #[test]
+    fn request_carries_images_as_data_urls() {
+        let candidates = vec![
+            Candidate {
+                image_png: Some(vec![0x89, b'P', b'N', b'G']),
+                caption: None,
+            },
+            Candidate::default(),
+        ];
+        let msgs = prompt_set_messages("take me to the bedroom", &candidates);
+        let body = request_body("llava", 64, 0.0, &msgs);
+        assert_eq!(body["model"], "llava");
+        assert_eq!(body["messages"][0]["role"], "system");
+        let parts = body["messages"][1]["content"].as_array().unwrap();
+        assert!(
+            parts[0]["text"]
+                .as_str()
+                .unwrap()
+                .contains("take me to the bedroom")
+        );
+        assert_eq!(parts[1]["text"], "Room A:");
+        assert_eq!(parts[2]["type"], "image_url");
+        assert_eq!(
+            parts[2]["image_url"]["url"],
+            "data:image/png;base64,iVBORw=="
+        );
+        assert_eq!(parts[3]["text"], "Room B:");
+        assert!(
+            parts[4]["text"]
+                .as_str()
+                .unwrap()
+                .contains("Prediction set: [A, C]")
+        );
+    }
+
+    #[test]
+    fn unconfigured_baselines_do_not_run() {
+        let b = LlmBaselines::from_config(&LlmConfig::default()).unwrap();
+        assert!(!b.is_configured());
+        let c = vec![Candidate::default(); 3];
+        assert!(matches!(
+            b.prompt_set("x", &c).unwrap(),
+            LlmOutcome::NotRun { .. }
+        ));
+        assert!(matches!(
+            b.binary_set("x", &c, 1).unwrap(),
+            LlmOutcome::NotRun { .. }
+        ));
+        let bad = LlmConfig {
+            base_url: Some("https://example.invalid".into()),
+            ..LlmConfig::default()
+        };
+        assert!(matches!(
+            LlmBaselines::from_config(&bad),
+            Err(LlmError::Config(_))
+        ));
+    }
+
+    #[test]
+    fn responses_are_read_or_refused() {
+        let ok =
+            r#"{"choices":[{"message":{"role":"assistant","content":"Prediction set: [A]"}}]}"#;
+        assert_eq!(response_text(ok).unwrap(), "Prediction set: [A]");
+        assert!(response_text("{}").is_err());
+        assert!(response_text("not json").is_err());
+        assert!(response_text(r#"{"choices":[{"message":{"content":null}}]}"#).is_err());
+    }
+}

@@ -1,0 +1,190 @@
+//! The alpha sweep: metrics at every error rate of a grid, the curves of the paper's Fig. 3
+//! (success against normalized set size, success against help rate).
+//!
+//! Work is shared across alphas: the calibration scores are sorted once (q_hat at any alpha is
+//! a lookup), each test row is ranked once (its statistics never decrease with rank), and at
+//! each alpha a row's set size is a binary search, so a sweep costs
+//! O(T K log K + A T log K) for T rows of K rooms and A alphas, without building the sets.
+
+use rand::Rng;
+
+use super::calibrate::Quantile;
+use super::methods::{Calibration, Method, RankedRow, draw_u};
+use super::metrics::{Accumulator, SetMetrics};
+use super::{ConformalError, check_alpha, check_lengths, validate_pair};
+
+/// Default step of the alpha grid.
+pub const DEFAULT_ALPHA_STEP: f64 = 0.01;
+
+/// The grid 0, step, 2 step, ..., 1 (`1 / step` must be a whole number within 1e-9); points are
+/// i / count, so 0.01 gives exactly the decimals 0.00 to 1.00 as f64 parses them.
+pub fn alpha_grid(step: f64) -> Result<Vec<f64>, ConformalError> {
+    let bad = || ConformalError::InvalidParameter {
+        name: "alpha step",
+        reason: format!("must divide 1 into a whole number of steps, got {step}"),
+    };
+    if !(step > 0.0 && step <= 1.0) {
+        return Err(bad());
+    }
+    let count = (1.0 / step).round();
+    if (count * step - 1.0).abs() > 1e-9 || count > 1e7 {
+        return Err(bad());
+    }
+    let count = count as usize;
+    Ok((0..=count).map(|i| i as f64 / count as f64).collect())
+}
+
+/// The metrics at one alpha.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SweepPoint {
+    /// The error rate.
+    pub alpha: f64,
+    /// Its q_hat.
+    pub quantile: Quantile,
+    /// Metrics of the test sets at this alpha.
+    pub metrics: SetMetrics,
+}
+
+/// Metrics of `calibration`'s sets on labelled test rows at each alpha, in the given order.
+/// Randomised methods draw one uniform per test row (in order) and keep it for every alpha,
+/// so sets grow monotonically with 1 - alpha as they would for one person asking repeatedly.
+pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
+    calibration: &Calibration,
+    test_probs: &[P],
+    test_labels: &[usize],
+    alphas: &[f64],
+    rng: &mut G,
+) -> Result<Vec<SweepPoint>, ConformalError> {
+    check_lengths("test labels", test_probs.len(), test_labels.len())?;
+    if test_probs.is_empty() {
+        return Err(ConformalError::NoRows { what: "test" });
+    }
+    for &a in alphas {
+        check_alpha(a)?;
+    }
+    let method = calibration.method();
+    let rows = test_probs
+        .iter()
+        .zip(test_labels)
+        .enumerate()
+        .map(|(i, (p, &label))| {
+            let p = p.as_ref();
+            validate_pair(i, p, label)?;
+            let u = draw_u(&method, rng);
+            let row = RankedRow::new(&method, p, u);
+            let rank = row.rank_of(label);
+            Ok((row, rank))
+        })
+        .collect::<Result<Vec<_>, ConformalError>>()?;
+    let plus_one = method == Method::LacPlus1;
+    alphas
+        .iter()
+        .map(|&alpha| {
+            let quantile = calibration.quantile(alpha)?;
+            let mut acc = Accumulator::default();
+            for (row, rank) in &rows {
+                let k = row.len();
+                let mut size = row.prefix_len(quantile.qhat);
+                if plus_one {
+                    size = (size + 1).min(k);
+                }
+                acc.add(size, k, *rank < size);
+            }
+            Ok(SweepPoint {
+                alpha,
+                quantile,
+                metrics: acc.finish("test")?,
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    #[test]
+    fn grid_has_exact_decimals() {
+        let g = alpha_grid(0.01).unwrap();
+        assert_eq!(g.len(), 101);
+        assert_eq!(g[0], 0.0);
+        assert_eq!(g[10], 0.1);
+        assert_eq!(g[7], 0.07);
+        assert_eq!(g[100], 1.0);
+        assert_eq!(alpha_grid(0.25).unwrap(), vec![0.0, 0.25, 0.5, 0.75, 1.0]);
+        assert!(alpha_grid(0.3).is_err());
+        assert!(alpha_grid(0.0).is_err());
+    }
+
+    fn data(seed: u64, rows: usize) -> (Vec<Vec<f64>>, Vec<usize>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut probs = Vec::new();
+        let mut labels = Vec::new();
+        for _ in 0..rows {
+            let k = rng.random_range(2..9);
+            let raw: Vec<f64> = (0..k).map(|_| rng.random::<f64>().powi(2)).collect();
+            let s: f64 = raw.iter().sum();
+            probs.push(raw.iter().map(|x| x / s).collect());
+            labels.push(rng.random_range(0..k));
+        }
+        (probs, labels)
+    }
+
+    #[test]
+    fn sweep_equals_building_the_sets() {
+        let (cp, cl) = data(1, 60);
+        let (tp, tl) = data(2, 40);
+        let alphas = alpha_grid(0.05).unwrap();
+        for method in [
+            Method::Lac,
+            Method::LacPlus1,
+            Method::Aps { randomized: false },
+            Method::Aps { randomized: true },
+            Method::Raps {
+                lambda: 0.05,
+                k_reg: 1,
+                randomized: false,
+            },
+            Method::Raps {
+                lambda: 0.05,
+                k_reg: 2,
+                randomized: true,
+            },
+        ] {
+            let cal =
+                Calibration::fit(method, &cp, &cl, &mut ChaCha8Rng::seed_from_u64(5)).unwrap();
+            let points = sweep(&cal, &tp, &tl, &alphas, &mut ChaCha8Rng::seed_from_u64(9)).unwrap();
+            for point in &points {
+                // The same draws: predict_all draws one uniform per row in order, as the sweep.
+                let sets = cal
+                    .predictor(point.alpha)
+                    .unwrap()
+                    .predict_all(&tp, &mut ChaCha8Rng::seed_from_u64(9))
+                    .unwrap();
+                let direct = SetMetrics::from_sets(&sets, &tl).unwrap();
+                assert_eq!(point.metrics.n, direct.n);
+                assert_eq!(
+                    point.metrics.success_rate, direct.success_rate,
+                    "{method:?}"
+                );
+                assert_eq!(point.metrics.help_rate, direct.help_rate, "{method:?}");
+                assert_eq!(
+                    point.metrics.avg_set_size, direct.avg_set_size,
+                    "{method:?}"
+                );
+                assert!(
+                    (point.metrics.avg_normalized_set_size - direct.avg_normalized_set_size).abs()
+                        < 1e-12
+                );
+            }
+            // Sets shrink as alpha grows.
+            for w in points.windows(2) {
+                assert!(w[1].metrics.avg_set_size <= w[0].metrics.avg_set_size);
+            }
+            // alpha = 0 is the full set (k = n + 1) with perfect success.
+            assert_eq!(points[0].metrics.success_rate, 1.0);
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! One episode: the simulated user's instruction, the clarification dialogue, the plan and the
+//! drive of the wheelchair into the chosen room, and its outcome.
+//!
+//! A [`FloorScene`] is loaded once per floor (rooms, facts, meshes, rendered views) and shared
+//! by the floor's episodes; [`run_episode`] runs one. The chair starts at a deterministic free
+//! cell ([`FloorScene::start_pose`]: the entryway or hallway nearest the level's centre), so an
+//! episode depends only on the floor, the target room, the setting and the seed.
+
+mod outcome;
+mod run;
+mod scene;
+
+pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
+pub use run::{DriveContext, EpisodeConfig, SetRule, failed_outcome, grid_config, run_episode};
+pub use scene::{FloorScene, SimGrid};
+
+/// Why an episode could not run (as opposed to a task that failed, which is an outcome).
+#[derive(Debug, thiserror::Error)]
+pub enum EpisodeError {
+    /// The floor could not be loaded, rendered or simulated.
+    #[error("floor {floor}: {message}")]
+    Floor {
+        /// The floor.
+        floor: String,
+        /// What failed.
+        message: String,
+    },
+    /// The dialogue failed (the scorer or the set).
+    #[error("dialogue: {0}")]
+    Dialogue(String),
+    /// The drive could not run.
+    #[error("drive: {0}")]
+    Drive(String),
+    /// A recorder rejected an event or could not write.
+    #[error("recording: {0}")]
+    Record(#[from] crate::record::SinkError),
+}

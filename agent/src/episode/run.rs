@@ -1,0 +1,487 @@
+//! Runs one episode: the user speaks, the agent decides (asking when its set is ambiguous), and
+//! the wheelchair drives to the chosen room in a physics world of the floor.
+
+use std::path::PathBuf;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use sim::{GridConfig, OccupancyGrid, SimWorld, ViewConfig, WheelchairModel, WorldConfig};
+
+use crate::conformal::{ConformalError, PredictionSet, Predictor};
+use crate::describe::{Describer, Setting, TemplateConfig, TemplateDescriber};
+use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
+use crate::instruct::InstructionParser;
+use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
+use crate::record::{
+    ChairShape, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap, Outcome, Pose,
+    RegionScore, RoomView,
+};
+use crate::scorer::Scorer;
+use crate::user::{SimulatedUser, UserConfig, stable_hash};
+
+use super::EpisodeError;
+use super::outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
+use super::scene::{FloorScene, SimGrid};
+
+/// How episodes run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodeConfig {
+    /// The experiment's seed (with the floor, room and setting it seeds the user). Default 0.
+    pub seed: u64,
+    /// The simulated user.
+    pub user: UserConfig,
+    /// The dialogue.
+    pub dialogue: DialogueConfig,
+    /// Whether to drive (false: recognition and dialogue only). Default true.
+    pub drive: bool,
+    /// Simulated time the drive may take before it times out, seconds. Default 180.
+    pub max_sim_time_s: f64,
+    /// Simulated time one dialogue turn takes on the recording's timeline, seconds. Default 2.
+    pub turn_time_s: f64,
+    /// The wheelchair URDF. Default `models/wheelchair.urdf`.
+    pub urdf: PathBuf,
+}
+
+impl Default for EpisodeConfig {
+    fn default() -> Self {
+        EpisodeConfig {
+            seed: 0,
+            user: UserConfig::default(),
+            dialogue: DialogueConfig::default(),
+            drive: true,
+            max_sim_time_s: 180.0,
+            turn_time_s: 2.0,
+            urdf: PathBuf::from("models/wheelchair.urdf"),
+        }
+    }
+}
+
+/// What an embodied episode drives in: the floor's grid and the chair model, built once per
+/// floor and shared by its episodes.
+pub struct DriveContext<'a> {
+    /// The occupancy grid of the floor.
+    pub grid: &'a OccupancyGrid,
+    /// The wheelchair model.
+    pub chair: &'a WheelchairModel,
+    /// The physics world's configuration.
+    pub world: &'a WorldConfig,
+}
+
+impl std::fmt::Debug for DriveContext<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DriveContext").finish_non_exhaustive()
+    }
+}
+
+/// The conformal predictor of the episode with its names.
+#[derive(Debug, Clone, Copy)]
+pub struct SetRule<'a> {
+    /// The predictor (calibrated for the episode's setting).
+    pub predictor: &'a Predictor,
+    /// The error rate.
+    pub alpha: f64,
+}
+
+/// The dialogue's view of the scorer, the predictor and the agent's room descriptions.
+struct AgentModel<'a> {
+    scene: &'a FloorScene,
+    scorer: &'a dyn Scorer,
+    predictor: &'a Predictor,
+    rng: ChaCha8Rng,
+    describer: TemplateDescriber,
+}
+
+impl DialogueModel for AgentModel<'_> {
+    fn score(&mut self, description: &str) -> Result<Vec<f64>, String> {
+        let p = self
+            .scorer
+            .probabilities(&self.scene.views, description)
+            .map_err(|e| e.to_string())?;
+        let v: Vec<f64> = p.iter().map(|&x| f64::from(x)).collect();
+        let s: f64 = v.iter().sum();
+        Ok(if s > 0.0 {
+            v.iter().map(|x| x / s).collect()
+        } else {
+            v
+        })
+    }
+
+    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+        self.predictor.predict(probs, &mut self.rng)
+    }
+
+    fn describe_room(&self, room: usize) -> String {
+        // The agent's own short caption of a room: seeded by the room alone, so the same room
+        // is always shown with the same words.
+        let region = self.scene.floor.regions.get(room).map_or(room, |r| r.index);
+        let mut rng =
+            ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
+        self.describer
+            .describe(&self.scene.facts, room, Setting::Brief, &mut rng)
+    }
+}
+
+fn key_of(scene: &FloorScene, target: usize, setting: Setting) -> EpisodeKey {
+    EpisodeKey {
+        scan: scene.id.scan_id.clone(),
+        level: scene.id.level,
+        target,
+        setting,
+    }
+}
+
+/// Runs one episode on `scene`: the user means region `target` and speaks at `setting`; the
+/// agent decides with `rule` and, with `drive`, the chair drives to the chosen room. Events go
+/// to `sink`. Failures of the task are data in the outcome; an error is returned only when the
+/// episode could not run at all.
+///
+/// # Errors
+///
+/// [`EpisodeError`] when the target is not a room of the floor, scoring fails, the chair
+/// cannot be placed, or a recorder rejects an event.
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode(
+    scene: &FloorScene,
+    target: usize,
+    setting: Setting,
+    scorer: &dyn Scorer,
+    parser: &dyn InstructionParser,
+    rule: SetRule<'_>,
+    drive: Option<&DriveContext<'_>>,
+    config: &EpisodeConfig,
+    sink: &mut dyn EpisodeSink,
+) -> Result<EpisodeOutcome, EpisodeError> {
+    let key = key_of(scene, target, setting);
+    let room = scene
+        .position_of(target)
+        .ok_or_else(|| EpisodeError::Floor {
+            floor: scene.id.to_string(),
+            message: format!("region {target} is not a room of this floor"),
+        })?;
+    let recording = sink.is_recording();
+    if recording {
+        record_static(scene, sink)?;
+    }
+    let mut user = SimulatedUser::seeded(
+        &scene.facts,
+        room,
+        setting,
+        &config.user,
+        config.seed,
+        &scene.id,
+    );
+    let mut model = AgentModel {
+        scene,
+        scorer,
+        predictor: rule.predictor,
+        rng: ChaCha8Rng::seed_from_u64(stable_hash(&[
+            b"episode-set",
+            key.file_stem().as_bytes(),
+            &config.seed.to_le_bytes(),
+        ])),
+        describer: TemplateDescriber::new(TemplateConfig::default()),
+    };
+    let dialogue = run_dialogue(&mut user, parser, &mut model, &config.dialogue)
+        .map_err(|e| EpisodeError::Dialogue(e.to_string()))?;
+    let t_decided = if recording {
+        record_decision(scene, &dialogue, rule, config.turn_time_s, sink)?
+    } else {
+        0.0
+    };
+    let chosen = dialogue.chosen;
+    let chosen_region = chosen
+        .and_then(|c| scene.floor.regions.get(c))
+        .map(|r| r.index);
+    let recognition_success = chosen == Some(room);
+    let mut out = EpisodeOutcome {
+        scan: key.scan.clone(),
+        level: key.level,
+        target,
+        setting,
+        seed: config.seed,
+        alpha: rule.alpha,
+        method: rule.predictor.method().name().to_string(),
+        instruction: dialogue.instruction.clone(),
+        chosen: chosen_region,
+        recognition_success,
+        navigation_success: false,
+        task_success: false,
+        asked_help: dialogue.asked_help(),
+        questions: dialogue.questions,
+        dialogue_end: Some(dialogue.end),
+        set_size: dialogue.first_set().len(),
+        rooms_on_floor: scene.rooms(),
+        path_length_m: 0.0,
+        shortest_path_m: 0.0,
+        spl: 0.0,
+        collisions: 0,
+        sim_time_s: 0.0,
+        failure_reason: if recognition_success {
+            FailureReason::None
+        } else {
+            FailureReason::WrongRoom
+        },
+        error: None,
+        transcript: dialogue.transcript.turns.clone(),
+    };
+    if let (true, Some(ctx)) = (config.drive, drive) {
+        drive_episode(
+            scene,
+            ctx,
+            target,
+            chosen_region,
+            config,
+            t_decided,
+            recording,
+            sink,
+            &mut out,
+        )?;
+    } else {
+        // Recognition only: the task is the decision.
+        out.navigation_success = chosen_region.is_some();
+        out.task_success = recognition_success;
+    }
+    if recording {
+        let outcome = Outcome {
+            decision_success: out.recognition_success,
+            reached: out.navigation_success,
+            reason: out.failure_reason.name().to_string(),
+            set_size: out.set_size,
+            questions: out.questions,
+            intended_region: Some(target),
+            chosen_region: out.chosen,
+            duration_s: t_decided + out.sim_time_s,
+        };
+        sink.event(&EpisodeEvent::Outcome {
+            t_s: t_decided + out.sim_time_s,
+            outcome: &outcome,
+        })?;
+    }
+    Ok(out)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn drive_episode(
+    scene: &FloorScene,
+    ctx: &DriveContext<'_>,
+    target: usize,
+    chosen_region: Option<usize>,
+    config: &EpisodeConfig,
+    t0: f64,
+    recording: bool,
+    sink: &mut dyn EpisodeSink,
+    out: &mut EpisodeOutcome,
+) -> Result<(), EpisodeError> {
+    let grid = SimGrid(ctx.grid);
+    let floor_err = |m: String| EpisodeError::Floor {
+        floor: scene.id.to_string(),
+        message: m,
+    };
+    let (_, start) = scene
+        .start_pose(ctx.grid, target)
+        .ok_or_else(|| floor_err("no free cell to start from".into()))?;
+    let footprint_of = |region: usize| {
+        scene
+            .floor
+            .region(region)
+            .ok_or_else(|| floor_err(format!("region {region} is not on the floor")))
+            .and_then(|r| Footprint::new(&r.footprint).map_err(|e| floor_err(e.to_string())))
+    };
+    let drive_cfg = DriveConfig {
+        time_limit_s: config.max_sim_time_s,
+        ..DriveConfig::default()
+    };
+    // The reference for SPL is the intended room, whichever room the agent chose.
+    let intended = footprint_of(target)?;
+    out.shortest_path_m = RoomGoal::new(&grid, intended, drive_cfg.room_margin_m)
+        .ok()
+        .and_then(|goal| shortest_path_m(&grid, [start.x_m, start.y_m], &goal).ok())
+        .unwrap_or(0.0);
+    let Some(chosen) = chosen_region else {
+        out.failure_reason = FailureReason::WrongRoom;
+        return Ok(());
+    };
+    let mut world = SimWorld::from_floor(&scene.floor, &scene.meshes, ctx.world)
+        .map_err(|e| floor_err(format!("building the physics world: {e}")))?;
+    world
+        .spawn_model(ctx.chair, start)
+        .map_err(|e| floor_err(format!("placing the wheelchair: {e}")))?;
+    let footprint = footprint_of(chosen)?;
+    let drive = drive_to_room(&mut world, &grid, &footprint, &drive_cfg)
+        .map_err(|e| EpisodeError::Drive(e.to_string()))?;
+    out.navigation_success = drive.reached;
+    out.task_success = drive.reached && chosen == target;
+    out.path_length_m = drive.path_length_m;
+    out.collisions = drive.collisions;
+    out.sim_time_s = drive.sim_time_s;
+    out.spl = spl(out.task_success, out.shortest_path_m, out.path_length_m);
+    out.failure_reason = match drive.failure {
+        Some(DriveFailure::NoPath) => FailureReason::NoPath,
+        Some(DriveFailure::CollisionStop | DriveFailure::Stuck) => FailureReason::CollisionStop,
+        Some(DriveFailure::Timeout) => FailureReason::Timeout,
+        None if chosen != target => FailureReason::WrongRoom,
+        None => FailureReason::None,
+    };
+    if recording {
+        if let Some(plan) = drive.plans.first() {
+            sink.event(&EpisodeEvent::Plan {
+                t_s: t0,
+                path_m: plan,
+            })?;
+        }
+        for p in &drive.trace {
+            sink.event(&EpisodeEvent::Pose(Pose {
+                t_s: t0 + p.t_s,
+                x_m: p.x_m,
+                y_m: p.y_m,
+                yaw_rad: p.yaw_rad,
+                velocity: None,
+            }))?;
+        }
+    }
+    Ok(())
+}
+
+fn record_static(scene: &FloorScene, sink: &mut dyn EpisodeSink) -> Result<(), EpisodeError> {
+    let view = ViewConfig::default();
+    let png_err = |e: sim::SimError| EpisodeError::Floor {
+        floor: scene.id.to_string(),
+        message: format!("rendering the floor map: {e}"),
+    };
+    let topdown = sim::TopDownScene::new(&scene.floor, &scene.meshes, &view).map_err(png_err)?;
+    let frame = topdown.map_frame();
+    let png = topdown.render_map().to_png().map_err(png_err)?;
+    sink.event(&EpisodeEvent::Floor {
+        floor: &scene.floor,
+        map: Some(FloorMap {
+            png: &png,
+            origin_m: [frame.x_min_m, frame.y_max_m],
+            metres_per_pixel: frame.m_per_px,
+        }),
+    })?;
+    sink.event(&EpisodeEvent::Chair(ChairShape {
+        length_m: 1.1,
+        width_m: 0.64,
+        height_m: 1.0,
+        description: Some("mid-wheel-drive power chair (models/wheelchair.urdf)"),
+    }))?;
+    Ok(())
+}
+
+/// Records the instruction, the views, the scores and sets of each round and the dialogue;
+/// returns the time the decision was made.
+fn record_decision(
+    scene: &FloorScene,
+    dialogue: &DialogueOutcome,
+    rule: SetRule<'_>,
+    turn_time_s: f64,
+    sink: &mut dyn EpisodeSink,
+) -> Result<f64, EpisodeError> {
+    let pngs: Vec<(usize, Vec<u8>)> = scene
+        .views
+        .rooms
+        .iter()
+        .map(|v| {
+            let img = sim::RgbImage {
+                width: v.image.width,
+                height: v.image.height,
+                pixels: v.image.pixels.clone(),
+            };
+            img.to_png().map(|png| (v.region, png))
+        })
+        .collect::<Result<_, _>>()
+        .map_err(|e| EpisodeError::Floor {
+            floor: scene.id.to_string(),
+            message: format!("encoding a room view: {e}"),
+        })?;
+    let views: Vec<RoomView<'_>> = pngs
+        .iter()
+        .map(|(region, png)| RoomView {
+            region: *region,
+            png,
+        })
+        .collect();
+    let mut t = 0.0;
+    let mut turns = dialogue.transcript.turns.iter();
+    if let Some(first) = turns.next() {
+        sink.event(&EpisodeEvent::Instruction {
+            t_s: t,
+            text: &first.text,
+        })?;
+        sink.event(&EpisodeEvent::Dialogue {
+            t_s: t,
+            turn: DialogueTurn {
+                speaker: first.speaker,
+                text: &first.text,
+            },
+        })?;
+    }
+    sink.event(&EpisodeEvent::RoomViews {
+        t_s: t,
+        views: &views,
+    })?;
+    let q = rule.predictor.quantile().qhat.clamp(0.0, 1.0);
+    let region_of = |pos: usize| scene.floor.regions.get(pos).map_or(pos, |r| r.index);
+    for round in &dialogue.rounds {
+        t += 0.5 * turn_time_s;
+        let scores: Vec<RegionScore> = round
+            .probs
+            .iter()
+            .enumerate()
+            .map(|(i, &p)| RegionScore {
+                region: region_of(i),
+                probability: p.clamp(0.0, 1.0),
+            })
+            .collect();
+        if !scores.is_empty() {
+            sink.event(&EpisodeEvent::Scores {
+                t_s: t,
+                scores: &scores,
+            })?;
+        }
+        let regions: Vec<usize> = round.set.iter().map(|&p| region_of(p)).collect();
+        sink.event(&EpisodeEvent::Set {
+            t_s: t,
+            set: ConformalSet {
+                regions: &regions,
+                method: rule.predictor.method().name(),
+                alpha: rule.alpha,
+                q_hat: q,
+            },
+        })?;
+    }
+    for turn in turns {
+        t += turn_time_s;
+        sink.event(&EpisodeEvent::Dialogue {
+            t_s: t,
+            turn: DialogueTurn {
+                speaker: turn.speaker,
+                text: &turn.text,
+            },
+        })?;
+    }
+    Ok(t + 0.5 * turn_time_s)
+}
+
+/// An error outcome for `key` (the batch records it and goes on).
+pub fn failed_outcome(
+    key: &EpisodeKey,
+    config: &EpisodeConfig,
+    rule: SetRule<'_>,
+    e: &EpisodeError,
+) -> EpisodeOutcome {
+    EpisodeOutcome::failed(
+        key,
+        config.seed,
+        rule.alpha,
+        rule.predictor.method().name(),
+        e.to_string(),
+    )
+}
+
+/// The grid configuration episodes use.
+pub fn grid_config() -> GridConfig {
+    GridConfig::default()
+}

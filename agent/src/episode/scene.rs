@@ -1,0 +1,245 @@
+//! A floor loaded for episodes: its rooms, their facts and rendered views, its meshes, and
+//! (for driving) its occupancy grid and a deterministic start.
+
+use std::collections::BTreeMap;
+
+use scenes::{Dataset, Floor, FloorId, RegionLabel, RegionMesh};
+use sim::{GridConfig, OccupancyGrid, Pose2, ViewConfig, WorldConfig};
+
+use crate::describe::{Annotations, RoomFacts, floor_facts};
+use crate::nav::GridMap;
+use crate::scorer::{FloorViews, RgbImage, RoomView};
+
+use super::EpisodeError;
+
+/// One floor, loaded once and shared by every episode on it.
+#[derive(Debug, Clone)]
+pub struct FloorScene {
+    /// The floor's id.
+    pub id: FloorId,
+    /// The floor.
+    pub floor: Floor,
+    /// What the annotations say about each room, in floor order.
+    pub facts: Vec<RoomFacts>,
+    /// The region meshes, by region index.
+    pub meshes: BTreeMap<usize, RegionMesh>,
+    /// The rooms' top-down views, in floor order (the scorer's candidates).
+    pub views: FloorViews,
+}
+
+impl FloorScene {
+    /// Loads a floor of a dataset: its `.house` records, annotations sidecar (when present),
+    /// region meshes, and one rendered view per room.
+    ///
+    /// # Errors
+    ///
+    /// [`EpisodeError::Floor`] naming the floor and what failed.
+    pub fn load(
+        dataset: &Dataset,
+        id: &FloorId,
+        view: &ViewConfig,
+    ) -> Result<FloorScene, EpisodeError> {
+        let err = |what: &str, e: &dyn std::fmt::Display| EpisodeError::Floor {
+            floor: id.to_string(),
+            message: format!("{what}: {e}"),
+        };
+        let floor = dataset
+            .load_floor(id)
+            .map_err(|e| err("loading the floor", &e))?;
+        if floor.regions.is_empty() {
+            return Err(err("the floor", &"has no rooms"));
+        }
+        let annotations = match dataset.scan(&id.scan_id) {
+            Some(scan) => {
+                Annotations::read_scan(&scan.dir).map_err(|e| err("reading annotations", &e))?
+            }
+            None => None,
+        };
+        let facts = floor_facts(&floor, &floor.door_graph(), annotations.as_ref());
+        let mut meshes = BTreeMap::new();
+        for r in &floor.regions {
+            let mesh = floor
+                .region_mesh(r.index)
+                .map_err(|e| err("reading a region mesh", &e))?;
+            meshes.insert(r.index, mesh);
+        }
+        let rendered = sim::render_region_views(&floor, &meshes, view)
+            .map_err(|e| err("rendering room views", &e))?;
+        let mut by_region: BTreeMap<usize, sim::RgbImage> = rendered.into_iter().collect();
+        let mut rooms = Vec::with_capacity(floor.regions.len());
+        for r in &floor.regions {
+            let img = by_region.remove(&r.index).ok_or_else(|| {
+                err(
+                    "rendering room views",
+                    &format!("no view of region {}", r.index),
+                )
+            })?;
+            rooms.push(RoomView {
+                region: r.index,
+                image: RgbImage {
+                    width: img.width,
+                    height: img.height,
+                    pixels: img.pixels,
+                },
+            });
+        }
+        Ok(FloorScene {
+            id: id.clone(),
+            views: FloorViews {
+                key: id.to_string(),
+                rooms,
+            },
+            floor,
+            facts,
+            meshes,
+        })
+    }
+
+    /// Number of rooms.
+    pub fn rooms(&self) -> usize {
+        self.floor.regions.len()
+    }
+
+    /// The position on the floor of the region with this index.
+    pub fn position_of(&self, region: usize) -> Option<usize> {
+        self.floor.regions.iter().position(|r| r.index == region)
+    }
+
+    /// The occupancy grid of the floor for the chair.
+    ///
+    /// # Errors
+    ///
+    /// [`EpisodeError::Floor`] when the geometry cannot be built.
+    pub fn grid(
+        &self,
+        world: &WorldConfig,
+        grid: &GridConfig,
+    ) -> Result<OccupancyGrid, EpisodeError> {
+        OccupancyGrid::from_floor(&self.floor, &self.meshes, world, grid).map_err(|e| {
+            EpisodeError::Floor {
+                floor: self.id.to_string(),
+                message: format!("building the occupancy grid: {e}"),
+            }
+        })
+    }
+
+    /// The chair's start: in the entryway or hallway whose centre lies nearest the level's
+    /// centre (any other room when the floor has none), other than the target room, at the
+    /// free cell nearest that room's centre that lies inside it; facing +x. Deterministic:
+    /// ties go to the lower region index.
+    pub fn start_pose(&self, grid: &OccupancyGrid, target_region: usize) -> Option<(usize, Pose2)> {
+        let g = SimGrid(grid);
+        let centre = {
+            let b = &self.floor.level.bbox;
+            let c = b.center();
+            // A level's box can be degenerate (null in the file): use the rooms' centroids.
+            if b.size()[0] > 0.0 && b.size()[1] > 0.0 {
+                [c[0], c[1]]
+            } else {
+                let n = self.floor.regions.len().max(1) as f64;
+                let s = self.floor.regions.iter().fold([0.0, 0.0], |s, r| {
+                    let c = r.centroid_xy();
+                    [s[0] + c[0], s[1] + c[1]]
+                });
+                [s[0] / n, s[1] / n]
+            }
+        };
+        let dist = |p: [f64; 2]| ((p[0] - centre[0]).powi(2) + (p[1] - centre[1]).powi(2)).sqrt();
+        let mut candidates: Vec<(u8, f64, usize)> = self
+            .floor
+            .regions
+            .iter()
+            .filter(|r| r.index != target_region && r.footprint.len() >= 3)
+            .map(|r| {
+                let rank = match r.label {
+                    RegionLabel::Entryway => 0,
+                    RegionLabel::Hallway => 1,
+                    _ => 2,
+                };
+                (rank, dist(r.centroid_xy()), r.index)
+            })
+            .collect();
+        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        for (_, _, index) in candidates {
+            let Some(region) = self.floor.region(index) else {
+                continue;
+            };
+            let c = region.centroid_xy();
+            if let Some(p) = nearest_free_inside(&g, c, |p| region.contains_xy(p)) {
+                return Some((index, Pose2::new(p[0], p[1], 0.0)));
+            }
+        }
+        None
+    }
+}
+
+/// The nearest free cell centre to `c` that satisfies `inside`, searched ring by ring.
+fn nearest_free_inside(
+    g: &SimGrid<'_>,
+    c: [f64; 2],
+    inside: impl Fn([f64; 2]) -> bool,
+) -> Option<[f64; 2]> {
+    let (cx, cy) = g.world_to_cell(c[0], c[1])?;
+    let max_r = g.width().max(g.height());
+    for r in 0..max_r {
+        let mut best: Option<(f64, [f64; 2])> = None;
+        let r = r as i64;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                if dx.abs() != r && dy.abs() != r {
+                    continue;
+                }
+                let (x, y) = (cx as i64 + dx, cy as i64 + dy);
+                if x < 0 || y < 0 {
+                    continue;
+                }
+                let (x, y) = (x as usize, y as usize);
+                if x >= g.width() || y >= g.height() || !g.is_free(x, y) {
+                    continue;
+                }
+                let p = g.cell_to_world(x, y);
+                if !inside(p) {
+                    continue;
+                }
+                let d = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
+                if best.is_none_or(|(bd, _)| d < bd) {
+                    best = Some((d, p));
+                }
+            }
+        }
+        if let Some((_, p)) = best {
+            return Some(p);
+        }
+    }
+    None
+}
+
+/// The simulation's occupancy grid as the planner's [`GridMap`].
+#[derive(Debug, Clone, Copy)]
+pub struct SimGrid<'a>(pub &'a OccupancyGrid);
+
+impl GridMap for SimGrid<'_> {
+    fn width(&self) -> usize {
+        self.0.width()
+    }
+
+    fn height(&self) -> usize {
+        self.0.height()
+    }
+
+    fn cell_size_m(&self) -> f64 {
+        self.0.cell_size_m()
+    }
+
+    fn is_free(&self, ix: usize, iy: usize) -> bool {
+        self.0.is_free(ix, iy)
+    }
+
+    fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {
+        self.0.cell_to_world(ix, iy)
+    }
+
+    fn world_to_cell(&self, x_m: f64, y_m: f64) -> Option<(usize, usize)> {
+        self.0.world_to_cell(x_m, y_m)
+    }
+}

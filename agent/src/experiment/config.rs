@@ -1,0 +1,349 @@
+//! Every knob of the experiment, as one TOML file (`swpc experiment --print-config` prints the
+//! defaults; `--config FILE` reads one, with missing fields at their defaults).
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::conformal::Method;
+use crate::describe::Setting;
+use crate::dialogue::DialogueConfig;
+use crate::split::SplitConfig;
+use crate::user::{UserConfig, stable_hash};
+
+use super::ExperimentError;
+
+/// Where the scenes come from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DataConfig {
+    /// The dataset folder (Matterport3D layout). Default `runs/data`.
+    pub dir: PathBuf,
+    /// Whether to generate the synthetic dataset into `dir` when it is missing or was generated
+    /// with other settings (checked by its manifest). False for a folder of real scans. Default
+    /// true.
+    pub generate: bool,
+    /// Houses to generate. Default 90 (the paper's Matterport3D has 90).
+    pub houses: usize,
+    /// Seed of the generator. Default 0.
+    pub seed: u64,
+}
+
+impl Default for DataConfig {
+    fn default() -> Self {
+        DataConfig {
+            dir: PathBuf::from("runs/data"),
+            generate: true,
+            houses: 90,
+            seed: 0,
+        }
+    }
+}
+
+/// The vision-language model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelConfig {
+    /// The model manifest (TOML). Default `models/roomclip/model.toml`, the bundled model.
+    pub manifest: PathBuf,
+    /// Side of each rendered room view, pixels. Default 224.
+    pub view_px: u32,
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        ModelConfig {
+            manifest: PathBuf::from("models/roomclip/model.toml"),
+            view_px: 224,
+        }
+    }
+}
+
+/// The conformal methods and their sweep.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ConformalConfig {
+    /// The methods, by name: `lac`, `lac-plus1`, `aps`, `raps`. Default all four.
+    pub methods: Vec<String>,
+    /// Step of the alpha grid from 0 to 1. Default 0.01.
+    pub alpha_step: f64,
+    /// Whether APS and RAPS randomise (exact coverage) or include the crossing room
+    /// (conservative). Default false.
+    pub randomized: bool,
+    /// RAPS penalty per room beyond `raps_k_reg`. Default 0.01.
+    pub raps_lambda: f64,
+    /// RAPS rooms without penalty. Default 2.
+    pub raps_k_reg: usize,
+}
+
+impl Default for ConformalConfig {
+    fn default() -> Self {
+        ConformalConfig {
+            methods: ["lac", "lac-plus1", "aps", "raps"]
+                .map(String::from)
+                .to_vec(),
+            alpha_step: 0.01,
+            randomized: false,
+            raps_lambda: 0.01,
+            raps_k_reg: 2,
+        }
+    }
+}
+
+impl ConformalConfig {
+    /// The methods, parsed.
+    pub fn parsed_methods(&self) -> Result<Vec<Method>, ExperimentError> {
+        self.methods.iter().map(|m| self.method(m)).collect()
+    }
+
+    /// One method by name, with this configuration's parameters.
+    pub fn method(&self, name: &str) -> Result<Method, ExperimentError> {
+        let randomized = self.randomized;
+        match name {
+            "lac" => Ok(Method::Lac),
+            "lac-plus1" => Ok(Method::LacPlus1),
+            "aps" => Ok(Method::Aps { randomized }),
+            "raps" => Ok(Method::Raps {
+                lambda: self.raps_lambda,
+                k_reg: self.raps_k_reg,
+                randomized,
+            }),
+            other => Err(ExperimentError::Config(format!(
+                "conformal.methods: unknown method {other:?} (expected lac, lac-plus1, aps or raps)"
+            ))),
+        }
+    }
+}
+
+/// The baselines.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BaselineConfig {
+    /// The k of the top-k baseline. Default 2.
+    pub top_k: usize,
+    /// Base URL of an OpenAI-compatible chat server for Prompt Set and Binary Set (e.g.
+    /// `http://127.0.0.1:8080`). Empty: those baselines are reported as not run. Default empty.
+    pub llm_base_url: String,
+    /// Model name sent to the chat server. Default `llava`.
+    pub llm_model: String,
+    /// Limit on one chat request, seconds. Default 120.
+    pub llm_timeout_s: f64,
+}
+
+impl Default for BaselineConfig {
+    fn default() -> Self {
+        BaselineConfig {
+            top_k: 2,
+            llm_base_url: String::new(),
+            llm_model: "llava".into(),
+            llm_timeout_s: 120.0,
+        }
+    }
+}
+
+/// The embodied episodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EpisodesConfig {
+    /// Whether to run embodied episodes at all. Default true.
+    pub enabled: bool,
+    /// The error rate of the episodes' conformal sets. Default 0.1.
+    pub alpha: f64,
+    /// The conformal method of the episodes. Default `lac`.
+    pub method: String,
+    /// Episodes per test floor, drawn without replacement from its (room, setting) pairs by a
+    /// seeded shuffle; 0 runs every pair. Default 4.
+    pub per_floor: usize,
+    /// Simulated time an episode may drive before it times out, seconds. Default 180.
+    pub max_sim_time_s: f64,
+    /// Episodes to record (Rerun and MCAP files under `recordings/`): the first episode of each
+    /// of the first `record` test floors. Default 0.
+    pub record: usize,
+    /// The wheelchair URDF. Default `models/wheelchair.urdf`.
+    pub urdf: PathBuf,
+}
+
+impl Default for EpisodesConfig {
+    fn default() -> Self {
+        EpisodesConfig {
+            enabled: true,
+            alpha: 0.1,
+            method: "lac".into(),
+            per_floor: 4,
+            max_sim_time_s: 180.0,
+            record: 0,
+            urdf: PathBuf::from("models/wheelchair.urdf"),
+        }
+    }
+}
+
+/// Every knob of `swpc experiment`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ExperimentConfig {
+    /// The experiment's seed: instructions, randomised methods and episode samples derive from
+    /// it. Default 0.
+    pub seed: u64,
+    /// The settings to run, by name (`detailed`, `brief`, `ambiguous`). Default all three.
+    pub settings: Vec<Setting>,
+    /// The dataset.
+    pub data: DataConfig,
+    /// The split of floors (the paper's 43 test floors by default).
+    pub split: SplitConfig,
+    /// The model.
+    pub model: ModelConfig,
+    /// Conformal prediction.
+    pub conformal: ConformalConfig,
+    /// The baselines.
+    pub baselines: BaselineConfig,
+    /// The simulated user.
+    pub user: UserConfig,
+    /// The clarification dialogue.
+    pub dialogue: DialogueConfig,
+    /// The embodied episodes.
+    pub episodes: EpisodesConfig,
+}
+
+impl Default for ExperimentConfig {
+    fn default() -> Self {
+        ExperimentConfig {
+            seed: 0,
+            settings: Setting::ALL.to_vec(),
+            data: DataConfig::default(),
+            split: SplitConfig::default(),
+            model: ModelConfig::default(),
+            conformal: ConformalConfig::default(),
+            baselines: BaselineConfig::default(),
+            user: UserConfig::default(),
+            dialogue: DialogueConfig::default(),
+            episodes: EpisodesConfig::default(),
+        }
+    }
+}
+
+impl ExperimentConfig {
+    /// The small run of `--quick`: a few houses, a few test and calibration floors, a coarser
+    /// alpha grid and one episode per test floor.
+    pub fn quick() -> ExperimentConfig {
+        let mut c = ExperimentConfig::default();
+        c.data.dir = PathBuf::from("runs/data-quick");
+        c.data.houses = 8;
+        c.split.test_floors = 5;
+        c.split.calibration_floors = 5;
+        c.episodes.per_floor = 1;
+        c
+    }
+
+    /// Parses TOML; missing fields take their defaults.
+    pub fn from_toml(text: &str, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
+        let c: ExperimentConfig =
+            toml::from_str(text).map_err(|e| ExperimentError::Config(format!("{origin}: {e}")))?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Reads a TOML file.
+    pub fn read(path: &std::path::Path) -> Result<ExperimentConfig, ExperimentError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
+        ExperimentConfig::from_toml(&text, &path.display().to_string())
+    }
+
+    /// The configuration as TOML.
+    pub fn to_toml(&self) -> String {
+        // Serialising plain structs of numbers, strings and lists cannot fail.
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// A stable fingerprint of every setting that changes results (hex), written to each run
+    /// folder so that resume and merge refuse to mix runs of different configurations.
+    pub fn fingerprint(&self) -> String {
+        let mut c = self.clone();
+        // Recording and where files are found do not change any result.
+        c.episodes.record = 0;
+        c.episodes.urdf = PathBuf::new();
+        c.model.manifest = PathBuf::new();
+        if c.data.generate {
+            // Generated data is named by its houses and seed, not by its folder.
+            c.data.dir = PathBuf::new();
+        }
+        format!("{:016x}", stable_hash(&[c.to_toml().as_bytes()]))
+    }
+
+    /// Checks ranges and names.
+    pub fn validate(&self) -> Result<(), ExperimentError> {
+        let bad = |m: String| Err(ExperimentError::Config(m));
+        if self.settings.is_empty() {
+            return bad("settings: at least one setting is needed".into());
+        }
+        self.conformal.parsed_methods()?;
+        self.conformal.method(&self.episodes.method)?;
+        crate::conformal::alpha_grid(self.conformal.alpha_step)
+            .map_err(|e| ExperimentError::Config(format!("conformal.alpha_step: {e}")))?;
+        if !(0.0..=1.0).contains(&self.episodes.alpha) {
+            return bad(format!(
+                "episodes.alpha: must be in [0, 1], got {}",
+                self.episodes.alpha
+            ));
+        }
+        if !(self.episodes.max_sim_time_s > 0.0) {
+            return bad(format!(
+                "episodes.max_sim_time_s: must be positive, got {}",
+                self.episodes.max_sim_time_s
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.user.error_rate) {
+            return bad(format!(
+                "user.error_rate: must be in [0, 1], got {}",
+                self.user.error_rate
+            ));
+        }
+        if self.model.view_px < 16 {
+            return bad(format!(
+                "model.view_px: must be at least 16, got {}",
+                self.model.view_px
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_round_trip_through_toml() {
+        let c = ExperimentConfig::default();
+        let text = c.to_toml();
+        let back = ExperimentConfig::from_toml(&text, "defaults").expect("valid");
+        assert_eq!(back, c);
+        assert!(text.contains("alpha_step = 0.01"), "{text}");
+        assert_eq!(c.split.test_floors, 43);
+    }
+
+    #[test]
+    fn partial_files_keep_defaults_and_bad_fields_are_named() {
+        let c = ExperimentConfig::from_toml("seed = 7\n[episodes]\nalpha = 0.2\n", "x.toml")
+            .expect("valid");
+        assert_eq!(c.seed, 7);
+        assert_eq!(c.episodes.alpha, 0.2);
+        assert_eq!(c.conformal.alpha_step, 0.01);
+        let err = ExperimentConfig::from_toml("[episodes]\nalpha = 2.0\n", "x.toml").unwrap_err();
+        assert!(err.to_string().contains("episodes.alpha"), "{err}");
+        let err = ExperimentConfig::from_toml("sed = 1\n", "x.toml").unwrap_err();
+        assert!(err.to_string().contains("x.toml"), "{err}");
+        let err = ExperimentConfig::from_toml("[conformal]\nmethods = [\"lacc\"]\n", "x.toml")
+            .unwrap_err();
+        assert!(err.to_string().contains("lacc"), "{err}");
+    }
+
+    #[test]
+    fn fingerprint_ignores_recording_only() {
+        let a = ExperimentConfig::default();
+        let mut b = a.clone();
+        b.episodes.record = 3;
+        assert_eq!(a.fingerprint(), b.fingerprint());
+        b.seed = 1;
+        assert_ne!(a.fingerprint(), b.fingerprint());
+    }
+}

@@ -1,0 +1,534 @@
+//! The paper's figures as PNG files, drawn with `plotters` into memory and encoded with `png`.
+//!
+//! - Fig. 3a: success against normalized set size, conformal methods and Simple Set as curves
+//!   over alpha, the set baselines as points;
+//! - Fig. 3b: success against help rate, the same curves, every baseline as a point;
+//! - coverage against 1 - alpha for the conformal methods, with the guarantee's band
+//!   [1 - alpha, 1 - alpha + 1/(n + 1)];
+//! - Fig. 4: a floor map with the intended room and two methods' sets highlighted.
+//!
+//! Text is drawn with DejaVu Sans embedded from the `dejavu` crate through plotters' ab_glyph
+//! backend, so no system font (and no fontconfig) is needed on the machine.
+
+use std::path::Path;
+use std::sync::OnceLock;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+use super::ExperimentError;
+use super::records::write_atomic;
+use super::results::{AVERAGE, BINARY_SET, CurveRow, NO_HELP, PROMPT_SET, SIMPLE_SET, TOP_K};
+
+/// Width and height of a chart figure, pixels.
+pub const FIGURE_PX: (u32, u32) = (800, 600);
+
+const FONT: &str = "sans-serif";
+
+fn register_fonts() -> Result<(), ExperimentError> {
+    static DONE: OnceLock<Result<(), String>> = OnceLock::new();
+    DONE.get_or_init(|| {
+        plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular())
+            .and_then(|()| {
+                plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold())
+            })
+            .map_err(|_| "the embedded DejaVu Sans font could not be parsed".to_string())
+    })
+    .clone()
+    .map_err(ExperimentError::Figure)
+}
+
+fn fig_err(e: impl std::fmt::Display) -> ExperimentError {
+    ExperimentError::Figure(e.to_string())
+}
+
+/// Encodes an RGB buffer as PNG bytes.
+pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, ExperimentError> {
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w, h);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        let mut writer = enc.write_header().map_err(fig_err)?;
+        writer.write_image_data(rgb).map_err(fig_err)?;
+        writer.finish().map_err(fig_err)?;
+    }
+    Ok(out)
+}
+
+/// Draws into an RGB buffer of `size` with `draw`, then writes the PNG atomically to `path`.
+fn render_png(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(
+        &DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>,
+    ) -> Result<(), ExperimentError>,
+) -> Result<(), ExperimentError> {
+    register_fonts()?;
+    let mut buf = vec![255u8; size.0 as usize * size.1 as usize * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, size).into_drawing_area();
+        root.fill(&WHITE).map_err(fig_err)?;
+        draw(&root)?;
+        root.present().map_err(fig_err)?;
+    }
+    write_atomic(path, &encode_png(&buf, size)?)
+}
+
+/// A fixed colour per method, so that a method looks the same in every figure.
+fn colour(method: &str) -> RGBColor {
+    match method {
+        "lac" => RGBColor(31, 119, 180),
+        "lac-plus1" => RGBColor(23, 190, 207),
+        "aps" => RGBColor(44, 160, 44),
+        "raps" => RGBColor(148, 103, 189),
+        SIMPLE_SET => RGBColor(255, 127, 14),
+        NO_HELP => RGBColor(214, 39, 40),
+        TOP_K => RGBColor(140, 86, 75),
+        PROMPT_SET => RGBColor(227, 119, 194),
+        BINARY_SET => RGBColor(127, 127, 127),
+        _ => RGBColor(0, 0, 0),
+    }
+}
+
+/// The label a method carries in the legends.
+fn display_name(method: &str) -> String {
+    match method {
+        "lac" => "CP (LAC)".into(),
+        "lac-plus1" => "CP (LAC+1, paper)".into(),
+        "aps" => "CP (APS)".into(),
+        "raps" => "CP (RAPS)".into(),
+        SIMPLE_SET => "Simple Set".into(),
+        NO_HELP => "No Help".into(),
+        TOP_K => "Top-k".into(),
+        PROMPT_SET => "Prompt Set".into(),
+        BINARY_SET => "Binary Set".into(),
+        other => other.into(),
+    }
+}
+
+fn swept(method: &str) -> bool {
+    matches!(method, "lac" | "lac-plus1" | "aps" | "raps" | SIMPLE_SET)
+}
+
+/// Methods with rows in the `average` setting, in first-appearance order.
+fn methods_of(curves: &[CurveRow]) -> Vec<String> {
+    let mut out: Vec<String> = Vec::new();
+    for r in curves.iter().filter(|r| r.setting == AVERAGE) {
+        if !out.contains(&r.method) {
+            out.push(r.method.clone());
+        }
+    }
+    out
+}
+
+/// Draws one success-against-x chart.
+fn success_chart(
+    path: &Path,
+    title: &str,
+    x_desc: &str,
+    x_of: fn(&CurveRow) -> f64,
+    points_for: &[&str],
+    curves: &[CurveRow],
+) -> Result<(), ExperimentError> {
+    let methods = methods_of(curves);
+    render_png(path, FIGURE_PX, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(title, (FONT, 22))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..1f64, 0f64..1.02f64)
+            .map_err(fig_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc("Success rate")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()
+            .map_err(fig_err)?;
+        for m in &methods {
+            let rows: Vec<&CurveRow> = curves
+                .iter()
+                .filter(|r| r.setting == AVERAGE && &r.method == m)
+                .collect();
+            let c = colour(m);
+            let name = display_name(m);
+            if swept(m) {
+                let mut pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
+                pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+                let style = if m == SIMPLE_SET {
+                    c.stroke_width(2)
+                } else {
+                    c.stroke_width(3)
+                };
+                chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(fig_err)?
+                    .label(name)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                    });
+            } else if points_for.contains(&m.as_str()) {
+                let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
+                chart
+                    .draw_series(pts.into_iter().map(|p| Circle::new(p, 7, c.filled())))
+                    .map_err(fig_err)?
+                    .label(name)
+                    .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::LowerRight)
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(fig_err)?;
+        Ok(())
+    })
+}
+
+/// Fig. 3a: success against normalized set size (average over the settings). No Help and
+/// Binary Set give no set and are not drawn, as in the paper.
+pub fn fig3a(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
+    success_chart(
+        path,
+        "Success vs. normalized prediction set size",
+        "Normalized prediction set size",
+        |r| r.normalized_set_size,
+        &[TOP_K, PROMPT_SET],
+        curves,
+    )
+}
+
+/// Fig. 3b: success against help rate (average over the settings).
+pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
+    success_chart(
+        path,
+        "Success vs. human help rate",
+        "Human help rate",
+        |r| r.help_rate,
+        &[NO_HELP, TOP_K, PROMPT_SET, BINARY_SET],
+        curves,
+    )
+}
+
+/// Coverage against 1 - alpha for the conformal methods (average over the settings), with the
+/// band of the guarantee for `n` calibration pairs.
+pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(), ExperimentError> {
+    let methods: Vec<String> = methods_of(curves)
+        .into_iter()
+        .filter(|m| swept(m) && m != SIMPLE_SET)
+        .collect();
+    render_png(path, FIGURE_PX, |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption("Coverage vs. 1 - alpha", (FONT, 22))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..1f64, 0f64..1.02f64)
+            .map_err(fig_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("1 - alpha")
+            .y_desc("Empirical coverage")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()
+            .map_err(fig_err)?;
+        let bound = 1.0 / (n as f64 + 1.0);
+        let grey = RGBColor(150, 150, 150);
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, 0.0), (1.0, 1.0)],
+                grey.stroke_width(2),
+            ))
+            .map_err(fig_err)?
+            .label("1 - alpha (lower bound)")
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2))
+            });
+        let light = RGBColor(200, 200, 200);
+        chart
+            .draw_series(LineSeries::new(
+                vec![(0.0, bound), ((1.0 - bound).max(0.0), 1.0)],
+                light.stroke_width(2),
+            ))
+            .map_err(fig_err)?
+            .label(format!("1 - alpha + 1/(n+1), n = {n}"))
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 20, y)], light.stroke_width(2))
+            });
+        for m in &methods {
+            let mut pts: Vec<(f64, f64)> = curves
+                .iter()
+                .filter(|r| r.setting == AVERAGE && &r.method == m)
+                .filter_map(|r| r.alpha.map(|a| (1.0 - a, r.coverage)))
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let c = colour(m);
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(3)))
+                .map_err(fig_err)?
+                .label(display_name(m))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(fig_err)?;
+        Ok(())
+    })
+}
+
+/// One room of a floor map.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapRoom {
+    /// The footprint, world metres (x, y).
+    pub polygon: Vec<[f64; 2]>,
+    /// A short label drawn at its centre (the room type's code or name).
+    pub label: String,
+}
+
+/// One panel of Fig. 4: a method's set on the floor.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapPanel {
+    /// The panel's title (the method and its set size).
+    pub title: String,
+    /// The rooms in the set (positions in the floor's rooms).
+    pub set: Vec<usize>,
+    /// The fill colour of the set, RGB.
+    pub colour: [u8; 3],
+}
+
+/// A qualitative case: a floor, the intended room and the sets of several methods.
+#[derive(Debug, Clone, PartialEq)]
+pub struct QualitativeCase {
+    /// The heading (floor and instruction).
+    pub heading: String,
+    /// The rooms.
+    pub rooms: Vec<MapRoom>,
+    /// The intended room (position).
+    pub intended: usize,
+    /// One panel per method.
+    pub panels: Vec<MapPanel>,
+}
+
+fn centroid(poly: &[[f64; 2]]) -> (f64, f64) {
+    let n = poly.len().max(1) as f64;
+    let (sx, sy) = poly
+        .iter()
+        .fold((0.0, 0.0), |(x, y), p| (x + p[0], y + p[1]));
+    (sx / n, sy / n)
+}
+
+/// Fig. 4: the floor map once per panel, side by side; the intended room is outlined in green,
+/// each panel's set is filled with its colour.
+pub fn qualitative_figure(path: &Path, case: &QualitativeCase) -> Result<(), ExperimentError> {
+    let panels = case.panels.len().max(1) as u32;
+    let size = (560 * panels, 620);
+    let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
+    for p in case.rooms.iter().flat_map(|r| &r.polygon) {
+        for k in 0..2 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    if lo[0] > hi[0] {
+        return Err(ExperimentError::Figure(
+            "the floor has no room footprints".into(),
+        ));
+    }
+    // A square extent keeps the map's proportions.
+    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]) + 1.0;
+    let cx = 0.5 * (lo[0] + hi[0]);
+    let cy = 0.5 * (lo[1] + hi[1]);
+    let xr = (cx - side / 2.0)..(cx + side / 2.0);
+    let yr = (cy - side / 2.0)..(cy + side / 2.0);
+    render_png(path, size, |root| {
+        let (top, body) = root.split_vertically(50);
+        top.draw_text(&case.heading, &(FONT, 18).into_text_style(&top), (12, 14))
+            .map_err(fig_err)?;
+        let areas = body.split_evenly((1, panels as usize));
+        for (area, panel) in areas.iter().zip(&case.panels) {
+            let mut chart = ChartBuilder::on(area)
+                .caption(&panel.title, (FONT, 18))
+                .margin(10)
+                .build_cartesian_2d(xr.clone(), yr.clone())
+                .map_err(fig_err)?;
+            let fill = RGBColor(panel.colour[0], panel.colour[1], panel.colour[2]);
+            for (i, room) in case.rooms.iter().enumerate() {
+                let pts: Vec<(f64, f64)> = room.polygon.iter().map(|p| (p[0], p[1])).collect();
+                let face = if panel.set.contains(&i) {
+                    fill.mix(0.75).filled()
+                } else {
+                    RGBColor(238, 238, 238).filled()
+                };
+                chart
+                    .draw_series(std::iter::once(Polygon::new(pts.clone(), face)))
+                    .map_err(fig_err)?;
+                let mut ring = pts.clone();
+                if let Some(&first) = pts.first() {
+                    ring.push(first);
+                }
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        ring,
+                        RGBColor(90, 90, 90).stroke_width(1),
+                    )))
+                    .map_err(fig_err)?;
+            }
+            if let Some(room) = case.rooms.get(case.intended) {
+                let mut ring: Vec<(f64, f64)> = room.polygon.iter().map(|p| (p[0], p[1])).collect();
+                if let Some(&first) = ring.first() {
+                    ring.push(first);
+                }
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        ring,
+                        RGBColor(0, 150, 0).stroke_width(5),
+                    )))
+                    .map_err(fig_err)?;
+            }
+            for room in &case.rooms {
+                let (x, y) = centroid(&room.polygon);
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        room.label.clone(),
+                        (x, y),
+                        (FONT, 12).into_font().color(&BLACK),
+                    )))
+                    .map_err(fig_err)?;
+            }
+        }
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn curve(method: &str, alpha: Option<f64>, s: f64, h: f64, n: f64) -> CurveRow {
+        CurveRow {
+            method: method.into(),
+            setting: AVERAGE.into(),
+            alpha,
+            success: s,
+            help_rate: h,
+            avg_set_size: n * 20.0,
+            normalized_set_size: n,
+            coverage: s,
+        }
+    }
+
+    fn png_size(bytes: &[u8]) -> (u32, u32) {
+        let dec = png::Decoder::new(std::io::Cursor::new(bytes));
+        let reader = dec.read_info().expect("a PNG");
+        let info = reader.info();
+        (info.width, info.height)
+    }
+
+    #[test]
+    fn figures_are_pngs_with_ink() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut curves = Vec::new();
+        for i in 0..=10 {
+            let a = f64::from(i) / 10.0;
+            curves.push(curve(
+                "lac",
+                Some(a),
+                1.0 - 0.8 * a,
+                1.0 - a,
+                0.5 * (1.0 - a),
+            ));
+            curves.push(curve(
+                SIMPLE_SET,
+                Some(a),
+                0.9 - 0.8 * a,
+                0.9 - a * 0.9,
+                0.4 * (1.0 - a),
+            ));
+        }
+        curves.push(curve(NO_HELP, None, 0.12, 0.0, 0.05));
+        curves.push(curve(TOP_K, None, 0.3, 1.0, 0.1));
+        for (name, f) in [
+            (
+                "a.png",
+                fig3a as fn(&Path, &[CurveRow]) -> Result<(), ExperimentError>,
+            ),
+            ("b.png", fig3b),
+        ] {
+            let p = dir.path().join(name);
+            f(&p, &curves).unwrap();
+            let bytes = std::fs::read(&p).unwrap();
+            assert_eq!(png_size(&bytes), FIGURE_PX);
+        }
+        let p = dir.path().join("c.png");
+        coverage_figure(&p, &curves, 100).unwrap();
+        // Same input, same bytes.
+        let first = std::fs::read(&p).unwrap();
+        coverage_figure(&p, &curves, 100).unwrap();
+        assert_eq!(first, std::fs::read(&p).unwrap());
+        // Text was drawn: a figure has many distinct grey levels (anti-aliased glyphs).
+        let dec = png::Decoder::new(std::io::Cursor::new(&first));
+        let mut reader = dec.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+        reader.next_frame(&mut buf).unwrap();
+        let mut greys = std::collections::BTreeSet::new();
+        for px in buf.chunks(3) {
+            if px[0] == px[1] && px[1] == px[2] {
+                greys.insert(px[0]);
+            }
+        }
+        assert!(greys.len() > 30, "{}", greys.len());
+    }
+
+    #[test]
+    fn qualitative_map() {
+        let dir = tempfile::tempdir().unwrap();
+        let sq = |x: f64, y: f64| vec![[x, y], [x + 3.0, y], [x + 3.0, y + 3.0], [x, y + 3.0]];
+        let case = QualitativeCase {
+            heading: "scan/level0: take me to the bedroom".into(),
+            rooms: vec![
+                MapRoom {
+                    polygon: sq(0.0, 0.0),
+                    label: "b".into(),
+                },
+                MapRoom {
+                    polygon: sq(3.0, 0.0),
+                    label: "b".into(),
+                },
+                MapRoom {
+                    polygon: sq(0.0, 3.0),
+                    label: "k".into(),
+                },
+            ],
+            intended: 1,
+            panels: vec![
+                MapPanel {
+                    title: "CP set (2)".into(),
+                    set: vec![0, 1],
+                    colour: [31, 119, 180],
+                },
+                MapPanel {
+                    title: "Simple Set (1)".into(),
+                    set: vec![0],
+                    colour: [255, 127, 14],
+                },
+            ],
+        };
+        let p = dir.path().join("q.png");
+        qualitative_figure(&p, &case).unwrap();
+        assert_eq!(png_size(&std::fs::read(&p).unwrap()), (1120, 620));
+    }
+}

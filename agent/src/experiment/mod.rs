@@ -1,0 +1,84 @@
+//! The paper's experiment: scored instructions on calibration and test floors, calibration,
+//! the alpha sweep of every conformal method and every baseline, embodied episodes, and the
+//! files and figures that report them.
+//!
+//! A run is split in two steps so that a batch can run as many processes:
+//!
+//! 1. [`runner::run_shard`] scores floors and drives episodes, appending one record a line to
+//!    `floors.jsonl` and `episodes.jsonl` in its run folder (flushed per record, so a killed run
+//!    resumes where it stopped). Shard K of N scores every calibration floor (each shard needs
+//!    the same calibration to form the episodes' sets) and the test floors whose position in the
+//!    sorted test split is K modulo N, with their episodes.
+//! 2. [`shard::merge`] reads one or more run folders, checks that they are the shards of one
+//!    configuration, sorts every record by key, and writes `results.json`, `curves.csv`,
+//!    `calibration.json`, `episodes.jsonl` and the figures.
+//!
+//! An unsharded run is shard 0 of 1 followed by the merge of its own folder, so a sharded batch
+//! and a single run produce byte-identical results by construction.
+
+pub mod config;
+pub mod curves;
+pub mod figures;
+pub mod records;
+pub mod results;
+pub mod runner;
+pub mod shard;
+
+use std::path::{Path, PathBuf};
+
+pub use config::ExperimentConfig;
+pub use records::{FloorKey, FloorRecord, InstructionRow};
+pub use results::{CurveRow, Results};
+pub use shard::{ShardSpec, merge};
+
+/// Why an experiment step failed.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// A configuration value is wrong.
+    #[error("configuration: {0}")]
+    Config(String),
+    /// Reading or writing a file failed.
+    #[error("{path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The cause.
+        source: std::io::Error,
+    },
+    /// A file is not in the expected format.
+    #[error("{path}: {message}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, with the line when known.
+        message: String,
+    },
+    /// Run folders that cannot go together (another configuration, missing shards).
+    #[error("{0}")]
+    Mismatch(String),
+    /// Not enough data for a step.
+    #[error("no data: {0}")]
+    NoData(String),
+    /// The dataset could not be read or generated.
+    #[error("dataset: {0}")]
+    Dataset(String),
+    /// The scorer could not be set up.
+    #[error("scorer: {0}")]
+    Scorer(String),
+    /// The conformal core refused its input.
+    #[error(transparent)]
+    Conformal(#[from] crate::conformal::ConformalError),
+    /// A figure could not be drawn.
+    #[error("figure: {0}")]
+    Figure(String),
+}
+
+impl ExperimentError {
+    /// An IO error on `path`.
+    pub fn io(path: &Path, source: std::io::Error) -> ExperimentError {
+        ExperimentError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

@@ -1,0 +1,277 @@
+//! The records a run writes as it goes, one JSON object a line, and the append-only files that
+//! hold them.
+//!
+//! - `floors.jsonl`: one [`FloorRecord`] per floor scored (calibration and test floors), with
+//!   every instruction's probabilities over the floor's rooms, or the error that stopped it.
+//! - `episodes.jsonl`: one [`crate::episode::EpisodeOutcome`] per embodied episode.
+//!
+//! Lines are appended and flushed one at a time, so a killed run leaves every finished record
+//! in place and at most one partial last line, which [`JsonlWriter::open_append`] cuts off
+//! before writing on. Readers sort records by key, so the order in which threads finished
+//! never shows in the results.
+
+use std::io::{BufRead, Write};
+use std::path::{Path, PathBuf};
+
+use scenes::FloorId;
+use serde::de::DeserializeOwned;
+use serde::{Deserialize, Serialize};
+
+use crate::describe::Setting;
+use crate::split::SplitPart;
+
+use super::ExperimentError;
+
+/// A floor id as written in records.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub struct FloorKey {
+    /// The scan id.
+    pub scan: String,
+    /// The level index.
+    pub level: usize,
+}
+
+impl From<&FloorId> for FloorKey {
+    fn from(f: &FloorId) -> Self {
+        FloorKey {
+            scan: f.scan_id.clone(),
+            level: f.level,
+        }
+    }
+}
+
+impl FloorKey {
+    /// The floor id.
+    pub fn id(&self) -> FloorId {
+        FloorId {
+            scan_id: self.scan.clone(),
+            level: self.level,
+        }
+    }
+}
+
+impl std::fmt::Display for FloorKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/level{}", self.scan, self.level)
+    }
+}
+
+/// What a multimodal-LLM baseline answered for one instruction.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LlmAnswer {
+    /// The set it named (positions on the floor); empty means an open question.
+    Set(Vec<usize>),
+    /// The call failed; the reason is kept and the instruction counts as a failure of the
+    /// baseline.
+    Failed(String),
+}
+
+/// One instruction of the simulated user on one floor, scored.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InstructionRow {
+    /// The intended room, as a position in the floor's rooms (the label of the row).
+    pub room: usize,
+    /// The setting the instruction was said at.
+    pub setting: Setting,
+    /// The instruction as said.
+    pub instruction: String,
+    /// The description the parser extracted (the instruction itself when it found none).
+    pub description: String,
+    /// The scorer's probabilities over the floor's rooms, in floor order.
+    pub probs: Vec<f32>,
+    /// Prompt Set's answer, when an LLM server is configured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub prompt_set: Option<LlmAnswer>,
+    /// Binary Set's answer (the set it leads to), when an LLM server is configured.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub binary_set: Option<LlmAnswer>,
+}
+
+impl InstructionRow {
+    /// The probabilities as f64, renormalised so that rounding in f32 never trips the
+    /// conformal core's sum check.
+    pub fn probs_f64(&self) -> Vec<f64> {
+        let p: Vec<f64> = self.probs.iter().map(|&x| f64::from(x)).collect();
+        let sum: f64 = p.iter().sum();
+        if sum > 0.0 && sum.is_finite() {
+            p.iter().map(|x| x / sum).collect()
+        } else {
+            p
+        }
+    }
+}
+
+/// One floor's scored instructions (or the reason it could not be scored).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorRecord {
+    /// The floor.
+    pub floor: FloorKey,
+    /// Its part of the split.
+    pub part: SplitPart,
+    /// The region indices of its rooms, in floor order.
+    pub regions: Vec<usize>,
+    /// The room type codes of its rooms (`b` bedroom, ...), in floor order.
+    pub labels: Vec<String>,
+    /// The scored instructions, sorted by (room, setting).
+    pub rows: Vec<InstructionRow>,
+    /// Why the floor could not be scored, when it could not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// Appends JSON lines to a file, flushing each one.
+#[derive(Debug)]
+pub struct JsonlWriter {
+    path: PathBuf,
+    file: std::fs::File,
+}
+
+impl JsonlWriter {
+    /// Opens `path` for appending, creating it if needed. A last line without its newline (the
+    /// trace of a killed run) is cut off first, so every line of the file stays whole.
+    pub fn open_append(path: &Path) -> Result<JsonlWriter, ExperimentError> {
+        if path.exists() {
+            let bytes = std::fs::read(path).map_err(|e| ExperimentError::io(path, e))?;
+            let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            if keep != bytes.len() {
+                let f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(path)
+                    .map_err(|e| ExperimentError::io(path, e))?;
+                f.set_len(keep as u64)
+                    .map_err(|e| ExperimentError::io(path, e))?;
+            }
+        }
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .append(true)
+            .open(path)
+            .map_err(|e| ExperimentError::io(path, e))?;
+        Ok(JsonlWriter {
+            path: path.to_path_buf(),
+            file,
+        })
+    }
+
+    /// Writes one record as one line and flushes it to the operating system.
+    pub fn append<T: Serialize>(&mut self, record: &T) -> Result<(), ExperimentError> {
+        let mut line = serde_json::to_vec(record).map_err(|e| ExperimentError::Format {
+            path: self.path.clone(),
+            message: e.to_string(),
+        })?;
+        line.push(b'\n');
+        // One write call per line: with O_APPEND a line is never interleaved with another.
+        self.file
+            .write_all(&line)
+            .and_then(|()| self.file.flush())
+            .map_err(|e| ExperimentError::io(&self.path, e))
+    }
+}
+
+/// Reads every whole line of a JSON-lines file (a missing file reads as empty). A partial last
+/// line without its newline is ignored: it is what a killed run leaves.
+pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ExperimentError> {
+    let file = match std::fs::File::open(path) {
+        Ok(f) => f,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
+        Err(e) => return Err(ExperimentError::io(path, e)),
+    };
+    let mut reader = std::io::BufReader::new(file);
+    let mut out = Vec::new();
+    let mut line = String::new();
+    let mut number = 0;
+    loop {
+        line.clear();
+        let n = reader
+            .read_line(&mut line)
+            .map_err(|e| ExperimentError::io(path, e))?;
+        if n == 0 || !line.ends_with('\n') {
+            break;
+        }
+        number += 1;
+        if line.trim().is_empty() {
+            continue;
+        }
+        let rec = serde_json::from_str(&line).map_err(|e| ExperimentError::Format {
+            path: path.to_path_buf(),
+            message: format!("line {number}: {e}"),
+        })?;
+        out.push(rec);
+    }
+    Ok(out)
+}
+
+/// Writes `bytes` to `path` through a temporary file in the same folder, renamed into place.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), ExperimentError> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    let tmp = dir.join(format!(".{name}.{}.partial", std::process::id()));
+    std::fs::write(&tmp, bytes).map_err(|e| ExperimentError::io(&tmp, e))?;
+    std::fs::rename(&tmp, path).map_err(|e| ExperimentError::io(path, e))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, PartialEq, Serialize, Deserialize)]
+    struct R {
+        k: u32,
+    }
+
+    #[test]
+    fn append_cuts_partial_lines_and_read_skips_them() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.jsonl");
+        let mut w = JsonlWriter::open_append(&path).unwrap();
+        w.append(&R { k: 1 }).unwrap();
+        w.append(&R { k: 2 }).unwrap();
+        drop(w);
+        // A killed run's half line.
+        let mut f = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&path)
+            .unwrap();
+        f.write_all(b"{\"k\":").unwrap();
+        drop(f);
+        assert_eq!(
+            read_jsonl::<R>(&path).unwrap(),
+            vec![R { k: 1 }, R { k: 2 }]
+        );
+        let mut w = JsonlWriter::open_append(&path).unwrap();
+        w.append(&R { k: 3 }).unwrap();
+        assert_eq!(
+            read_jsonl::<R>(&path).unwrap(),
+            vec![R { k: 1 }, R { k: 2 }, R { k: 3 }]
+        );
+        assert!(
+            read_jsonl::<R>(&dir.path().join("none.jsonl"))
+                .unwrap()
+                .is_empty()
+        );
+        std::fs::write(&path, "{\"k\":1}\nnot json\n").unwrap();
+        let err = read_jsonl::<R>(&path).unwrap_err().to_string();
+        assert!(err.contains("line 2"), "{err}");
+    }
+
+    #[test]
+    fn atomic_write_replaces() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a/b.json");
+        write_atomic(&path, b"1").unwrap();
+        write_atomic(&path, b"2").unwrap();
+        assert_eq!(std::fs::read(&path).unwrap(), b"2");
+        assert_eq!(
+            std::fs::read_dir(path.parent().unwrap()).unwrap().count(),
+            1
+        );
+    }
+}

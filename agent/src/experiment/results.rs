@@ -1,0 +1,783 @@
+//! From scored records to the paper's numbers: calibration per setting, the alpha sweep of
+//! every conformal method, every baseline, their average over the settings, and the summary of
+//! the embodied episodes.
+//!
+//! Everything here is a pure function of the records (sorted by key before use) and the
+//! configuration: the same records give byte-identical `results.json` and `curves.csv` however
+//! many threads or shards produced them.
+
+use std::collections::BTreeMap;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::baselines::{no_help, simple_set, top_k};
+use crate::conformal::{
+    Calibration, Decision, Method, PredictionSet, SetMetrics, alpha_grid, sweep,
+};
+use crate::describe::Setting;
+use crate::episode::{EpisodeOutcome, FailureReason};
+use crate::split::SplitPart;
+use crate::user::stable_hash;
+
+use super::ExperimentError;
+use super::config::ExperimentConfig;
+use super::records::{FloorRecord, LlmAnswer};
+
+/// The setting name of the mean over the settings.
+pub const AVERAGE: &str = "average";
+
+/// The baselines' names, as in `curves.csv`.
+pub const NO_HELP: &str = "no-help";
+/// Simple Set.
+pub const SIMPLE_SET: &str = "simple-set";
+/// Top-k.
+pub const TOP_K: &str = "top-k";
+/// Prompt Set.
+pub const PROMPT_SET: &str = "prompt-set";
+/// Binary Set.
+pub const BINARY_SET: &str = "binary-set";
+
+/// One row of `curves.csv`: a method's metrics in one setting at one alpha (none for methods
+/// without one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CurveRow {
+    /// The method.
+    pub method: String,
+    /// The setting, or `average`.
+    pub setting: String,
+    /// The error rate, for methods that have one.
+    pub alpha: Option<f64>,
+    /// Success rate.
+    pub success: f64,
+    /// Help rate.
+    pub help_rate: f64,
+    /// Mean set size.
+    pub avg_set_size: f64,
+    /// Mean set size over rooms on the floor.
+    pub normalized_set_size: f64,
+    /// Coverage (share of sets holding the intended room).
+    pub coverage: f64,
+}
+
+impl CurveRow {
+    fn new(method: &str, setting: &str, alpha: Option<f64>, m: &SetMetrics) -> CurveRow {
+        CurveRow {
+            method: method.into(),
+            setting: setting.into(),
+            alpha,
+            success: m.success_rate,
+            help_rate: m.help_rate,
+            avg_set_size: m.avg_set_size,
+            normalized_set_size: m.avg_normalized_set_size,
+            coverage: m.coverage(),
+        }
+    }
+}
+
+/// A method's metrics at the chosen alpha (or its only operating point).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodResult {
+    /// `ok`, or `not_run` (with `reason`) for a baseline that could not run.
+    pub status: String,
+    /// Why it did not run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reason: Option<String>,
+    /// The error rate, for methods that have one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub alpha: Option<f64>,
+    /// q_hat at alpha, for conformal methods (`None` when infinite: a full or empty set).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub qhat: Option<f64>,
+    /// Instructions evaluated.
+    pub n: usize,
+    /// Success rate.
+    pub success: f64,
+    /// Help rate.
+    pub help_rate: f64,
+    /// Mean set size.
+    pub avg_set_size: f64,
+    /// Mean normalized set size.
+    pub normalized_set_size: f64,
+    /// Coverage.
+    pub coverage: f64,
+}
+
+impl MethodResult {
+    fn ok(row: &CurveRow, n: usize, qhat: Option<f64>) -> MethodResult {
+        MethodResult {
+            status: "ok".into(),
+            reason: None,
+            alpha: row.alpha,
+            qhat,
+            n,
+            success: row.success,
+            help_rate: row.help_rate,
+            avg_set_size: row.avg_set_size,
+            normalized_set_size: row.normalized_set_size,
+            coverage: row.coverage,
+        }
+    }
+
+    fn not_run(reason: &str) -> MethodResult {
+        MethodResult {
+            status: "not_run".into(),
+            reason: Some(reason.into()),
+            alpha: None,
+            qhat: None,
+            n: 0,
+            success: f64::NAN,
+            help_rate: f64::NAN,
+            avg_set_size: f64::NAN,
+            normalized_set_size: f64::NAN,
+            coverage: f64::NAN,
+        }
+    }
+}
+
+/// The operating points the paper quotes, read off our curves (average over the settings).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Comparisons {
+    /// No Help's success.
+    pub no_help_success: f64,
+    /// Per conformal method: the best success with normalized set size at most 0.13 (the
+    /// paper's Prompt Set size, where it reports CP at 53%).
+    pub success_at_normalized_size_0_13: BTreeMap<String, f64>,
+    /// Per conformal method: the best success with help rate at most 0.15 (the paper's Prompt
+    /// Set help rate, where it reports CP at 31%).
+    pub success_at_help_rate_0_15: BTreeMap<String, f64>,
+    /// Per conformal method: the best success with the help rate of Simple Set at the chosen
+    /// alpha, and Simple Set's own success there (a calibrated against an uncalibrated set).
+    pub success_at_simple_set_help_rate: BTreeMap<String, f64>,
+}
+
+/// Sizes of the data behind the results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DataSummary {
+    /// Calibration floors scored.
+    pub calibration_floors: usize,
+    /// Test floors scored.
+    pub test_floors: usize,
+    /// Rooms on the calibration floors.
+    pub calibration_rooms: usize,
+    /// Rooms on the test floors.
+    pub test_rooms: usize,
+    /// Calibration pairs per setting.
+    pub calibration_pairs: BTreeMap<String, usize>,
+    /// Test instructions per setting.
+    pub test_instructions: BTreeMap<String, usize>,
+    /// Floors that failed, with their reasons.
+    pub failed_floors: BTreeMap<String, String>,
+}
+
+/// The summary of embodied episodes (one setting, or all).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EpisodeSummary {
+    /// Episodes.
+    pub n: usize,
+    /// Share whose agent chose the intended room.
+    pub recognition_success: f64,
+    /// Share whose chair reached the room it chose.
+    pub navigation_success: f64,
+    /// Share whose chair reached the intended room.
+    pub task_success: f64,
+    /// Share in which the agent asked.
+    pub help_rate: f64,
+    /// Mean questions per episode.
+    pub mean_questions: f64,
+    /// Mean first-set size.
+    pub mean_set_size: f64,
+    /// Mean SPL.
+    pub spl: f64,
+    /// Mean path driven, metres.
+    pub mean_path_length_m: f64,
+    /// Mean collisions.
+    pub mean_collisions: f64,
+    /// Mean simulated drive time, seconds.
+    pub mean_sim_time_s: f64,
+    /// Episodes per failure reason.
+    pub failure_reasons: BTreeMap<String, usize>,
+}
+
+/// Everything `results.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Results {
+    /// The configuration fingerprint.
+    pub config_fingerprint: String,
+    /// The experiment's seed.
+    pub seed: u64,
+    /// The error rate the per-method results are given at.
+    pub alpha: f64,
+    /// The scorer's name.
+    pub model: String,
+    /// Data sizes.
+    pub data: DataSummary,
+    /// Per setting (and `average`), per method.
+    pub settings: BTreeMap<String, BTreeMap<String, MethodResult>>,
+    /// The paper's operating points.
+    pub comparisons: Comparisons,
+    /// Embodied episodes per setting and over all (`average`); absent when none ran.
+    pub episodes: BTreeMap<String, EpisodeSummary>,
+}
+
+/// The calibration scores of every method and setting (`calibration.json`), enough to form
+/// sets at any alpha later (`swpc episode`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CalibrationFile {
+    /// The configuration fingerprint.
+    pub config_fingerprint: String,
+    /// Per setting, per method name, the non-conformity scores, ascending.
+    pub scores: BTreeMap<Setting, BTreeMap<String, Vec<f64>>>,
+}
+
+impl CalibrationFile {
+    /// The calibration of `method` in `setting`.
+    pub fn calibration(
+        &self,
+        setting: Setting,
+        method: Method,
+    ) -> Result<Calibration, ExperimentError> {
+        let scores = self
+            .scores
+            .get(&setting)
+            .and_then(|m| m.get(method.name()))
+            .ok_or_else(|| {
+                ExperimentError::Config(format!(
+                    "the calibration file has no {} scores for the {} setting",
+                    method.name(),
+                    setting.name()
+                ))
+            })?;
+        Ok(Calibration::from_scores(method, scores.clone())?)
+    }
+}
+
+/// One setting's labelled rows.
+#[derive(Debug, Default)]
+struct SettingRows {
+    probs: Vec<Vec<f64>>,
+    labels: Vec<usize>,
+    prompt: Vec<Option<LlmAnswer>>,
+    binary: Vec<Option<LlmAnswer>>,
+}
+
+fn rows_of(records: &[&FloorRecord], setting: Setting) -> SettingRows {
+    let mut out = SettingRows::default();
+    for rec in records {
+        for row in rec.rows.iter().filter(|r| r.setting == setting) {
+            out.probs.push(row.probs_f64());
+            out.labels.push(row.room);
+            out.prompt.push(row.prompt_set.clone());
+            out.binary.push(row.binary_set.clone());
+        }
+    }
+    out
+}
+
+fn rng_for(seed: u64, what: &str, method: &str, setting: Setting) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(stable_hash(&[
+        &seed.to_le_bytes(),
+        what.as_bytes(),
+        method.as_bytes(),
+        setting.name().as_bytes(),
+    ]))
+}
+
+/// Sorted, deduplicated, error-free records of one part.
+fn usable<'a>(records: &'a [FloorRecord], part: SplitPart) -> Vec<&'a FloorRecord> {
+    let mut v: Vec<&FloorRecord> = records
+        .iter()
+        .filter(|r| r.part == part && r.error.is_none())
+        .collect();
+    v.sort_by(|a, b| a.floor.cmp(&b.floor));
+    v.dedup_by(|a, b| a.floor == b.floor);
+    v
+}
+
+/// Fits every configured method on the calibration floors of every setting.
+pub fn calibrate(
+    config: &ExperimentConfig,
+    records: &[FloorRecord],
+) -> Result<CalibrationFile, ExperimentError> {
+    let cal = usable(records, SplitPart::Calibration);
+    let mut scores = BTreeMap::new();
+    let mut methods = config.conformal.parsed_methods()?;
+    let episode_method = config.conformal.method(&config.episodes.method)?;
+    if !methods.contains(&episode_method) {
+        methods.push(episode_method);
+    }
+    for &setting in &config.settings {
+        let rows = rows_of(&cal, setting);
+        if rows.probs.is_empty() {
+            return Err(ExperimentError::NoData(format!(
+                "no calibration instructions in the {} setting (every calibration floor failed?)",
+                setting.name()
+            )));
+        }
+        let mut per_method = BTreeMap::new();
+        for method in &methods {
+            let mut rng = rng_for(config.seed, "calibrate", method.name(), setting);
+            let c = Calibration::fit(*method, &rows.probs, &rows.labels, &mut rng)?;
+            per_method.insert(method.name().to_string(), c.scores().to_vec());
+        }
+        scores.insert(setting, per_method);
+    }
+    Ok(CalibrationFile {
+        config_fingerprint: config.fingerprint(),
+        scores,
+    })
+}
+
+fn llm_decision(answer: &Option<LlmAnswer>, k: usize) -> Option<Decision> {
+    match answer.as_ref()? {
+        LlmAnswer::Set(rooms) => Some(
+            PredictionSet::new(rooms.clone(), k)
+                .map(|s| s.decision())
+                .unwrap_or(Decision::AskOpen),
+        ),
+        // A failed call names no room: it is counted as an open question (help, no success).
+        LlmAnswer::Failed(_) => Some(Decision::AskOpen),
+    }
+}
+
+fn finite(x: f64) -> Option<f64> {
+    x.is_finite().then_some(x)
+}
+
+/// The curves and per-method results of the test floors.
+pub fn evaluate(
+    config: &ExperimentConfig,
+    calibration: &CalibrationFile,
+    records: &[FloorRecord],
+    episodes: &[EpisodeOutcome],
+    model: &str,
+) -> Result<(Results, Vec<CurveRow>), ExperimentError> {
+    let test = usable(records, SplitPart::Test);
+    let cal = usable(records, SplitPart::Calibration);
+    let alphas = alpha_grid(config.conformal.alpha_step)?;
+    let alpha = config.episodes.alpha;
+    let methods = config.conformal.parsed_methods()?;
+    let mut curves: Vec<CurveRow> = Vec::new();
+    let mut settings: BTreeMap<String, BTreeMap<String, MethodResult>> = BTreeMap::new();
+    let mut data = DataSummary {
+        calibration_floors: cal.len(),
+        test_floors: test.len(),
+        calibration_rooms: cal.iter().map(|r| r.regions.len()).sum(),
+        test_rooms: test.iter().map(|r| r.regions.len()).sum(),
+        calibration_pairs: BTreeMap::new(),
+        test_instructions: BTreeMap::new(),
+        failed_floors: records
+            .iter()
+            .filter_map(|r| r.error.as_ref().map(|e| (r.floor.to_string(), e.clone())))
+            .collect(),
+    };
+    for &setting in &config.settings {
+        let name = setting.name();
+        let rows = rows_of(&test, setting);
+        if rows.probs.is_empty() {
+            return Err(ExperimentError::NoData(format!(
+                "no test instructions in the {name} setting (every test floor failed?)"
+            )));
+        }
+        let n = rows.probs.len();
+        data.test_instructions.insert(name.into(), n);
+        let ks: Vec<usize> = rows.probs.iter().map(Vec::len).collect();
+        let mut per_method = BTreeMap::new();
+        for method in &methods {
+            let c = calibration.calibration(setting, *method)?;
+            data.calibration_pairs.insert(name.into(), c.n());
+            let mut rng = rng_for(config.seed, "sweep", method.name(), setting);
+            let points = sweep(&c, &rows.probs, &rows.labels, &alphas, &mut rng)?;
+            for p in &points {
+                curves.push(CurveRow::new(
+                    method.name(),
+                    name,
+                    Some(p.alpha),
+                    &p.metrics,
+                ));
+            }
+            let mut rng = rng_for(config.seed, "sweep", method.name(), setting);
+            let at = sweep(&c, &rows.probs, &rows.labels, &[alpha], &mut rng)?;
+            let p = &at[0];
+            let row = CurveRow::new(method.name(), name, Some(alpha), &p.metrics);
+            per_method.insert(
+                method.name().to_string(),
+                MethodResult::ok(&row, n, finite(p.quantile.qhat)),
+            );
+        }
+        // Simple Set over the same grid.
+        for &a in &alphas {
+            let sets = rows
+                .probs
+                .iter()
+                .map(|p| simple_set(p, a))
+                .collect::<Result<Vec<_>, _>>()?;
+            let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+            curves.push(CurveRow::new(SIMPLE_SET, name, Some(a), &m));
+        }
+        let sets = rows
+            .probs
+            .iter()
+            .map(|p| simple_set(p, alpha))
+            .collect::<Result<Vec<_>, _>>()?;
+        let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+        let row = CurveRow::new(SIMPLE_SET, name, Some(alpha), &m);
+        per_method.insert(SIMPLE_SET.into(), MethodResult::ok(&row, n, None));
+        // No Help and top-k: one operating point each.
+        let decisions = rows
+            .probs
+            .iter()
+            .map(|p| no_help(p))
+            .collect::<Result<Vec<_>, _>>()?;
+        let m = SetMetrics::from_decisions(&decisions, &rows.labels, &ks)?;
+        let row = CurveRow::new(NO_HELP, name, None, &m);
+        per_method.insert(NO_HELP.into(), MethodResult::ok(&row, n, None));
+        curves.push(row);
+        let sets = rows
+            .probs
+            .iter()
+            .map(|p| top_k(p, config.baselines.top_k))
+            .collect::<Result<Vec<_>, _>>()?;
+        let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+        let row = CurveRow::new(TOP_K, name, None, &m);
+        per_method.insert(TOP_K.into(), MethodResult::ok(&row, n, None));
+        curves.push(row);
+        // The LLM baselines, when their answers were collected.
+        for (method, answers) in [(PROMPT_SET, &rows.prompt), (BINARY_SET, &rows.binary)] {
+            let decisions: Option<Vec<Decision>> = answers
+                .iter()
+                .zip(&ks)
+                .map(|(a, &k)| llm_decision(a, k))
+                .collect();
+            match decisions {
+                Some(d) => {
+                    let m = SetMetrics::from_decisions(&d, &rows.labels, &ks)?;
+                    let row = CurveRow::new(method, name, None, &m);
+                    per_method.insert(method.into(), MethodResult::ok(&row, n, None));
+                    curves.push(row);
+                }
+                None => {
+                    per_method.insert(
+                        method.into(),
+                        MethodResult::not_run(
+                            "no LLM server configured (baselines.llm_base_url is empty)",
+                        ),
+                    );
+                }
+            }
+        }
+        settings.insert(name.into(), per_method);
+    }
+    let averaged = average_curves(&curves, config.settings.len());
+    curves.extend(averaged);
+    settings.insert(AVERAGE.into(), average_results(&settings));
+    let comparisons = comparisons(&curves, &methods, alpha);
+    let results = Results {
+        config_fingerprint: config.fingerprint(),
+        seed: config.seed,
+        alpha,
+        model: model.to_string(),
+        data,
+        settings,
+        comparisons,
+        episodes: summarize_episodes(episodes),
+    };
+    Ok((results, curves))
+}
+
+/// The mean over settings of every (method, alpha) that every setting has, in the order the
+/// rows first appear.
+fn average_curves(curves: &[CurveRow], settings: usize) -> Vec<CurveRow> {
+    let mut groups: Vec<((String, Option<u64>), Vec<&CurveRow>)> = Vec::new();
+    let mut index: BTreeMap<(String, Option<u64>), usize> = BTreeMap::new();
+    for row in curves {
+        let key = (row.method.clone(), row.alpha.map(f64::to_bits));
+        match index.get(&key) {
+            Some(&i) => groups[i].1.push(row),
+            None => {
+                index.insert(key.clone(), groups.len());
+                groups.push((key, vec![row]));
+            }
+        }
+    }
+    groups
+        .into_iter()
+        .filter(|(_, rows)| rows.len() == settings)
+        .map(|((method, _), rows)| {
+            let n = rows.len() as f64;
+            let mean = |f: fn(&CurveRow) -> f64| rows.iter().map(|r| f(r)).sum::<f64>() / n;
+            CurveRow {
+                method,
+                setting: AVERAGE.into(),
+                alpha: rows[0].alpha,
+                success: mean(|r| r.success),
+                help_rate: mean(|r| r.help_rate),
+                avg_set_size: mean(|r| r.avg_set_size),
+                normalized_set_size: mean(|r| r.normalized_set_size),
+                coverage: mean(|r| r.coverage),
+            }
+        })
+        .collect()
+}
+
+fn average_results(
+    settings: &BTreeMap<String, BTreeMap<String, MethodResult>>,
+) -> BTreeMap<String, MethodResult> {
+    let mut out = BTreeMap::new();
+    let Some(first) = settings.values().next() else {
+        return out;
+    };
+    for (method, r0) in first {
+        let all: Vec<&MethodResult> = settings.values().filter_map(|s| s.get(method)).collect();
+        if all.iter().any(|r| r.status != "ok") || all.len() != settings.len() {
+            out.insert(method.clone(), r0.clone());
+            continue;
+        }
+        let k = all.len() as f64;
+        let mean = |f: fn(&MethodResult) -> f64| all.iter().map(|r| f(r)).sum::<f64>() / k;
+        out.insert(
+            method.clone(),
+            MethodResult {
+                status: "ok".into(),
+                reason: None,
+                alpha: r0.alpha,
+                qhat: None,
+                n: all.iter().map(|r| r.n).sum(),
+                success: mean(|r| r.success),
+                help_rate: mean(|r| r.help_rate),
+                avg_set_size: mean(|r| r.avg_set_size),
+                normalized_set_size: mean(|r| r.normalized_set_size),
+                coverage: mean(|r| r.coverage),
+            },
+        );
+    }
+    out
+}
+
+/// The best success among a method's average-curve points that satisfy `ok` (0 when none do).
+pub fn best_success(curves: &[CurveRow], method: &str, ok: impl Fn(&CurveRow) -> bool) -> f64 {
+    curves
+        .iter()
+        .filter(|r| r.setting == AVERAGE && r.method == method && ok(r))
+        .map(|r| r.success)
+        .fold(0.0, f64::max)
+}
+
+fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Comparisons {
+    let avg = |method: &str| {
+        curves.iter().find(|r| {
+            r.setting == AVERAGE && r.method == method && r.alpha.is_none_or(|a| a == alpha)
+        })
+    };
+    let no_help_success = avg(NO_HELP).map_or(f64::NAN, |r| r.success);
+    let simple_help = curves
+        .iter()
+        .find(|r| r.setting == AVERAGE && r.method == SIMPLE_SET && r.alpha == Some(alpha))
+        .map(|r| (r.help_rate, r.success));
+    let mut c = Comparisons {
+        no_help_success,
+        success_at_normalized_size_0_13: BTreeMap::new(),
+        success_at_help_rate_0_15: BTreeMap::new(),
+        success_at_simple_set_help_rate: BTreeMap::new(),
+    };
+    for m in methods {
+        let name = m.name();
+        c.success_at_normalized_size_0_13.insert(
+            name.into(),
+            best_success(curves, name, |r| r.normalized_set_size <= 0.13),
+        );
+        c.success_at_help_rate_0_15.insert(
+            name.into(),
+            best_success(curves, name, |r| r.help_rate <= 0.15),
+        );
+        if let Some((h, _)) = simple_help {
+            c.success_at_simple_set_help_rate.insert(
+                name.into(),
+                best_success(curves, name, |r| r.help_rate <= h),
+            );
+        }
+    }
+    if let Some((_, s)) = simple_help {
+        c.success_at_simple_set_help_rate
+            .insert(SIMPLE_SET.into(), s);
+    }
+    c
+}
+
+fn summary_of(eps: &[&EpisodeOutcome]) -> EpisodeSummary {
+    let n = eps.len();
+    let nf = n.max(1) as f64;
+    let share = |f: fn(&EpisodeOutcome) -> bool| eps.iter().filter(|e| f(e)).count() as f64 / nf;
+    let mean = |f: fn(&EpisodeOutcome) -> f64| eps.iter().map(|e| f(e)).sum::<f64>() / nf;
+    let mut failure_reasons = BTreeMap::new();
+    for e in eps {
+        *failure_reasons
+            .entry(e.failure_reason.name().to_string())
+            .or_insert(0) += 1;
+    }
+    EpisodeSummary {
+        n,
+        recognition_success: share(|e| e.recognition_success),
+        navigation_success: share(|e| e.navigation_success),
+        task_success: share(|e| e.task_success),
+        help_rate: share(|e| e.asked_help),
+        mean_questions: mean(|e| e.questions as f64),
+        mean_set_size: mean(|e| e.set_size as f64),
+        spl: mean(|e| e.spl),
+        mean_path_length_m: mean(|e| e.path_length_m),
+        mean_collisions: mean(|e| e.collisions as f64),
+        mean_sim_time_s: mean(|e| e.sim_time_s),
+        failure_reasons,
+    }
+}
+
+/// Episode summaries per setting and over all of them (`average`), from episodes sorted by key.
+pub fn summarize_episodes(episodes: &[EpisodeOutcome]) -> BTreeMap<String, EpisodeSummary> {
+    let mut sorted: Vec<&EpisodeOutcome> = episodes.iter().collect();
+    sorted.sort_by_key(|e| e.key());
+    sorted.dedup_by_key(|e| e.key());
+    let mut out = BTreeMap::new();
+    if sorted.is_empty() {
+        return out;
+    }
+    for setting in Setting::ALL {
+        let eps: Vec<&EpisodeOutcome> = sorted
+            .iter()
+            .copied()
+            .filter(|e| e.setting == setting)
+            .collect();
+        if !eps.is_empty() {
+            out.insert(setting.name().to_string(), summary_of(&eps));
+        }
+    }
+    out.insert(AVERAGE.into(), summary_of(&sorted));
+    out
+}
+
+/// Whether an episode's failure is one of navigation (the drive, not the decision).
+pub fn is_navigation_failure(reason: FailureReason) -> bool {
+    matches!(
+        reason,
+        FailureReason::NoPath | FailureReason::CollisionStop | FailureReason::Timeout
+    )
+}
+
+fn pct(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:5.1}%", 100.0 * x)
+    } else {
+        "    -".into()
+    }
+}
+
+fn num(x: f64) -> String {
+    if x.is_finite() {
+        format!("{x:6.2}")
+    } else {
+        "     -".into()
+    }
+}
+
+/// The table `swpc experiment` prints: every method at the chosen alpha (average over the
+/// settings), the paper's operating points, and the embodied episodes.
+pub fn summary_table(r: &Results) -> String {
+    let mut s = String::new();
+    s.push_str(&format!(
+        "SwPC experiment: {} test floors ({} rooms), {} calibration floors ({} rooms), model {}\n",
+        r.data.test_floors,
+        r.data.test_rooms,
+        r.data.calibration_floors,
+        r.data.calibration_rooms,
+        r.model
+    ));
+    s.push_str(&format!(
+        "\nAverage over settings, alpha = {} for methods that have one:\n",
+        r.alpha
+    ));
+    s.push_str("method        success  help    set size  norm size  coverage\n");
+    if let Some(avg) = r.settings.get(AVERAGE) {
+        for (name, m) in avg {
+            if m.status != "ok" {
+                s.push_str(&format!(
+                    "{name:<12}  not run: {}\n",
+                    m.reason.as_deref().unwrap_or("")
+                ));
+                continue;
+            }
+            s.push_str(&format!(
+                "{name:<12}  {}  {}  {}    {}     {}\n",
+                pct(m.success),
+                pct(m.help_rate),
+                num(m.avg_set_size),
+                num(m.normalized_set_size),
+                pct(m.coverage)
+            ));
+        }
+    }
+    s.push_str("\nPer setting (success / help):\n");
+    for (setting, methods) in r.settings.iter().filter(|(k, _)| k.as_str() != AVERAGE) {
+        let parts: Vec<String> = methods
+            .iter()
+            .filter(|(_, m)| m.status == "ok")
+            .map(|(name, m)| {
+                format!(
+                    "{name} {} / {}",
+                    pct(m.success).trim(),
+                    pct(m.help_rate).trim()
+                )
+            })
+            .collect();
+        s.push_str(&format!("  {setting:<10} {}\n", parts.join(", ")));
+    }
+    let c = &r.comparisons;
+    s.push_str("\nThe paper's operating points (paper: No Help ~12%; CP 53% at normalized size 0.13, 31% at 15% help):\n");
+    s.push_str(&format!(
+        "  No Help success: {}\n",
+        pct(c.no_help_success).trim()
+    ));
+    for (m, v) in &c.success_at_normalized_size_0_13 {
+        let h = c
+            .success_at_help_rate_0_15
+            .get(m)
+            .copied()
+            .unwrap_or(f64::NAN);
+        s.push_str(&format!(
+            "  {m:<10} success at normalized size <= 0.13: {}; at help rate <= 15%: {}\n",
+            pct(*v).trim(),
+            pct(h).trim()
+        ));
+    }
+    if let Some(ep) = r.episodes.get(AVERAGE) {
+        s.push_str(&format!(
+            "\nEmbodied episodes ({}): recognition {}, navigation {}, task {}, help {}, \
+             questions {:.2}, SPL {:.3}, path {:.1} m, collisions {:.2}, sim time {:.1} s\n",
+            ep.n,
+            pct(ep.recognition_success).trim(),
+            pct(ep.navigation_success).trim(),
+            pct(ep.task_success).trim(),
+            pct(ep.help_rate).trim(),
+            ep.mean_questions,
+            ep.spl,
+            ep.mean_path_length_m,
+            ep.mean_collisions,
+            ep.mean_sim_time_s
+        ));
+        let reasons: Vec<String> = ep
+            .failure_reasons
+            .iter()
+            .map(|(k, v)| format!("{k} {v}"))
+            .collect();
+        s.push_str(&format!("  outcomes: {}\n", reasons.join(", ")));
+    }
+    if !r.data.failed_floors.is_empty() {
+        s.push_str(&format!(
+            "\n{} floor(s) failed:\n",
+            r.data.failed_floors.len()
+        ));
+        for (f, e) in &r.data.failed_floors {
+            s.push_str(&format!("  {f}: {e}\n"));
+        }
+    }
+    s
+}

@@ -1,0 +1,652 @@
+//! Runs one shard of the experiment: the dataset, the split, scored instructions on the
+//! calibration and test floors, calibration, and the embodied episodes of the test floors.
+//!
+//! Work is parallel over floors (rayon) and every record is written as soon as it is complete;
+//! each record depends only on its key, the configuration and the seed, never on the thread that
+//! made it. A floor that fails to load and an episode that errors are recorded with the reason,
+//! and the batch goes on.
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+use rand::SeedableRng;
+use rand::seq::SliceRandom;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use scenes::{Dataset, FloorId};
+use serde::{Deserialize, Serialize};
+use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+
+use crate::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
+use crate::conformal::{Decision, Predictor};
+use crate::describe::Setting;
+use crate::episode::{
+    DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule, failed_outcome,
+    grid_config, run_episode,
+};
+use crate::instruct::{InstructionParser, RuleParser};
+use crate::record::{EpisodeSink, NullSink, SinkError};
+use crate::scorer::Scorer;
+use crate::split::{SplitPart, split_floors};
+use crate::user::{SimulatedUser, stable_hash};
+
+use super::ExperimentError;
+use super::config::ExperimentConfig;
+use super::records::{FloorKey, FloorRecord, InstructionRow, JsonlWriter, LlmAnswer, read_jsonl};
+use super::results::{CalibrationFile, calibrate};
+use super::shard::{RunManifest, ShardSpec, files, read_manifest, write_json};
+
+/// A progress bar of one step.
+pub trait ProgressBar: Send + Sync {
+    /// One more item done.
+    fn inc(&self);
+    /// The step is over.
+    fn finish(&self);
+}
+
+/// Makes progress bars (the binary draws them on a terminal; a library caller may ignore them).
+pub trait Progress: Sync {
+    /// A bar for `step` with `total` items.
+    fn bar(&self, step: &str, total: u64) -> Box<dyn ProgressBar>;
+    /// A line of news ("generating 90 houses").
+    fn note(&self, text: &str);
+}
+
+/// Progress that shows nothing.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct NoProgress;
+
+struct NoBar;
+
+impl ProgressBar for NoBar {
+    fn inc(&self) {}
+    fn finish(&self) {}
+}
+
+impl Progress for NoProgress {
+    fn bar(&self, _step: &str, _total: u64) -> Box<dyn ProgressBar> {
+        Box::new(NoBar)
+    }
+    fn note(&self, _text: &str) {}
+}
+
+/// Opens the recorders of one episode from a path without extension (`.rrd` and `.mcap` are
+/// added by the opener).
+pub type SinkOpener = dyn Fn(&Path) -> Result<Box<dyn EpisodeSink>, SinkError> + Sync;
+
+/// What a shard run needs from its caller.
+pub struct RunEnv<'a> {
+    /// The scorer.
+    pub scorer: &'a (dyn Scorer + Sync),
+    /// Progress bars.
+    pub progress: &'a dyn Progress,
+    /// Opens recorders for the recorded episodes; `None` records nothing.
+    pub sinks: Option<&'a SinkOpener>,
+}
+
+impl std::fmt::Debug for RunEnv<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RunEnv")
+            .field("scorer", &self.scorer.name())
+            .finish_non_exhaustive()
+    }
+}
+
+/// How to run a shard.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// The run folder.
+    pub out: PathBuf,
+    /// Which shard.
+    pub shard: ShardSpec,
+    /// Whether to continue the records already in `out` (the configuration must match) instead
+    /// of starting afresh.
+    pub resume: bool,
+}
+
+/// What a shard run did.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ShardReport {
+    /// Floors scored in this call (calibration, test).
+    pub floors_scored: (usize, usize),
+    /// Floors that failed in this call.
+    pub floors_failed: usize,
+    /// Episodes run in this call.
+    pub episodes_run: usize,
+    /// Episodes found done already (resume).
+    pub episodes_skipped: usize,
+}
+
+/// The manifest of a generated dataset, `swpc-dataset.json` in its folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DatasetManifest {
+    /// Houses generated.
+    pub houses: usize,
+    /// The generator's seed.
+    pub seed: u64,
+    /// The generator's configuration, as JSON.
+    pub synth: serde_json::Value,
+}
+
+/// The manifest's file name.
+pub const DATASET_MANIFEST: &str = "swpc-dataset.json";
+const GENERATING_MARK: &str = ".swpc-generating";
+
+/// Makes sure the dataset of `config` exists: reuses a generated one whose manifest matches,
+/// and otherwise (re)generates it. A folder of scans without the manifest is used as it is
+/// when `data.generate` is false, and refused when it is true (it may be real data).
+pub fn ensure_dataset(
+    config: &ExperimentConfig,
+    progress: &dyn Progress,
+) -> Result<Dataset, ExperimentError> {
+    let dir = &config.data.dir;
+    let data_err =
+        |e: &dyn std::fmt::Display| ExperimentError::Dataset(format!("{}: {e}", dir.display()));
+    if !config.data.generate {
+        return Dataset::open(dir).map_err(|e| data_err(&e));
+    }
+    let synth = scenes::synth::SynthConfig::default();
+    let want = DatasetManifest {
+        houses: config.data.houses,
+        seed: config.data.seed,
+        synth: serde_json::to_value(&synth).map_err(|e| data_err(&e))?,
+    };
+    let manifest_path = dir.join(DATASET_MANIFEST);
+    if let Ok(text) = std::fs::read_to_string(&manifest_path)
+        && let Ok(have) = serde_json::from_str::<DatasetManifest>(&text)
+        && have == want
+        && !dir.join(GENERATING_MARK).exists()
+    {
+        return Dataset::open(dir).map_err(|e| data_err(&e));
+    }
+    let ours = manifest_path.exists() || dir.join(GENERATING_MARK).exists();
+    let non_empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
+    if non_empty && !ours {
+        return Err(ExperimentError::Dataset(format!(
+            "{} holds files that swpc did not generate; to use them as they are, set \
+             data.generate = false (or pass --data {0} --no-generate), or choose another data.dir",
+            dir.display()
+        )));
+    }
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+    }
+    std::fs::create_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
+    let mark = dir.join(GENERATING_MARK);
+    std::fs::write(&mark, b"").map_err(|e| ExperimentError::io(&mark, e))?;
+    progress.note(&format!(
+        "generating {} synthetic houses (seed {}) into {}",
+        config.data.houses,
+        config.data.seed,
+        dir.display()
+    ));
+    scenes::synth::generate_dataset(dir, config.data.houses, config.data.seed, &synth)
+        .map_err(|e| data_err(&e))?;
+    write_json(&manifest_path, &want)?;
+    std::fs::remove_file(&mark).map_err(|e| ExperimentError::io(&mark, e))?;
+    Dataset::open(dir).map_err(|e| data_err(&e))
+}
+
+/// The view configuration of the scorer's room views.
+pub fn view_config(config: &ExperimentConfig) -> ViewConfig {
+    ViewConfig {
+        size_px: config.model.view_px,
+        ..ViewConfig::default()
+    }
+}
+
+/// The episodes' configuration from the experiment's.
+pub fn episode_config(config: &ExperimentConfig) -> EpisodeConfig {
+    EpisodeConfig {
+        seed: config.seed,
+        user: config.user.clone(),
+        dialogue: config.dialogue.clone(),
+        drive: true,
+        max_sim_time_s: config.episodes.max_sim_time_s,
+        urdf: config.episodes.urdf.clone(),
+        ..EpisodeConfig::default()
+    }
+}
+
+/// Scores every (room, setting) instruction of a floor.
+fn score_floor(
+    config: &ExperimentConfig,
+    scene: &FloorScene,
+    part: SplitPart,
+    scorer: &dyn Scorer,
+    llm: Option<&LlmBaselines>,
+) -> Result<FloorRecord, String> {
+    let parser = RuleParser;
+    let mut rows = Vec::new();
+    for room in 0..scene.rooms() {
+        for &setting in &config.settings {
+            let mut user = SimulatedUser::seeded(
+                &scene.facts,
+                room,
+                setting,
+                &config.user,
+                config.seed,
+                &scene.id,
+            );
+            let instruction = user.instruction();
+            let description = parser
+                .room_description(&instruction)
+                .unwrap_or_else(|_| instruction.clone());
+            rows.push(InstructionRow {
+                room,
+                setting,
+                instruction,
+                description,
+                probs: Vec::new(),
+                prompt_set: None,
+                binary_set: None,
+            });
+        }
+    }
+    let texts: Vec<&str> = rows.iter().map(|r| r.description.as_str()).collect();
+    let probs = scorer
+        .score_batch(&scene.views, &texts)
+        .map_err(|e| format!("scoring: {e}"))?;
+    if probs.len() != rows.len() {
+        return Err(format!(
+            "scoring: the scorer returned {} rows for {} descriptions",
+            probs.len(),
+            rows.len()
+        ));
+    }
+    for (row, p) in rows.iter_mut().zip(probs) {
+        if p.len() != scene.rooms() {
+            return Err(format!(
+                "scoring: a row has {} probabilities for {} rooms",
+                p.len(),
+                scene.rooms()
+            ));
+        }
+        row.probs = p;
+    }
+    if let Some(llm) = llm.filter(|l| l.is_configured() && part == SplitPart::Test) {
+        let candidates = llm_candidates(scene)?;
+        for row in &mut rows {
+            row.prompt_set = Some(llm_answer(llm.prompt_set(&row.instruction, &candidates)));
+            let top = crate::baselines::top_room(&row.probs_f64()).unwrap_or(0);
+            row.binary_set = Some(llm_answer(llm.binary_set(
+                &row.instruction,
+                &candidates,
+                top,
+            )));
+        }
+    }
+    rows.sort_by(|a, b| (a.room, a.setting).cmp(&(b.room, b.setting)));
+    Ok(FloorRecord {
+        floor: FloorKey::from(&scene.id),
+        part,
+        regions: scene.floor.regions.iter().map(|r| r.index).collect(),
+        labels: scene
+            .floor
+            .regions
+            .iter()
+            .map(|r| r.label.code().to_string())
+            .collect(),
+        rows,
+        error: None,
+    })
+}
+
+fn llm_candidates(scene: &FloorScene) -> Result<Vec<Candidate>, String> {
+    scene
+        .views
+        .rooms
+        .iter()
+        .map(|v| {
+            sim::RgbImage {
+                width: v.image.width,
+                height: v.image.height,
+                pixels: v.image.pixels.clone(),
+            }
+            .to_png()
+            .map(|png| Candidate {
+                image_png: Some(png),
+                caption: None,
+            })
+            .map_err(|e| format!("encoding a view for the LLM: {e}"))
+        })
+        .collect()
+}
+
+fn llm_answer(r: Result<LlmOutcome, crate::baselines::llm::LlmError>) -> LlmAnswer {
+    match r {
+        Ok(LlmOutcome::Decided { decision, .. }) => LlmAnswer::Set(match decision {
+            Decision::Single(r) => vec![r],
+            Decision::Ask(rooms) => rooms,
+            Decision::AskOpen => Vec::new(),
+        }),
+        Ok(LlmOutcome::NotRun { reason }) => LlmAnswer::Failed(reason),
+        Err(e) => LlmAnswer::Failed(e.to_string()),
+    }
+}
+
+fn failed_record(id: &FloorId, part: SplitPart, error: String) -> FloorRecord {
+    FloorRecord {
+        floor: FloorKey::from(id),
+        part,
+        regions: Vec::new(),
+        labels: Vec::new(),
+        rows: Vec::new(),
+        error: Some(error),
+    }
+}
+
+/// The episodes of a test floor: `per_floor` (room, setting) pairs drawn by a shuffle seeded
+/// from the seed and the floor (every pair when `per_floor` is 0), sorted.
+pub fn episode_keys(config: &ExperimentConfig, record: &FloorRecord) -> Vec<EpisodeKey> {
+    let mut pairs: Vec<EpisodeKey> = record
+        .regions
+        .iter()
+        .flat_map(|&region| {
+            config.settings.iter().map(move |&setting| EpisodeKey {
+                scan: record.floor.scan.clone(),
+                level: record.floor.level,
+                target: region,
+                setting,
+            })
+        })
+        .collect();
+    pairs.sort();
+    let n = config.episodes.per_floor;
+    if n > 0 && n < pairs.len() {
+        let mut rng = ChaCha8Rng::seed_from_u64(stable_hash(&[
+            b"episodes",
+            &config.seed.to_le_bytes(),
+            record.floor.scan.as_bytes(),
+            &(record.floor.level as u64).to_le_bytes(),
+        ]));
+        pairs.shuffle(&mut rng);
+        pairs.truncate(n);
+        pairs.sort();
+    }
+    pairs
+}
+
+/// The predictors of the episodes, one per setting.
+fn episode_predictors(
+    config: &ExperimentConfig,
+    calibration: &CalibrationFile,
+) -> Result<Vec<(Setting, Predictor)>, ExperimentError> {
+    let method = config.conformal.method(&config.episodes.method)?;
+    config
+        .settings
+        .iter()
+        .map(|&s| {
+            let c = calibration.calibration(s, method)?;
+            Ok((s, c.predictor(config.episodes.alpha)?))
+        })
+        .collect()
+}
+
+/// Runs the shard `options.shard` of the experiment into `options.out`.
+///
+/// # Errors
+///
+/// Configuration, dataset, IO and calibration errors. A floor or an episode that fails is
+/// recorded, not returned.
+pub fn run_shard(
+    config: &ExperimentConfig,
+    options: &RunOptions,
+    env: &RunEnv<'_>,
+) -> Result<ShardReport, ExperimentError> {
+    config.validate()?;
+    let out = &options.out;
+    std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
+    let dataset = ensure_dataset(config, env.progress)?;
+    let floors = dataset
+        .floors()
+        .map_err(|e| ExperimentError::Dataset(e.to_string()))?;
+    let split = split_floors(&floors, &config.split);
+    let manifest = RunManifest {
+        config_fingerprint: config.fingerprint(),
+        config: config.to_toml(),
+        shard: options.shard,
+        model: env.scorer.name().to_string(),
+        test_floors: split.test.iter().map(|f| f.to_string()).collect(),
+    };
+    let run_path = out.join(files::RUN);
+    if options.resume && run_path.exists() {
+        let have = read_manifest(out)?;
+        if have.config_fingerprint != manifest.config_fingerprint || have.shard != manifest.shard {
+            return Err(ExperimentError::Mismatch(format!(
+                "{} holds shard {} of configuration {}, not shard {} of {}: resume with the \
+                 same configuration and shard, or start afresh without --resume",
+                out.display(),
+                have.shard,
+                have.config_fingerprint,
+                manifest.shard,
+                manifest.config_fingerprint
+            )));
+        }
+    } else {
+        for name in [
+            files::FLOORS,
+            files::EPISODES,
+            files::RESULTS,
+            files::CURVES,
+        ] {
+            let p = out.join(name);
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(|e| ExperimentError::io(&p, e))?;
+            }
+        }
+    }
+    write_json(&run_path, &manifest)?;
+
+    let llm = if config.baselines.llm_base_url.is_empty() {
+        None
+    } else {
+        let c = LlmConfig {
+            base_url: Some(config.baselines.llm_base_url.clone()),
+            model: config.baselines.llm_model.clone(),
+            timeout_secs: config.baselines.llm_timeout_s,
+            ..LlmConfig::default()
+        };
+        Some(LlmBaselines::from_config(&c).map_err(|e| ExperimentError::Config(e.to_string()))?)
+    };
+
+    let floors_path = out.join(files::FLOORS);
+    let done: BTreeSet<(SplitPart, FloorKey)> = read_jsonl::<FloorRecord>(&floors_path)?
+        .into_iter()
+        .map(|r| (r.part, r.floor))
+        .collect();
+    let writer = Mutex::new(JsonlWriter::open_append(&floors_path)?);
+    let view = view_config(config);
+    let mut report = ShardReport::default();
+
+    // 1. Every calibration floor (each shard needs the whole calibration).
+    let todo: Vec<&FloorId> = split
+        .calibration
+        .iter()
+        .filter(|f| !done.contains(&(SplitPart::Calibration, FloorKey::from(*f))))
+        .collect();
+    let bar = env.progress.bar("calibration floors", todo.len() as u64);
+    let results: Vec<Result<bool, ExperimentError>> = todo
+        .par_iter()
+        .map(|id| {
+            let rec = FloorScene::load(&dataset, id, &view)
+                .map_err(|e| e.to_string())
+                .and_then(|scene| {
+                    score_floor(config, &scene, SplitPart::Calibration, env.scorer, None)
+                })
+                .unwrap_or_else(|e| failed_record(id, SplitPart::Calibration, e));
+            let failed = rec.error.is_some();
+            lock(&writer)?.append(&rec)?;
+            bar.inc();
+            Ok(failed)
+        })
+        .collect();
+    bar.finish();
+    for r in results {
+        report.floors_failed += usize::from(r?);
+        report.floors_scored.0 += 1;
+    }
+    let records: Vec<FloorRecord> = read_jsonl(&floors_path)?;
+    let calibration = calibrate(config, &records)?;
+    let predictors = episode_predictors(config, &calibration)?;
+
+    // 2. This shard's test floors, scored, with their episodes.
+    let episodes_path = out.join(files::EPISODES);
+    let episodes_done: BTreeSet<EpisodeKey> = read_jsonl::<EpisodeOutcome>(&episodes_path)?
+        .iter()
+        .map(EpisodeOutcome::key)
+        .collect();
+    let ep_writer = Mutex::new(JsonlWriter::open_append(&episodes_path)?);
+    let test_done: std::collections::BTreeMap<FloorKey, FloorRecord> = records
+        .into_iter()
+        .filter(|r| r.part == SplitPart::Test)
+        .map(|r| (r.floor.clone(), r))
+        .collect();
+    let owned: Vec<(usize, &FloorId)> = split
+        .test
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| options.shard.owns(*i))
+        .collect();
+    let recorded: BTreeSet<FloorKey> = split
+        .test
+        .iter()
+        .take(config.episodes.record)
+        .map(FloorKey::from)
+        .collect();
+    let chair = if config.episodes.enabled {
+        let ep = episode_config(config);
+        Some(
+            WheelchairModel::from_file(&ep.urdf, &WheelchairConfig::default()).map_err(|e| {
+                ExperimentError::Config(format!("the wheelchair {}: {e}", ep.urdf.display()))
+            })?,
+        )
+    } else {
+        None
+    };
+    let world_config = WorldConfig::default();
+    let bar = env
+        .progress
+        .bar("test floors and episodes", owned.len() as u64);
+    let results: Vec<Result<(bool, bool, usize, usize), ExperimentError>> = owned
+        .par_iter()
+        .map(|(_, id)| {
+            let key = FloorKey::from(*id);
+            let had = test_done.get(&key);
+            let keys: Vec<EpisodeKey> = match (had, chair.as_ref()) {
+                (Some(rec), Some(_)) if rec.error.is_none() => episode_keys(config, rec)
+                    .into_iter()
+                    .filter(|k| !episodes_done.contains(k))
+                    .collect(),
+                _ => Vec::new(),
+            };
+            if had.is_some() && keys.is_empty() {
+                bar.inc();
+                return Ok((false, false, 0, 0));
+            }
+            let scene = FloorScene::load(&dataset, id, &view);
+            let mut scored = false;
+            let mut failed = false;
+            let record = match had {
+                Some(rec) => rec.clone(),
+                None => {
+                    scored = true;
+                    let rec = scene
+                        .as_ref()
+                        .map_err(|e| e.to_string())
+                        .and_then(|s| {
+                            score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref())
+                        })
+                        .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
+                    failed = rec.error.is_some();
+                    lock(&writer)?.append(&rec)?;
+                    rec
+                }
+            };
+            let mut ran = 0;
+            if let (Ok(scene), Some(chair), None) = (&scene, chair.as_ref(), &record.error) {
+                let keys: Vec<EpisodeKey> = episode_keys(config, &record)
+                    .into_iter()
+                    .filter(|k| !episodes_done.contains(k))
+                    .collect();
+                let grid = scene.grid(&world_config, &grid_config());
+                let ep_config = episode_config(config);
+                for (i, k) in keys.iter().enumerate() {
+                    let Some((_, predictor)) = predictors.iter().find(|(s, _)| *s == k.setting)
+                    else {
+                        continue;
+                    };
+                    let rule = SetRule {
+                        predictor,
+                        alpha: config.episodes.alpha,
+                    };
+                    let outcome = match &grid {
+                        Ok(grid) => {
+                            let ctx = DriveContext {
+                                grid,
+                                chair,
+                                world: &world_config,
+                            };
+                            let mut sink: Box<dyn EpisodeSink> = match env.sinks {
+                                Some(open) if i == 0 && recorded.contains(&key) => {
+                                    let base = options.out.join("recordings").join(k.file_stem());
+                                    open(&base)?
+                                }
+                                _ => Box::new(NullSink),
+                            };
+                            let r = run_episode(
+                                scene,
+                                k.target,
+                                k.setting,
+                                env.scorer,
+                                &RuleParser,
+                                rule,
+                                Some(&ctx),
+                                &ep_config,
+                                sink.as_mut(),
+                            );
+                            let r = match r {
+                                Ok(o) => sink.finish().map(|()| o).map_err(Into::into),
+                                Err(e) => Err(e),
+                            };
+                            r.unwrap_or_else(|e| failed_outcome(k, &ep_config, rule, &e))
+                        }
+                        Err(e) => failed_outcome(k, &ep_config, rule, e),
+                    };
+                    lock(&ep_writer)?.append(&outcome)?;
+                    ran += 1;
+                }
+            }
+            bar.inc();
+            Ok((scored, failed, ran, 0))
+        })
+        .collect();
+    bar.finish();
+    for r in results {
+        let (scored, failed, ran, skipped) = r?;
+        report.floors_scored.1 += usize::from(scored);
+        report.floors_failed += usize::from(failed);
+        report.episodes_run += ran;
+        report.episodes_skipped += skipped;
+    }
+    report.episodes_skipped = episodes_done.len();
+    Ok(report)
+}
+
+fn lock<T>(m: &Mutex<T>) -> Result<std::sync::MutexGuard<'_, T>, ExperimentError> {
+    m.lock()
+        .map_err(|_| ExperimentError::Mismatch("a worker panicked while writing records".into()))
+}
+
+impl From<SinkError> for ExperimentError {
+    fn from(e: SinkError) -> Self {
+        ExperimentError::Config(format!("opening the recorders: {e}"))
+    }
+}
+
+impl From<crate::episode::EpisodeError> for ExperimentError {
+    fn from(e: crate::episode::EpisodeError) -> Self {
+        ExperimentError::Config(e.to_string())
+    }
+}

@@ -1,0 +1,272 @@
+//! An instruction parser backed by a local OpenAI-compatible chat server (llama.cpp's server,
+//! vLLM, Ollama's `/v1` endpoint): the paper's LLM inference module with a real LLM.
+
+use std::time::Duration;
+
+use serde::{Deserialize, Serialize};
+
+use super::{InstructError, InstructionParser};
+
+/// Where the chat server is and how to ask it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChatConfig {
+    /// The API base URL, up to and including `/v1`. Plain HTTP only (a local server). Default
+    /// `http://127.0.0.1:8080/v1`.
+    pub base_url: String,
+    /// The model name sent in each request. Default `local`.
+    pub model: String,
+    /// The whole-request timeout, seconds. Default 30.
+    pub timeout_s: f64,
+    /// The system prompt. Default [`ChatConfig::DEFAULT_PROMPT`].
+    pub system_prompt: String,
+}
+
+impl ChatConfig {
+    /// The prompt that asks for the room phrase only.
+    pub const DEFAULT_PROMPT: &'static str = "You turn a wheelchair user's request into a \
+        description of the room they want to go to. Answer with the room description only, as a \
+        short noun phrase, keeping every detail the user gave about the room (its type, objects, \
+        colours, materials, sizes and neighbouring rooms) and nothing else.";
+}
+
+impl Default for ChatConfig {
+    fn default() -> Self {
+        ChatConfig {
+            base_url: "http://127.0.0.1:8080/v1".to_string(),
+            model: "local".to_string(),
+            timeout_s: 30.0,
+            system_prompt: ChatConfig::DEFAULT_PROMPT.to_string(),
+        }
+    }
+}
+
+/// Asks a chat server for the room description; temperature 0 for repeatable answers.
+#[derive(Debug)]
+pub struct ChatParser {
+    config: ChatConfig,
+    agent: ureq::Agent,
+}
+
+#[derive(Serialize)]
+struct Message<'a> {
+    role: &'a str,
+    content: &'a str,
+}
+
+#[derive(Serialize)]
+struct Request<'a> {
+    model: &'a str,
+    messages: Vec<Message<'a>>,
+    temperature: f64,
+    max_tokens: u32,
+}
+
+#[derive(Deserialize)]
+struct Response {
+    choices: Vec<Choice>,
+}
+
+#[derive(Deserialize)]
+struct Choice {
+    message: ResponseMessage,
+}
+
+#[derive(Deserialize)]
+struct ResponseMessage {
+    content: String,
+}
+
+impl ChatParser {
+    /// A parser for the server in `config`.
+    pub fn new(config: ChatConfig) -> ChatParser {
+        let agent = ureq::Agent::config_builder()
+            .timeout_global(Some(Duration::from_secs_f64(config.timeout_s.max(0.001))))
+            .http_status_as_error(false)
+            .build()
+            .into();
+        ChatParser { config, agent }
+    }
+
+    fn url(&self) -> String {
+        format!(
+            "{}/chat/completions",
+            self.config.base_url.trim_end_matches('/')
+        )
+    }
+}
+
+impl InstructionParser for ChatParser {
+    fn room_description(&self, instruction: &str) -> Result<String, InstructError> {
+        let url = self.url();
+        let body = Request {
+            model: &self.config.model,
+            messages: vec![
+                Message {
+                    role: "system",
+                    content: &self.config.system_prompt,
+                },
+                Message {
+                    role: "user",
+                    content: instruction,
+                },
+            ],
+            temperature: 0.0,
+            max_tokens: 96,
+        };
+        let body = serde_json::to_string(&body).map_err(|e| InstructError::BadResponse {
+            url: url.clone(),
+            message: e.to_string(),
+        })?;
+        let http = |message: String| InstructError::Http {
+            url: url.clone(),
+            message,
+        };
+        let mut response = self
+            .agent
+            .post(&url)
+            .header("content-type", "application/json")
+            .send(body.as_str())
+            .map_err(|e| http(e.to_string()))?;
+        let status = response.status();
+        let text = response
+            .body_mut()
+            .read_to_string()
+            .map_err(|e| http(e.to_string()))?;
+        if !status.is_success() {
+            return Err(http(format!(
+                "HTTP {status}: {}",
+                text.chars().take(200).collect::<String>()
+            )));
+        }
+        let parsed: Response =
+            serde_json::from_str(&text).map_err(|e| InstructError::BadResponse {
+                url: url.clone(),
+                message: e.to_string(),
+            })?;
+        let content = parsed
+            .choices
+            .into_iter()
+            .next()
+            .map(|c| c.message.content)
+            .ok_or_else(|| InstructError::BadResponse {
+                url: url.clone(),
+                message: "no choices".to_string(),
+            })?;
+        // Models often wrap the phrase in quotes or end it with a full stop.
+        let d = content
+            .trim()
+            .trim_matches(|c: char| c == '"' || c == '\'' || c == '.' || c.is_whitespace())
+            .to_lowercase();
+        if d.is_empty() {
+            return Err(InstructError::Empty {
+                instruction: instruction.to_string(),
+            });
+        }
+        Ok(d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{BufRead, BufReader, Read, Write};
+    use std::net::TcpListener;
+
+    /// A scripted server: answers each connection with the next canned (status, body) and
+    /// hands back the request bodies it saw.
+    fn serve(answers: Vec<(u16, String)>) -> (String, std::thread::JoinHandle<Vec<String>>) {
+        let listener = TcpListener::bind("127.0.0.1:0").expect("bind loopback");
+        let addr = listener.local_addr().expect("address");
+        let handle = std::thread::spawn(move || {
+            let mut seen = Vec::new();
+            for (status, body) in answers {
+                let (stream, _) = listener.accept().expect("accept");
+                let mut reader = BufReader::new(stream.try_clone().expect("clone"));
+                let mut len = 0usize;
+                let mut request_line = String::new();
+                reader.read_line(&mut request_line).expect("request line");
+                loop {
+                    let mut line = String::new();
+                    reader.read_line(&mut line).expect("header");
+                    if line.trim().is_empty() {
+                        break;
+                    }
+                    if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
+                        len = v.trim().parse().expect("length");
+                    }
+                }
+                let mut buf = vec![0u8; len];
+                reader.read_exact(&mut buf).expect("body");
+                seen.push(format!(
+                    "{}{}",
+                    request_line.trim(),
+                    String::from_utf8_lossy(&buf)
+                ));
+                let mut stream = stream;
+                write!(
+                    stream,
+                    "HTTP/1.1 {status} X\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{body}",
+                    body.len()
+                )
+                .expect("write");
+            }
+            seen
+        });
+        (format!("http://{addr}/v1"), handle)
+    }
+
+    #[test]
+    fn asks_the_server_and_cleans_the_answer() {
+        let answer = r#"{"choices":[{"message":{"role":"assistant","content":" \"The bedroom with the green armchair.\" "}}]}"#;
+        let (url, handle) = serve(vec![(200, answer.to_string()), (500, "boom".to_string())]);
+        let p = ChatParser::new(ChatConfig {
+            base_url: url,
+            model: "tiny".to_string(),
+            ..ChatConfig::default()
+        });
+        let d = p
+            .room_description("Could you take me to the bedroom with the green armchair?")
+            .expect("answer");
+        assert_eq!(d, "the bedroom with the green armchair");
+        let err = p.room_description("take me to the kitchen").unwrap_err();
+        assert!(err.to_string().contains("HTTP 500"), "{err}");
+        let seen = handle.join().expect("server");
+        assert!(
+            seen[0].starts_with("POST /v1/chat/completions"),
+            "{}",
+            seen[0]
+        );
+        let body: serde_json::Value = serde_json::from_str(
+            seen[0]
+                .split_once('{')
+                .map(|(_, b)| b)
+                .map(|b| format!("{{{b}"))
+                .as_deref()
+                .unwrap_or("{}"),
+        )
+        .expect("json body");
+        assert_eq!(body["model"], "tiny");
+        assert_eq!(
+            body["messages"][1]["content"],
+            "Could you take me to the bedroom with the green armchair?"
+        );
+    }
+
+    #[test]
+    fn unreachable_server_is_an_error() {
+        // Bind and drop to get a loopback port that nothing listens on.
+        let port = TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("port")
+            .port();
+        let p = ChatParser::new(ChatConfig {
+            base_url: format!("http://127.0.0.1:{port}/v1"),
+            timeout_s: 2.0,
+            ..ChatConfig::default()
+        });
+        assert!(matches!(
+            p.room_description("take me home"),
+            Err(InstructError::Http { .. })
+        ));
+    }
+}

@@ -1,0 +1,416 @@
+//! A* on an occupancy grid: 8-connected, octile costs, no corner cutting, many goal cells.
+//!
+//! Costs are integers (a side step costs [`STRAIGHT_COST`], a diagonal step [`DIAGONAL_COST`],
+//! 1000 and round(1000 * sqrt 2)) so that the order of expansion, and therefore the path, never
+//! depends on floating-point rounding. The open list is ordered by (f, h, cell index): among equal
+//! f the node nearer the goal goes first (fewer expansions on open floors), and the cell index
+//! breaks the remaining ties, so the same grid always gives the same path. The heuristic is the
+//! octile distance to the bounding box of the goal cells, which is consistent for any goal set,
+//! so a closed cell is never reopened and the first goal cell popped ends an optimal search.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+
+use super::NavError;
+use super::clearance::CellPenalties;
+use super::grid::GridMap;
+
+/// The cost of a step to a side neighbour (one cell side).
+pub const STRAIGHT_COST: u32 = 1000;
+/// The cost of a diagonal step: one cell side times sqrt 2, rounded.
+pub const DIAGONAL_COST: u32 = 1414;
+
+/// The eight neighbour offsets in the fixed order the search visits them: the four sides, then
+/// the four diagonals.
+const NEIGHBOURS: [(i32, i32); 8] = [
+    (1, 0),
+    (0, 1),
+    (-1, 0),
+    (0, -1),
+    (1, 1),
+    (-1, 1),
+    (-1, -1),
+    (1, -1),
+];
+
+/// The octile distance in integer cost units between two cell offsets.
+pub fn octile_cost(dx: usize, dy: usize) -> u64 {
+    let (lo, hi) = if dx < dy { (dx, dy) } else { (dy, dx) };
+    u64::from(DIAGONAL_COST) * lo as u64 + u64::from(STRAIGHT_COST) * (hi - lo) as u64
+}
+
+/// A set of goal cells on a grid of known size, with its bounding box for the heuristic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GoalSet {
+    width: usize,
+    height: usize,
+    cells: Vec<(usize, usize)>,
+    mask: Vec<u64>,
+    /// (ix_min, iy_min, ix_max, iy_max); meaningless when `cells` is empty.
+    bbox: [usize; 4],
+}
+
+impl GoalSet {
+    /// The goal set of the given cells on a `width x height` grid; cells outside it are dropped
+    /// and duplicates merged. The cells are kept sorted by (iy, ix).
+    pub fn new(
+        width: usize,
+        height: usize,
+        cells: impl IntoIterator<Item = (usize, usize)>,
+    ) -> Self {
+        let mut mask = vec![0u64; (width * height).div_ceil(64)];
+        let mut kept = Vec::new();
+        let mut bbox = [usize::MAX, usize::MAX, 0, 0];
+        for (ix, iy) in cells {
+            if ix >= width || iy >= height {
+                continue;
+            }
+            let i = iy * width + ix;
+            if mask[i / 64] & (1 << (i % 64)) != 0 {
+                continue;
+            }
+            mask[i / 64] |= 1 << (i % 64);
+            kept.push((ix, iy));
+            bbox = [
+                bbox[0].min(ix),
+                bbox[1].min(iy),
+                bbox[2].max(ix),
+                bbox[3].max(iy),
+            ];
+        }
+        kept.sort_by_key(|&(ix, iy)| (iy, ix));
+        Self {
+            width,
+            height,
+            cells: kept,
+            mask,
+            bbox,
+        }
+    }
+
+    /// Whether the cell is a goal.
+    pub fn contains(&self, ix: usize, iy: usize) -> bool {
+        if ix >= self.width || iy >= self.height {
+            return false;
+        }
+        let i = iy * self.width + ix;
+        self.mask[i / 64] & (1 << (i % 64)) != 0
+    }
+
+    /// The goal cells, sorted by (iy, ix).
+    pub fn cells(&self) -> &[(usize, usize)] {
+        &self.cells
+    }
+
+    /// The number of goal cells.
+    pub fn len(&self) -> usize {
+        self.cells.len()
+    }
+
+    /// Whether there is no goal cell.
+    pub fn is_empty(&self) -> bool {
+        self.cells.is_empty()
+    }
+
+    /// The grid size (width, height) the set was built for.
+    pub fn grid_size(&self) -> (usize, usize) {
+        (self.width, self.height)
+    }
+
+    /// The octile distance, in cost units, from a cell to the goals' bounding box: a lower bound
+    /// of the cost to any goal that is also consistent (it is a distance to a set).
+    pub fn heuristic(&self, ix: usize, iy: usize) -> u64 {
+        let [x0, y0, x1, y1] = self.bbox;
+        let dx = x0.saturating_sub(ix).max(ix.saturating_sub(x1));
+        let dy = y0.saturating_sub(iy).max(iy.saturating_sub(y1));
+        octile_cost(dx, dy)
+    }
+}
+
+/// A path of grid cells from the start to a goal cell.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GridPath {
+    /// The cells, start first, goal last; consecutive cells are 8-neighbours.
+    pub cells: Vec<(usize, usize)>,
+    /// The path's length, metres: side steps times the cell size plus diagonal steps times the
+    /// cell size times sqrt 2.
+    pub length_m: f64,
+    /// The integer cost of the path (see [`STRAIGHT_COST`]), penalties included.
+    pub cost: u64,
+    /// How many cells the search expanded.
+    pub expanded: usize,
+}
+
+/// A reusable A* search: its buffers are sized to the last grid and kept between searches, and
+/// stamped with a generation number so that a new search does not clear them.
+#[derive(Debug, Default)]
+pub struct AStar {
+    g: Vec<u64>,
+    parent: Vec<u32>,
+    seen: Vec<u32>,
+    closed: Vec<u32>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<(u64, u64, u32)>>,
+}
+
+impl AStar {
+    /// A search with empty buffers.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    fn prepare(&mut self, n: usize) {
+        if self.g.len() != n || self.generation == u32::MAX {
+            self.g = vec![0; n];
+            self.parent = vec![0; n];
+            self.seen = vec![0; n];
+            self.closed = vec![0; n];
+            self.generation = 0;
+        }
+        self.generation += 1;
+        self.heap.clear();
+    }
+
+    /// The shortest 8-connected path over free cells from `start` to any cell of `goals`.
+    ///
+    /// A diagonal step is allowed only when both side cells it passes between are free, so the
+    /// path never cuts a wall's corner. Errors: the start is outside the grid or not free, the
+    /// goal set was built for another grid size or is empty, or no goal can be reached
+    /// ([`NavError::NoPath`]).
+    pub fn search<G: GridMap + ?Sized>(
+        &mut self,
+        grid: &G,
+        start: (usize, usize),
+        goals: &GoalSet,
+    ) -> Result<GridPath, NavError> {
+        self.search_with_penalties(grid, start, goals, None)
+    }
+
+    /// Like [`AStar::search`], but each step onto a cell also pays that cell's penalty, so the
+    /// path is the cheapest rather than the shortest. The heuristic stays admissible because
+    /// penalties only add cost.
+    pub fn search_with_penalties<G: GridMap + ?Sized>(
+        &mut self,
+        grid: &G,
+        start: (usize, usize),
+        goals: &GoalSet,
+        penalties: Option<&CellPenalties>,
+    ) -> Result<GridPath, NavError> {
+        let (w, h) = (grid.width(), grid.height());
+        if let Some(p) = penalties
+            && p.size() != (w, h)
+        {
+            return Err(NavError::BadGrid {
+                reason: format!(
+                    "penalties built for {:?} cells, grid has {w} x {h}",
+                    p.size()
+                ),
+            });
+        }
+        if goals.grid_size() != (w, h) {
+            return Err(NavError::BadGrid {
+                reason: format!(
+                    "goal set built for {:?} cells, grid has {w} x {h}",
+                    goals.grid_size()
+                ),
+            });
+        }
+        if goals.is_empty() {
+            return Err(NavError::NoGoalCell);
+        }
+        let (sx, sy) = start;
+        if sx >= w || sy >= h || !grid.is_free(sx, sy) {
+            return Err(NavError::StartNotFree { cell: start });
+        }
+        self.prepare(w * h);
+        let gen_ = self.generation;
+        let start_i = (sy * w + sx) as u32;
+        self.g[start_i as usize] = 0;
+        self.seen[start_i as usize] = gen_;
+        self.parent[start_i as usize] = start_i;
+        let h0 = goals.heuristic(sx, sy);
+        self.heap.push(Reverse((h0, h0, start_i)));
+        let mut expanded = 0usize;
+
+        while let Some(Reverse((f, hh, i))) = self.heap.pop() {
+            let iu = i as usize;
+            if self.closed[iu] == gen_ || f - hh != self.g[iu] {
+                // A stale entry: the cell was closed or reached more cheaply since.
+                continue;
+            }
+            self.closed[iu] = gen_;
+            expanded += 1;
+            let (x, y) = (iu % w, iu / w);
+            if goals.contains(x, y) {
+                return Ok(self.trace(w, grid.cell_size_m(), start_i, i, expanded));
+            }
+            let g_here = self.g[iu];
+            for (k, &(dx, dy)) in NEIGHBOURS.iter().enumerate() {
+                let nx = x as i64 + i64::from(dx);
+                let ny = y as i64 + i64::from(dy);
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let (nx, ny) = (nx as usize, ny as usize);
+                if !grid.is_free(nx, ny) {
+                    continue;
+                }
+                let diagonal = k >= 4;
+                if diagonal && !(grid.is_free(nx, y) && grid.is_free(x, ny)) {
+                    continue;
+                }
+                let ni = ny * w + nx;
+                if self.closed[ni] == gen_ {
+                    continue;
+                }
+                let base = u64::from(if diagonal {
+                    DIAGONAL_COST
+                } else {
+                    STRAIGHT_COST
+                });
+                let step = match penalties {
+                    Some(p) => base * (1000 + u64::from(p.extra_milli(ni))) / 1000,
+                    None => base,
+                };
+                let g_new = g_here.saturating_add(step);
+                if self.seen[ni] == gen_ && self.g[ni] <= g_new {
+                    continue;
+                }
+                self.seen[ni] = gen_;
+                self.g[ni] = g_new;
+                self.parent[ni] = i;
+                let hn = goals.heuristic(nx, ny);
+                self.heap
+                    .push(Reverse((g_new.saturating_add(hn), hn, ni as u32)));
+            }
+        }
+        Err(NavError::NoPath { expanded })
+    }
+
+    fn trace(&self, w: usize, cell_m: f64, start_i: u32, goal_i: u32, expanded: usize) -> GridPath {
+        let mut cells = Vec::new();
+        let mut i = goal_i;
+        loop {
+            cells.push((i as usize % w, i as usize / w));
+            if i == start_i {
+                break;
+            }
+            i = self.parent[i as usize];
+        }
+        cells.reverse();
+        let (mut straight, mut diagonal) = (0usize, 0usize);
+        for pair in cells.windows(2) {
+            if pair[0].0 != pair[1].0 && pair[0].1 != pair[1].1 {
+                diagonal += 1;
+            } else {
+                straight += 1;
+            }
+        }
+        GridPath {
+            length_m: cell_m * (straight as f64 + diagonal as f64 * std::f64::consts::SQRT_2),
+            cost: self.g[goal_i as usize],
+            cells,
+            expanded,
+        }
+    }
+}
+
+/// The free cell nearest (by centre distance) to `cell` within `radius_cells` cells (a square
+/// window), ties going to the lowest (iy, ix); `None` when the window holds no free cell.
+pub fn nearest_free_cell<G: GridMap + ?Sized>(
+    grid: &G,
+    cell: (usize, usize),
+    radius_cells: usize,
+) -> Option<(usize, usize)> {
+    let (cx, cy) = cell;
+    let x0 = cx.saturating_sub(radius_cells);
+    let y0 = cy.saturating_sub(radius_cells);
+    let x1 = (cx + radius_cells).min(grid.width().saturating_sub(1));
+    let y1 = (cy + radius_cells).min(grid.height().saturating_sub(1));
+    let mut best: Option<(usize, (usize, usize))> = None;
+    for iy in y0..=y1 {
+        for ix in x0..=x1 {
+            if !grid.is_free(ix, iy) {
+                continue;
+            }
+            let d2 = ix.abs_diff(cx).pow(2) + iy.abs_diff(cy).pow(2);
+            if best.is_none_or(|(b, _)| d2 < b) {
+                best = Some((d2, (ix, iy)));
+            }
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::grid::OccupancyMap;
+
+    #[test]
+    fn open_grid_path_costs_the_octile_distance() {
+        let m = OccupancyMap::new(20, 10, 0.1, [0.0; 2]).unwrap();
+        let goals = GoalSet::new(20, 10, [(15, 7)]);
+        let p = AStar::new().search(&m, (1, 2), &goals).unwrap();
+        assert_eq!(p.cost, octile_cost(14, 5));
+        assert_eq!(p.cells.first(), Some(&(1, 2)));
+        assert_eq!(p.cells.last(), Some(&(15, 7)));
+        let expected = 0.1 * (9.0 + 5.0 * std::f64::consts::SQRT_2);
+        assert!((p.length_m - expected).abs() < 1e-9);
+    }
+
+    #[test]
+    fn diagonal_steps_never_cut_a_corner() {
+        // The only way from bottom-right to top-left squeezes between two blocks that touch at a
+        // corner; without corner cutting there is no path.
+        let m = OccupancyMap::from_ascii(&[".#", "#."], 1.0, [0.0; 2]).unwrap();
+        let goals = GoalSet::new(2, 2, [(0, 1)]);
+        assert!(matches!(
+            AStar::new().search(&m, (1, 0), &goals),
+            Err(NavError::NoPath { .. })
+        ));
+    }
+
+    #[test]
+    fn the_nearest_of_many_goals_wins() {
+        let m = OccupancyMap::new(30, 5, 0.05, [0.0; 2]).unwrap();
+        let goals = GoalSet::new(30, 5, [(29, 2), (3, 2), (20, 2)]);
+        let p = AStar::new().search(&m, (0, 2), &goals).unwrap();
+        assert_eq!(p.cells.last(), Some(&(3, 2)));
+        assert_eq!(p.cost, 3 * u64::from(STRAIGHT_COST));
+    }
+
+    #[test]
+    fn reused_search_gives_the_same_path() {
+        let m = OccupancyMap::from_ascii(
+            &[
+                "..........",
+                "..####....",
+                ".....#....",
+                "..........",
+                "...#####..",
+            ],
+            0.05,
+            [0.0; 2],
+        )
+        .unwrap();
+        let goals = GoalSet::new(10, 5, [(9, 4)]);
+        let mut a = AStar::new();
+        let p1 = a.search(&m, (0, 0), &goals).unwrap();
+        let p2 = a.search(&m, (0, 0), &goals).unwrap();
+        assert_eq!(p1, p2);
+        assert_eq!(p1, AStar::new().search(&m, (0, 0), &goals).unwrap());
+    }
+
+    #[test]
+    fn occupied_start_is_an_error_and_nearest_free_cell_finds_a_way_out() {
+        let m = OccupancyMap::from_ascii(&["....", ".##.", ".##."], 1.0, [0.0; 2]).unwrap();
+        let goals = GoalSet::new(4, 3, [(3, 2)]);
+        assert!(matches!(
+            AStar::new().search(&m, (1, 0), &goals),
+            Err(NavError::StartNotFree { .. })
+        ));
+        assert_eq!(nearest_free_cell(&m, (1, 0), 2), Some((0, 0)));
+        assert_eq!(nearest_free_cell(&m, (2, 1), 0), None);
+    }
+}

@@ -1,0 +1,340 @@
+//! The drive loop: plan into the room, follow the plan in the physics world, notice being
+//! blocked (a new collision, or no progress for a while), back off and replan, and report what
+//! happened with the pose trace for recording.
+
+use serde::{Deserialize, Serialize};
+use sim::{DriveCommand, Pose2, SimWorld};
+
+use super::NavError;
+use super::follow::{FollowMode, FollowerConfig, PathFollower};
+use super::grid::GridMap;
+use super::plan::{Planner, PlannerConfig, shortest_path_m};
+use super::room::{Footprint, RoomGoal};
+
+/// How the drive loop plans, follows and gives up.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DriveConfig {
+    /// The planner's configuration.
+    pub planner: PlannerConfig,
+    /// The path follower's configuration.
+    pub follower: FollowerConfig,
+    /// How far inside the room's footprint the goal cells lie (from its edges, so past the
+    /// door), metres. Default 0.75, so that the whole chair (0.62 m ahead of its axle, 0.48 m
+    /// behind) is in the room when it stops.
+    pub room_margin_m: f64,
+    /// The chair has reached the room when its reference point lies inside the footprint at
+    /// least this far from its edges, metres (or within the follower's goal tolerance of the
+    /// path's end). Default 0.6.
+    pub arrive_depth_m: f64,
+    /// Simulated time allowed for the drive, seconds. Default 120.
+    pub time_limit_s: f64,
+    /// How many times the loop may replan after being blocked before it gives up. Default 4.
+    pub max_replans: u32,
+    /// The chair counts as blocked when the path left has not shrunk by `stall_progress_m` for
+    /// this long, seconds. Default 6.
+    pub stall_time_s: f64,
+    /// The progress along the path that resets the stall timer, metres. Default 0.15.
+    pub stall_progress_m: f64,
+    /// After a collision, how long the chair backs away before replanning, seconds. Default 1.0.
+    pub backoff_s: f64,
+    /// The reverse speed while backing away, m/s. Default 0.2.
+    pub backoff_speed_mps: f64,
+    /// How often the pose trace records the pose, Hz (the last pose is always recorded).
+    /// Default 10.
+    pub trace_rate_hz: f64,
+}
+
+impl Default for DriveConfig {
+    fn default() -> Self {
+        Self {
+            planner: PlannerConfig::default(),
+            follower: FollowerConfig::default(),
+            room_margin_m: 0.75,
+            arrive_depth_m: 0.6,
+            time_limit_s: 120.0,
+            max_replans: 4,
+            stall_time_s: 6.0,
+            stall_progress_m: 0.15,
+            backoff_s: 1.0,
+            backoff_speed_mps: 0.2,
+            trace_rate_hz: 10.0,
+        }
+    }
+}
+
+impl DriveConfig {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), NavError> {
+        self.follower.validate()?;
+        let positive = [
+            ("DriveConfig::time_limit_s", self.time_limit_s),
+            ("DriveConfig::stall_time_s", self.stall_time_s),
+            ("DriveConfig::trace_rate_hz", self.trace_rate_hz),
+        ];
+        for (field, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(NavError::config(field, v, "a finite number > 0"));
+            }
+        }
+        let non_negative = [
+            ("DriveConfig::room_margin_m", self.room_margin_m),
+            ("DriveConfig::arrive_depth_m", self.arrive_depth_m),
+            ("DriveConfig::stall_progress_m", self.stall_progress_m),
+            ("DriveConfig::backoff_s", self.backoff_s),
+            ("DriveConfig::backoff_speed_mps", self.backoff_speed_mps),
+        ];
+        for (field, v) in non_negative {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(NavError::config(field, v, "a finite number >= 0"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Why a drive ended without reaching the room.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum DriveFailure {
+    /// No path into the room from where the chair stood (at the start or at a replan).
+    NoPath,
+    /// The chair kept colliding: a collision came after the last replan allowed.
+    CollisionStop,
+    /// The chair stopped making progress after the last replan allowed.
+    Stuck,
+    /// The time limit ran out.
+    Timeout,
+}
+
+/// One recorded pose.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TracePoint {
+    /// Time since the drive began, seconds.
+    pub t_s: f64,
+    /// x, metres.
+    pub x_m: f64,
+    /// y, metres.
+    pub y_m: f64,
+    /// Heading, radians.
+    pub yaw_rad: f64,
+}
+
+impl TracePoint {
+    fn new(t_s: f64, p: Pose2) -> Self {
+        Self {
+            t_s,
+            x_m: p.x_m,
+            y_m: p.y_m,
+            yaw_rad: p.yaw_rad,
+        }
+    }
+}
+
+/// What a drive did.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DriveOutcome {
+    /// Whether the chair reached the room.
+    pub reached: bool,
+    /// Why it did not, when it did not.
+    pub failure: Option<DriveFailure>,
+    /// The distance the chair travelled, from its ground-truth poses at every step, metres.
+    pub path_length_m: f64,
+    /// The length of the first plan, metres (0 when there was none).
+    pub planned_length_m: f64,
+    /// The reference length for SPL from the start pose ([`shortest_path_m`]), metres; `None`
+    /// when no path exists.
+    pub shortest_path_m: Option<f64>,
+    /// How many times the chair started touching a wall or furniture during the drive.
+    pub collisions: u64,
+    /// Simulated time the drive took, seconds.
+    pub sim_time_s: f64,
+    /// How many times the loop replanned.
+    pub replans: u32,
+    /// The last pose.
+    pub final_pose: TracePoint,
+    /// The poses at `trace_rate_hz`, first and last included.
+    pub trace: Vec<TracePoint>,
+    /// Every plan's polyline, metres, in the order planned.
+    pub plans: Vec<Vec<[f64; 2]>>,
+}
+
+impl DriveOutcome {
+    /// Success weighted by path length: `l / max(p, l)` when the room was reached (l the
+    /// shortest path, p the travelled length), else 0.
+    pub fn spl(&self) -> f64 {
+        match (self.reached, self.shortest_path_m) {
+            (true, Some(l)) => {
+                let p = self.path_length_m.max(l);
+                if p > 0.0 { l / p } else { 1.0 }
+            }
+            _ => 0.0,
+        }
+    }
+}
+
+enum Phase {
+    Following,
+    BackingOff { until_s: f64 },
+}
+
+/// Drives the world's wheelchair into the room with the given footprint, on the given occupancy
+/// grid, until it arrives, fails or runs out of time.
+///
+/// The world is stepped at its own rate; the follower runs every step. Failures of the drive
+/// (no path, collisions, being stuck, the time limit) are data in the outcome; errors are for
+/// unusable inputs: a bad configuration or footprint, or a world without a chair.
+pub fn drive_to_room<G: GridMap + ?Sized>(
+    world: &mut SimWorld,
+    grid: &G,
+    footprint: &Footprint,
+    config: &DriveConfig,
+) -> Result<DriveOutcome, NavError> {
+    config.validate()?;
+    let room = RoomGoal::new(grid, footprint.clone(), config.room_margin_m)?;
+    let start = world.pose().ok_or(NavError::NoWheelchair)?;
+    let t0 = world.time_s();
+    let c0 = world.collisions();
+    let trace_period_s = 1.0 / config.trace_rate_hz;
+
+    let mut out = DriveOutcome {
+        reached: false,
+        failure: None,
+        path_length_m: 0.0,
+        planned_length_m: 0.0,
+        shortest_path_m: shortest_path_m(grid, [start.x_m, start.y_m], &room).ok(),
+        collisions: 0,
+        sim_time_s: 0.0,
+        replans: 0,
+        final_pose: TracePoint::new(0.0, start),
+        trace: vec![TracePoint::new(0.0, start)],
+        plans: Vec::new(),
+    };
+    let mut planner = Planner::new(grid, config.planner.clone());
+    let mut follower = match plan_follower(&mut planner, start, &room, &config.follower)? {
+        Some((f, len)) => {
+            out.planned_length_m = len;
+            out.plans.push(f.points().to_vec());
+            f
+        }
+        None => {
+            out.failure = Some(DriveFailure::NoPath);
+            return Ok(out);
+        }
+    };
+
+    let mut phase = Phase::Following;
+    let mut seen_collisions = c0;
+    let mut best_remaining = f64::INFINITY;
+    let mut best_at_s = 0.0;
+    let mut next_trace_s = trace_period_s;
+    let mut pose = start;
+    loop {
+        let t = world.time_s() - t0;
+        if t >= next_trace_s {
+            out.trace.push(TracePoint::new(t, pose));
+            next_trace_s += trace_period_s;
+        }
+        let depth = room.footprint().depth_m([pose.x_m, pose.y_m]);
+        if depth >= config.arrive_depth_m {
+            out.reached = true;
+            break;
+        }
+        if t >= config.time_limit_s {
+            out.failure = Some(DriveFailure::Timeout);
+            break;
+        }
+        let collisions_now = world.collisions();
+        let new_collision = collisions_now > seen_collisions;
+        seen_collisions = collisions_now;
+
+        let command = match phase {
+            Phase::BackingOff { until_s } if t < until_s => {
+                DriveCommand::new(-config.backoff_speed_mps, 0.0)
+            }
+            Phase::BackingOff { .. } => {
+                // Backed away: plan again from here.
+                match plan_follower(&mut planner, pose, &room, &config.follower)? {
+                    Some((f, _)) => {
+                        out.plans.push(f.points().to_vec());
+                        follower = f;
+                    }
+                    None => {
+                        out.failure = Some(DriveFailure::NoPath);
+                        break;
+                    }
+                }
+                phase = Phase::Following;
+                best_remaining = f64::INFINITY;
+                best_at_s = t;
+                DriveCommand::default()
+            }
+            Phase::Following => {
+                let speed = world.wheel_velocity().map_or(0.0, |v| v.linear_mps);
+                let step = follower.step(pose, speed);
+                if step.mode == FollowMode::Arrived {
+                    out.reached = true;
+                    break;
+                }
+                if step.remaining_m < best_remaining - config.stall_progress_m {
+                    best_remaining = step.remaining_m;
+                    best_at_s = t;
+                }
+                let stalled = t - best_at_s > config.stall_time_s;
+                if new_collision || stalled {
+                    if out.replans >= config.max_replans {
+                        out.failure = Some(if new_collision {
+                            DriveFailure::CollisionStop
+                        } else {
+                            DriveFailure::Stuck
+                        });
+                        break;
+                    }
+                    out.replans += 1;
+                    phase = Phase::BackingOff {
+                        until_s: t + if new_collision { config.backoff_s } else { 0.0 },
+                    };
+                    DriveCommand::default()
+                } else {
+                    step.command
+                }
+            }
+        };
+        world.set_command(command)?;
+        world.step();
+        let next = world.pose().ok_or(NavError::NoWheelchair)?;
+        out.path_length_m += next.distance_m(&pose);
+        pose = next;
+    }
+    world.set_command(DriveCommand::default())?;
+    out.collisions = world.collisions() - c0;
+    out.sim_time_s = world.time_s() - t0;
+    out.final_pose = TracePoint::new(out.sim_time_s, pose);
+    if out.trace.last().is_none_or(|p| p.t_s < out.sim_time_s) {
+        out.trace.push(out.final_pose);
+    }
+    Ok(out)
+}
+
+/// A follower of a new plan from `pose`, with the plan's length; `None` when there is no path
+/// (the start is blocked or no goal cell is reachable). Other errors pass through.
+fn plan_follower<G: GridMap + ?Sized>(
+    planner: &mut Planner<'_, G>,
+    pose: Pose2,
+    room: &RoomGoal,
+    config: &FollowerConfig,
+) -> Result<Option<(PathFollower, f64)>, NavError> {
+    match planner.plan([pose.x_m, pose.y_m], room) {
+        Ok(plan) => {
+            let len = plan.length_m;
+            Ok(Some((
+                PathFollower::new(plan.waypoints, config.clone())?,
+                len,
+            )))
+        }
+        Err(
+            NavError::NoPath { .. }
+            | NavError::StartBlocked { .. }
+            | NavError::StartOutsideGrid { .. },
+        ) => Ok(None),
+        Err(e) => Err(e),
+    }
+}

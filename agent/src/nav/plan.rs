@@ -1,0 +1,188 @@
+//! The planner: from the chair's position to a room's goal cells, A* (with a clearance penalty)
+//! then line-of-sight smoothing, with the path lengths an episode reports.
+
+use super::NavError;
+use super::astar::{AStar, GridPath, nearest_free_cell};
+use super::clearance::{CellPenalties, ClearanceMap};
+use super::grid::GridMap;
+use super::room::RoomGoal;
+use super::smooth::{polyline_length_m, smooth_path, smooth_path_with_clearance};
+
+/// How the planner chooses its start and shapes its path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlannerConfig {
+    /// How far from the chair's cell, metres, to look for a free cell to start from when the
+    /// chair's own cell is occupied (it touches a wall after inflation). Default 1.0.
+    pub start_search_radius_m: f64,
+    /// The clearance from the inflated obstacles below which a step costs extra, metres.
+    /// Default 0.3.
+    pub preferred_clearance_m: f64,
+    /// How much extra a step costs on a cell right at the inflated boundary, as a multiple of
+    /// its length (falling linearly to nothing at `preferred_clearance_m`); 0 plans the
+    /// shortest path. Default 3.0.
+    pub clearance_weight: f64,
+    /// Whether to shorten the A* path by line of sight. Default true.
+    pub smooth: bool,
+}
+
+impl Default for PlannerConfig {
+    fn default() -> Self {
+        Self {
+            start_search_radius_m: 1.0,
+            preferred_clearance_m: 0.3,
+            clearance_weight: 3.0,
+            smooth: true,
+        }
+    }
+}
+
+impl PlannerConfig {
+    /// The configuration of the shortest-path reference: the defaults without the clearance
+    /// penalty, so the path is the shortest over free cells, smoothed by plain line of sight.
+    pub fn shortest() -> Self {
+        Self {
+            clearance_weight: 0.0,
+            ..Self::default()
+        }
+    }
+}
+
+/// A planned path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Plan {
+    /// The polyline to follow, metres: the chair's position first (then the free cell it starts
+    /// from when its own cell was occupied), the goal cell's centre last.
+    pub waypoints: Vec<[f64; 2]>,
+    /// The A* path of cells the polyline was made from.
+    pub grid_path: GridPath,
+    /// Whether the search started from a free cell near the chair instead of the chair's cell.
+    pub start_moved: bool,
+    /// The length of `waypoints`, metres.
+    pub length_m: f64,
+}
+
+impl Plan {
+    /// The length of the unsmoothed A* path, metres.
+    pub fn grid_length_m(&self) -> f64 {
+        self.grid_path.length_m
+    }
+
+    /// The goal cell reached.
+    pub fn goal_cell(&self) -> Option<(usize, usize)> {
+        self.grid_path.cells.last().copied()
+    }
+}
+
+/// A planner on one grid: it computes the grid's clearance once and keeps its search buffers
+/// between plans.
+#[derive(Debug)]
+pub struct Planner<'g, G: GridMap + ?Sized> {
+    grid: &'g G,
+    config: PlannerConfig,
+    clearance: Option<(ClearanceMap, CellPenalties)>,
+    search: AStar,
+}
+
+impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
+    /// A planner for the grid with the given configuration.
+    pub fn new(grid: &'g G, config: PlannerConfig) -> Self {
+        let use_clearance = config.clearance_weight.is_finite()
+            && config.clearance_weight > 0.0
+            && config.preferred_clearance_m.is_finite()
+            && config.preferred_clearance_m > 0.0;
+        let clearance = use_clearance.then(|| {
+            let map = ClearanceMap::new(grid);
+            let penalties = map.penalties(config.preferred_clearance_m, config.clearance_weight);
+            (map, penalties)
+        });
+        Self {
+            grid,
+            config,
+            clearance,
+            search: AStar::new(),
+        }
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &PlannerConfig {
+        &self.config
+    }
+
+    /// The grid.
+    pub fn grid(&self) -> &'g G {
+        self.grid
+    }
+
+    /// A path from the world point `start_m` (metres) into the room.
+    ///
+    /// Errors: the start lies outside the grid ([`NavError::StartOutsideGrid`]), its cell and
+    /// every cell within `start_search_radius_m` are occupied ([`NavError::StartBlocked`]), or
+    /// no goal cell can be reached ([`NavError::NoPath`]).
+    pub fn plan(&mut self, start_m: [f64; 2], room: &RoomGoal) -> Result<Plan, NavError> {
+        let grid = self.grid;
+        let cell =
+            grid.world_to_cell(start_m[0], start_m[1])
+                .ok_or(NavError::StartOutsideGrid {
+                    x_m: start_m[0],
+                    y_m: start_m[1],
+                })?;
+        let (start_cell, start_moved) = if grid.is_free(cell.0, cell.1) {
+            (cell, false)
+        } else {
+            let r = (self.config.start_search_radius_m.max(0.0) / grid.cell_size_m()).ceil();
+            let r = if r.is_finite() { r as usize } else { 0 };
+            let free = nearest_free_cell(grid, cell, r).ok_or(NavError::StartBlocked {
+                x_m: start_m[0],
+                y_m: start_m[1],
+                radius_m: self.config.start_search_radius_m,
+            })?;
+            (free, true)
+        };
+        let grid_path = self.search.search_with_penalties(
+            grid,
+            start_cell,
+            room.goals(),
+            self.clearance.as_ref().map(|(_, p)| p),
+        )?;
+        let mut points: Vec<[f64; 2]> = Vec::with_capacity(grid_path.cells.len() + 1);
+        points.push(start_m);
+        let skip = usize::from(!start_moved);
+        points.extend(
+            grid_path
+                .cells
+                .iter()
+                .skip(skip)
+                .map(|&(ix, iy)| grid.cell_to_world(ix, iy)),
+        );
+        if points.len() == 1 {
+            // The chair already stands on a goal cell: a path of one point, its own position.
+            points.push(start_m);
+        }
+        let waypoints = match (&self.clearance, self.config.smooth) {
+            (_, false) => points,
+            (Some((map, _)), true) => {
+                smooth_path_with_clearance(grid, map, self.config.preferred_clearance_m, &points)
+            }
+            (None, true) => smooth_path(grid, &points),
+        };
+        Ok(Plan {
+            length_m: polyline_length_m(&waypoints),
+            waypoints,
+            grid_path,
+            start_moved,
+        })
+    }
+}
+
+/// The reference length for SPL: the length of the smoothed shortest path from `start_m` into
+/// the room, metres, planned with [`PlannerConfig::shortest`] so that every episode measures it
+/// the same way, whatever the planner that drives uses.
+pub fn shortest_path_m<G: GridMap + ?Sized>(
+    grid: &G,
+    start_m: [f64; 2],
+    room: &RoomGoal,
+) -> Result<f64, NavError> {
+    Planner::new(grid, PlannerConfig::shortest())
+        .plan(start_m, room)
+        .map(|p| p.length_m)
+}

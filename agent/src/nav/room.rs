@@ -1,0 +1,308 @@
+//! The target of a drive: a room's footprint polygon and the goal cells inside it.
+
+use super::NavError;
+use super::astar::GoalSet;
+use super::grid::GridMap;
+
+/// A simple polygon on the floor plane (x, y in metres), such as a region's footprint. Either
+/// winding is accepted; inside is decided by the even-odd rule.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Footprint {
+    vertices: Vec<[f64; 2]>,
+}
+
+impl Footprint {
+    /// A footprint from its vertices (the closing edge back to the first is implied; a repeated
+    /// last vertex is dropped). Errors: fewer than three distinct vertices, a non-finite
+    /// coordinate, or zero area.
+    pub fn new(vertices: &[[f64; 2]]) -> Result<Self, NavError> {
+        let mut v: Vec<[f64; 2]> = vertices.to_vec();
+        if v.len() > 1 && v.first() == v.last() {
+            v.pop();
+        }
+        if let Some(bad) = v
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(NavError::BadFootprint {
+                reason: format!("vertex {bad} is not finite: {:?}", v[bad]),
+            });
+        }
+        if v.len() < 3 {
+            return Err(NavError::BadFootprint {
+                reason: format!("{} vertices, expected at least 3", v.len()),
+            });
+        }
+        let fp = Self { vertices: v };
+        if fp.signed_area_m2().abs() < 1e-9 {
+            return Err(NavError::BadFootprint {
+                reason: "the polygon has zero area".to_owned(),
+            });
+        }
+        Ok(fp)
+    }
+
+    /// The vertices, in the order given.
+    pub fn vertices(&self) -> &[[f64; 2]] {
+        &self.vertices
+    }
+
+    fn edges(&self) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+        let n = self.vertices.len();
+        (0..n).map(move |i| (self.vertices[i], self.vertices[(i + 1) % n]))
+    }
+
+    /// The signed area (shoelace), square metres: positive for counter-clockwise vertices.
+    pub fn signed_area_m2(&self) -> f64 {
+        0.5 * self
+            .edges()
+            .map(|(a, b)| a[0] * b[1] - b[0] * a[1])
+            .sum::<f64>()
+    }
+
+    /// The area centroid, metres.
+    pub fn centroid_m(&self) -> [f64; 2] {
+        let a = self.signed_area_m2();
+        let (mut cx, mut cy) = (0.0, 0.0);
+        for (p, q) in self.edges() {
+            let cross = p[0] * q[1] - q[0] * p[1];
+            cx += (p[0] + q[0]) * cross;
+            cy += (p[1] + q[1]) * cross;
+        }
+        [cx / (6.0 * a), cy / (6.0 * a)]
+    }
+
+    /// The bounding box ([x_min, y_min], [x_max, y_max]), metres.
+    pub fn bbox_m(&self) -> ([f64; 2], [f64; 2]) {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &self.vertices {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        (lo, hi)
+    }
+
+    /// Whether the point lies inside (even-odd rule; points on the boundary may go either way).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        let mut inside = false;
+        for (a, b) in self.edges() {
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
+                if p[0] < x {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    /// The distance from the point to the nearest edge, metres (inside or out).
+    pub fn boundary_distance_m(&self, p: [f64; 2]) -> f64 {
+        self.edges()
+            .map(|(a, b)| segment_distance(p, a, b))
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// How far inside the polygon the point lies: the boundary distance when inside, its
+    /// negative when outside, metres.
+    pub fn depth_m(&self, p: [f64; 2]) -> f64 {
+        let d = self.boundary_distance_m(p);
+        if self.contains(p) { d } else { -d }
+    }
+}
+
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = abx * abx + aby * aby;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * abx + (p[1] - a[1]) * aby) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (dx, dy) = (a[0] + t * abx - p[0], a[1] + t * aby - p[1]);
+    (dx * dx + dy * dy).sqrt()
+}
+
+/// How a room's goal cells were chosen.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GoalKind {
+    /// Every free cell whose centre lies inside the footprint at least the margin from its edges.
+    Interior,
+    /// No cell met the margin: the single free cell nearest the footprint's pole of
+    /// inaccessibility (its interior point farthest from the edges).
+    NearestToPole,
+}
+
+/// A room as a planning target: its footprint and the goal cells the planner aims for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RoomGoal {
+    footprint: Footprint,
+    goals: GoalSet,
+    kind: GoalKind,
+    margin_m: f64,
+    pole_m: [f64; 2],
+}
+
+impl RoomGoal {
+    /// The goal cells of a room on a grid: the free cells whose centres lie inside the footprint
+    /// at least `margin_m` from its edges, or, when there is none, the free cell nearest the
+    /// pole of inaccessibility. Errors: the grid has no free cell at all.
+    pub fn new<G: GridMap + ?Sized>(
+        grid: &G,
+        footprint: Footprint,
+        margin_m: f64,
+    ) -> Result<Self, NavError> {
+        let margin_m = if margin_m.is_finite() {
+            margin_m.max(0.0)
+        } else {
+            0.0
+        };
+        let (lo, hi) = footprint.bbox_m();
+        let (w, h) = (grid.width(), grid.height());
+        let range = |a: f64, b: f64, n: usize| -> (usize, usize) {
+            let a = a.floor().max(0.0);
+            let b = b.floor().min(n as f64 - 1.0);
+            (a as usize, b.max(-1.0) as usize)
+        };
+        let g_lo = grid.world_to_grid_f(lo[0], lo[1]);
+        let g_hi = grid.world_to_grid_f(hi[0], hi[1]);
+        let (x0, x1) = range(g_lo[0], g_hi[0], w);
+        let (y0, y1) = range(g_lo[1], g_hi[1], h);
+        let in_grid = g_hi[0] >= 0.0 && g_hi[1] >= 0.0 && g_lo[0] < w as f64 && g_lo[1] < h as f64;
+
+        let mut interior = Vec::new();
+        // The pole is searched at the grid's resolution over every cell centre inside the
+        // footprint, free or not: it is a property of the room, not of the furniture.
+        let mut pole: Option<(f64, [f64; 2])> = None;
+        if in_grid {
+            for iy in y0..=y1 {
+                for ix in x0..=x1 {
+                    let c = grid.cell_to_world(ix, iy);
+                    if !footprint.contains(c) {
+                        continue;
+                    }
+                    let d = footprint.boundary_distance_m(c);
+                    if pole.is_none_or(|(best, _)| d > best) {
+                        pole = Some((d, c));
+                    }
+                    if d >= margin_m && grid.is_free(ix, iy) {
+                        interior.push((ix, iy));
+                    }
+                }
+            }
+        }
+        let pole_m = pole.map_or_else(|| footprint.centroid_m(), |(_, c)| c);
+        let (goals, kind) = if interior.is_empty() {
+            let cell = nearest_free_to_point(grid, pole_m).ok_or(NavError::NoGoalCell)?;
+            (GoalSet::new(w, h, [cell]), GoalKind::NearestToPole)
+        } else {
+            (GoalSet::new(w, h, interior), GoalKind::Interior)
+        };
+        Ok(Self {
+            footprint,
+            goals,
+            kind,
+            margin_m,
+            pole_m,
+        })
+    }
+
+    /// The room's footprint.
+    pub fn footprint(&self) -> &Footprint {
+        &self.footprint
+    }
+
+    /// The goal cells.
+    pub fn goals(&self) -> &GoalSet {
+        &self.goals
+    }
+
+    /// How the goal cells were chosen.
+    pub fn kind(&self) -> GoalKind {
+        self.kind
+    }
+
+    /// The margin the goal cells keep from the footprint's edges, metres.
+    pub fn margin_m(&self) -> f64 {
+        self.margin_m
+    }
+
+    /// The footprint's pole of inaccessibility at grid resolution, metres.
+    pub fn pole_m(&self) -> [f64; 2] {
+        self.pole_m
+    }
+}
+
+/// The free cell whose centre is nearest the point (ties to the lowest (iy, ix)), over the whole
+/// grid; `None` when no cell is free.
+fn nearest_free_to_point<G: GridMap + ?Sized>(grid: &G, p: [f64; 2]) -> Option<(usize, usize)> {
+    let mut best: Option<(f64, (usize, usize))> = None;
+    for iy in 0..grid.height() {
+        for ix in 0..grid.width() {
+            if !grid.is_free(ix, iy) {
+                continue;
+            }
+            let c = grid.cell_to_world(ix, iy);
+            let d2 = (c[0] - p[0]).powi(2) + (c[1] - p[1]).powi(2);
+            if best.is_none_or(|(b, _)| d2 < b) {
+                best = Some((d2, (ix, iy)));
+            }
+        }
+    }
+    best.map(|(_, c)| c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nav::grid::OccupancyMap;
+
+    fn square(x0: f64, y0: f64, side: f64) -> Footprint {
+        Footprint::new(&[
+            [x0, y0],
+            [x0 + side, y0],
+            [x0 + side, y0 + side],
+            [x0, y0 + side],
+        ])
+        .unwrap()
+    }
+
+    #[test]
+    fn polygon_geometry() {
+        let s = square(1.0, 1.0, 2.0);
+        assert!((s.signed_area_m2() - 4.0).abs() < 1e-12);
+        assert_eq!(s.centroid_m(), [2.0, 2.0]);
+        assert!(s.contains([1.5, 2.9]));
+        assert!(!s.contains([3.1, 2.0]));
+        assert!((s.boundary_distance_m([1.5, 2.0]) - 0.5).abs() < 1e-12);
+        assert!((s.depth_m([4.0, 2.0]) + 1.0).abs() < 1e-12);
+        assert!(Footprint::new(&[[0.0, 0.0], [1.0, 0.0]]).is_err());
+        assert!(Footprint::new(&[[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]]).is_err());
+    }
+
+    #[test]
+    fn goal_cells_keep_the_margin() {
+        let m = OccupancyMap::new(40, 40, 0.1, [0.0; 2]).unwrap();
+        let room = RoomGoal::new(&m, square(1.0, 1.0, 2.0), 0.5).unwrap();
+        assert_eq!(room.kind(), GoalKind::Interior);
+        // Centres 1.55..2.45 in each axis: ten cells a side.
+        assert_eq!(room.goals().len(), 100);
+        for &(ix, iy) in room.goals().cells() {
+            let c = m.cell_to_world(ix, iy);
+            assert!(room.footprint().boundary_distance_m(c) >= 0.5);
+        }
+    }
+
+    #[test]
+    fn tight_rooms_fall_back_to_the_pole() {
+        let mut m = OccupancyMap::new(40, 40, 0.1, [0.0; 2]).unwrap();
+        // The room's middle is furniture; the nearest free cell to its pole is outside it.
+        m.fill_rect_m([0.9, 0.9], [2.1, 2.1], false);
+        let room = RoomGoal::new(&m, square(1.0, 1.0, 1.0), 0.2).unwrap();
+        assert_eq!(room.kind(), GoalKind::NearestToPole);
+        assert_eq!(room.goals().len(), 1);
+        let (ix, iy) = room.goals().cells()[0];
+        assert!(m.is_free(ix, iy));
+    }
+}

@@ -1,0 +1,229 @@
+//! The model manifest `model.toml`: everything the scorer needs to know to run a CLIP-style dual
+//! encoder exported to ONNX, so that any CLIP, LongCLIP or the bundled room-CLIP runs by pointing
+//! at its manifest.
+//!
+//! ```toml
+//! name = "roomclip-small"
+//! logit_scale = 40.0
+//!
+//! [image]
+//! onnx = "image.onnx"        # relative to the manifest's folder
+//! input = "pixel_values"     # [B, 3, size, size] f32
+//! output = "image_embeds"    # [B, D] f32
+//! size = 224                 # the centre crop, pixels
+//! resize = 224               # the shortest side before the crop, pixels
+//! resample = "bicubic"       # or "bilinear"
+//! mean = [0.48145466, 0.4578275, 0.40821073]
+//! std = [0.26862954, 0.26130258, 0.27577711]
+//!
+//! [text]
+//! onnx = "text.onnx"
+//! tokenizer = "tokenizer.json"
+//! input_ids = "input_ids"    # [B, L] i64
+//! attention_mask = "attention_mask"   # optional: [B, L] i64, when the graph takes it
+//! output = "text_embeds"     # [B, D] f32
+//! context_length = 77        # L: pad and truncate to it (LongCLIP: 248)
+//! pad_id = 0
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::ScorerError;
+
+/// The resampling filter used to resize images (the ones of PIL that CLIP preprocessing uses).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Resample {
+    /// Triangle filter (PIL `BILINEAR`), antialiased when shrinking.
+    Bilinear,
+    /// Keys cubic filter with a = -0.5 (PIL `BICUBIC`), antialiased when shrinking. CLIP's.
+    Bicubic,
+}
+
+/// The image encoder's part of the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ImageSpec {
+    /// The ONNX file, relative to the manifest's folder.
+    pub onnx: PathBuf,
+    /// The input name (pixel values, [B, 3, size, size], f32).
+    pub input: String,
+    /// The output name (image embeddings, [B, D], f32).
+    pub output: String,
+    /// The side of the square centre crop fed to the encoder, pixels.
+    pub size: u32,
+    /// The shortest side after resizing and before cropping, pixels. Default: `size`.
+    #[serde(default)]
+    pub resize: Option<u32>,
+    /// The resampling filter. Default bicubic.
+    #[serde(default = "default_resample")]
+    pub resample: Resample,
+    /// The per-channel mean subtracted from pixel values in [0, 1] (RGB).
+    pub mean: [f32; 3],
+    /// The per-channel standard deviation pixel values are divided by (RGB).
+    pub std: [f32; 3],
+}
+
+fn default_resample() -> Resample {
+    Resample::Bicubic
+}
+
+/// The text encoder's part of the manifest.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TextSpec {
+    /// The ONNX file, relative to the manifest's folder.
+    pub onnx: PathBuf,
+    /// The Hugging Face `tokenizer.json`, relative to the manifest's folder.
+    pub tokenizer: PathBuf,
+    /// The token id input name ([B, L], i64).
+    pub input_ids: String,
+    /// The attention mask input name ([B, L], i64: 1 for tokens, 0 for padding), when the graph
+    /// takes one.
+    #[serde(default)]
+    pub attention_mask: Option<String>,
+    /// The output name (text embeddings, [B, D], f32).
+    pub output: String,
+    /// The context length L: every text is padded and truncated to it.
+    pub context_length: usize,
+    /// The token id used for padding.
+    pub pad_id: u32,
+    /// The padding token's text, for the tokenizer. Default: looked up from `pad_id`.
+    #[serde(default)]
+    pub pad_token: Option<String>,
+}
+
+/// A model manifest, with its paths resolved against the manifest's folder.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Manifest {
+    /// A short name printed with results ("roomclip-small", "longclip-l").
+    pub name: String,
+    /// The multiplier of cosine similarities before the softmax (CLIP's `exp(logit_scale)`,
+    /// 100 for OpenAI CLIP).
+    pub logit_scale: f32,
+    /// The image encoder.
+    pub image: ImageSpec,
+    /// The text encoder.
+    pub text: TextSpec,
+    /// Free-form notes (training data, source checkpoint); ignored by the scorer.
+    #[serde(default)]
+    pub notes: Option<String>,
+}
+
+impl Manifest {
+    /// Reads a manifest and resolves its file paths against the manifest's folder.
+    pub fn read(path: &Path) -> Result<Manifest, ScorerError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ScorerError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut m = Manifest::parse(&text, path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        m.image.onnx = dir.join(&m.image.onnx);
+        m.text.onnx = dir.join(&m.text.onnx);
+        m.text.tokenizer = dir.join(&m.text.tokenizer);
+        Ok(m)
+    }
+
+    /// Parses manifest TOML and checks its values; `path` is only used in error messages.
+    pub fn parse(text: &str, path: &Path) -> Result<Manifest, ScorerError> {
+        let m: Manifest = toml::from_str(text).map_err(|e| ScorerError::Manifest {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let bad = |message: String| ScorerError::Manifest {
+            path: path.to_path_buf(),
+            message,
+        };
+        if m.image.size == 0 {
+            return Err(bad("image.size must be positive".to_string()));
+        }
+        if m.image.resize.is_some_and(|r| r < m.image.size) {
+            return Err(bad(format!(
+                "image.resize ({}) must be at least image.size ({})",
+                m.image.resize.unwrap_or(0),
+                m.image.size
+            )));
+        }
+        if m.image.std.iter().any(|&s| !(s > 0.0)) {
+            return Err(bad(format!(
+                "image.std must be positive, got {:?}",
+                m.image.std
+            )));
+        }
+        if m.text.context_length == 0 {
+            return Err(bad("text.context_length must be positive".to_string()));
+        }
+        if !(m.logit_scale.is_finite() && m.logit_scale > 0.0) {
+            return Err(bad(format!(
+                "logit_scale must be positive, got {}",
+                m.logit_scale
+            )));
+        }
+        Ok(m)
+    }
+
+    /// The shortest side images are resized to before the centre crop.
+    pub fn resize_px(&self) -> u32 {
+        self.image.resize.unwrap_or(self.image.size)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"
+name = "x"
+logit_scale = 100.0
+[image]
+onnx = "i.onnx"
+input = "pixel_values"
+output = "image_embeds"
+size = 224
+mean = [0.5, 0.5, 0.5]
+std = [0.5, 0.5, 0.5]
+[text]
+onnx = "t.onnx"
+tokenizer = "tokenizer.json"
+input_ids = "input_ids"
+output = "text_embeds"
+context_length = 248
+pad_id = 0
+"#;
+
+    #[test]
+    fn parses_and_resolves_paths() {
+        let dir = tempfile::tempdir().expect("tempdir");
+        let p = dir.path().join("model.toml");
+        std::fs::write(&p, GOOD).expect("write");
+        let m = Manifest::read(&p).expect("valid");
+        assert_eq!(m.text.context_length, 248);
+        assert_eq!(m.image.resample, Resample::Bicubic);
+        assert_eq!(m.resize_px(), 224);
+        assert_eq!(m.image.onnx, dir.path().join("i.onnx"));
+        assert!(m.text.attention_mask.is_none());
+    }
+
+    #[test]
+    fn rejects_bad_values_with_context() {
+        let e = Manifest::parse(&GOOD.replace("size = 224", "size = 0"), Path::new("m.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("m.toml") && e.contains("image.size"), "{e}");
+        let e = Manifest::parse(&GOOD.replace("pad_id = 0", ""), Path::new("m.toml"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pad_id"), "{e}");
+        let e = Manifest::parse(
+            &GOOD.replace("logit_scale = 100.0", "logit_scale = -1.0"),
+            Path::new("m.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("logit_scale"), "{e}");
+    }
+}

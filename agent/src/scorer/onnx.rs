@@ -1,0 +1,457 @@
+//! The ONNX implementation of [`Scorer`]: a CLIP-style dual encoder run through `ort`.
+
+use std::collections::VecDeque;
+use std::hash::{Hash, Hasher};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+use ort::session::Session;
+use ort::value::Tensor;
+use serde::{Deserialize, Serialize};
+use tokenizers::{PaddingDirection, PaddingParams, PaddingStrategy, Tokenizer, TruncationParams};
+
+use super::manifest::Manifest;
+use super::preprocess::preprocess_into;
+use super::runtime::{BackendChoice, BackendInfo, runtime};
+use super::{FloorViews, RgbImage, Scorer, ScorerError, softmax};
+
+/// How an [`OnnxScorer`] runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScorerConfig {
+    /// The backend. Default [`BackendChoice::Auto`] (ONNX Runtime when `ORT_DYLIB_PATH` is set,
+    /// else tract).
+    pub backend: BackendChoice,
+    /// Threads ONNX Runtime may use inside one operator; 0 lets it choose (one per core).
+    /// tract runs on one thread and ignores this. Default 0.
+    pub intra_threads: usize,
+    /// The most images or texts sent to an encoder in one run. Default 64.
+    pub batch_size: usize,
+    /// How many floors' image embeddings are kept. Default 32.
+    pub cache_floors: usize,
+}
+
+impl Default for ScorerConfig {
+    fn default() -> Self {
+        ScorerConfig {
+            backend: BackendChoice::Auto,
+            intra_threads: 0,
+            batch_size: 64,
+            cache_floors: 32,
+        }
+    }
+}
+
+/// A floor's unit-length image embeddings, keyed by the floor's key and its images' content.
+struct CachedFloor {
+    key: String,
+    content: u64,
+    embeddings: Arc<Vec<Vec<f32>>>,
+}
+
+/// A CLIP-style dual encoder exported to ONNX, as a [`Scorer`].
+pub struct OnnxScorer {
+    manifest: Manifest,
+    tokenizer: Tokenizer,
+    image: Mutex<Session>,
+    text: Mutex<Session>,
+    backend: BackendInfo,
+    config: ScorerConfig,
+    cache: Mutex<VecDeque<CachedFloor>>,
+}
+
+impl std::fmt::Debug for OnnxScorer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("OnnxScorer")
+            .field("model", &self.manifest.name)
+            .field("backend", &self.backend)
+            .finish_non_exhaustive()
+    }
+}
+
+fn model_error(path: &Path, e: impl std::fmt::Display) -> ScorerError {
+    ScorerError::Model {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+fn l2_normalise(v: &mut [f32]) {
+    let n = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+    if n > 0.0 {
+        for x in v {
+            *x /= n;
+        }
+    }
+}
+
+impl OnnxScorer {
+    /// Opens the model a manifest file describes.
+    pub fn open(manifest_path: &Path, config: ScorerConfig) -> Result<OnnxScorer, ScorerError> {
+        let manifest = Manifest::read(manifest_path)?;
+        OnnxScorer::from_manifest(manifest, config)
+    }
+
+    /// Opens the model of a manifest whose paths are already resolved.
+    pub fn from_manifest(
+        manifest: Manifest,
+        config: ScorerConfig,
+    ) -> Result<OnnxScorer, ScorerError> {
+        for p in [
+            &manifest.image.onnx,
+            &manifest.text.onnx,
+            &manifest.text.tokenizer,
+        ] {
+            if !p.is_file() {
+                return Err(ScorerError::Io {
+                    path: p.clone(),
+                    source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
+                });
+            }
+        }
+        let tokenizer = load_tokenizer(&manifest)?;
+        let rt = runtime(&config.backend)?;
+        let image = open_session(rt, &manifest.image.onnx, &config)?;
+        let text = open_session(rt, &manifest.text.onnx, &config)?;
+        check_names(
+            &image,
+            &manifest.image.onnx,
+            &[&manifest.image.input],
+            &manifest.image.output,
+        )?;
+        let mut text_inputs = vec![manifest.text.input_ids.as_str()];
+        if let Some(m) = &manifest.text.attention_mask {
+            text_inputs.push(m);
+        }
+        check_names(
+            &text,
+            &manifest.text.onnx,
+            &text_inputs,
+            &manifest.text.output,
+        )?;
+        Ok(OnnxScorer {
+            manifest,
+            tokenizer,
+            image: Mutex::new(image),
+            text: Mutex::new(text),
+            backend: rt.info.clone(),
+            config,
+            cache: Mutex::new(VecDeque::new()),
+        })
+    }
+
+    /// The manifest.
+    pub fn manifest(&self) -> &Manifest {
+        &self.manifest
+    }
+
+    /// The backend the graphs run on.
+    pub fn backend(&self) -> &BackendInfo {
+        &self.backend
+    }
+
+    /// Preprocessed pixel values for `images`: `[N, 3, size, size]` flattened.
+    pub fn pixel_values(&self, images: &[&RgbImage]) -> Result<Vec<f32>, ScorerError> {
+        let spec = &self.manifest.image;
+        let mut out = Vec::with_capacity(images.len() * 3 * (spec.size as usize).pow(2));
+        for img in images {
+            preprocess_into(img, spec, self.manifest.resize_px(), &mut out)?;
+        }
+        Ok(out)
+    }
+
+    /// The image encoder's raw output (not normalised) for preprocessed pixel values of `n`
+    /// images.
+    pub fn encode_pixels(&self, pixels: &[f32], n: usize) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let spec = &self.manifest.image;
+        let s = spec.size as usize;
+        let per = 3 * s * s;
+        if pixels.len() != n * per {
+            return Err(model_error(
+                &spec.onnx,
+                format!("{} pixel values for {n} images of 3x{s}x{s}", pixels.len()),
+            ));
+        }
+        let mut out = Vec::with_capacity(n);
+        let batch = self.config.batch_size.max(1);
+        for start in (0..n).step_by(batch) {
+            let b = batch.min(n - start);
+            let chunk = pixels[start * per..(start + b) * per].to_vec();
+            let tensor = Tensor::from_array(([b, 3, s, s], chunk))
+                .map_err(|e| model_error(&spec.onnx, e))?;
+            let mut session = self.image.lock().unwrap_or_else(|p| p.into_inner());
+            let outputs = session
+                .run(ort::inputs![spec.input.as_str() => tensor])
+                .map_err(|e| model_error(&spec.onnx, e))?;
+            rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    /// The image encoder's raw output (not normalised) for `images`.
+    pub fn encode_images(&self, images: &[&RgbImage]) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let pixels = self.pixel_values(images)?;
+        self.encode_pixels(&pixels, images.len())
+    }
+
+    /// Token ids and attention masks for `texts`, each padded and truncated to the context
+    /// length: `[N, L]` flattened, twice.
+    pub fn tokenize(&self, texts: &[&str]) -> Result<(Vec<i64>, Vec<i64>), ScorerError> {
+        let encodings = self
+            .tokenizer
+            .encode_batch(texts.to_vec(), true)
+            .map_err(|e| ScorerError::Tokenizer {
+                path: self.manifest.text.tokenizer.clone(),
+                message: e.to_string(),
+            })?;
+        let l = self.manifest.text.context_length;
+        let mut ids = Vec::with_capacity(texts.len() * l);
+        let mut mask = Vec::with_capacity(texts.len() * l);
+        for e in &encodings {
+            // Padding and truncation are set to `l` on the tokenizer; guard the length anyway so
+            // a tokenizer file that overrides them cannot give ragged rows.
+            let pad = i64::from(self.manifest.text.pad_id);
+            ids.extend(
+                e.get_ids()
+                    .iter()
+                    .map(|&i| i64::from(i))
+                    .chain(std::iter::repeat(pad))
+                    .take(l),
+            );
+            mask.extend(
+                e.get_attention_mask()
+                    .iter()
+                    .map(|&m| i64::from(m))
+                    .chain(std::iter::repeat(0))
+                    .take(l),
+            );
+        }
+        Ok((ids, mask))
+    }
+
+    /// The text encoder's raw output (not normalised) for token ids and masks of `n` texts.
+    pub fn encode_tokens(
+        &self,
+        ids: &[i64],
+        mask: &[i64],
+        n: usize,
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let spec = &self.manifest.text;
+        let l = spec.context_length;
+        if ids.len() != n * l || mask.len() != n * l {
+            return Err(model_error(
+                &spec.onnx,
+                format!("{} token ids for {n} texts of {l}", ids.len()),
+            ));
+        }
+        let mut out = Vec::with_capacity(n);
+        let batch = self.config.batch_size.max(1);
+        for start in (0..n).step_by(batch) {
+            let b = batch.min(n - start);
+            let id_t = Tensor::from_array(([b, l], ids[start * l..(start + b) * l].to_vec()))
+                .map_err(|e| model_error(&spec.onnx, e))?;
+            let mut session = self.text.lock().unwrap_or_else(|p| p.into_inner());
+            let outputs = match &spec.attention_mask {
+                Some(mask_name) => {
+                    let m_t =
+                        Tensor::from_array(([b, l], mask[start * l..(start + b) * l].to_vec()))
+                            .map_err(|e| model_error(&spec.onnx, e))?;
+                    session.run(
+                        ort::inputs![spec.input_ids.as_str() => id_t, mask_name.as_str() => m_t],
+                    )
+                }
+                None => session.run(ort::inputs![spec.input_ids.as_str() => id_t]),
+            }
+            .map_err(|e| model_error(&spec.onnx, e))?;
+            rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
+        }
+        Ok(out)
+    }
+
+    /// The text encoder's raw output (not normalised) for `texts`.
+    pub fn encode_texts(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let (ids, mask) = self.tokenize(texts)?;
+        self.encode_tokens(&ids, &mask, texts.len())
+    }
+
+    /// The unit-length image embeddings of a floor's rooms, from the cache when the floor (its
+    /// key and its images) was seen before.
+    pub fn floor_embeddings(&self, floor: &FloorViews) -> Result<Arc<Vec<Vec<f32>>>, ScorerError> {
+        if floor.rooms.is_empty() {
+            return Err(ScorerError::NoRooms {
+                key: floor.key.clone(),
+            });
+        }
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for r in &floor.rooms {
+            r.region.hash(&mut h);
+            r.image.width.hash(&mut h);
+            r.image.height.hash(&mut h);
+            r.image.pixels.hash(&mut h);
+        }
+        let content = h.finish();
+        {
+            let cache = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+            if let Some(c) = cache
+                .iter()
+                .find(|c| c.key == floor.key && c.content == content)
+            {
+                return Ok(Arc::clone(&c.embeddings));
+            }
+        }
+        let images: Vec<&RgbImage> = floor.rooms.iter().map(|r| &r.image).collect();
+        let mut emb = self.encode_images(&images)?;
+        for e in &mut emb {
+            l2_normalise(e);
+        }
+        let emb = Arc::new(emb);
+        let mut cache = self.cache.lock().unwrap_or_else(|p| p.into_inner());
+        cache.retain(|c| c.key != floor.key);
+        cache.push_back(CachedFloor {
+            key: floor.key.clone(),
+            content,
+            embeddings: Arc::clone(&emb),
+        });
+        while cache.len() > self.config.cache_floors.max(1) {
+            cache.pop_front();
+        }
+        Ok(emb)
+    }
+
+    /// For each text, the scaled cosine similarities to the floor's rooms (the softmax's input).
+    pub fn logits(&self, floor: &FloorViews, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let rooms = self.floor_embeddings(floor)?;
+        let mut text_emb = self.encode_texts(texts)?;
+        let scale = self.manifest.logit_scale;
+        Ok(text_emb
+            .iter_mut()
+            .map(|t| {
+                l2_normalise(t);
+                rooms
+                    .iter()
+                    .map(|r| scale * r.iter().zip(t.iter()).map(|(a, b)| a * b).sum::<f32>())
+                    .collect()
+            })
+            .collect())
+    }
+}
+
+impl Scorer for OnnxScorer {
+    fn name(&self) -> &str {
+        &self.manifest.name
+    }
+
+    fn score_batch(
+        &self,
+        floor: &FloorViews,
+        texts: &[&str],
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        Ok(self
+            .logits(floor, texts)?
+            .iter()
+            .map(|l| softmax(l))
+            .collect())
+    }
+}
+
+fn load_tokenizer(manifest: &Manifest) -> Result<Tokenizer, ScorerError> {
+    let spec = &manifest.text;
+    let err = |message: String| ScorerError::Tokenizer {
+        path: spec.tokenizer.clone(),
+        message,
+    };
+    let mut tokenizer = Tokenizer::from_file(&spec.tokenizer).map_err(|e| err(e.to_string()))?;
+    let pad_token = match &spec.pad_token {
+        Some(t) => t.clone(),
+        None => tokenizer
+            .id_to_token(spec.pad_id)
+            .ok_or_else(|| err(format!("pad_id {} is not in the vocabulary", spec.pad_id)))?,
+    };
+    tokenizer.with_padding(Some(PaddingParams {
+        strategy: PaddingStrategy::Fixed(spec.context_length),
+        direction: PaddingDirection::Right,
+        pad_to_multiple_of: None,
+        pad_id: spec.pad_id,
+        pad_type_id: 0,
+        pad_token,
+    }));
+    tokenizer
+        .with_truncation(Some(TruncationParams {
+            max_length: spec.context_length,
+            ..TruncationParams::default()
+        }))
+        .map_err(|e| err(e.to_string()))?;
+    Ok(tokenizer)
+}
+
+fn open_session(
+    rt: &super::runtime::Runtime,
+    path: &PathBuf,
+    config: &ScorerConfig,
+) -> Result<Session, ScorerError> {
+    let mut builder = Session::builder(&rt.env).map_err(|e| model_error(path, e))?;
+    if config.intra_threads > 0 && matches!(rt.info, BackendInfo::OnnxRuntime { .. }) {
+        builder = builder
+            .with_intra_threads(config.intra_threads)
+            .map_err(|e| model_error(path, e))?;
+    }
+    builder
+        .commit_from_file(path)
+        .map_err(|e| model_error(path, e))
+}
+
+fn check_names(
+    session: &Session,
+    path: &Path,
+    inputs: &[&str],
+    output: &str,
+) -> Result<(), ScorerError> {
+    let have_in: Vec<&str> = session.inputs().iter().map(|i| i.name()).collect();
+    for want in inputs {
+        if !have_in.contains(want) {
+            return Err(model_error(
+                path,
+                format!("no input named {want:?} (inputs: {have_in:?})"),
+            ));
+        }
+    }
+    if have_in.len() != inputs.len() {
+        return Err(model_error(
+            path,
+            format!("the graph takes inputs {have_in:?}; the manifest names {inputs:?}"),
+        ));
+    }
+    let have_out: Vec<&str> = session.outputs().iter().map(|o| o.name()).collect();
+    if !have_out.contains(&output) {
+        return Err(model_error(
+            path,
+            format!("no output named {output:?} (outputs: {have_out:?})"),
+        ));
+    }
+    Ok(())
+}
+
+/// Appends the rows of a `[b, D]` f32 output to `out`.
+fn rows(
+    outputs: &ort::session::SessionOutputs<'_>,
+    name: &str,
+    path: &Path,
+    b: usize,
+    out: &mut Vec<Vec<f32>>,
+) -> Result<(), ScorerError> {
+    let value = outputs
+        .get(name)
+        .ok_or_else(|| model_error(path, format!("no output {name:?}")))?;
+    let (shape, data) = value
+        .try_extract_tensor::<f32>()
+        .map_err(|e| model_error(path, format!("output {name:?}: {e}")))?;
+    let dims: Vec<i64> = shape.iter().copied().collect();
+    if dims.len() != 2 || dims[0] as usize != b {
+        return Err(model_error(
+            path,
+            format!("output {name:?} has shape {dims:?}, expected [{b}, D]"),
+        ));
+    }
+    let d = dims[1] as usize;
+    out.extend(data.chunks(d).map(|c| c.to_vec()));
+    Ok(())
+}

@@ -1,0 +1,193 @@
+//! The merge of a batch's shards: the same records cut into shards, in any order, give
+//! byte-identical results to one run; failed floors are reported and skipped; conformal
+//! coverage on exchangeable rows lies within the guarantee's bounds.
+
+use std::path::{Path, PathBuf};
+
+use agent::describe::Setting;
+use agent::experiment::ExperimentConfig;
+use agent::experiment::curves::{HEADER, parse_csv};
+use agent::experiment::records::{FloorKey, FloorRecord, InstructionRow, JsonlWriter};
+use agent::experiment::shard::{RunManifest, ShardSpec, files, merge, write_json};
+use agent::split::SplitPart;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// A floor of `k` rooms with one row per (room, setting): probabilities from a softmax of
+/// noisy logits where the intended room gets a boost that shrinks with vaguer settings, so
+/// calibration and test rows come from one distribution.
+fn floor(scan: &str, part: SplitPart, k: usize, rng: &mut ChaCha8Rng) -> FloorRecord {
+    let mut rows = Vec::new();
+    for room in 0..k {
+        for setting in Setting::ALL {
+            let boost = match setting {
+                Setting::Detailed => 3.0,
+                Setting::Brief => 2.0,
+                Setting::Ambiguous => 1.0,
+            };
+            let logits: Vec<f64> = (0..k)
+                .map(|j| rng.random::<f64>() * 3.0 + if j == room { boost } else { 0.0 })
+                .collect();
+            let m = logits.iter().copied().fold(f64::MIN, f64::max);
+            let e: Vec<f64> = logits.iter().map(|l| (l - m).exp()).collect();
+            let z: f64 = e.iter().sum();
+            rows.push(InstructionRow {
+                room,
+                setting,
+                instruction: format!("take me to room {room}"),
+                description: format!("room {room}"),
+                probs: e.iter().map(|x| (x / z) as f32).collect(),
+                prompt_set: None,
+                binary_set: None,
+            });
+        }
+    }
+    FloorRecord {
+        floor: FloorKey {
+            scan: scan.into(),
+            level: 0,
+        },
+        part,
+        regions: (0..k).collect(),
+        labels: vec!["b".into(); k],
+        rows,
+        error: None,
+    }
+}
+
+fn config() -> ExperimentConfig {
+    let mut c = ExperimentConfig::default();
+    c.data.dir = PathBuf::from("/nonexistent-swpc-data");
+    c
+}
+
+fn write_run(dir: &Path, shard: ShardSpec, records: &[&FloorRecord], test_floors: &[String]) {
+    std::fs::create_dir_all(dir).unwrap();
+    let c = config();
+    write_json(
+        &dir.join(files::RUN),
+        &RunManifest {
+            config_fingerprint: c.fingerprint(),
+            config: c.to_toml(),
+            shard,
+            model: "synthetic".into(),
+            test_floors: test_floors.to_vec(),
+        },
+    )
+    .unwrap();
+    let mut w = JsonlWriter::open_append(&dir.join(files::FLOORS)).unwrap();
+    for r in records {
+        w.append(r).unwrap();
+    }
+}
+
+fn batch() -> (Vec<FloorRecord>, Vec<FloorRecord>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let cal = (0..12)
+        .map(|i| floor(&format!("cal{i:02}"), SplitPart::Calibration, 6 + i % 9, &mut rng))
+        .collect();
+    let test = (0..12)
+        .map(|i| floor(&format!("test{i:02}"), SplitPart::Test, 6 + i % 9, &mut rng))
+        .collect();
+    (cal, test)
+}
+
+#[test]
+fn shards_merge_to_the_single_run() {
+    let (cal, test) = batch();
+    let names: Vec<String> = test.iter().map(|r| r.floor.to_string()).collect();
+    let tmp = tempfile::tempdir().unwrap();
+    let whole = tmp.path().join("whole");
+    let all: Vec<&FloorRecord> = cal.iter().chain(&test).collect();
+    write_run(&whole, ShardSpec::default(), &all, &names);
+    let single = merge(std::slice::from_ref(&whole), &whole).unwrap();
+
+    // Three shards; each holds every calibration floor and its share of the test floors, in
+    // reverse order to show that the order of records does not matter.
+    let mut dirs = Vec::new();
+    for k in 0..3 {
+        let shard = ShardSpec { index: k, count: 3 };
+        let mut recs: Vec<&FloorRecord> = cal.iter().collect();
+        recs.extend(test.iter().enumerate().filter(|(i, _)| shard.owns(*i)).map(|(_, r)| r));
+        recs.reverse();
+        let d = tmp.path().join(format!("shard{k}"));
+        write_run(&d, shard, &recs, &names);
+        dirs.push(d);
+    }
+    dirs.reverse();
+    let out = tmp.path().join("merged");
+    let merged = merge(&dirs, &out).unwrap();
+    for name in [files::RESULTS, files::CURVES, files::CALIBRATION] {
+        assert_eq!(
+            std::fs::read(whole.join(name)).unwrap(),
+            std::fs::read(out.join(name)).unwrap(),
+            "{name} differs"
+        );
+    }
+    assert_eq!(single.results, merged.results);
+    // Fig. 4 needs the dataset, which this batch has none of: a warning, not an error.
+    assert!(merged.warnings.iter().any(|w| w.contains("fig4")), "{:?}", merged.warnings);
+    for f in [files::FIG3A, files::FIG3B, files::COVERAGE] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+
+    // A missing shard is named.
+    let err = merge(&dirs[..2], &tmp.path().join("bad")).unwrap_err().to_string();
+    assert!(err.contains("missing shard(s) 0/3"), "{err}");
+}
+
+#[test]
+fn curves_have_every_method_and_coverage_holds() {
+    let (cal, test) = batch();
+    let names: Vec<String> = test.iter().map(|r| r.floor.to_string()).collect();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let mut failed = floor("broken", SplitPart::Test, 3, &mut ChaCha8Rng::seed_from_u64(1));
+    failed.rows.clear();
+    failed.error = Some("reading a region mesh: no such file".into());
+    let all: Vec<&FloorRecord> = cal.iter().chain(&test).chain([&failed]).collect();
+    write_run(&dir, ShardSpec::default(), &all, &names);
+    let report = merge(std::slice::from_ref(&dir), &dir).unwrap();
+    let text = std::fs::read_to_string(dir.join(files::CURVES)).unwrap();
+    assert_eq!(text.lines().next(), Some(HEADER));
+    let rows = parse_csv(&text).unwrap();
+    for m in ["lac", "lac-plus1", "aps", "raps", "simple-set", "no-help", "top-k"] {
+        for s in ["detailed", "brief", "ambiguous", "average"] {
+            assert!(rows.iter().any(|r| r.method == m && r.setting == s), "{m} {s}");
+        }
+    }
+    // Without an LLM server the LLM baselines have no rows and say why in results.json.
+    assert!(!rows.iter().any(|r| r.method == "prompt-set"));
+    let avg = &report.results.settings["average"];
+    assert_eq!(avg["prompt-set"].status, "not_run");
+    assert_eq!(report.results.data.failed_floors.len(), 1);
+    assert!(report.summary.contains("broken/level0"), "{}", report.summary);
+
+    // Coverage of LAC at alpha 0.1 and 0.2 within [1 - alpha, 1 - alpha + 1/(n+1)], with a
+    // tolerance of three standard deviations for the finite test and calibration samples.
+    let n_cal = report.results.data.calibration_pairs["brief"] as f64;
+    let n_test = report.results.data.test_instructions["brief"] as f64;
+    for alpha in [0.1, 0.2] {
+        for s in ["detailed", "brief", "ambiguous"] {
+            let r = rows
+                .iter()
+                .find(|r| r.method == "lac" && r.setting == s && r.alpha == Some(alpha))
+                .unwrap();
+            let tol = 3.0 * (alpha * (1.0 - alpha) * (1.0 / n_test + 1.0 / n_cal)).sqrt();
+            assert!(r.coverage >= 1.0 - alpha - tol, "{s} {alpha}: {}", r.coverage);
+            assert!(
+                r.coverage <= 1.0 - alpha + 1.0 / (n_cal + 1.0) + tol,
+                "{s} {alpha}: {}",
+                r.coverage
+            );
+        }
+    }
+    // No Help never asks; CP buys success with help.
+    let no_help = rows
+        .iter()
+        .find(|r| r.method == "no-help" && r.setting == "average")
+        .unwrap();
+    assert_eq!(no_help.help_rate, 0.0);
+    let cp = agent::experiment::results::best_success(&rows, "lac", |r| r.help_rate <= 0.3);
+    assert!(cp > no_help.success, "{cp} vs {}", no_help.success);
+}

@@ -1,0 +1,555 @@
+//! The Rerun recorder: an episode as a `.rrd` file.
+//!
+//! Entity layout (all in metres, z up, on the `sim_time` timeline in seconds):
+//!
+//! | entity | archetype | when |
+//! | --- | --- | --- |
+//! | `world` | ViewCoordinates (right-handed, z up) | static |
+//! | `world/floor/rooms` | LineStrips3D: room footprints with labels | static |
+//! | `world/floor/map` | Mesh3D: the map image as a textured quad | static |
+//! | `world/chair` | Transform3D: the chair's pose | each pose |
+//! | `world/chair/body`, `world/chair/heading` | Boxes3D, Arrows3D: the chair's shape | static |
+//! | `world/trajectory` | LineStrips3D: the path travelled so far | every `trajectory_period_s` |
+//! | `world/plan` | LineStrips3D: the planned path | each plan |
+//! | `world/collisions` | Points3D: every collision so far | each collision |
+//! | `chair/speed_mps` | Scalars: forward speed | each pose with a velocity |
+//! | `views/region_<k>` | EncodedImage (PNG): room k's view | each decision |
+//! | `decision/scores` | BarChart: probability by region index | each decision |
+//! | `decision/set` | TextDocument (markdown): the set | each decision |
+//! | `dialogue` | TextLog: instruction, set, questions, answers, collisions, outcome | as they happen |
+//! | `outcome` | TextDocument (markdown) | at the end |
+//! | `episode` | TextDocument (markdown): scan, level, rooms | static |
+//!
+//! A blueprint stored in the file shows the map with the chair and its paths, the views, the
+//! bar chart, the set, the outcome and the dialogue log side by side.
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::Path;
+
+use agent::record::{
+    ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, EventChecker,
+    FloorMap, Outcome, Pose, RegionScore, RoomView, SinkError,
+};
+use rerun::blueprint::{
+    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView,
+    Spatial3DView, TextDocumentView, TextLogView, TimePanel, Vertical,
+};
+use rerun::{RecordingStream, RecordingStreamBuilder};
+use scenes::Floor;
+
+const SINK: &str = "rerun";
+
+/// The timeline every timed entity is logged on.
+pub const TIMELINE: &str = "sim_time";
+
+/// How the Rerun recorder draws an episode.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RerunConfig {
+    /// The application id the viewer groups recordings by. Default `"swpc"`.
+    pub application_id: String,
+    /// Least distance between two kept points of the travelled trajectory, metres; nearer poses
+    /// only move the chair. Default 0.02.
+    pub trajectory_min_step_m: f64,
+    /// Simulated time between two logs of the travelled trajectory, seconds (it is also logged
+    /// at the end). Default 0.2.
+    pub trajectory_period_s: f64,
+    /// Height above the room's floor at which paths and footprints are drawn, metres.
+    /// Default 0.02.
+    pub line_lift_m: f64,
+}
+
+impl Default for RerunConfig {
+    fn default() -> Self {
+        RerunConfig {
+            application_id: "swpc".into(),
+            trajectory_min_step_m: 0.02,
+            trajectory_period_s: 0.2,
+            line_lift_m: 0.02,
+        }
+    }
+}
+
+/// Writes an episode to a Rerun `.rrd` file.
+pub struct RerunSink {
+    // Declared before `file`, so that on drop the stream is closed before the temporary file
+    // is removed.
+    rec: RecordingStream,
+    config: RerunConfig,
+    checker: EventChecker,
+    labels: BTreeMap<usize, String>,
+    floor_z: f64,
+    trajectory: Vec<[f32; 3]>,
+    trajectory_logged_s: Option<f64>,
+    trajectory_dirty: bool,
+    collisions: Vec<[f32; 3]>,
+    view_regions: BTreeSet<usize>,
+    file: crate::atomic::TempFile,
+}
+
+impl std::fmt::Debug for RerunSink {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RerunSink")
+            .field("path", &self.file.dest())
+            .finish_non_exhaustive()
+    }
+}
+
+fn backend(path: &Path, e: impl std::error::Error + Send + Sync + 'static) -> SinkError {
+    SinkError::Backend {
+        sink: SINK,
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    }
+}
+
+impl RerunSink {
+    /// Starts a recording that will be written to `path` when finished.
+    pub fn create(path: &Path, config: RerunConfig) -> Result<RerunSink, SinkError> {
+        let file = crate::atomic::TempFile::new(SINK, path)?;
+        let app_id = rerun::ApplicationId::try_from(config.application_id.clone())
+            .map_err(|e| backend(path, e))?;
+        let rec = RecordingStreamBuilder::new(app_id)
+            .save(file.path())
+            .map_err(|e| backend(path, e))?;
+        // Only simulated time matters for replay; wall-clock and tick timelines would just add
+        // noise that differs between runs.
+        rec.set_log_time_enabled(false);
+        rec.set_log_tick_enabled(false);
+        Ok(RerunSink {
+            rec,
+            config,
+            checker: EventChecker::new(SINK),
+            labels: BTreeMap::new(),
+            floor_z: 0.0,
+            trajectory: Vec::new(),
+            trajectory_logged_s: None,
+            trajectory_dirty: false,
+            collisions: Vec::new(),
+            view_regions: BTreeSet::new(),
+            file,
+        })
+    }
+
+    fn err(&self, e: impl std::error::Error + Send + Sync + 'static) -> SinkError {
+        backend(self.file.dest(), e)
+    }
+
+    fn log(&self, path: &str, a: &impl rerun::AsComponents) -> Result<(), SinkError> {
+        self.rec.log(path, a).map_err(|e| self.err(e))
+    }
+
+    fn log_static(&self, path: &str, a: &impl rerun::AsComponents) -> Result<(), SinkError> {
+        self.rec.log_static(path, a).map_err(|e| self.err(e))
+    }
+
+    fn text(&self, level: &str, text: String) -> Result<(), SinkError> {
+        self.log(
+            "dialogue",
+            &rerun::TextLog::new(text).with_level(rerun::TextLogLevel::from(level)),
+        )
+    }
+
+    fn label(&self, region: usize) -> String {
+        self.labels
+            .get(&region)
+            .map_or_else(|| format!("region {region}"), |l| format!("{l} ({region})"))
+    }
+
+    fn lift(&self) -> f32 {
+        (self.floor_z + self.config.line_lift_m) as f32
+    }
+
+    fn floor(&mut self, floor: &Floor, map: Option<&FloorMap<'_>>) -> Result<(), SinkError> {
+        self.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
+        self.labels = floor
+            .regions
+            .iter()
+            .map(|r| (r.index, r.label.name().to_owned()))
+            .collect();
+        self.floor_z = floor
+            .regions
+            .iter()
+            .map(|r| r.floor_z)
+            .fold(f64::INFINITY, f64::min);
+        if !self.floor_z.is_finite() {
+            self.floor_z = floor.level.bbox.min[2];
+        }
+        let rooms: Vec<_> = floor
+            .regions
+            .iter()
+            .filter(|r| r.footprint.len() >= 2)
+            .collect();
+        if !rooms.is_empty() {
+            let lift = self.config.line_lift_m;
+            let strips: Vec<Vec<[f32; 3]>> = rooms
+                .iter()
+                .map(|r| {
+                    let z = (r.floor_z + lift) as f32;
+                    let mut s: Vec<[f32; 3]> = r
+                        .footprint
+                        .iter()
+                        .map(|p| [p[0] as f32, p[1] as f32, z])
+                        .collect();
+                    // Close the loop: a footprint is a polygon.
+                    s.push(s[0]);
+                    s
+                })
+                .collect();
+            let labels: Vec<String> = rooms
+                .iter()
+                .map(|r| format!("{} ({})", r.label.name(), r.index))
+                .collect();
+            let colours: Vec<rerun::Color> = rooms
+                .iter()
+                .map(|r| {
+                    let [red, g, b] = crate::label_colour(r.label.code());
+                    rerun::Color::from_rgb(red, g, b)
+                })
+                .collect();
+            self.log_static(
+                "world/floor/rooms",
+                &rerun::LineStrips3D::new(strips)
+                    .with_labels(labels)
+                    .with_colors(colours)
+                    .with_radii([0.03_f32]),
+            )?;
+        }
+        if let Some(map) = map {
+            self.map(map)?;
+        }
+        let mut md = format!(
+            "# Episode\n\nscan `{}`, level {}\n\n| region | room | floor z (m) |\n| --- | --- | --- |\n",
+            floor.scan_id, floor.level.index
+        );
+        for r in &floor.regions {
+            let _ = writeln!(
+                md,
+                "| {} | {} | {:.2} |",
+                r.index,
+                r.label.name(),
+                r.floor_z
+            );
+        }
+        self.log_static("episode", &rerun::TextDocument::from_markdown(md))
+    }
+
+    /// The map image as a textured quad lying on the floor, just below the footprints.
+    fn map(&self, map: &FloorMap<'_>) -> Result<(), SinkError> {
+        let (rgba, w, h) = decode_rgba(map.png).map_err(|e| SinkError::InvalidEvent {
+            sink: SINK,
+            event: "floor",
+            reason: format!("the floor map PNG does not decode: {e}"),
+        })?;
+        let [x0, y0] = map.origin_m;
+        let x1 = x0 + f64::from(w) * map.metres_per_pixel;
+        let y1 = y0 - f64::from(h) * map.metres_per_pixel;
+        let z = (self.floor_z - 0.01) as f32;
+        let (x0, y0, x1, y1) = (x0 as f32, y0 as f32, x1 as f32, y1 as f32);
+        let mesh = rerun::Mesh3D::new([[x0, y0, z], [x1, y0, z], [x1, y1, z], [x0, y1, z]])
+            .with_triangle_indices([[0_u32, 2, 1], [0, 3, 2]])
+            .with_vertex_normals([[0.0_f32, 0.0, 1.0]; 4])
+            .with_vertex_texcoords([[0.0_f32, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+            .with_albedo_texture_image(rerun::Image::from_rgba32(rgba, [w, h]));
+        self.log_static("world/floor/map", &mesh)
+    }
+
+    fn chair(&self, shape: &ChairShape<'_>) -> Result<(), SinkError> {
+        let (l, w, h) = (
+            shape.length_m as f32,
+            shape.width_m as f32,
+            shape.height_m as f32,
+        );
+        let label = shape.description.unwrap_or("wheelchair");
+        self.log_static(
+            "world/chair/body",
+            &rerun::Boxes3D::from_centers_and_half_sizes(
+                [[0.0, 0.0, h / 2.0]],
+                [[l / 2.0, w / 2.0, h / 2.0]],
+            )
+            .with_colors([rerun::Color::from_rgb(90, 90, 200)])
+            .with_fill_mode(rerun::FillMode::Solid)
+            .with_labels([label]),
+        )?;
+        self.log_static(
+            "world/chair/heading",
+            &rerun::Arrows3D::from_vectors([[l * 0.75, 0.0, 0.0]])
+                .with_origins([[0.0, 0.0, h + 0.05]])
+                .with_colors([rerun::Color::from_rgb(250, 200, 30)]),
+        )
+    }
+
+    fn room_views(&mut self, views: &[RoomView<'_>]) -> Result<(), SinkError> {
+        for v in views {
+            self.view_regions.insert(v.region);
+            self.log(
+                &format!("views/region_{}", v.region),
+                &rerun::EncodedImage::from_file_contents(v.png.to_vec())
+                    .with_media_type(rerun::MediaType::png()),
+            )?;
+        }
+        Ok(())
+    }
+
+    fn scores(&self, scores: &[RegionScore]) -> Result<(), SinkError> {
+        let mut sorted = scores.to_vec();
+        sorted.sort_by_key(|s| s.region);
+        let values: Vec<f64> = sorted.iter().map(|s| s.probability).collect();
+        let regions: Vec<f64> = sorted.iter().map(|s| s.region as f64).collect();
+        self.log(
+            "decision/scores",
+            &rerun::BarChart::new(values).with_abscissa(regions),
+        )
+    }
+
+    fn set(&self, set: &ConformalSet<'_>) -> Result<(), SinkError> {
+        let rooms: Vec<String> = set.regions.iter().map(|&r| self.label(r)).collect();
+        let mut md = format!(
+            "# Prediction set\n\n{} room(s), method `{}`, alpha = {}, q_hat = {:.4}\n\n",
+            set.regions.len(),
+            set.method,
+            set.alpha,
+            set.q_hat
+        );
+        for r in &rooms {
+            let _ = writeln!(md, "- {r}");
+        }
+        self.log("decision/set", &rerun::TextDocument::from_markdown(md))?;
+        self.text(
+            rerun::TextLogLevel::DEBUG,
+            format!(
+                "set ({}, alpha {}): {}",
+                set.method,
+                set.alpha,
+                rooms.join(", ")
+            ),
+        )
+    }
+
+    fn plan(&self, path_m: &[[f64; 2]]) -> Result<(), SinkError> {
+        let z = self.lift() + 0.01;
+        let strip: Vec<[f32; 3]> = path_m
+            .iter()
+            .map(|p| [p[0] as f32, p[1] as f32, z])
+            .collect();
+        self.log(
+            "world/plan",
+            &rerun::LineStrips3D::new([strip])
+                .with_colors([rerun::Color::from_rgb(30, 144, 255)])
+                .with_radii([0.04_f32]),
+        )
+    }
+
+    fn log_trajectory(&mut self) -> Result<(), SinkError> {
+        self.trajectory_dirty = false;
+        if self.trajectory.len() < 2 {
+            return Ok(());
+        }
+        self.log(
+            "world/trajectory",
+            &rerun::LineStrips3D::new([self.trajectory.clone()])
+                .with_colors([rerun::Color::from_rgb(240, 60, 60)])
+                .with_radii([0.03_f32]),
+        )
+    }
+
+    fn pose(&mut self, p: &Pose) -> Result<(), SinkError> {
+        let half = (p.yaw_rad / 2.0) as f32;
+        self.log(
+            "world/chair",
+            &rerun::Transform3D::from_translation_rotation(
+                [p.x_m as f32, p.y_m as f32, self.floor_z as f32],
+                rerun::Quaternion::from_xyzw([0.0, 0.0, half.sin(), half.cos()]),
+            ),
+        )?;
+        if let Some(v) = p.velocity {
+            self.log("chair/speed_mps", &rerun::Scalars::new([v.linear_mps]))?;
+        }
+        let point = [p.x_m as f32, p.y_m as f32, self.lift()];
+        let far_enough = self.trajectory.last().is_none_or(|last| {
+            let (dx, dy) = (point[0] - last[0], point[1] - last[1]);
+            f64::from(dx.hypot(dy)) >= self.config.trajectory_min_step_m
+        });
+        if far_enough {
+            self.trajectory.push(point);
+            self.trajectory_dirty = true;
+        }
+        let due = self
+            .trajectory_logged_s
+            .is_none_or(|t| p.t_s - t >= self.config.trajectory_period_s);
+        if self.trajectory_dirty && due {
+            self.trajectory_logged_s = Some(p.t_s);
+            self.log_trajectory()?;
+        }
+        Ok(())
+    }
+
+    fn collision(&mut self, c: &Collision) -> Result<(), SinkError> {
+        let [x, y, z] = c.position_m;
+        self.collisions.push([x as f32, y as f32, z as f32]);
+        self.log(
+            "world/collisions",
+            &rerun::Points3D::new(self.collisions.clone())
+                .with_colors([rerun::Color::from_rgb(255, 0, 0)])
+                .with_radii([0.08_f32]),
+        )?;
+        self.text(
+            rerun::TextLogLevel::WARN,
+            format!("collision at ({x:.2}, {y:.2}, {z:.2}) m"),
+        )
+    }
+
+    fn outcome(&mut self, o: &Outcome) -> Result<(), SinkError> {
+        let region = |r: Option<usize>| r.map_or_else(|| "none".to_owned(), |r| self.label(r));
+        let md = format!(
+            "# Outcome\n\n| | |\n| --- | --- |\n| decision success | {} |\n| reached | {} |\n\
+             | reason | {} |\n| set size | {} |\n| questions | {} |\n| intended room | {} |\n\
+             | chosen room | {} |\n| duration | {:.2} s |\n",
+            o.decision_success,
+            o.reached,
+            o.reason,
+            o.set_size,
+            o.questions,
+            region(o.intended_region),
+            region(o.chosen_region),
+            o.duration_s
+        );
+        self.log("outcome", &rerun::TextDocument::from_markdown(md))?;
+        self.text(
+            if o.decision_success && o.reached {
+                rerun::TextLogLevel::INFO
+            } else {
+                rerun::TextLogLevel::WARN
+            },
+            format!(
+                "outcome: {} (decision {}, reached {})",
+                o.reason,
+                if o.decision_success { "right" } else { "wrong" },
+                o.reached
+            ),
+        )
+    }
+
+    fn blueprint(&self) -> Blueprint {
+        let views: Vec<ContainerLike> = self
+            .view_regions
+            .iter()
+            .map(|&r| {
+                Spatial2DView::new(self.label(r))
+                    .with_origin(format!("views/region_{r}"))
+                    .into()
+            })
+            .collect();
+        let mut right: Vec<ContainerLike> = Vec::new();
+        if !views.is_empty() {
+            right.push(Grid::new(views).with_name("Room views").into());
+        }
+        right.push(
+            BarChartView::new("Scores")
+                .with_origin("decision/scores")
+                .into(),
+        );
+        right.push(
+            Horizontal::new([
+                TextDocumentView::new("Set")
+                    .with_origin("decision/set")
+                    .into(),
+                TextDocumentView::new("Outcome")
+                    .with_origin("outcome")
+                    .into(),
+            ])
+            .into(),
+        );
+        let left = Vertical::new([
+            Spatial3DView::new("Map").with_origin("world").into(),
+            TextLogView::new("Dialogue").with_origin("dialogue").into(),
+        ])
+        .with_row_shares([3.0, 1.0]);
+        Blueprint::new(
+            Horizontal::new([left.into(), Vertical::new(right).into()])
+                .with_column_shares([3.0, 2.0]),
+        )
+        .with_time_panel(TimePanel::new().with_timeline(TIMELINE))
+    }
+}
+
+/// Decodes a PNG into 8-bit RGBA pixels, whatever its colour type and depth.
+fn decode_rgba(png_bytes: &[u8]) -> Result<(Vec<u8>, u32, u32), png::DecodingError> {
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
+    decoder.set_transformations(png::Transformations::normalize_to_color8());
+    let mut reader = decoder.read_info()?;
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| png::DecodingError::LimitsExceeded)?;
+    let mut buf = vec![0; size];
+    let info = reader.next_frame(&mut buf)?;
+    buf.truncate(info.buffer_size());
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+        png::ColorType::GrayscaleAlpha => buf
+            .chunks_exact(2)
+            .flat_map(|p| [p[0], p[0], p[0], p[1]])
+            .collect(),
+        // Indexed images are expanded to RGB(A) by `normalize_to_color8`, so only grey is left.
+        png::ColorType::Grayscale | png::ColorType::Indexed => {
+            buf.iter().flat_map(|&g| [g, g, g, 255]).collect()
+        }
+    };
+    Ok((rgba, info.width, info.height))
+}
+
+impl EpisodeSink for RerunSink {
+    fn event(&mut self, ev: &EpisodeEvent<'_>) -> Result<(), SinkError> {
+        self.checker.check(ev)?;
+        if let Some(t_s) = ev.time_s() {
+            self.rec.set_duration_secs(TIMELINE, t_s);
+        }
+        match ev {
+            EpisodeEvent::Floor { floor, map } => self.floor(floor, map.as_ref()),
+            EpisodeEvent::Chair(shape) => self.chair(shape),
+            EpisodeEvent::Instruction { text, .. } => {
+                self.text(rerun::TextLogLevel::INFO, format!("user: {text}"))
+            }
+            EpisodeEvent::RoomViews { views, .. } => self.room_views(views),
+            EpisodeEvent::Scores { scores, .. } => self.scores(scores),
+            EpisodeEvent::Set { set, .. } => self.set(set),
+            EpisodeEvent::Dialogue {
+                turn: DialogueTurn { speaker, text },
+                ..
+            } => self.text(
+                rerun::TextLogLevel::INFO,
+                format!("{}: {text}", speaker.name()),
+            ),
+            EpisodeEvent::Plan { path_m, .. } => self.plan(path_m),
+            EpisodeEvent::Pose(p) => self.pose(p),
+            EpisodeEvent::Collision(c) => self.collision(c),
+            EpisodeEvent::Outcome { outcome, .. } => self.outcome(outcome),
+        }
+    }
+
+    fn finish(mut self: Box<Self>) -> Result<(), SinkError> {
+        if self.trajectory_dirty {
+            self.rec.set_duration_secs(TIMELINE, self.checker.now_s());
+            self.log_trajectory()?;
+        }
+        self.blueprint()
+            .send(
+                &self.rec,
+                BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )
+            .map_err(|e| self.err(e))?;
+        self.rec.flush_blocking().map_err(|e| self.err(e))?;
+        let RerunSink { rec, file, .. } = *self;
+        // Dropping the last handle closes the stream: the file writer writes the footer and
+        // its thread ends before `drop` returns.
+        drop(rec);
+        file.persist()
+    }
+}

@@ -1,0 +1,115 @@
+//! The errors of the `sim` crate: each names what it was working on (the URDF file and its link
+//! or joint, the region whose mesh was bad, the PNG being written) and what was expected.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong building a world, loading the wheelchair, rendering or writing.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A file could not be read or written.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+
+    /// A URDF file is not well-formed URDF XML.
+    #[error("{}: not a valid URDF file: {message}", path.display())]
+    UrdfParse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+
+    /// A URDF file parses but does not describe a usable robot (a joint naming a missing link,
+    /// a link without mass, two roots, an unsupported geometry, ...).
+    #[error("{}: {reason}", path.display())]
+    UrdfInvalid {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, naming the link or joint.
+        reason: String,
+    },
+
+    /// A region's mesh has no triangle that can be used (every face is degenerate, refers to a
+    /// missing vertex or has a non-finite coordinate).
+    #[error("region {region}: the mesh has no usable triangle ({faces} faces, {vertices} vertices; {reason})")]
+    UnusableMesh {
+        /// The region index.
+        region: usize,
+        /// How many faces the mesh has.
+        faces: usize,
+        /// How many vertices the mesh has.
+        vertices: usize,
+        /// Why the faces were dropped.
+        reason: String,
+    },
+
+    /// A mesh was given for a region that the floor does not have.
+    #[error("a mesh was given for region {region}, which is not on floor {scan_id} level {level}")]
+    UnknownRegion {
+        /// The region index.
+        region: usize,
+        /// The floor's scan.
+        scan_id: String,
+        /// The floor's level.
+        level: usize,
+    },
+
+    /// The floor has nothing to build a world, a view or a grid from.
+    #[error("floor {scan_id} level {level}: {reason}")]
+    EmptyFloor {
+        /// The floor's scan.
+        scan_id: String,
+        /// The floor's level.
+        level: usize,
+        /// What is missing.
+        reason: String,
+    },
+
+    /// A configuration value is out of its range.
+    #[error("invalid configuration: {field} = {value} ({expected})")]
+    BadConfig {
+        /// The field, as `Struct::field`.
+        field: &'static str,
+        /// The value given.
+        value: String,
+        /// What is expected.
+        expected: &'static str,
+    },
+
+    /// An operation needs the wheelchair but none was spawned.
+    #[error("no wheelchair in the world: call `spawn_wheelchair` first")]
+    NoWheelchair,
+
+    /// A wheelchair was spawned twice in the same world.
+    #[error("a wheelchair is already in the world")]
+    WheelchairExists,
+
+    /// A PNG could not be encoded.
+    #[error("encoding a {width} x {height} PNG: {message}")]
+    Png {
+        /// The image width, pixels.
+        width: u32,
+        /// The image height, pixels.
+        height: u32,
+        /// The encoder's message.
+        message: String,
+    },
+}
+
+impl SimError {
+    /// A `BadConfig` error.
+    pub(crate) fn config(field: &'static str, value: impl ToString, expected: &'static str) -> Self {
+        SimError::BadConfig {
+            field,
+            value: value.to_string(),
+            expected,
+        }
+    }
+}

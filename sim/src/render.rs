@@ -1,0 +1,517 @@
+//! Top-down views of a floor: an orthographic, z-buffered software rasteriser of the region
+//! meshes seen from above with the ceiling cut away, vertex colours interpolated and shaded with
+//! a fixed light (Lambert).
+//!
+//! A region's view is square and framed on its footprint with a margin; it shows every mesh of
+//! the floor that falls in the frame, so neighbouring rooms show through doors. The floor map
+//! frames the whole floor and keeps its aspect. Output is deterministic to the byte: each view is
+//! drawn by one thread in a fixed triangle order (ties in depth keep the first triangle drawn),
+//! so the thread count changes nothing.
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use scenes::{Floor, Mpcat40, RegionMesh};
+
+use crate::error::SimError;
+use crate::geometry::{Bounds2, clip_z, cross, face_category, face_corners, ground_z};
+use crate::image::RgbImage;
+
+/// How views are framed and shaded.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ViewConfig {
+    /// A region view's width and height, pixels. Default 224 (CLIP's input size).
+    pub size_px: u32,
+    /// The margin around a region's footprint box in its view, metres. Default 0.3.
+    pub margin_m: f64,
+    /// The longer side of the floor map, pixels. Default 1024.
+    pub map_size_px: u32,
+    /// The margin around the floor in the map, metres. Default 0.5.
+    pub map_margin_m: f64,
+    /// Geometry higher than this above its region's floor is cut away, metres. Default 2.0.
+    pub cut_height_m: f64,
+    /// The colour where no geometry is seen (sRGB). Default black.
+    pub background: [u8; 3],
+    /// The direction toward the light (need not be normalised). Default (0.3, 0.5, 1.0): high,
+    /// from the upper right of the image.
+    pub light_dir: [f64; 3],
+    /// The share of light that reaches every surface regardless of its orientation, 0 to 1.
+    /// Default 0.4.
+    pub ambient: f64,
+}
+
+impl Default for ViewConfig {
+    fn default() -> Self {
+        ViewConfig {
+            size_px: 224,
+            margin_m: 0.3,
+            map_size_px: 1024,
+            map_margin_m: 0.5,
+            cut_height_m: 2.0,
+            background: [0, 0, 0],
+            light_dir: [0.3, 0.5, 1.0],
+            ambient: 0.4,
+        }
+    }
+}
+
+impl ViewConfig {
+    fn validate(&self) -> Result<(), SimError> {
+        for (field, v) in [
+            ("ViewConfig::size_px", self.size_px),
+            ("ViewConfig::map_size_px", self.map_size_px),
+        ] {
+            if v == 0 || v > 16384 {
+                return Err(SimError::config(field, v, "1 to 16384 pixels"));
+            }
+        }
+        for (field, v) in [
+            ("ViewConfig::margin_m", self.margin_m),
+            ("ViewConfig::map_margin_m", self.map_margin_m),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::config(field, v, "a finite number >= 0"));
+            }
+        }
+        if !self.cut_height_m.is_finite() {
+            return Err(SimError::config(
+                "ViewConfig::cut_height_m",
+                self.cut_height_m,
+                "a finite height",
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.ambient) {
+            return Err(SimError::config(
+                "ViewConfig::ambient",
+                self.ambient,
+                "a share from 0 to 1",
+            ));
+        }
+        let l = self.light_dir;
+        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        if !(n.is_finite() && n > 0.0) {
+            return Err(SimError::config(
+                "ViewConfig::light_dir",
+                format!("{l:?}"),
+                "a finite, non-zero direction",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An orthographic window onto the floor plane: what a view shows.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Frame {
+    /// The x of the image's left edge, metres.
+    pub x_min_m: f64,
+    /// The y of the image's top edge, metres (y grows up the image).
+    pub y_max_m: f64,
+    /// The side of a pixel, metres.
+    pub m_per_px: f64,
+    /// Width, pixels.
+    pub width: u32,
+    /// Height, pixels.
+    pub height: u32,
+}
+
+impl Frame {
+    /// The pixel (column, row) holding a floor point, or `None` outside the image.
+    pub fn world_to_pixel(&self, x_m: f64, y_m: f64) -> Option<(u32, u32)> {
+        let c = ((x_m - self.x_min_m) / self.m_per_px).floor();
+        let r = ((self.y_max_m - y_m) / self.m_per_px).floor();
+        (c >= 0.0 && r >= 0.0 && c < f64::from(self.width) && r < f64::from(self.height))
+            .then_some((c as u32, r as u32))
+    }
+
+    /// The floor point at a pixel's centre.
+    pub fn pixel_to_world(&self, col: u32, row: u32) -> [f64; 2] {
+        [
+            self.x_min_m + (f64::from(col) + 0.5) * self.m_per_px,
+            self.y_max_m - (f64::from(row) + 0.5) * self.m_per_px,
+        ]
+    }
+
+    fn bounds(&self) -> [[f32; 2]; 2] {
+        let x1 = self.x_min_m + f64::from(self.width) * self.m_per_px;
+        let y0 = self.y_max_m - f64::from(self.height) * self.m_per_px;
+        [
+            [self.x_min_m as f32, y0 as f32],
+            [x1 as f32, self.y_max_m as f32],
+        ]
+    }
+}
+
+/// A triangle ready to draw: corners (x, y, z) and shaded corner colours (0 to 255).
+#[derive(Debug, Clone, Copy)]
+struct Tri {
+    p: [[f32; 3]; 3],
+    c: [[f32; 3]; 3],
+}
+
+/// A run of consecutive triangles with their horizontal bounds, for culling.
+#[derive(Debug, Clone, Copy)]
+struct Chunk {
+    start: usize,
+    end: usize,
+    min: [f32; 2],
+    max: [f32; 2],
+}
+
+const CHUNK: usize = 64;
+
+/// A floor's meshes prepared for drawing from above: ceiling removed, cut at the cut height,
+/// shaded. Prepare once, draw many views.
+#[derive(Debug, Clone)]
+pub struct TopDownScene {
+    tris: Vec<Tri>,
+    chunks: Vec<Chunk>,
+    /// Region index -> its view's frame.
+    region_frames: BTreeMap<usize, Frame>,
+    map_frame: Frame,
+    background: [u8; 3],
+}
+
+impl TopDownScene {
+    /// Prepares the meshes of a floor (keyed by region index) for drawing.
+    pub fn new(
+        floor: &Floor,
+        meshes: &BTreeMap<usize, RegionMesh>,
+        config: &ViewConfig,
+    ) -> Result<Self, SimError> {
+        config.validate()?;
+        let ground = ground_z(floor).unwrap_or(0.0);
+        let regions: BTreeMap<usize, &scenes::Region> =
+            floor.regions.iter().map(|r| (r.index, r)).collect();
+        let l = config.light_dir;
+        let ln = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        let light = [l[0] / ln, l[1] / ln, l[2] / ln];
+
+        let mut tris = Vec::new();
+        let mut chunks = Vec::new();
+        let mut extent = Bounds2::empty();
+        for (&index, mesh) in meshes {
+            let region = regions
+                .get(&index)
+                .ok_or_else(|| SimError::UnknownRegion {
+                    region: index,
+                    scan_id: floor.scan_id.clone(),
+                    level: floor.level.index,
+                })?;
+            let floor_z = if region.floor_z.is_finite() {
+                region.floor_z
+            } else {
+                ground
+            };
+            let cut = floor_z + config.cut_height_m;
+            let first = tris.len();
+            for face in &mesh.faces {
+                if face_category(face.category_id) == Some(Mpcat40::Ceiling) {
+                    continue;
+                }
+                let Some(t) = face_corners(mesh, face) else {
+                    continue;
+                };
+                let n = cross(
+                    crate::geometry::sub(t[1], t[0]),
+                    crate::geometry::sub(t[2], t[0]),
+                );
+                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                // Seen from straight above, a face whose normal has no z part covers no pixel
+                // (|n.z| is twice its projected area).
+                if n[2].abs() < 1e-12 {
+                    continue;
+                }
+                // Faces are lit from the side the camera sees.
+                let s = if n[2] < 0.0 { -1.0 / len } else { 1.0 / len };
+                let lambert = (n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) * s;
+                let shade = (config.ambient + (1.0 - config.ambient) * lambert.max(0.0)) as f32;
+                let poly: Vec<([f64; 3], [f32; 3])> = (0..3)
+                    .map(|k| {
+                        let v = &mesh.vertices[face.vertices[k] as usize];
+                        (
+                            t[k],
+                            [
+                                f32::from(v.color[0]) * shade,
+                                f32::from(v.color[1]) * shade,
+                                f32::from(v.color[2]) * shade,
+                            ],
+                        )
+                    })
+                    .collect();
+                let poly = if t.iter().any(|p| p[2] > cut) {
+                    clip_z(&poly, cut, true)
+                } else {
+                    poly
+                };
+                if poly.len() < 3 {
+                    continue;
+                }
+                for k in 1..poly.len() - 1 {
+                    let corners = [poly[0], poly[k], poly[k + 1]];
+                    tris.push(Tri {
+                        p: corners.map(|(p, _)| [p[0] as f32, p[1] as f32, p[2] as f32]),
+                        c: corners.map(|(_, c)| c),
+                    });
+                    for (p, _) in corners {
+                        extent.add([p[0], p[1]]);
+                    }
+                }
+            }
+            // Consecutive faces of a scanned mesh lie close together, so runs of them make
+            // tight boxes for culling.
+            let mut start = first;
+            while start < tris.len() {
+                let end = (start + CHUNK).min(tris.len());
+                let mut min = [f32::INFINITY; 2];
+                let mut max = [f32::NEG_INFINITY; 2];
+                for t in &tris[start..end] {
+                    for p in &t.p {
+                        for k in 0..2 {
+                            min[k] = min[k].min(p[k]);
+                            max[k] = max[k].max(p[k]);
+                        }
+                    }
+                }
+                chunks.push(Chunk {
+                    start,
+                    end,
+                    min,
+                    max,
+                });
+                start = end;
+            }
+        }
+
+        let mut region_frames = BTreeMap::new();
+        for region in &floor.regions {
+            let mut b = Bounds2::empty();
+            if region.footprint.len() >= 3 {
+                for &p in &region.footprint {
+                    b.add(p);
+                }
+            }
+            if b.is_empty() {
+                b.add([region.bbox.min[0], region.bbox.min[1]]);
+                b.add([region.bbox.max[0], region.bbox.max[1]]);
+            }
+            if b.is_empty() {
+                return Err(SimError::EmptyFloor {
+                    scan_id: floor.scan_id.clone(),
+                    level: floor.level.index,
+                    reason: format!(
+                        "region {} has neither a footprint nor a finite box to frame its view",
+                        region.index
+                    ),
+                });
+            }
+            for &p in &region.footprint {
+                extent.add(p);
+            }
+            let side = (b.max[0] - b.min[0]).max(b.max[1] - b.min[1]) + 2.0 * config.margin_m;
+            let side = side.max(0.01);
+            let c = [0.5 * (b.min[0] + b.max[0]), 0.5 * (b.min[1] + b.max[1])];
+            region_frames.insert(
+                region.index,
+                Frame {
+                    x_min_m: c[0] - 0.5 * side,
+                    y_max_m: c[1] + 0.5 * side,
+                    m_per_px: side / f64::from(config.size_px),
+                    width: config.size_px,
+                    height: config.size_px,
+                },
+            );
+        }
+        if extent.is_empty() {
+            return Err(SimError::EmptyFloor {
+                scan_id: floor.scan_id.clone(),
+                level: floor.level.index,
+                reason: "no footprint and no visible triangle to draw".into(),
+            });
+        }
+        let w = extent.max[0] - extent.min[0] + 2.0 * config.map_margin_m;
+        let h = extent.max[1] - extent.min[1] + 2.0 * config.map_margin_m;
+        let m_per_px = (w.max(h) / f64::from(config.map_size_px)).max(1e-6);
+        let map_frame = Frame {
+            x_min_m: extent.min[0] - config.map_margin_m,
+            y_max_m: extent.max[1] + config.map_margin_m,
+            m_per_px,
+            width: ((w / m_per_px).round() as u32).clamp(1, config.map_size_px),
+            height: ((h / m_per_px).round() as u32).clamp(1, config.map_size_px),
+        };
+        Ok(TopDownScene {
+            tris,
+            chunks,
+            region_frames,
+            map_frame,
+            background: config.background,
+        })
+    }
+
+    /// The frame of a region's view, or `None` for a region not on the floor.
+    pub fn region_frame(&self, region: usize) -> Option<Frame> {
+        self.region_frames.get(&region).copied()
+    }
+
+    /// The frame of the floor map.
+    pub fn map_frame(&self) -> Frame {
+        self.map_frame
+    }
+
+    /// The regions that have a view, by index.
+    pub fn regions(&self) -> impl Iterator<Item = usize> + '_ {
+        self.region_frames.keys().copied()
+    }
+
+    /// How many triangles are drawn (after cutting).
+    pub fn triangle_count(&self) -> usize {
+        self.tris.len()
+    }
+
+    /// Draws the floor as seen in `frame`.
+    pub fn render(&self, frame: &Frame) -> RgbImage {
+        let mut img = RgbImage::filled(frame.width, frame.height, self.background);
+        let mut depth = vec![f32::NEG_INFINITY; frame.width as usize * frame.height as usize];
+        let [fmin, fmax] = frame.bounds();
+        let inv = (1.0 / frame.m_per_px) as f32;
+        let x0 = frame.x_min_m as f32;
+        let y1 = frame.y_max_m as f32;
+        for chunk in &self.chunks {
+            if chunk.max[0] < fmin[0]
+                || chunk.min[0] > fmax[0]
+                || chunk.max[1] < fmin[1]
+                || chunk.min[1] > fmax[1]
+            {
+                continue;
+            }
+            for t in &self.tris[chunk.start..chunk.end] {
+                // Pixel coordinates: column right, row down.
+                let q = t.p.map(|p| [(p[0] - x0) * inv, (y1 - p[1]) * inv, p[2]]);
+                raster(&mut img, &mut depth, &q, &t.c);
+            }
+        }
+        img
+    }
+
+    /// Draws a region's view, or `None` for a region not on the floor.
+    pub fn render_region(&self, region: usize) -> Option<RgbImage> {
+        self.region_frame(region).map(|f| self.render(&f))
+    }
+
+    /// Draws the floor map.
+    pub fn render_map(&self) -> RgbImage {
+        self.render(&self.map_frame)
+    }
+}
+
+/// Fills one triangle given in pixel coordinates (x right, y down, z up) with interpolated
+/// colours where it is higher than what the depth buffer holds.
+fn raster(img: &mut RgbImage, depth: &mut [f32], q: &[[f32; 3]; 3], c: &[[f32; 3]; 3]) {
+    let w = img.width as usize;
+    let h = img.height as usize;
+    let (a, mut b, mut cc) = (q[0], q[1], q[2]);
+    let (ca, mut cb, mut ccc) = (c[0], c[1], c[2]);
+    let edge = |a: [f32; 3], b: [f32; 3], px: f32, py: f32| {
+        (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
+    };
+    let mut area = edge(a, b, cc[0], cc[1]);
+    if area < 0.0 {
+        std::mem::swap(&mut b, &mut cc);
+        std::mem::swap(&mut cb, &mut ccc);
+        area = -area;
+    }
+    if !(area > 1e-12) {
+        return;
+    }
+    let xmin = a[0].min(b[0]).min(cc[0]);
+    let xmax = a[0].max(b[0]).max(cc[0]);
+    let ymin = a[1].min(b[1]).min(cc[1]);
+    let ymax = a[1].max(b[1]).max(cc[1]);
+    // Pixel centres at (i + 0.5, j + 0.5) inside the box.
+    let i0 = (xmin - 0.5).ceil().max(0.0);
+    let i1 = (xmax - 0.5).floor().min(w as f32 - 1.0);
+    let j0 = (ymin - 0.5).ceil().max(0.0);
+    let j1 = (ymax - 0.5).floor().min(h as f32 - 1.0);
+    if !(i0 <= i1 && j0 <= j1) {
+        return;
+    }
+    let (i0, i1, j0, j1) = (i0 as usize, i1 as usize, j0 as usize, j1 as usize);
+    let inv_area = 1.0 / area;
+    // Barycentric weights of a, b, c: the edge functions of the opposite edges, stepped along
+    // rows and columns by their constant differences.
+    let dx0 = -(cc[1] - b[1]);
+    let dx1 = -(a[1] - cc[1]);
+    let dx2 = -(b[1] - a[1]);
+    let px0 = i0 as f32 + 0.5;
+    for j in j0..=j1 {
+        let py = j as f32 + 0.5;
+        // Evaluated from the row start with one multiply per pixel (not accumulated), so
+        // rounding cannot drift along a row and open cracks between neighbouring triangles.
+        let r0 = edge(b, cc, px0, py);
+        let r1 = edge(cc, a, px0, py);
+        let r2 = edge(a, b, px0, py);
+        let row = j * w;
+        for i in i0..=i1 {
+            let di = (i - i0) as f32;
+            let e0 = r0 + di * dx0;
+            let e1 = r1 + di * dx1;
+            let e2 = r2 + di * dx2;
+            if e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0 {
+                let l0 = e0 * inv_area;
+                let l1 = e1 * inv_area;
+                let l2 = 1.0 - l0 - l1;
+                let z = l0 * a[2] + l1 * b[2] + l2 * cc[2];
+                let k = row + i;
+                if z > depth[k] {
+                    depth[k] = z;
+                    let px = &mut img.pixels[3 * k..3 * k + 3];
+                    for ch in 0..3 {
+                        let v = l0 * ca[ch] + l1 * cb[ch] + l2 * ccc[ch];
+                        px[ch] = v.round().clamp(0.0, 255.0) as u8;
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// One view per region of the floor, square and framed on the region's footprint, drawn in
+/// parallel; in region index order.
+pub fn render_region_views(
+    floor: &Floor,
+    meshes: &BTreeMap<usize, RegionMesh>,
+    config: &ViewConfig,
+) -> Result<Vec<(usize, RgbImage)>, SimError> {
+    let scene = TopDownScene::new(floor, meshes, config)?;
+    let frames: Vec<(usize, Frame)> = scene.region_frames.iter().map(|(&i, &f)| (i, f)).collect();
+    Ok(frames
+        .par_iter()
+        .map(|(i, f)| (*i, scene.render(f)))
+        .collect())
+}
+
+/// The view of one region.
+pub fn render_region_view(
+    floor: &Floor,
+    meshes: &BTreeMap<usize, RegionMesh>,
+    region: usize,
+    config: &ViewConfig,
+) -> Result<RgbImage, SimError> {
+    let scene = TopDownScene::new(floor, meshes, config)?;
+    scene
+        .render_region(region)
+        .ok_or_else(|| SimError::UnknownRegion {
+            region,
+            scan_id: floor.scan_id.clone(),
+            level: floor.level.index,
+        })
+}
+
+/// The whole floor seen from above, its longer side `config.map_size_px` pixels.
+pub fn render_floor_map(
+    floor: &Floor,
+    meshes: &BTreeMap<usize, RegionMesh>,
+    config: &ViewConfig,
+) -> Result<RgbImage, SimError> {
+    Ok(TopDownScene::new(floor, meshes, config)?.render_map())
+}

@@ -1,0 +1,570 @@
+//! The rapier3d world of one floor: z up, gravity along -z, a ground plane at the floor's height,
+//! the region meshes' triangles in the chair's height band as static triangle meshes, and the
+//! furniture boxes as static cuboids; plus the wheelchair once spawned.
+//!
+//! Stepping is at a fixed time step. Collisions are counted as the start of contact between the
+//! chair and any static obstacle other than the ground.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use rapier3d::parry::query::ShapeCastOptions;
+use rapier3d::prelude::*;
+use scenes::{Floor, RegionMesh};
+
+use crate::error::SimError;
+use crate::geometry::{StaticGeometry, WallBox, point_in_polygon};
+use crate::wheelchair::{DriveCommand, Pose2, Wheelchair, WheelchairConfig, WheelchairModel};
+
+/// How a floor becomes a physics world.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WorldConfig {
+    /// The lowest height above a region's floor at which geometry is an obstacle, metres:
+    /// thresholds and rugs below it are driven over. Default 0.05.
+    pub band_min_m: f64,
+    /// The highest height above a region's floor at which geometry is an obstacle, metres: the
+    /// seated user's head. Default 1.6.
+    pub band_max_m: f64,
+    /// The fixed time step, seconds. Default 1/60.
+    pub dt_s: f64,
+    /// Gravity's magnitude, m/s^2, pointing along -z. Default 9.81.
+    pub gravity_mps2: f64,
+    /// The ground's friction coefficient. Default 0.9.
+    pub ground_friction: f64,
+    /// The friction coefficient of walls and furniture. Default 0.5.
+    pub obstacle_friction: f64,
+    /// Whether the floor's object boxes (furniture) become cuboid obstacles. Default true.
+    pub object_colliders: bool,
+    /// How far outside a door opening's box a mesh face may reach and still be removed as part
+    /// of the door (a door leaf), metres. Default 0.02.
+    pub door_tolerance_m: f64,
+    /// How far a door opening's box is grown on every side to join the two regions' footprints
+    /// across the wall in the walkable area, metres. Default 0.25.
+    pub door_walkable_margin_m: f64,
+    /// Solver iterations per step. Default 4 (rapier's default).
+    pub solver_iterations: usize,
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        WorldConfig {
+            band_min_m: 0.05,
+            band_max_m: 1.6,
+            dt_s: 1.0 / 60.0,
+            gravity_mps2: 9.81,
+            ground_friction: 0.9,
+            obstacle_friction: 0.5,
+            object_colliders: true,
+            door_tolerance_m: 0.02,
+            door_walkable_margin_m: 0.25,
+            solver_iterations: 4,
+        }
+    }
+}
+
+impl WorldConfig {
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), SimError> {
+        let finite_nonneg = [
+            ("WorldConfig::gravity_mps2", self.gravity_mps2),
+            ("WorldConfig::ground_friction", self.ground_friction),
+            ("WorldConfig::obstacle_friction", self.obstacle_friction),
+            ("WorldConfig::door_tolerance_m", self.door_tolerance_m),
+            (
+                "WorldConfig::door_walkable_margin_m",
+                self.door_walkable_margin_m,
+            ),
+        ];
+        for (field, v) in finite_nonneg {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(SimError::config(field, v, "a finite number >= 0"));
+            }
+        }
+        if !(self.band_min_m.is_finite()
+            && self.band_max_m.is_finite()
+            && self.band_min_m < self.band_max_m)
+        {
+            return Err(SimError::config(
+                "WorldConfig::band_min_m..band_max_m",
+                format!("{}..{}", self.band_min_m, self.band_max_m),
+                "finite heights with band_min_m < band_max_m",
+            ));
+        }
+        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.1) {
+            return Err(SimError::config(
+                "WorldConfig::dt_s",
+                self.dt_s,
+                "a time step in (0, 0.1] seconds",
+            ));
+        }
+        if self.solver_iterations == 0 {
+            return Err(SimError::config(
+                "WorldConfig::solver_iterations",
+                0,
+                "at least 1",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// The collision groups of the world's colliders.
+pub(crate) mod groups {
+    use rapier3d::prelude::Group;
+
+    /// The ground slab.
+    pub const GROUND: Group = Group::GROUP_1;
+    /// Walls and furniture.
+    pub const OBSTACLE: Group = Group::GROUP_2;
+    /// The chair's frame, seat, user, casters and wheels.
+    pub const CHAIR: Group = Group::GROUP_3;
+    /// The drive tyres' ground contacts.
+    pub const TYRE: Group = Group::GROUP_4;
+}
+
+/// A ray's first hit on static geometry.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RayHit {
+    /// The distance along the ray, metres (the direction is normalised).
+    pub distance_m: f64,
+    /// The hit point, metres.
+    pub point_m: [f64; 3],
+    /// The surface normal at the hit point.
+    pub normal: [f64; 3],
+}
+
+/// Counts chair-obstacle contact starts. Only obstacle colliders ask for collision events, so
+/// every event involves an obstacle; the chair's contacts with the ground raise none.
+#[derive(Debug, Default)]
+struct CollisionCounter {
+    started: AtomicU64,
+}
+
+impl EventHandler for CollisionCounter {
+    fn handle_collision_event(
+        &self,
+        bodies: &RigidBodySet,
+        colliders: &ColliderSet,
+        event: CollisionEvent,
+        _contact_pair: Option<&ContactPair>,
+    ) {
+        if !event.started() {
+            return;
+        }
+        let dynamic = |h: ColliderHandle| {
+            colliders
+                .get(h)
+                .and_then(|c| c.parent())
+                .and_then(|b| bodies.get(b))
+                .is_some_and(|b| b.is_dynamic())
+        };
+        if dynamic(event.collider1()) || dynamic(event.collider2()) {
+            self.started.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+
+    fn handle_contact_force_event(
+        &self,
+        _dt: Real,
+        _bodies: &RigidBodySet,
+        _colliders: &ColliderSet,
+        _contact_pair: &ContactPair,
+        _total_force_magnitude: Real,
+    ) {
+    }
+
+    fn handle_soft_body_tear_event(
+        &self,
+        _soft_bodies: &SoftBodySet,
+        _event: &SoftBodyTearEvent,
+    ) {
+    }
+}
+
+/// A floor's physics world with (optionally) the wheelchair in it.
+pub struct SimWorld {
+    physics: PhysicsWorld,
+    config: WorldConfig,
+    geometry: StaticGeometry,
+    regions: Vec<(usize, Vec<[f64; 2]>)>,
+    ground: ColliderHandle,
+    chair: Option<Wheelchair>,
+    collisions: CollisionCounter,
+    steps: u64,
+}
+
+impl std::fmt::Debug for SimWorld {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SimWorld")
+            .field("config", &self.config)
+            .field("ground_z_m", &self.geometry.ground_z_m)
+            .field("bodies", &self.physics.bodies.len())
+            .field("colliders", &self.physics.colliders.len())
+            .field("steps", &self.steps)
+            .finish()
+    }
+}
+
+impl SimWorld {
+    /// Builds the world of a floor from its region meshes (keyed by region index).
+    pub fn from_floor(
+        floor: &Floor,
+        meshes: &BTreeMap<usize, RegionMesh>,
+        config: &WorldConfig,
+    ) -> Result<Self, SimError> {
+        let geometry = StaticGeometry::from_floor(floor, meshes, config)?;
+        let regions = floor
+            .regions
+            .iter()
+            .filter(|r| r.footprint.len() >= 3)
+            .map(|r| (r.index, r.footprint.clone()))
+            .collect();
+        Self::from_geometry(geometry, regions, config)
+    }
+
+    /// Builds a world of boxes standing on a ground at `ground_z_m` (for tests and benches
+    /// without a scanned floor).
+    pub fn from_boxes(
+        boxes: &[WallBox],
+        ground_z_m: f64,
+        config: &WorldConfig,
+    ) -> Result<Self, SimError> {
+        let geometry = StaticGeometry::from_boxes(boxes, ground_z_m)?;
+        Self::from_geometry(geometry, Vec::new(), config)
+    }
+
+    fn from_geometry(
+        geometry: StaticGeometry,
+        regions: Vec<(usize, Vec<[f64; 2]>)>,
+        config: &WorldConfig,
+    ) -> Result<Self, SimError> {
+        config.validate()?;
+        let mut physics = PhysicsWorld::new();
+        physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
+        physics.integration_parameters.dt = config.dt_s as f32;
+        physics.integration_parameters.num_solver_iterations = config.solver_iterations;
+        if std::env::var("XF").is_ok() { physics.integration_parameters.friction_model = FrictionModel::Coulomb; }
+        if std::env::var("XW").is_ok() { physics.integration_parameters.warmstart_joints = true; }
+
+        // The ground: a slab whose top is the floor surface, reaching well past the floor.
+        let [lo, hi] = geometry.bounds_m;
+        let margin = 10.0;
+        let half = [
+            0.5 * (hi[0] - lo[0]) + margin,
+            0.5 * (hi[1] - lo[1]) + margin,
+        ];
+        let ground_thickness = 1.0;
+        let ground = ColliderBuilder::cuboid(
+            half[0] as f32,
+            half[1] as f32,
+            (0.5 * ground_thickness) as f32,
+        )
+        .translation(Vector::new(
+            (0.5 * (lo[0] + hi[0])) as f32,
+            (0.5 * (lo[1] + hi[1])) as f32,
+            (geometry.ground_z_m - 0.5 * ground_thickness) as f32,
+        ))
+        .friction(config.ground_friction as f32)
+        .collision_groups(InteractionGroups::new(
+            groups::GROUND,
+            Group::ALL,
+            InteractionTestMode::And,
+        ))
+        .build();
+        let ground = physics.colliders.insert(ground);
+        let obstacle_groups =
+            InteractionGroups::new(groups::OBSTACLE, Group::ALL, InteractionTestMode::And);
+
+        for (&region, tris) in &geometry.region_triangles {
+            if tris.is_empty() {
+                continue;
+            }
+            let mut vertices = Vec::with_capacity(3 * tris.len());
+            let mut indices = Vec::with_capacity(tris.len());
+            for t in tris {
+                let base = vertices.len() as u32;
+                for p in t {
+                    vertices.push(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32));
+                }
+                indices.push([base, base + 1, base + 2]);
+            }
+            // The band triangles were checked for finite, non-degenerate corners, so building
+            // the mesh cannot fail on them; a failure is reported rather than assumed away.
+            let builder = ColliderBuilder::trimesh_with_flags(
+                vertices,
+                indices,
+                TriMeshFlags::empty(),
+            )
+            .map_err(|e| SimError::UnusableMesh {
+                region,
+                faces: tris.len(),
+                vertices: 3 * tris.len(),
+                reason: format!("rapier could not build its band triangle mesh: {e}"),
+            })?;
+            physics.colliders.insert(
+                builder
+                    .friction(config.obstacle_friction as f32)
+                    .collision_groups(obstacle_groups)
+                    .active_events(ActiveEvents::COLLISION_EVENTS)
+                    .build(),
+            );
+        }
+        for b in &geometry.boxes {
+            let m = rapier3d::glamx::DMat3::from_cols(
+                rapier3d::glamx::DVec3::from_array(b.axes[0]),
+                rapier3d::glamx::DVec3::from_array(b.axes[1]),
+                rapier3d::glamx::DVec3::from_array(b.axes[2]),
+            );
+            let q = rapier3d::glamx::DQuat::from_mat3(&m).normalize().as_quat();
+            let pose = Pose::from_parts(
+                Vector::new(
+                    b.center_m[0] as f32,
+                    b.center_m[1] as f32,
+                    b.center_m[2] as f32,
+                ),
+                q,
+            );
+            physics.colliders.insert(
+                ColliderBuilder::cuboid(
+                    b.half_extents_m[0] as f32,
+                    b.half_extents_m[1] as f32,
+                    b.half_extents_m[2] as f32,
+                )
+                .position(pose)
+                .friction(config.obstacle_friction as f32)
+                .collision_groups(obstacle_groups)
+                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .build(),
+            );
+        }
+        // Fill the broad phase so that ray casts work before the first step.
+        physics.detect_collisions(&(), &());
+        Ok(SimWorld {
+            physics,
+            config: config.clone(),
+            geometry,
+            regions,
+            ground,
+            chair: None,
+            collisions: CollisionCounter::default(),
+            steps: 0,
+        })
+    }
+
+    /// Loads the wheelchair from a URDF file and places it at `pose` on the ground.
+    pub fn spawn_wheelchair(
+        &mut self,
+        urdf_path: &Path,
+        pose: Pose2,
+        config: &WheelchairConfig,
+    ) -> Result<(), SimError> {
+        let model = WheelchairModel::from_file(urdf_path, config)?;
+        self.spawn_model(&model, pose)
+    }
+
+    /// Places an already loaded wheelchair model at `pose` on the ground.
+    pub fn spawn_model(&mut self, model: &WheelchairModel, pose: Pose2) -> Result<(), SimError> {
+        if self.chair.is_some() {
+            return Err(SimError::WheelchairExists);
+        }
+        let chair = model.insert(&mut self.physics, pose, self.geometry.ground_z_m)?;
+        self.chair = Some(chair);
+        Ok(())
+    }
+
+    /// Sets the drive command the chair follows from the next step on (within its limits).
+    pub fn set_command(&mut self, command: DriveCommand) -> Result<(), SimError> {
+        let chair = self.chair.as_mut().ok_or(SimError::NoWheelchair)?;
+        chair.target = command;
+        Ok(())
+    }
+
+    /// Advances the world by one fixed time step.
+    pub fn step(&mut self) {
+        let dt = self.config.dt_s;
+        if let Some(chair) = self.chair.as_mut() {
+            chair.control(&mut self.physics, dt);
+        }
+        self.physics.step_with_events(&(), &self.collisions);
+        if let Some(chair) = self.chair.as_mut() {
+            chair.integrate_odometry(&self.physics, dt);
+        }
+        self.steps += 1;
+    }
+
+    /// Advances the world by `seconds` (rounded to whole steps).
+    pub fn run_for(&mut self, seconds: f64) {
+        let n = (seconds / self.config.dt_s).round().max(0.0) as u64;
+        for _ in 0..n {
+            self.step();
+        }
+    }
+
+    /// The chair's ground-truth pose, or `None` before it is spawned.
+    pub fn pose(&self) -> Option<Pose2> {
+        self.chair.as_ref().map(|c| c.pose(&self.physics))
+    }
+
+    /// The chair's pose integrated from its wheel rotation since it was spawned.
+    pub fn odometry(&self) -> Option<Pose2> {
+        self.chair.as_ref().map(|c| c.odometry)
+    }
+
+    /// The command the motors follow now, after the speed and acceleration limits.
+    pub fn limited_command(&self) -> Option<DriveCommand> {
+        self.chair.as_ref().map(|c| c.current)
+    }
+
+    /// The chair's measured forward speed and turn rate (from its wheels), m/s and rad/s.
+    pub fn wheel_velocity(&self) -> Option<DriveCommand> {
+        self.chair.as_ref().map(|c| {
+            let [vl, vr] = c.wheel_speeds_mps(&self.physics);
+            DriveCommand::new(0.5 * (vl + vr), (vr - vl) / c.geometry.track_m)
+        })
+    }
+
+    /// The drive's wheel radius, track and mass.
+    pub fn drive_geometry(&self) -> Option<crate::wheelchair::DriveGeometry> {
+        self.chair.as_ref().map(|c| c.geometry)
+    }
+
+    /// The chair's base link height above the ground, metres (about zero when it stands on its
+    /// wheels).
+    pub fn chair_height_m(&self) -> Option<f64> {
+        let chair = self.chair.as_ref()?;
+        let body = self.physics.bodies.get(chair.chassis)?;
+        Some(f64::from(body.translation().z) - self.geometry.ground_z_m)
+    }
+
+    /// How many times the chair started touching a wall or a piece of furniture.
+    pub fn collisions(&self) -> u64 {
+        self.collisions.started.load(Ordering::Relaxed)
+    }
+
+    /// Simulated time since the world was built, seconds.
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.config.dt_s
+    }
+
+    /// Steps taken since the world was built.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &WorldConfig {
+        &self.config
+    }
+
+    /// The static geometry the world was built from (shared with the occupancy grid).
+    pub fn geometry(&self) -> &StaticGeometry {
+        &self.geometry
+    }
+
+    /// The z of the ground surface, metres.
+    pub fn ground_z_m(&self) -> f64 {
+        self.geometry.ground_z_m
+    }
+
+    /// The region whose footprint holds the point, the lowest index when footprints overlap.
+    pub fn region_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
+        self.regions
+            .iter()
+            .find(|(_, poly)| point_in_polygon([x_m, y_m], poly))
+            .map(|(i, _)| *i)
+    }
+
+    /// The first static surface (walls, furniture, ground) a ray meets within `max_dist_m`; the
+    /// chair is not seen. `dir` need not be normalised.
+    pub fn cast_ray(&self, origin_m: [f64; 3], dir: [f64; 3], max_dist_m: f64) -> Option<RayHit> {
+        let d = Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32);
+        let len = d.length();
+        if !(len.is_finite() && len > 0.0) || !max_dist_m.is_finite() {
+            return None;
+        }
+        let d = d / len;
+        let o = Vector::new(origin_m[0] as f32, origin_m[1] as f32, origin_m[2] as f32);
+        let ray = Ray::new(o, d);
+        let (_, hit) = self.physics.cast_ray_and_get_normal(
+            &ray,
+            max_dist_m as f32,
+            true,
+            QueryFilter::exclude_dynamic(),
+        )?;
+        let p = ray.point_at(hit.time_of_impact);
+        Some(RayHit {
+            distance_m: f64::from(hit.time_of_impact),
+            point_m: [f64::from(p.x), f64::from(p.y), f64::from(p.z)],
+            normal: [
+                f64::from(hit.normal.x),
+                f64::from(hit.normal.y),
+                f64::from(hit.normal.z),
+            ],
+        })
+    }
+
+    /// Sweeps an upright box (half-sizes in metres, its bottom `lift_m` above the ground) from
+    /// `pose` along `direction` (x, y; need not be normalised) and returns the distance it
+    /// travels before touching static geometry other than the ground, or `None` when it travels
+    /// `max_dist_m` freely. A box that already touches returns 0.
+    pub fn cast_box(
+        &self,
+        pose: Pose2,
+        half_extents_m: [f64; 3],
+        lift_m: f64,
+        direction: [f64; 2],
+        max_dist_m: f64,
+    ) -> Option<f64> {
+        let shape = Cuboid::new(Vector::new(
+            half_extents_m[0] as f32,
+            half_extents_m[1] as f32,
+            half_extents_m[2] as f32,
+        ));
+        let len = direction[0].hypot(direction[1]);
+        if !(len.is_finite() && len > 0.0) {
+            return None;
+        }
+        let z = self.geometry.ground_z_m + lift_m + half_extents_m[2];
+        let pos = Pose::from_parts(
+            Vector::new(pose.x_m as f32, pose.y_m as f32, z as f32),
+            Rotation::from_rotation_z(pose.yaw_rad as f32),
+        );
+        let vel = Vector::new(
+            (direction[0] / len) as f32,
+            (direction[1] / len) as f32,
+            0.0,
+        );
+        let options = ShapeCastOptions {
+            max_time_of_impact: max_dist_m as f32,
+            stop_at_penetration: true,
+            ..ShapeCastOptions::default()
+        };
+        let filter = QueryFilter::exclude_dynamic().exclude_collider(self.ground);
+        self.physics
+            .cast_shape(&pos, vel, &shape, options, filter)
+            .map(|(_, hit)| f64::from(hit.time_of_impact))
+    }
+
+    /// The underlying rapier world, for inspection.
+    pub fn physics(&self) -> &PhysicsWorld {
+        &self.physics
+    }
+}
+
+impl SimWorld {
+    #[doc(hidden)]
+    pub fn debug_state(&self) -> String {
+        let Some(c) = self.chair.as_ref() else { return String::new() };
+        let b = &self.physics.bodies[c.chassis];
+        let up = *b.rotation() * Vector::Z;
+        let ws = c.wheel_speeds_mps(&self.physics);
+        let mut s = format!("up {:.4} {:.4} linvel {:.3?} angvel {:.3?} wheels {:.3?}", up.x, up.y, b.linvel(), b.angvel(), ws);
+        for (_h, b2) in self.physics.bodies.iter() {
+            s += &format!(" | m {:.1} z {:.3}", b2.mass(), b2.translation().z);
+        }
+        let n = self.physics.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()).map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>()).collect::<Vec<_>>();
+        s += &format!(" contacts {n:?}");
+        s
+    }
+}

@@ -1,0 +1,349 @@
+//! `swpc dataset ...`: room views and descriptions of one split's floors, for training the
+//! room-CLIP model (`export`) and for measuring a model's room retrieval (`eval`).
+
+use std::collections::BTreeMap;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use agent::describe::{
+    Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
+};
+use agent::scorer::{FloorViews, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
+use agent::split::{SplitConfig, SplitPart, split_floors};
+use anyhow::{Context, Result, bail};
+use clap::{Args, Subcommand};
+use scenes::{Dataset, Floor, FloorId};
+use serde::Serialize;
+use sim::ViewConfig;
+
+/// Subcommands of `swpc dataset`.
+#[derive(Debug, Subcommand)]
+pub enum DatasetCommand {
+    /// Write the room views (PNG) and descriptions (`pairs.jsonl`) of one split's floors.
+    Export(ExportArgs),
+    /// Score each room's descriptions against its floor's rooms and print top-1 and top-3
+    /// accuracy per setting beside chance.
+    Eval(EvalArgs),
+}
+
+/// Which floors, and how they are split and described.
+#[derive(Debug, Args)]
+pub struct SplitArgs {
+    /// The scenes folder (Matterport3D layout).
+    #[arg(long)]
+    pub scenes: PathBuf,
+    /// The part of the split: train, calibration or test.
+    #[arg(long, value_parser = ["train", "calibration", "test"])]
+    pub split: String,
+    /// The seed of the floor split (agent::split).
+    #[arg(long, default_value_t = 0)]
+    pub split_seed: u64,
+    /// Floors in the test split.
+    #[arg(long, default_value_t = 43)]
+    pub test_floors: usize,
+    /// Floors in the calibration split.
+    #[arg(long, default_value_t = 43)]
+    pub calibration_floors: usize,
+    /// The seed of the description wording.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Use at most this many floors of the part (0: all), the first in floor order.
+    #[arg(long, default_value_t = 0)]
+    pub max_floors: usize,
+}
+
+/// Arguments of `swpc dataset export`.
+#[derive(Debug, Args)]
+pub struct ExportArgs {
+    #[command(flatten)]
+    pub split: SplitArgs,
+    /// The output folder: `images/*.png` and `pairs.jsonl`.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Descriptions written per room and setting (differently worded).
+    #[arg(long, default_value_t = 3)]
+    pub texts_per_setting: usize,
+}
+
+/// Arguments of `swpc dataset eval`.
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    #[command(flatten)]
+    pub split: SplitArgs,
+    /// The model manifest.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One line of `pairs.jsonl`.
+#[derive(Debug, Serialize)]
+struct Pair<'a> {
+    image: &'a str,
+    text: &'a str,
+    scan_id: &'a str,
+    level: usize,
+    region: usize,
+    label: &'a str,
+    setting: &'a str,
+}
+
+/// The default model: `models/roomclip/model.toml` under the working folder, else the one in
+/// the source tree the program was built from.
+pub fn default_model() -> PathBuf {
+    let here = PathBuf::from("models/roomclip/model.toml");
+    if here.is_file() {
+        return here;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip/model.toml")
+}
+
+/// Writes `bytes` to `path` through a temporary file renamed when complete.
+fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+    let tmp = path.with_extension("tmp");
+    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
+    std::fs::rename(&tmp, path)
+        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
+    Ok(())
+}
+
+/// A floor with what describing and scoring it needs.
+struct LoadedFloor {
+    floor: Floor,
+    facts: Vec<RoomFacts>,
+}
+
+fn part_floors(args: &SplitArgs) -> Result<(Dataset, Vec<FloorId>)> {
+    let dataset = Dataset::open(&args.scenes)
+        .with_context(|| format!("opening {}", args.scenes.display()))?;
+    let floors = dataset.floors().context("listing floors")?;
+    let config = SplitConfig {
+        seed: args.split_seed,
+        test_floors: args.test_floors,
+        calibration_floors: args.calibration_floors,
+    };
+    let split = split_floors(&floors, &config);
+    let part = SplitPart::from_name(&args.split).context("unknown split part")?;
+    let mut ids = split.part(part).to_vec();
+    if args.max_floors > 0 {
+        ids.truncate(args.max_floors);
+    }
+    if ids.is_empty() {
+        bail!(
+            "the {} split of {} is empty ({} floors in the dataset)",
+            args.split,
+            args.scenes.display(),
+            floors.len()
+        );
+    }
+    Ok((dataset, ids))
+}
+
+fn load(dataset: &Dataset, id: &FloorId) -> Result<LoadedFloor> {
+    let floor = dataset
+        .load_floor(id)
+        .with_context(|| format!("loading floor {id}"))?;
+    let scan = dataset
+        .scan(&id.scan_id)
+        .with_context(|| format!("scan {} not in the dataset", id.scan_id))?;
+    let annotations = Annotations::read_scan(&scan.dir)?;
+    let facts = floor_facts(&floor, &floor.door_graph(), annotations.as_ref());
+    Ok(LoadedFloor { floor, facts })
+}
+
+/// The descriptions of one room at one setting: `n` differently worded texts, the first being
+/// the one `eval` uses.
+fn texts(seed: u64, f: &LoadedFloor, room: usize, setting: Setting, n: usize) -> Vec<String> {
+    let describer = TemplateDescriber::default();
+    let region = f.facts[room].region;
+    let mut rng = room_rng(seed, &f.floor.scan_id, f.floor.level.index, region, setting);
+    let mut out: Vec<String> = Vec::new();
+    // Rooms with few facts have few wordings: stop after a bounded number of tries.
+    for _ in 0..n * 4 {
+        let t = describer.describe(&f.facts, room, setting, &mut rng);
+        if !out.contains(&t) {
+            out.push(t);
+        }
+        if out.len() == n {
+            break;
+        }
+    }
+    out
+}
+
+fn export(args: &ExportArgs) -> Result<()> {
+    let (dataset, ids) = part_floors(&args.split)?;
+    let images_dir = args.out.join("images");
+    std::fs::create_dir_all(&images_dir)
+        .with_context(|| format!("creating {}", images_dir.display()))?;
+    let view_config = ViewConfig::default();
+    let mut lines = Vec::new();
+    let mut rooms = 0usize;
+    for id in &ids {
+        let f = load(&dataset, id)?;
+        let views = render_floor_views(&f.floor, &view_config)?;
+        let by_region: BTreeMap<usize, usize> = views
+            .rooms
+            .iter()
+            .enumerate()
+            .map(|(i, r)| (r.region, i))
+            .collect();
+        for (room, facts) in f.facts.iter().enumerate() {
+            let Some(&v) = by_region.get(&facts.region) else {
+                continue;
+            };
+            let name = format!("images/{}_L{}_R{}.png", id.scan_id, id.level, facts.region);
+            let png = views.rooms[v].image.to_png()?;
+            write_atomic(&args.out.join(&name), &png)?;
+            rooms += 1;
+            for setting in Setting::ALL {
+                for text in texts(
+                    args.split.seed,
+                    &f,
+                    room,
+                    setting,
+                    args.texts_per_setting.max(1),
+                ) {
+                    let pair = Pair {
+                        image: &name,
+                        text: &text,
+                        scan_id: &id.scan_id,
+                        level: id.level,
+                        region: facts.region,
+                        label: facts.label.name(),
+                        setting: setting.name(),
+                    };
+                    lines.push(serde_json::to_string(&pair)?);
+                }
+            }
+        }
+    }
+    let mut body = Vec::new();
+    for l in &lines {
+        writeln!(body, "{l}")?;
+    }
+    write_atomic(&args.out.join("pairs.jsonl"), &body)?;
+    println!(
+        "wrote {} rooms of {} {} floors and {} descriptions to {}",
+        rooms,
+        ids.len(),
+        args.split.split,
+        lines.len(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// Retrieval figures of one setting.
+#[derive(Debug, Default, Serialize)]
+struct SettingMetrics {
+    queries: usize,
+    top1: f64,
+    top3: f64,
+    room_type: f64,
+    chance: f64,
+}
+
+fn eval(args: &EvalArgs) -> Result<()> {
+    let (dataset, ids) = part_floors(&args.split)?;
+    let model = args.model.clone().unwrap_or_else(default_model);
+    let scorer = OnnxScorer::open(&model, ScorerConfig::default())
+        .with_context(|| format!("opening the model {}", model.display()))?;
+    let view_config = ViewConfig::default();
+    let mut sums: BTreeMap<Setting, SettingMetrics> = BTreeMap::new();
+    let mut rooms_total = 0usize;
+    for id in &ids {
+        let f = load(&dataset, id)?;
+        let views: FloorViews = render_floor_views(&f.floor, &view_config)?;
+        let k = views.rooms.len();
+        rooms_total += k;
+        let label_of: BTreeMap<usize, scenes::RegionLabel> =
+            f.facts.iter().map(|r| (r.region, r.label)).collect();
+        for setting in Setting::ALL {
+            let mut queries = Vec::new();
+            for (room, facts) in f.facts.iter().enumerate() {
+                if let Some(t) = texts(args.split.seed, &f, room, setting, 1)
+                    .into_iter()
+                    .next()
+                {
+                    queries.push((facts.region, t));
+                }
+            }
+            let refs: Vec<&str> = queries.iter().map(|(_, t)| t.as_str()).collect();
+            let probs = scorer.score_batch(&views, &refs)?;
+            let m = sums.entry(setting).or_default();
+            for ((region, _), p) in queries.iter().zip(&probs) {
+                let mut order: Vec<usize> = (0..k).collect();
+                order.sort_by(|&a, &b| p[b].total_cmp(&p[a]));
+                let rank = order
+                    .iter()
+                    .position(|&i| views.rooms[i].region == *region)
+                    .unwrap_or(k);
+                m.queries += 1;
+                m.top1 += f64::from(u8::from(rank == 0));
+                m.top3 += f64::from(u8::from(rank < 3));
+                let top_label = label_of.get(&views.rooms[order[0]].region);
+                m.room_type += f64::from(u8::from(top_label == label_of.get(region)));
+                m.chance += 1.0 / k as f64;
+            }
+        }
+    }
+    for m in sums.values_mut() {
+        let n = m.queries.max(1) as f64;
+        m.top1 /= n;
+        m.top3 /= n;
+        m.room_type /= n;
+        m.chance /= n;
+    }
+    let by_name: BTreeMap<&str, &SettingMetrics> =
+        sums.iter().map(|(s, m)| (s.name(), m)).collect();
+    if args.json {
+        let v = serde_json::json!({
+            "model": scorer.manifest().name,
+            "backend": scorer.backend().to_string(),
+            "split": args.split.split,
+            "floors": ids.len(),
+            "rooms": rooms_total,
+            "settings": by_name,
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+    } else {
+        println!(
+            "{} on {} ({}): {} {} floors, {} rooms",
+            scorer.manifest().name,
+            scorer.backend(),
+            model.display(),
+            ids.len(),
+            args.split.split,
+            rooms_total
+        );
+        println!(
+            "{:10} {:>8} {:>7} {:>7} {:>9} {:>8}",
+            "setting", "queries", "top-1", "top-3", "room type", "chance"
+        );
+        for s in Setting::ALL {
+            if let Some(m) = sums.get(&s) {
+                println!(
+                    "{:10} {:>8} {:>7.3} {:>7.3} {:>9.3} {:>8.3}",
+                    s.name(),
+                    m.queries,
+                    m.top1,
+                    m.top3,
+                    m.room_type,
+                    m.chance
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs a `swpc dataset` subcommand.
+pub fn run(cmd: DatasetCommand) -> Result<()> {
+    match cmd {
+        DatasetCommand::Export(a) => export(&a),
+        DatasetCommand::Eval(a) => eval(&a),
+    }
+}

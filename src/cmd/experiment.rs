@@ -1,0 +1,241 @@
+//! `swpc experiment`: the paper's experiment, end to end.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use agent::experiment::runner::{self, NoProgress, Progress, ProgressBar, RunEnv, RunOptions};
+use agent::experiment::shard::{self, files};
+use agent::experiment::{ExperimentConfig, ShardSpec};
+use agent::record::{EpisodeSink, SinkError};
+use agent::scorer::{BackendChoice, OnnxScorer, ScorerConfig};
+use anyhow::{Context, Result};
+use clap::Args;
+
+/// Arguments of `swpc experiment`.
+#[derive(Debug, Args)]
+pub struct ExperimentArgs {
+    /// A TOML file with any of the knobs `--print-config` shows (missing ones keep their
+    /// defaults).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Print the configuration (the defaults, or `--config`'s with the flags applied) as TOML
+    /// and exit.
+    #[arg(long)]
+    pub print_config: bool,
+    /// A small run (a few houses and floors) for CI and a first look.
+    #[arg(long)]
+    pub quick: bool,
+    /// The output folder. Default `runs/experiment` (`runs/experiment/shard-K-of-N` with
+    /// `--shard`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Run part K of N (0-based) of the batch, e.g. `--shard 3/8` (a Slurm array or an indexed
+    /// job); combine the parts with `swpc merge`.
+    #[arg(long)]
+    pub shard: Option<String>,
+    /// Continue an interrupted run in `--out` (same configuration and shard).
+    #[arg(long)]
+    pub resume: bool,
+    /// Save Rerun (.rrd) and MCAP recordings of N episodes under `<out>/recordings/`.
+    #[arg(long)]
+    pub record: Option<usize>,
+    /// The experiment's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// The error rate of the per-method results and of the episodes.
+    #[arg(long)]
+    pub alpha: Option<f64>,
+    /// Embodied episodes per test floor (0: every instruction).
+    #[arg(long)]
+    pub episodes_per_floor: Option<usize>,
+    /// The dataset folder.
+    #[arg(long)]
+    pub data: Option<PathBuf>,
+    /// Use the dataset folder as it is (real Matterport3D scans) instead of generating it.
+    #[arg(long)]
+    pub no_generate: bool,
+    /// The model manifest.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+/// A path as given, or under the source tree when it is relative and missing here (so the
+/// bundled model and URDF are found from any working directory).
+pub fn resolve(path: &Path) -> PathBuf {
+    if path.is_relative() && !path.exists() {
+        let alt = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        if alt.exists() {
+            return alt;
+        }
+    }
+    path.to_path_buf()
+}
+
+/// The configuration from the arguments.
+pub fn config_of(args: &ExperimentArgs) -> Result<ExperimentConfig> {
+    let mut c = match &args.config {
+        Some(p) => ExperimentConfig::read(p)?,
+        None if args.quick => ExperimentConfig::quick(),
+        None => ExperimentConfig::default(),
+    };
+    if let Some(s) = args.seed {
+        c.seed = s;
+    }
+    if let Some(a) = args.alpha {
+        c.episodes.alpha = a;
+    }
+    if let Some(n) = args.episodes_per_floor {
+        c.episodes.per_floor = n;
+    }
+    if let Some(n) = args.record {
+        c.episodes.record = n;
+    }
+    if let Some(d) = &args.data {
+        c.data.dir = d.clone();
+    }
+    if args.no_generate {
+        c.data.generate = false;
+    }
+    if let Some(m) = &args.model {
+        c.model.manifest = m.clone();
+    }
+    c.validate()?;
+    Ok(c)
+}
+
+/// indicatif bars on stderr, drawn only when stderr is a terminal.
+struct Bars;
+
+struct Bar(indicatif::ProgressBar);
+
+impl ProgressBar for Bar {
+    fn inc(&self) {
+        self.0.inc(1);
+    }
+    fn finish(&self) {
+        self.0.finish_and_clear();
+    }
+}
+
+impl Progress for Bars {
+    fn bar(&self, step: &str, total: u64) -> Box<dyn ProgressBar> {
+        let bar = indicatif::ProgressBar::new(total);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{msg:28} [{bar:40}] {pos}/{len} {elapsed_precise} (eta {eta})",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_message(step.to_string());
+        Box::new(Bar(bar))
+    }
+
+    fn note(&self, text: &str) {
+        eprintln!("{text}");
+    }
+}
+
+/// Opens the scorer of `config`.
+pub fn open_scorer(config: &ExperimentConfig) -> Result<OnnxScorer> {
+    let manifest = resolve(&config.model.manifest);
+    let scorer_config = ScorerConfig {
+        backend: BackendChoice::from_env()?,
+        // One thread per operator: the experiment runs floors in parallel instead, and results
+        // must not depend on how many threads an operator used.
+        intra_threads: 1,
+        ..ScorerConfig::default()
+    };
+    OnnxScorer::open(&manifest, scorer_config)
+        .with_context(|| format!("opening the model {}", manifest.display()))
+}
+
+/// Opens the recorders of an episode at `base` + `.rrd` / `.mcap`.
+pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
+    if let Some(dir) = base.parent() {
+        std::fs::create_dir_all(dir).map_err(|source| SinkError::Io {
+            sink: "recordings",
+            action: "cannot create",
+            path: dir.to_path_buf(),
+            source,
+        })?;
+    }
+    let rrd = base.with_extension("rrd");
+    let mcap = base.with_extension("mcap");
+    record::open_sinks(Some(&rrd), Some(&mcap))
+}
+
+/// Runs `swpc experiment`.
+pub fn run(args: ExperimentArgs) -> Result<()> {
+    let mut config = config_of(&args)?;
+    if args.print_config {
+        print!("{}", config.to_toml());
+        return Ok(());
+    }
+    config.episodes.urdf = resolve(&config.episodes.urdf);
+    config.model.manifest = resolve(&config.model.manifest);
+    let shard = match &args.shard {
+        Some(s) => ShardSpec::parse(s)?,
+        None => ShardSpec::default(),
+    };
+    let out = args.out.clone().unwrap_or_else(|| {
+        let base = PathBuf::from("runs/experiment");
+        if shard.is_whole() {
+            base
+        } else {
+            base.join(format!("shard-{}-of-{}", shard.index, shard.count))
+        }
+    });
+    let started = Instant::now();
+    let scorer = open_scorer(&config)?;
+    let bars = Bars;
+    let quiet = NoProgress;
+    let progress: &dyn Progress = if std::io::stderr().is_terminal() {
+        &bars
+    } else {
+        &quiet
+    };
+    let opener = open_recorders;
+    let env = RunEnv {
+        scorer: &scorer,
+        progress,
+        sinks: Some(&opener),
+    };
+    let options = RunOptions {
+        out: out.clone(),
+        shard,
+        resume: args.resume,
+    };
+    let report = runner::run_shard(&config, &options, &env)?;
+    eprintln!(
+        "shard {shard}: scored {} calibration and {} test floors ({} failed), ran {} episodes \
+         ({} already done) in {:.1} s",
+        report.floors_scored.0,
+        report.floors_scored.1,
+        report.floors_failed,
+        report.episodes_run,
+        report.episodes_skipped,
+        started.elapsed().as_secs_f64()
+    );
+    if !shard.is_whole() {
+        eprintln!(
+            "partial results in {}; when every shard is done: swpc merge <shard folders> --out DIR",
+            out.display()
+        );
+        return Ok(());
+    }
+    let merged = shard::merge(std::slice::from_ref(&out), &out)?;
+    print!("{}", merged.summary);
+    for w in &merged.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("\nwrote:");
+    for p in &merged.written {
+        println!("  {}", p.display());
+    }
+    println!(
+        "  {}",
+        out.join(files::FLOORS).display()
+    );
+    eprintln!("total {:.1} s", started.elapsed().as_secs_f64());
+    Ok(())
+}

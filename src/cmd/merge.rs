@@ -1,0 +1,32 @@
+//! `swpc merge`: combines the shards of a batch into the results of one run.
+
+use std::path::PathBuf;
+
+use agent::experiment::shard;
+use anyhow::Result;
+use clap::Args;
+
+/// Arguments of `swpc merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// The shards' run folders (every shard of one `--shard K/N` batch).
+    #[arg(required = true)]
+    pub dirs: Vec<PathBuf>,
+    /// Where to write the results. Default `runs/experiment`.
+    #[arg(long, default_value = "runs/experiment")]
+    pub out: PathBuf,
+}
+
+/// Runs `swpc merge`.
+pub fn run(args: MergeArgs) -> Result<()> {
+    let merged = shard::merge(&args.dirs, &args.out)?;
+    print!("{}", merged.summary);
+    for w in &merged.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!("\nwrote:");
+    for p in &merged.written {
+        println!("  {}", p.display());
+    }
+    Ok(())
+}

@@ -1,0 +1,202 @@
+//! `swpc episode` on a hand-built floor of three rooms in a row: the chair starts in the
+//! hallway and must pass through the living room, so through two doors, to reach the bedroom.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use scenes::{
+    Aabb, Category, House, Level, Mpcat40, Object, OrientedBox, Portal, Region, RegionLabel,
+    RegionMesh,
+};
+use sim::fixture::{append_box, append_quad};
+
+use crate::util::swpc;
+
+const H: f64 = 2.5;
+const T: f64 = 0.1;
+const WALL: [u8; 3] = [210, 210, 210];
+
+fn region(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
+    Region {
+        index,
+        level: 0,
+        label,
+        position: [0.5 * (x0 + x1), 2.0, 1.25],
+        bbox: Aabb {
+            min: [x0, 0.0, 0.0],
+            max: [x1, 4.0, H],
+        },
+        height_m: H,
+        footprint: vec![[x0, 0.0], [x1, 0.0], [x1, 4.0], [x0, 4.0]],
+        floor_z: 0.0,
+    }
+}
+
+/// A room's floor, its south and north walls, and optionally a west wall (solid) and an east
+/// wall with a 1 m door centred at y = 2 (`door`) or solid.
+fn room_mesh(x0: f64, x1: f64, floor: [u8; 3], west: bool, east_door: Option<bool>) -> RegionMesh {
+    let mut m = RegionMesh::default();
+    append_quad(
+        &mut m,
+        [[x0, 0.0, 0.0], [x1, 0.0, 0.0], [x1, 4.0, 0.0], [x0, 4.0, 0.0]],
+        floor,
+        Mpcat40::Floor,
+    );
+    append_box(&mut m, [x0, -T, 0.0], [x1, 0.0, H], WALL, Mpcat40::Wall);
+    append_box(&mut m, [x0, 4.0, 0.0], [x1, 4.0 + T, H], WALL, Mpcat40::Wall);
+    if west {
+        append_box(&mut m, [x0 - T, -T, 0.0], [x0, 4.0 + T, H], WALL, Mpcat40::Wall);
+    }
+    match east_door {
+        Some(true) => {
+            append_box(&mut m, [x1, -T, 0.0], [x1 + T, 1.5, H], WALL, Mpcat40::Wall);
+            append_box(&mut m, [x1, 2.5, 0.0], [x1 + T, 4.0 + T, H], WALL, Mpcat40::Wall);
+            append_box(&mut m, [x1, 1.5, 2.1], [x1 + T, 2.5, H], WALL, Mpcat40::Wall);
+        }
+        Some(false) => append_box(&mut m, [x1, -T, 0.0], [x1 + T, 4.0 + T, H], WALL, Mpcat40::Wall),
+        None => {}
+    }
+    m
+}
+
+fn category(index: usize, c: Mpcat40) -> Category {
+    Category {
+        index,
+        mapping_index: i64::from(c.index()),
+        name: c.name().to_string(),
+        mpcat40: c,
+    }
+}
+
+fn object(index: usize, region: usize, c: Category, min: [f64; 3], max: [f64; 3]) -> Object {
+    Object {
+        index,
+        region,
+        category: Some(c),
+        obb: OrientedBox {
+            center: std::array::from_fn(|k| 0.5 * (min[k] + max[k])),
+            axis0: [1.0, 0.0, 0.0],
+            axis1: [0.0, 1.0, 0.0],
+            radii: std::array::from_fn(|k| 0.5 * (max[k] - min[k])),
+        },
+    }
+}
+
+/// Writes the three-room scan under `root` and returns its folder.
+fn three_rooms(root: &Path) -> std::path::PathBuf {
+    let door = |index, a, x: f64| Portal {
+        index,
+        regions: [a, a + 1],
+        label: "door".into(),
+        bbox: Aabb {
+            min: [x, 1.5, 0.0],
+            max: [x + T, 2.5, 2.1],
+        },
+    };
+    let sofa = category(0, Mpcat40::Sofa);
+    let bed = category(1, Mpcat40::Bed);
+    let mut meshes = BTreeMap::new();
+    meshes.insert(0, room_mesh(0.0, 4.0, [150, 150, 150], true, Some(true)));
+    meshes.insert(1, room_mesh(4.1, 8.0, [110, 110, 150], false, Some(true)));
+    let mut m2 = room_mesh(8.1, 12.0, [150, 110, 70], false, Some(false));
+    append_box(&mut m2, [10.0, 0.5, 0.0], [11.8, 2.5, 0.55], [200, 40, 40], Mpcat40::Bed);
+    meshes.insert(2, m2);
+    if let Some(m1) = meshes.get_mut(&1) {
+        append_box(m1, [5.0, 3.0, 0.0], [7.0, 3.9, 0.8], [40, 40, 160], Mpcat40::Sofa);
+    }
+    let house = House {
+        scan_id: "three_rooms".into(),
+        levels: vec![Level {
+            index: 0,
+            label: "-".into(),
+            position: [6.0, 2.0, 0.0],
+            bbox: Aabb {
+                min: [-T, -T, 0.0],
+                max: [12.0 + T, 4.0 + T, H],
+            },
+        }],
+        regions: vec![
+            region(0, RegionLabel::Hallway, 0.0, 4.0),
+            region(1, RegionLabel::LivingRoom, 4.1, 8.0),
+            region(2, RegionLabel::Bedroom, 8.1, 12.0),
+        ],
+        portals: vec![door(0, 0, 4.0), door(1, 1, 8.0)],
+        objects: vec![
+            object(0, 1, sofa.clone(), [5.0, 3.0, 0.0], [7.0, 3.9, 0.8]),
+            object(1, 2, bed.clone(), [10.0, 0.5, 0.0], [11.8, 2.5, 0.55]),
+        ],
+        categories: vec![sofa, bed],
+        region_dir: None,
+    };
+    scenes::dataset::write_scan(root, &house, &meshes).expect("the scan is written")
+}
+
+#[test]
+fn the_chair_drives_through_two_doors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scan = three_rooms(tmp.path());
+    // Calibration scores of 1 give q_hat = 1: every room is in the set, so the agent always
+    // asks and the truthful user names the bedroom; what is tested is the drive.
+    let calibration = tmp.path().join("calibration.json");
+    std::fs::write(
+        &calibration,
+        format!(
+            "{{\"config_fingerprint\": \"test\", \"scores\": {{\"brief\": {{\"lac\": [{}]}}}}}}",
+            vec!["1.0"; 20].join(", ")
+        ),
+    )
+    .unwrap();
+    let mcap = tmp.path().join("episode.mcap");
+    let out = swpc(&[
+        "episode",
+        "--scene",
+        scan.to_str().unwrap(),
+        "--level",
+        "0",
+        "--target",
+        "2",
+        "--setting",
+        "brief",
+        "--seed",
+        "3",
+        "--calibration",
+        calibration.to_str().unwrap(),
+        "--mcap",
+        mcap.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
+    assert_eq!(o["chosen"], 2, "{stdout}");
+    assert_eq!(o["questions"], 1, "{stdout}");
+    assert_eq!(o["asked_help"], true);
+    assert_eq!(o["set_size"], 3);
+    assert_eq!(o["rooms_on_floor"], 3);
+    assert_eq!(o["recognition_success"], true);
+    assert_eq!(o["navigation_success"], true, "{stdout}");
+    assert_eq!(o["task_success"], true, "{stdout}");
+    assert_eq!(o["failure_reason"], "none");
+    // From the hallway's middle to inside the bedroom is more than 6 m, through both doors.
+    let driven = o["path_length_m"].as_f64().unwrap();
+    let shortest = o["shortest_path_m"].as_f64().unwrap();
+    assert!(shortest > 6.0 && driven >= shortest * 0.9, "{stdout}");
+    assert!(o["spl"].as_f64().unwrap() > 0.5, "{stdout}");
+    assert!(mcap.is_file());
+
+    // A room that is not on the floor is a clear error.
+    let out = swpc(&[
+        "episode",
+        "--scene",
+        scan.to_str().unwrap(),
+        "--level",
+        "0",
+        "--target",
+        "9",
+        "--setting",
+        "brief",
+        "--calibration",
+        calibration.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("region 9 is not on"));
+}

@@ -1,0 +1,162 @@
+//! `swpc score` and `swpc dataset export` on generated scenes.
+
+use std::path::{Path, PathBuf};
+
+use crate::util::swpc;
+
+fn generate(dir: &Path, houses: &str, seed: &str) {
+    let out = swpc(&[
+        "scenes",
+        "generate",
+        "--out",
+        dir.to_str().expect("utf-8 path"),
+        "--houses",
+        houses,
+        "--seed",
+        seed,
+    ]);
+    assert!(
+        out.status.success(),
+        "generate: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+fn first_scan(dir: &Path) -> PathBuf {
+    let mut scans: Vec<PathBuf> = std::fs::read_dir(dir)
+        .expect("list")
+        .map(|e| e.expect("entry").path())
+        .filter(|p| p.join("house_segmentations").is_dir())
+        .collect();
+    scans.sort();
+    scans.into_iter().next().expect("a generated scan")
+}
+
+#[test]
+fn score_prints_probabilities_over_every_room_sorted() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    generate(dir.path(), "1", "5");
+    let scan = first_scan(dir.path());
+    let out = swpc(&[
+        "score",
+        "--scene",
+        scan.to_str().expect("utf-8"),
+        "--level",
+        "0",
+        "--text",
+        "Could you take me to the bedroom with the bed?",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "score: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON on stdout");
+    assert_eq!(v["model"], "roomclip-small");
+    let rooms = v["rooms"].as_array().expect("rooms");
+    assert!(rooms.len() >= 2, "{v}");
+    let probs: Vec<f64> = rooms
+        .iter()
+        .map(|r| r["prob"].as_f64().expect("prob"))
+        .collect();
+    assert!((probs.iter().sum::<f64>() - 1.0).abs() < 1e-4, "{probs:?}");
+    assert!(probs.windows(2).all(|w| w[0] >= w[1]), "sorted: {probs:?}");
+    let mut regions: Vec<i64> = rooms
+        .iter()
+        .map(|r| r["region"].as_i64().expect("region"))
+        .collect();
+    regions.sort();
+    regions.dedup();
+    assert_eq!(regions.len(), rooms.len(), "each room once");
+    assert!(
+        rooms
+            .iter()
+            .all(|r| r["label"].as_str().is_some_and(|l| !l.is_empty()))
+    );
+}
+
+#[test]
+fn score_reports_bad_input_clearly() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let out = swpc(&[
+        "score",
+        "--scene",
+        dir.path().to_str().expect("utf-8"),
+        "--level",
+        "0",
+        "--text",
+        "x",
+        "--json",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("error"));
+    generate(dir.path(), "1", "6");
+    let scan = first_scan(dir.path());
+    let out = swpc(&[
+        "score",
+        "--scene",
+        scan.to_str().expect("utf-8"),
+        "--level",
+        "0",
+        "--text",
+        "the kitchen",
+        "--model",
+        "/nonexistent/model.toml",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/model.toml"));
+}
+
+#[test]
+fn dataset_export_writes_views_and_pairs_of_one_split() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenes = dir.path().join("scenes");
+    generate(&scenes, "4", "7");
+    let mut seen_floors = Vec::new();
+    for split in ["train", "test"] {
+        let out_dir = dir.path().join(split);
+        let out = swpc(&[
+            "dataset",
+            "export",
+            "--scenes",
+            scenes.to_str().expect("utf-8"),
+            "--split",
+            split,
+            "--out",
+            out_dir.to_str().expect("utf-8"),
+            "--texts-per-setting",
+            "2",
+        ]);
+        assert!(
+            out.status.success(),
+            "export: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(out_dir.join("pairs.jsonl")).expect("pairs.jsonl");
+        let mut floors = std::collections::BTreeSet::new();
+        let mut settings = std::collections::BTreeSet::new();
+        let mut n = 0;
+        for line in text.lines() {
+            let v: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+            let image = out_dir.join(v["image"].as_str().expect("image"));
+            let bytes = std::fs::read(&image).expect("the view exists");
+            assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "{}", image.display());
+            assert!(!v["text"].as_str().expect("text").is_empty());
+            assert!(v["label"].as_str().is_some() && v["region"].as_u64().is_some());
+            settings.insert(v["setting"].as_str().expect("setting").to_string());
+            floors.insert((
+                v["scan_id"].as_str().expect("scan").to_string(),
+                v["level"].as_u64().expect("level"),
+            ));
+            n += 1;
+        }
+        assert!(n > 0);
+        assert_eq!(settings.len(), 3, "{settings:?}");
+        seen_floors.push(floors);
+    }
+    assert!(
+        seen_floors[0].is_disjoint(&seen_floors[1]),
+        "train and test floors overlap"
+    );
+}
