@@ -3,7 +3,7 @@
 room-CLIP model on 2 cores, for each backend of the Rust scorer (tract, ONNX Runtime through its
 shared library) and for Python's onnxruntime running the same ONNX files, with the ratios.
 
-    .venv/bin/python scripts/bench_scorer.py            # after scripts/setup.sh
+    .venv/bin/python scripts/bench_scorer.py [--profile dev]   # after scripts/setup.sh
 
 The Rust side is the criterion bench `agent/benches/scorer.rs` (batches of 32, graph runs only:
 preprocessing and tokenisation are measured apart); its estimates are read from
@@ -53,7 +53,7 @@ def python_rates(threads: int = 2, seconds: float = 4.0):
     }
 
 
-def rust_rates(backend: str, dylib: str):
+def rust_rates(backend: str, dylib: str, profile: str):
     env = dict(os.environ, SWPC_ORT_BACKEND=backend)
     if backend == "onnxruntime":
         env["ORT_DYLIB_PATH"] = dylib
@@ -61,7 +61,7 @@ def rust_rates(backend: str, dylib: str):
         env.pop("ORT_DYLIB_PATH", None)
     target = Path(env.get("CARGO_TARGET_DIR", ROOT / "target"))
     subprocess.run(
-        ["cargo", "bench", "-p", "agent", "--bench", "scorer", "--", "--noplot"],
+        ["cargo", "bench", "--profile", profile, "-p", "agent", "--bench", "scorer", "--", "--noplot"],
         cwd=ROOT, env=env, check=True, stdout=subprocess.DEVNULL,
     )
     out = {}
@@ -74,11 +74,14 @@ def rust_rates(backend: str, dylib: str):
 
 
 def main():
+    # `--profile dev` reuses the test build (dependencies are optimised in the dev profile);
+    # the default is cargo's bench profile (release).
+    profile = sys.argv[sys.argv.index("--profile") + 1] if "--profile" in sys.argv else "bench"
     dylib = str(Path(ort.__file__).parent / "capi" / f"libonnxruntime.so.{ort.__version__}")
     py = python_rates()
     rows = [("python onnxruntime " + ort.__version__, py)]
     for backend in ("onnxruntime", "tract"):
-        rows.append((f"rust {backend}", rust_rates(backend, dylib)))
+        rows.append((f"rust {backend}", rust_rates(backend, dylib, profile)))
     print(f"{'runner':32} {'images/s':>10} {'texts/s':>10} {'img ratio':>10} {'txt ratio':>10}")
     for name, r in rows:
         print(f"{name:32} {r['images']:10.1f} {r['texts']:10.1f} "

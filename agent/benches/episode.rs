@@ -18,7 +18,9 @@ use scenes::Dataset;
 use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
 fn repo(path: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..").join(path)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(path)
 }
 
 fn bench(c: &mut Criterion) {
@@ -40,8 +42,11 @@ fn bench(c: &mut Criterion) {
         predictor: &predictor,
         alpha: 0.1,
     };
-    let chair = WheelchairModel::from_file(&repo("models/wheelchair.urdf"), &WheelchairConfig::default())
-        .expect("the wheelchair");
+    let chair = WheelchairModel::from_file(
+        &repo("models/wheelchair.urdf"),
+        &WheelchairConfig::default(),
+    )
+    .expect("the wheelchair");
     let world = WorldConfig::default();
     let grid = scene.grid(&world, &grid_config()).expect("the grid");
     let ctx = DriveContext {

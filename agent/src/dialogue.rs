@@ -407,6 +407,7 @@ mod tests {
                 area_m2: 12.0,
                 objects: vec![obj("bed", "white"), obj("armchair", "green")],
                 neighbours: vec![RegionLabel::Hallway],
+                floor: ObjectAttributes::default(),
             },
             RoomFacts {
                 region: 1,
@@ -414,6 +415,7 @@ mod tests {
                 area_m2: 10.0,
                 objects: vec![obj("desk", "brown"), obj("lamp", "black")],
                 neighbours: vec![RegionLabel::Bathroom],
+                floor: ObjectAttributes::default(),
             },
             RoomFacts {
                 region: 2,
@@ -421,6 +423,7 @@ mod tests {
                 area_m2: 14.0,
                 objects: vec![obj("fridge", "silver")],
                 neighbours: vec![],
+                floor: ObjectAttributes::default(),
             },
         ]
     }

@@ -324,6 +324,7 @@ mod tests {
                 area_m2: 12.0,
                 objects: vec![obj("bed", "white"), obj("armchair", "green")],
                 neighbours: vec![RegionLabel::Hallway],
+                floor: ObjectAttributes::default(),
             },
             RoomFacts {
                 region: 7,
@@ -331,6 +332,7 @@ mod tests {
                 area_m2: 10.0,
                 objects: vec![obj("bed", "blue"), obj("desk", "brown")],
                 neighbours: vec![RegionLabel::Bathroom],
+                floor: ObjectAttributes::default(),
             },
             RoomFacts {
                 region: 9,
@@ -338,6 +340,7 @@ mod tests {
                 area_m2: 14.0,
                 objects: vec![obj("fridge", "silver")],
                 neighbours: vec![],
+                floor: ObjectAttributes::default(),
             },
         ]
     }

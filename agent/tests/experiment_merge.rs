@@ -84,7 +84,14 @@ fn write_run(dir: &Path, shard: ShardSpec, records: &[&FloorRecord], test_floors
 fn batch() -> (Vec<FloorRecord>, Vec<FloorRecord>) {
     let mut rng = ChaCha8Rng::seed_from_u64(7);
     let cal = (0..12)
-        .map(|i| floor(&format!("cal{i:02}"), SplitPart::Calibration, 6 + i % 9, &mut rng))
+        .map(|i| {
+            floor(
+                &format!("cal{i:02}"),
+                SplitPart::Calibration,
+                6 + i % 9,
+                &mut rng,
+            )
+        })
         .collect();
     let test = (0..12)
         .map(|i| floor(&format!("test{i:02}"), SplitPart::Test, 6 + i % 9, &mut rng))
@@ -108,7 +115,12 @@ fn shards_merge_to_the_single_run() {
     for k in 0..3 {
         let shard = ShardSpec { index: k, count: 3 };
         let mut recs: Vec<&FloorRecord> = cal.iter().collect();
-        recs.extend(test.iter().enumerate().filter(|(i, _)| shard.owns(*i)).map(|(_, r)| r));
+        recs.extend(
+            test.iter()
+                .enumerate()
+                .filter(|(i, _)| shard.owns(*i))
+                .map(|(_, r)| r),
+        );
         recs.reverse();
         let d = tmp.path().join(format!("shard{k}"));
         write_run(&d, shard, &recs, &names);
@@ -126,13 +138,19 @@ fn shards_merge_to_the_single_run() {
     }
     assert_eq!(single.results, merged.results);
     // Fig. 4 needs the dataset, which this batch has none of: a warning, not an error.
-    assert!(merged.warnings.iter().any(|w| w.contains("fig4")), "{:?}", merged.warnings);
+    assert!(
+        merged.warnings.iter().any(|w| w.contains("fig4")),
+        "{:?}",
+        merged.warnings
+    );
     for f in [files::FIG3A, files::FIG3B, files::COVERAGE] {
         assert!(out.join(f).is_file(), "{f}");
     }
 
     // A missing shard is named.
-    let err = merge(&dirs[..2], &tmp.path().join("bad")).unwrap_err().to_string();
+    let err = merge(&dirs[..2], &tmp.path().join("bad"))
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("missing shard(s) 0/3"), "{err}");
 }
 
@@ -142,7 +160,12 @@ fn curves_have_every_method_and_coverage_holds() {
     let names: Vec<String> = test.iter().map(|r| r.floor.to_string()).collect();
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
-    let mut failed = floor("broken", SplitPart::Test, 3, &mut ChaCha8Rng::seed_from_u64(1));
+    let mut failed = floor(
+        "broken",
+        SplitPart::Test,
+        3,
+        &mut ChaCha8Rng::seed_from_u64(1),
+    );
     failed.rows.clear();
     failed.error = Some("reading a region mesh: no such file".into());
     let all: Vec<&FloorRecord> = cal.iter().chain(&test).chain([&failed]).collect();
@@ -151,9 +174,20 @@ fn curves_have_every_method_and_coverage_holds() {
     let text = std::fs::read_to_string(dir.join(files::CURVES)).unwrap();
     assert_eq!(text.lines().next(), Some(HEADER));
     let rows = parse_csv(&text).unwrap();
-    for m in ["lac", "lac-plus1", "aps", "raps", "simple-set", "no-help", "top-k"] {
+    for m in [
+        "lac",
+        "lac-plus1",
+        "aps",
+        "raps",
+        "simple-set",
+        "no-help",
+        "top-k",
+    ] {
         for s in ["detailed", "brief", "ambiguous", "average"] {
-            assert!(rows.iter().any(|r| r.method == m && r.setting == s), "{m} {s}");
+            assert!(
+                rows.iter().any(|r| r.method == m && r.setting == s),
+                "{m} {s}"
+            );
         }
     }
     // Without an LLM server the LLM baselines have no rows and say why in results.json.
@@ -161,7 +195,11 @@ fn curves_have_every_method_and_coverage_holds() {
     let avg = &report.results.settings["average"];
     assert_eq!(avg["prompt-set"].status, "not_run");
     assert_eq!(report.results.data.failed_floors.len(), 1);
-    assert!(report.summary.contains("broken/level0"), "{}", report.summary);
+    assert!(
+        report.summary.contains("broken/level0"),
+        "{}",
+        report.summary
+    );
 
     // Coverage of LAC at alpha 0.1 and 0.2 within [1 - alpha, 1 - alpha + 1/(n+1)], with a
     // tolerance of three standard deviations for the finite test and calibration samples.
@@ -174,7 +212,11 @@ fn curves_have_every_method_and_coverage_holds() {
                 .find(|r| r.method == "lac" && r.setting == s && r.alpha == Some(alpha))
                 .unwrap();
             let tol = 3.0 * (alpha * (1.0 - alpha) * (1.0 / n_test + 1.0 / n_cal)).sqrt();
-            assert!(r.coverage >= 1.0 - alpha - tol, "{s} {alpha}: {}", r.coverage);
+            assert!(
+                r.coverage >= 1.0 - alpha - tol,
+                "{s} {alpha}: {}",
+                r.coverage
+            );
             assert!(
                 r.coverage <= 1.0 - alpha + 1.0 / (n_cal + 1.0) + tol,
                 "{s} {alpha}: {}",

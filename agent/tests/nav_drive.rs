@@ -36,6 +36,15 @@ fn footprint(k: usize) -> [[f64; 2]; 2] {
 /// Three rooms in a row, with a door of `door_m` in the wall at x = 4 centred at
 /// `door_ys[0]` and one in the wall at x = 8 centred at `door_ys[1]` (`None`: no door).
 fn three_rooms(door_ys: [Option<f64>; 2], door_m: f64) -> (Floor, BTreeMap<usize, RegionMesh>) {
+    three_rooms_with(door_ys, door_m, false)
+}
+
+/// [`three_rooms`], with a wall across the middle room at x = 6 when `barrier` is true.
+fn three_rooms_with(
+    door_ys: [Option<f64>; 2],
+    door_m: f64,
+    barrier: bool,
+) -> (Floor, BTreeMap<usize, RegionMesh>) {
     let mut meshes = BTreeMap::new();
     let mut regions = Vec::new();
     let mut portals = Vec::new();
@@ -92,6 +101,9 @@ fn three_rooms(door_ys: [Option<f64>; 2], door_m: f64) -> (Floor, BTreeMap<usize
             } else {
                 wall(&mut m, x - 0.5 * T, -T, x + 0.5 * T, 4.0 + T);
             }
+        }
+        if k == 1 && barrier {
+            wall(&mut m, 6.0 - 0.5 * T, 0.0, 6.0 + 0.5 * T, 4.0);
         }
         meshes.insert(k, m);
         regions.push(Region {
@@ -163,7 +175,13 @@ fn sixty_seconds() -> DriveConfig {
 
 #[test]
 fn the_chair_drives_through_two_doors_into_the_third_room() {
-    let out = drive(DOORS, DOOR_M, Pose2::new(1.5, 2.5, 0.5), 2, &sixty_seconds());
+    let out = drive(
+        DOORS,
+        DOOR_M,
+        Pose2::new(1.5, 2.5, 0.5),
+        2,
+        &sixty_seconds(),
+    );
     eprintln!(
         "reached {} failure {:?} travelled {:.2} m planned {:.2} m shortest {:?} m collisions {} \
          time {:.1} s replans {} final {:?}",
@@ -211,8 +229,20 @@ fn the_chair_drives_through_two_doors_into_the_third_room() {
 
 #[test]
 fn driving_is_deterministic() {
-    let a = drive(DOORS, DOOR_M, Pose2::new(2.0, 3.0, -2.5), 1, &sixty_seconds());
-    let b = drive(DOORS, DOOR_M, Pose2::new(2.0, 3.0, -2.5), 1, &sixty_seconds());
+    let a = drive(
+        DOORS,
+        DOOR_M,
+        Pose2::new(2.0, 3.0, -2.5),
+        1,
+        &sixty_seconds(),
+    );
+    let b = drive(
+        DOORS,
+        DOOR_M,
+        Pose2::new(2.0, 3.0, -2.5),
+        1,
+        &sixty_seconds(),
+    );
     assert!(a.reached, "{:?}", a.failure);
     assert_eq!(a.collisions, 0);
     assert_eq!(a, b);
@@ -220,7 +250,13 @@ fn driving_is_deterministic() {
 
 #[test]
 fn a_walled_off_room_is_no_path() {
-    let out = drive([Some(1.0), None], DOOR_M, Pose2::new(1.5, 2.0, 0.0), 2, &sixty_seconds());
+    let out = drive(
+        [Some(1.0), None],
+        DOOR_M,
+        Pose2::new(1.5, 2.0, 0.0),
+        2,
+        &sixty_seconds(),
+    );
     assert!(!out.reached);
     assert_eq!(out.failure, Some(DriveFailure::NoPath));
     assert_eq!(out.shortest_path_m, None);
@@ -262,7 +298,11 @@ fn narrow_doors_next_to_corners_are_passed_without_touching() {
     // 0.9 m doors in the corners: the chair must turn hard right after the first door and hard
     // left before the second.
     let mut failures = Vec::new();
-    for doors in [[Some(3.5), Some(0.5)], [Some(0.5), Some(0.5)], [Some(3.5), Some(3.5)]] {
+    for doors in [
+        [Some(3.5), Some(0.5)],
+        [Some(0.5), Some(0.5)],
+        [Some(3.5), Some(3.5)],
+    ] {
         for (x, y, yaw) in [(1.0, 1.0, 0.0), (2.0, 3.0, 3.1)] {
             let out = drive(doors, 0.9, Pose2::new(x, y, yaw), 2, &sixty_seconds());
             eprintln!(
@@ -282,4 +322,51 @@ fn narrow_doors_next_to_corners_are_passed_without_touching() {
         }
     }
     assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn an_obstacle_missing_from_the_grid_ends_in_bounded_replans() {
+    // The world has a wall across the middle room that the grid does not know of: the chair
+    // runs into it, backs off and replans until its replans are spent.
+    let (floor, meshes) = three_rooms_with(DOORS, DOOR_M, true);
+    let mut world = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap();
+    let (plain_floor, plain_meshes) = three_rooms(DOORS, DOOR_M);
+    let grid = OccupancyGrid::from_floor(
+        &plain_floor,
+        &plain_meshes,
+        &WorldConfig::default(),
+        &GridConfig::default(),
+    )
+    .unwrap();
+    world
+        .spawn_wheelchair(
+            &urdf(),
+            Pose2::new(2.0, 1.0, 0.0),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+    world.run_for(0.3);
+    let config = DriveConfig {
+        time_limit_s: 90.0,
+        max_replans: 2,
+        ..DriveConfig::default()
+    };
+    let out = drive_to_room(&mut world, &grid, &room(2), &config).unwrap();
+    eprintln!(
+        "failure {:?} collisions {} replans {} time {:.1} final {:?}",
+        out.failure, out.collisions, out.replans, out.sim_time_s, out.final_pose
+    );
+    assert!(!out.reached);
+    assert!(
+        matches!(
+            out.failure,
+            Some(DriveFailure::CollisionStop | DriveFailure::Stuck)
+        ),
+        "{:?}",
+        out.failure
+    );
+    assert_eq!(out.replans, 2);
+    assert!(out.collisions >= 1);
+    assert_eq!(out.plans.len(), 3);
+    assert!(out.final_pose.x_m < 6.0);
 }

@@ -18,8 +18,9 @@ use sim::{
 };
 
 fn generated_floor() -> (Floor, BTreeMap<usize, RegionMesh>) {
-    let (house, meshes) = scenes::synth::generate_house(&scenes::synth::SynthConfig::default(), 0, 0)
-        .expect("the generator makes house 0");
+    let (house, meshes) =
+        scenes::synth::generate_house(&scenes::synth::SynthConfig::default(), 0, 0)
+            .expect("the generator makes house 0");
     let floor = house.floor(0).expect("the house has a level 0");
     let meshes = meshes
         .into_iter()
@@ -35,7 +36,12 @@ fn typical_region(floor: &Floor, meshes: &BTreeMap<usize, RegionMesh>) -> usize 
         .iter()
         .find(|r| r.label == RegionLabel::Bedroom && meshes.contains_key(&r.index))
         .map(|r| r.index)
-        .or_else(|| meshes.iter().max_by_key(|(_, m)| m.faces.len()).map(|(i, _)| *i))
+        .or_else(|| {
+            meshes
+                .iter()
+                .max_by_key(|(_, m)| m.faces.len())
+                .map(|(i, _)| *i)
+        })
         .expect("the floor has a region")
 }
 
@@ -59,7 +65,9 @@ fn views(c: &mut Criterion) {
     g.bench_function("region_view_224", |b| {
         b.iter(|| black_box(scene.render_region(black_box(region))))
     });
-    g.bench_function("floor_map_1024", |b| b.iter(|| black_box(scene.render_map())));
+    g.bench_function("floor_map_1024", |b| {
+        b.iter(|| black_box(scene.render_map()))
+    });
     g.bench_function("prepare_floor", |b| {
         b.iter(|| black_box(TopDownScene::new(&floor, &meshes, &config)))
     });

@@ -38,7 +38,9 @@ pub enum SimError {
 
     /// A region's mesh has no triangle that can be used (every face is degenerate, refers to a
     /// missing vertex or has a non-finite coordinate).
-    #[error("region {region}: the mesh has no usable triangle ({faces} faces, {vertices} vertices; {reason})")]
+    #[error(
+        "region {region}: the mesh has no usable triangle ({faces} faces, {vertices} vertices; {reason})"
+    )]
     UnusableMesh {
         /// The region index.
         region: usize,
@@ -105,7 +107,11 @@ pub enum SimError {
 
 impl SimError {
     /// A `BadConfig` error.
-    pub(crate) fn config(field: &'static str, value: impl ToString, expected: &'static str) -> Self {
+    pub(crate) fn config(
+        field: &'static str,
+        value: impl ToString,
+        expected: &'static str,
+    ) -> Self {
         SimError::BadConfig {
             field,
             value: value.to_string(),

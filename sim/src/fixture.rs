@@ -10,7 +10,12 @@ use scenes::{
 
 /// Appends a quad (four corners, counter-clockwise seen from the side its normal faces) as two
 /// triangles.
-pub fn append_quad(mesh: &mut RegionMesh, corners: [[f64; 3]; 4], color: [u8; 3], category: Mpcat40) {
+pub fn append_quad(
+    mesh: &mut RegionMesh,
+    corners: [[f64; 3]; 4],
+    color: [u8; 3],
+    category: Mpcat40,
+) {
     let e1 = [
         corners[1][0] - corners[0][0],
         corners[1][1] - corners[0][1],
@@ -27,7 +32,11 @@ pub fn append_quad(mesh: &mut RegionMesh, corners: [[f64; 3]; 4], color: [u8; 3]
         e1[0] * e2[1] - e1[1] * e2[0],
     ];
     let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-12);
-    let normal = [(n[0] / len) as f32, (n[1] / len) as f32, (n[2] / len) as f32];
+    let normal = [
+        (n[0] / len) as f32,
+        (n[1] / len) as f32,
+        (n[2] / len) as f32,
+    ];
     let base = mesh.vertices.len() as u32;
     for c in corners {
         mesh.vertices.push(MeshVertex {
@@ -133,7 +142,12 @@ pub fn two_room_floor(door_width_m: f64) -> (Floor, BTreeMap<usize, RegionMesh>)
     let mut m0 = RegionMesh::default();
     append_quad(
         &mut m0,
-        [[0.0, 0.0, 0.0], [4.0, 0.0, 0.0], [4.0, 4.0, 0.0], [0.0, 4.0, 0.0]],
+        [
+            [0.0, 0.0, 0.0],
+            [4.0, 0.0, 0.0],
+            [4.0, 4.0, 0.0],
+            [0.0, 4.0, 0.0],
+        ],
         BEDROOM_FLOOR_COLOR,
         Mpcat40::Floor,
     );
@@ -144,20 +158,67 @@ pub fn two_room_floor(door_width_m: f64) -> (Floor, BTreeMap<usize, RegionMesh>)
         Mpcat40::Ceiling,
     );
     // Outer walls of the bedroom: west, south, north.
-    append_box(&mut m0, [-t, -t, 0.0], [0.0, 4.0 + t, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m0, [0.0, -t, 0.0], [4.0 - 0.5 * t, 0.0, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m0, [0.0, 4.0, 0.0], [4.0 - 0.5 * t, 4.0 + t, h], WALL_COLOR, Mpcat40::Wall);
+    append_box(
+        &mut m0,
+        [-t, -t, 0.0],
+        [0.0, 4.0 + t, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m0,
+        [0.0, -t, 0.0],
+        [4.0 - 0.5 * t, 0.0, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m0,
+        [0.0, 4.0, 0.0],
+        [4.0 - 0.5 * t, 4.0 + t, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
     // The dividing wall with its door opening and the lintel above it.
     let wx = [4.0 - 0.5 * t, 4.0 + 0.5 * t];
-    append_box(&mut m0, [wx[0], -t, 0.0], [wx[1], door[0], h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m0, [wx[0], door[1], 0.0], [wx[1], 4.0 + t, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m0, [wx[0], door[0], door_h], [wx[1], door[1], h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m0, [0.5, 0.5, 0.0], [2.5, 2.0, 0.55], BED_COLOR, Mpcat40::Bed);
+    append_box(
+        &mut m0,
+        [wx[0], -t, 0.0],
+        [wx[1], door[0], h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m0,
+        [wx[0], door[1], 0.0],
+        [wx[1], 4.0 + t, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m0,
+        [wx[0], door[0], door_h],
+        [wx[1], door[1], h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m0,
+        [0.5, 0.5, 0.0],
+        [2.5, 2.0, 0.55],
+        BED_COLOR,
+        Mpcat40::Bed,
+    );
 
     let mut m1 = RegionMesh::default();
     append_quad(
         &mut m1,
-        [[4.0, 0.0, 0.0], [8.0, 0.0, 0.0], [8.0, 4.0, 0.0], [4.0, 4.0, 0.0]],
+        [
+            [4.0, 0.0, 0.0],
+            [8.0, 0.0, 0.0],
+            [8.0, 4.0, 0.0],
+            [4.0, 4.0, 0.0],
+        ],
         LIVING_FLOOR_COLOR,
         Mpcat40::Floor,
     );
@@ -167,10 +228,34 @@ pub fn two_room_floor(door_width_m: f64) -> (Floor, BTreeMap<usize, RegionMesh>)
         CEILING_COLOR,
         Mpcat40::Ceiling,
     );
-    append_box(&mut m1, [8.0, -t, 0.0], [8.0 + t, 4.0 + t, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m1, [4.0 + 0.5 * t, -t, 0.0], [8.0, 0.0, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m1, [4.0 + 0.5 * t, 4.0, 0.0], [8.0, 4.0 + t, h], WALL_COLOR, Mpcat40::Wall);
-    append_box(&mut m1, [5.5, 1.5, 0.0], [6.5, 2.5, 0.75], TABLE_COLOR, Mpcat40::Table);
+    append_box(
+        &mut m1,
+        [8.0, -t, 0.0],
+        [8.0 + t, 4.0 + t, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m1,
+        [4.0 + 0.5 * t, -t, 0.0],
+        [8.0, 0.0, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m1,
+        [4.0 + 0.5 * t, 4.0, 0.0],
+        [8.0, 4.0 + t, h],
+        WALL_COLOR,
+        Mpcat40::Wall,
+    );
+    append_box(
+        &mut m1,
+        [5.5, 1.5, 0.0],
+        [6.5, 2.5, 0.75],
+        TABLE_COLOR,
+        Mpcat40::Table,
+    );
 
     let obb = |min: [f64; 3], max: [f64; 3]| OrientedBox {
         center: [

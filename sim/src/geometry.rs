@@ -186,7 +186,9 @@ const NON_OBSTACLE_CATEGORIES: [Mpcat40; 14] = [
 
 /// The mpcat40 category of a mesh face, or `None` for -1 and unknown indices.
 pub(crate) fn face_category(category_id: i32) -> Option<Mpcat40> {
-    u32::try_from(category_id).ok().and_then(Mpcat40::from_index)
+    u32::try_from(category_id)
+        .ok()
+        .and_then(Mpcat40::from_index)
 }
 
 /// A face's three corners, or `None` when an index is out of range or a coordinate is not
@@ -443,13 +445,11 @@ impl StaticGeometry {
         let mut bounds = Bounds2::empty();
         let mut region_triangles = BTreeMap::new();
         for (&index, mesh) in meshes {
-            let region = regions
-                .get(&index)
-                .ok_or_else(|| SimError::UnknownRegion {
-                    region: index,
-                    scan_id: floor.scan_id.clone(),
-                    level: floor.level.index,
-                })?;
+            let region = regions.get(&index).ok_or_else(|| SimError::UnknownRegion {
+                region: index,
+                scan_id: floor.scan_id.clone(),
+                level: floor.level.index,
+            })?;
             let floor_z = if region.floor_z.is_finite() {
                 region.floor_z
             } else {
@@ -475,11 +475,7 @@ impl StaticGeometry {
                     .map(|r| r.floor_z)
                     .filter(|z| z.is_finite())
                     .unwrap_or(ground_z_m);
-                let b = if structural {
-                    None
-                } else {
-                    object_box(object)
-                };
+                let b = if structural { None } else { object_box(object) };
                 match b {
                     Some(b)
                         if b.z_range_m()[1] > floor_z + config.band_min_m
@@ -507,12 +503,7 @@ impl StaticGeometry {
         }
         for portal in &floor.portals {
             if let Some((r, _)) = portal_rect(portal, config.door_walkable_margin_m) {
-                walkable.push(vec![
-                    r[0],
-                    [r[1][0], r[0][1]],
-                    r[1],
-                    [r[0][0], r[1][1]],
-                ]);
+                walkable.push(vec![r[0], [r[1][0], r[0][1]], r[1], [r[0][0], r[1][1]]]);
             }
         }
         if bounds.is_empty() {

@@ -129,7 +129,12 @@ mod tests {
             height: 4,
             pixels: vec![0; 5],
         };
-        assert!(img.to_png().unwrap_err().to_string().contains("expected 48"));
+        assert!(
+            img.to_png()
+                .unwrap_err()
+                .to_string()
+                .contains("expected 48")
+        );
     }
 
     #[test]

@@ -191,13 +191,11 @@ impl TopDownScene {
         let mut chunks = Vec::new();
         let mut extent = Bounds2::empty();
         for (&index, mesh) in meshes {
-            let region = regions
-                .get(&index)
-                .ok_or_else(|| SimError::UnknownRegion {
-                    region: index,
-                    scan_id: floor.scan_id.clone(),
-                    level: floor.level.index,
-                })?;
+            let region = regions.get(&index).ok_or_else(|| SimError::UnknownRegion {
+                region: index,
+                scan_id: floor.scan_id.clone(),
+                level: floor.level.index,
+            })?;
             let floor_z = if region.floor_z.is_finite() {
                 region.floor_z
             } else {

@@ -174,12 +174,7 @@ impl EventHandler for CollisionCounter {
     ) {
     }
 
-    fn handle_soft_body_tear_event(
-        &self,
-        _soft_bodies: &SoftBodySet,
-        _event: &SoftBodyTearEvent,
-    ) {
-    }
+    fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
 }
 
 /// A floor's physics world with (optionally) the wheelchair in it.
@@ -244,8 +239,12 @@ impl SimWorld {
         physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
         physics.integration_parameters.dt = config.dt_s as f32;
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
-        if std::env::var("XF").is_ok() { physics.integration_parameters.friction_model = FrictionModel::Coulomb; }
-        if std::env::var("XW").is_ok() { physics.integration_parameters.warmstart_joints = true; }
+        if std::env::var("XF").is_ok() {
+            physics.integration_parameters.friction_model = FrictionModel::Coulomb;
+        }
+        if std::env::var("XW").is_ok() {
+            physics.integration_parameters.warmstart_joints = true;
+        }
 
         // The ground: a slab whose top is the floor surface, reaching well past the floor.
         let [lo, hi] = geometry.bounds_m;
@@ -291,17 +290,14 @@ impl SimWorld {
             }
             // The band triangles were checked for finite, non-degenerate corners, so building
             // the mesh cannot fail on them; a failure is reported rather than assumed away.
-            let builder = ColliderBuilder::trimesh_with_flags(
-                vertices,
-                indices,
-                TriMeshFlags::empty(),
-            )
-            .map_err(|e| SimError::UnusableMesh {
-                region,
-                faces: tris.len(),
-                vertices: 3 * tris.len(),
-                reason: format!("rapier could not build its band triangle mesh: {e}"),
-            })?;
+            let builder =
+                ColliderBuilder::trimesh_with_flags(vertices, indices, TriMeshFlags::empty())
+                    .map_err(|e| SimError::UnusableMesh {
+                        region,
+                        faces: tris.len(),
+                        vertices: 3 * tris.len(),
+                        reason: format!("rapier could not build its band triangle mesh: {e}"),
+                    })?;
             physics.colliders.insert(
                 builder
                     .friction(config.obstacle_friction as f32)
@@ -555,15 +551,30 @@ impl SimWorld {
 impl SimWorld {
     #[doc(hidden)]
     pub fn debug_state(&self) -> String {
-        let Some(c) = self.chair.as_ref() else { return String::new() };
+        let Some(c) = self.chair.as_ref() else {
+            return String::new();
+        };
         let b = &self.physics.bodies[c.chassis];
         let up = *b.rotation() * Vector::Z;
         let ws = c.wheel_speeds_mps(&self.physics);
-        let mut s = format!("up {:.4} {:.4} linvel {:.3?} angvel {:.3?} wheels {:.3?}", up.x, up.y, b.linvel(), b.angvel(), ws);
+        let mut s = format!(
+            "up {:.4} {:.4} linvel {:.3?} angvel {:.3?} wheels {:.3?}",
+            up.x,
+            up.y,
+            b.linvel(),
+            b.angvel(),
+            ws
+        );
         for (_h, b2) in self.physics.bodies.iter() {
             s += &format!(" | m {:.1} z {:.3}", b2.mass(), b2.translation().z);
         }
-        let n = self.physics.narrow_phase.contact_pairs().filter(|p| p.has_any_active_contact()).map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>()).collect::<Vec<_>>();
+        let n = self
+            .physics
+            .narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>())
+            .collect::<Vec<_>>();
         s += &format!(" contacts {n:?}");
         s
     }

@@ -46,15 +46,21 @@ fn drives_two_metres_straight_within_a_few_centimetres() {
     let start_pose = Pose2::new(1.0, -2.0, 0.3);
     let mut world = world_with_chair(&[], start_pose);
     let start = world.pose().unwrap();
-    // 0.5 m/s for 4.3 s plus the ramps asks for 2 m.
-    let (asked, _) = drive(&mut world, DriveCommand::new(0.5, 0.0), 4.3);
+    // 0.5 m/s for 4 s asks for 2 m (the ramps up and down cancel).
+    let (asked, _) = drive(&mut world, DriveCommand::new(0.5, 0.0), 4.0);
     assert!((asked - 2.0).abs() < 0.05, "{asked}");
     let end = world.pose().unwrap();
-    let along = (end.x_m - start.x_m) * start.yaw_rad.cos() + (end.y_m - start.y_m) * start.yaw_rad.sin();
-    let across = -(end.x_m - start.x_m) * start.yaw_rad.sin() + (end.y_m - start.y_m) * start.yaw_rad.cos();
+    let along =
+        (end.x_m - start.x_m) * start.yaw_rad.cos() + (end.y_m - start.y_m) * start.yaw_rad.sin();
+    let across =
+        -(end.x_m - start.x_m) * start.yaw_rad.sin() + (end.y_m - start.y_m) * start.yaw_rad.cos();
     assert!((along - asked).abs() < 0.05, "drove {along} m of {asked}");
     assert!(across.abs() < 0.03, "drifted {across} m sideways");
-    assert!((end.yaw_rad - start.yaw_rad).abs() < 0.03, "turned to {}", end.yaw_rad);
+    assert!(
+        (end.yaw_rad - start.yaw_rad).abs() < 0.03,
+        "turned to {}",
+        end.yaw_rad
+    );
     // Wheel odometry agrees with the ground truth.
     let odo = world.odometry().unwrap();
     assert!(odo.distance_m(&end) < 0.05, "odometry {odo:?} vs {end:?}");
@@ -75,7 +81,11 @@ fn turns_in_place() {
         sim::wheelchair::wrap_angle(turned - asked).abs() < 0.08,
         "turned {turned} rad of {asked}"
     );
-    assert!(end.distance_m(&start) < 0.05, "moved {} m", end.distance_m(&start));
+    assert!(
+        end.distance_m(&start) < 0.05,
+        "moved {} m",
+        end.distance_m(&start)
+    );
     let odo = world.odometry().unwrap();
     assert!(sim::wheelchair::wrap_angle(odo.yaw_rad - end.yaw_rad).abs() < 0.08);
 }
@@ -97,10 +107,16 @@ fn stops_at_a_wall_at_full_speed() {
     assert!(world.collisions() >= 1, "the crash was not counted");
     // The footrest reaches 0.62 m ahead of the base link: the chair stops at the wall's face.
     assert!(furthest < 4.0 - 0.55, "the chair reached x = {furthest}");
-    assert!(furthest > 4.0 - 0.75, "the chair stopped early at x = {furthest}");
+    assert!(
+        furthest > 4.0 - 0.75,
+        "the chair stopped early at x = {furthest}"
+    );
     let end = world.pose().unwrap();
     assert!(end.x_m > 2.5 && end.y_m.abs() < 0.3, "{end:?}");
-    assert!(world.chair_height_m().unwrap().abs() < 0.05, "the chair tipped over");
+    assert!(
+        world.chair_height_m().unwrap().abs() < 0.05,
+        "the chair tipped over"
+    );
 }
 
 #[test]
@@ -113,7 +129,10 @@ fn passes_a_0_9_m_door_when_aligned() {
     let mut world = world_with_chair(&walls, Pose2::new(0.0, 0.0, 0.0));
     let (asked, _) = drive(&mut world, DriveCommand::new(0.8, 0.0), 7.0);
     let end = world.pose().unwrap();
-    assert!(end.x_m > 5.0, "stopped at {end:?} after asking for {asked} m");
+    assert!(
+        end.x_m > 5.0,
+        "stopped at {end:?} after asking for {asked} m"
+    );
     assert!(end.y_m.abs() < 0.05, "{end:?}");
     assert_eq!(world.collisions(), 0, "touched the door frame");
 }

@@ -8,8 +8,13 @@ use sim::{GridConfig, OccupancyGrid, WorldConfig};
 
 fn grid(door_width_m: f64) -> OccupancyGrid {
     let (floor, meshes) = two_room_floor(door_width_m);
-    OccupancyGrid::from_floor(&floor, &meshes, &WorldConfig::default(), &GridConfig::default())
-        .unwrap()
+    OccupancyGrid::from_floor(
+        &floor,
+        &meshes,
+        &WorldConfig::default(),
+        &GridConfig::default(),
+    )
+    .unwrap()
 }
 
 fn cell(g: &OccupancyGrid, x: f64, y: f64) -> (usize, usize) {

@@ -30,9 +30,18 @@ fn known_colours_at_known_pixels() {
     let bedroom = scene.render_region(0).unwrap();
     assert_eq!((bedroom.width, bedroom.height), (224, 224));
     // The bed's top, the bedroom floor, and the living-room floor seen through the door.
-    assert_eq!(pixel_at(&scene, &bedroom, 0, 1.5, 1.25), lit_from_above(BED_COLOR));
-    assert_eq!(pixel_at(&scene, &bedroom, 0, 3.0, 3.5), lit_from_above(BEDROOM_FLOOR_COLOR));
-    assert_eq!(pixel_at(&scene, &bedroom, 0, 4.2, 2.0), lit_from_above(LIVING_FLOOR_COLOR));
+    assert_eq!(
+        pixel_at(&scene, &bedroom, 0, 1.5, 1.25),
+        lit_from_above(BED_COLOR)
+    );
+    assert_eq!(
+        pixel_at(&scene, &bedroom, 0, 3.0, 3.5),
+        lit_from_above(BEDROOM_FLOOR_COLOR)
+    );
+    assert_eq!(
+        pixel_at(&scene, &bedroom, 0, 4.2, 2.0),
+        lit_from_above(LIVING_FLOOR_COLOR)
+    );
     // Walls are cut at 2 m; from above one looks down into them onto nothing.
     assert_eq!(pixel_at(&scene, &bedroom, 0, -0.05, 2.0), config.background);
     assert_eq!(pixel_at(&scene, &bedroom, 0, 4.0, 3.0), config.background);
@@ -40,8 +49,14 @@ fn known_colours_at_known_pixels() {
     assert_eq!(pixel_at(&scene, &bedroom, 0, -0.25, 2.0), config.background);
 
     let living = scene.render_region(1).unwrap();
-    assert_eq!(pixel_at(&scene, &living, 1, 6.0, 2.0), lit_from_above(TABLE_COLOR));
-    assert_eq!(pixel_at(&scene, &living, 1, 7.0, 3.5), lit_from_above(LIVING_FLOOR_COLOR));
+    assert_eq!(
+        pixel_at(&scene, &living, 1, 6.0, 2.0),
+        lit_from_above(TABLE_COLOR)
+    );
+    assert_eq!(
+        pixel_at(&scene, &living, 1, 7.0, 3.5),
+        lit_from_above(LIVING_FLOOR_COLOR)
+    );
 }
 
 #[test]

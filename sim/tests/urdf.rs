@@ -33,7 +33,10 @@ fn check_urdf_accepts_the_bundled_model() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(text.contains("Successfully Parsed XML"), "{text}");
-    assert!(text.contains("root Link: base_link has 7 child(ren)"), "{text}");
+    assert!(
+        text.contains("root Link: base_link has 7 child(ren)"),
+        "{text}"
+    );
 }
 
 #[test]
@@ -75,17 +78,25 @@ fn a_missing_file_names_the_path() {
 #[test]
 fn malformed_xml_is_reported() {
     let dir = tempfile::tempdir().unwrap();
-    let p = write(dir.path(), "bad.urdf", "<robot name=\"r\"><link name=\"a\">");
+    let p = write(
+        dir.path(),
+        "bad.urdf",
+        "<robot name=\"r\"><link name=\"a\">",
+    );
     let err = load_err(&p);
-    assert!(err.contains("bad.urdf") && err.contains("not a valid URDF"), "{err}");
+    assert!(
+        err.contains("bad.urdf") && err.contains("not a valid URDF"),
+        "{err}"
+    );
 }
 
 #[test]
 fn a_joint_to_a_missing_link_is_reported() {
     let dir = tempfile::tempdir().unwrap();
-    let text = std::fs::read_to_string(urdf())
-        .unwrap()
-        .replace("<child link=\"left_wheel\"/>", "<child link=\"left_whee1\"/>");
+    let text = std::fs::read_to_string(urdf()).unwrap().replace(
+        "<child link=\"left_wheel\"/>",
+        "<child link=\"left_whee1\"/>",
+    );
     let p = write(dir.path(), "typo.urdf", &text);
     let err = load_err(&p);
     assert!(

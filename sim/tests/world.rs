@@ -34,16 +34,24 @@ fn rays_hit_the_walls_and_pass_the_door() {
     let (floor, meshes) = two_room_floor(0.9);
     let world = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap();
     // From the bedroom's middle toward the dividing wall, 1 m up.
-    let hit = world.cast_ray([2.0, 3.0, 1.0], [1.0, 0.0, 0.0], 10.0).unwrap();
+    let hit = world
+        .cast_ray([2.0, 3.0, 1.0], [1.0, 0.0, 0.0], 10.0)
+        .unwrap();
     assert!((hit.distance_m - 1.95).abs() < 1e-3, "{hit:?}");
     assert!(hit.normal[0] < -0.99, "{hit:?}");
     // Through the door the ray reaches the table's box, then nothing stands before the far wall.
-    let through = world.cast_ray([2.0, 2.0, 0.5], [1.0, 0.0, 0.0], 10.0).unwrap();
+    let through = world
+        .cast_ray([2.0, 2.0, 0.5], [1.0, 0.0, 0.0], 10.0)
+        .unwrap();
     assert!((through.point_m[0] - 5.5).abs() < 1e-3, "{through:?}");
-    let high = world.cast_ray([2.0, 2.0, 1.0], [1.0, 0.0, 0.0], 10.0).unwrap();
+    let high = world
+        .cast_ray([2.0, 2.0, 1.0], [1.0, 0.0, 0.0], 10.0)
+        .unwrap();
     assert!((high.point_m[0] - 8.0).abs() < 1e-3, "{high:?}");
     // Straight down meets the ground.
-    let down = world.cast_ray([1.0, 3.0, 1.0], [0.0, 0.0, -1.0], 5.0).unwrap();
+    let down = world
+        .cast_ray([1.0, 3.0, 1.0], [0.0, 0.0, -1.0], 5.0)
+        .unwrap();
     assert!((down.distance_m - 1.0).abs() < 1e-4);
     assert_eq!(world.region_at(1.0, 1.0), Some(0));
     assert_eq!(world.region_at(6.0, 1.0), Some(1));
@@ -107,7 +115,10 @@ fn a_mesh_of_only_bad_faces_is_an_error_naming_the_region() {
     meshes.insert(1, bad);
     let err = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap_err();
     let text = err.to_string();
-    assert!(matches!(err, SimError::UnusableMesh { region: 1, .. }), "{err:?}");
+    assert!(
+        matches!(err, SimError::UnusableMesh { region: 1, .. }),
+        "{err:?}"
+    );
     assert!(text.contains("region 1") && text.contains("1 with a vertex index out of range"));
     assert!(text.contains("1 with a non-finite coordinate") && text.contains("1 of zero area"));
 
@@ -145,7 +156,10 @@ fn a_mesh_for_a_region_not_on_the_floor_is_an_error() {
     append_box(&mut m, [0.0; 3], [1.0; 3], [9, 9, 9], Mpcat40::Wall);
     meshes.insert(7, m);
     let err = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap_err();
-    assert!(matches!(err, SimError::UnknownRegion { region: 7, .. }), "{err:?}");
+    assert!(
+        matches!(err, SimError::UnknownRegion { region: 7, .. }),
+        "{err:?}"
+    );
 }
 
 #[test]

@@ -61,7 +61,10 @@ pub struct EpisodeArgs {
 /// Runs `swpc episode`.
 pub fn run(args: EpisodeArgs) -> Result<()> {
     let setting = Setting::from_name(&args.setting).with_context(|| {
-        format!("--setting {:?}: expected detailed, brief or ambiguous", args.setting)
+        format!(
+            "--setting {:?}: expected detailed, brief or ambiguous",
+            args.setting
+        )
     })?;
     let mut config = ExperimentConfig::default();
     if let Some(m) = &args.model {
@@ -76,7 +79,9 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     })?;
     let calibration: CalibrationFile = serde_json::from_str(&text)
         .with_context(|| format!("parsing {}", args.calibration.display()))?;
-    let predictor = calibration.calibration(setting, method)?.predictor(args.alpha)?;
+    let predictor = calibration
+        .calibration(setting, method)?
+        .predictor(args.alpha)?;
     let dataset =
         Dataset::open(&args.scene).with_context(|| format!("opening {}", args.scene.display()))?;
     let [scan] = dataset.scans() else {
@@ -93,7 +98,10 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     let scene = FloorScene::load(&dataset, &id, &runner::view_config(&config))?;
     if scene.position_of(args.target).is_none() {
         let regions: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
-        bail!("region {} is not on {id} (its regions: {regions:?})", args.target);
+        bail!(
+            "region {} is not on {id} (its regions: {regions:?})",
+            args.target
+        );
     }
     let scorer = open_scorer(&config)?;
     let ep = EpisodeConfig {

@@ -232,10 +232,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
     for p in &merged.written {
         println!("  {}", p.display());
     }
-    println!(
-        "  {}",
-        out.join(files::FLOORS).display()
-    );
+    println!("  {}", out.join(files::FLOORS).display());
     eprintln!("total {:.1} s", started.elapsed().as_secs_f64());
     Ok(())
 }

@@ -38,22 +38,57 @@ fn room_mesh(x0: f64, x1: f64, floor: [u8; 3], west: bool, east_door: Option<boo
     let mut m = RegionMesh::default();
     append_quad(
         &mut m,
-        [[x0, 0.0, 0.0], [x1, 0.0, 0.0], [x1, 4.0, 0.0], [x0, 4.0, 0.0]],
+        [
+            [x0, 0.0, 0.0],
+            [x1, 0.0, 0.0],
+            [x1, 4.0, 0.0],
+            [x0, 4.0, 0.0],
+        ],
         floor,
         Mpcat40::Floor,
     );
     append_box(&mut m, [x0, -T, 0.0], [x1, 0.0, H], WALL, Mpcat40::Wall);
-    append_box(&mut m, [x0, 4.0, 0.0], [x1, 4.0 + T, H], WALL, Mpcat40::Wall);
+    append_box(
+        &mut m,
+        [x0, 4.0, 0.0],
+        [x1, 4.0 + T, H],
+        WALL,
+        Mpcat40::Wall,
+    );
     if west {
-        append_box(&mut m, [x0 - T, -T, 0.0], [x0, 4.0 + T, H], WALL, Mpcat40::Wall);
+        append_box(
+            &mut m,
+            [x0 - T, -T, 0.0],
+            [x0, 4.0 + T, H],
+            WALL,
+            Mpcat40::Wall,
+        );
     }
     match east_door {
         Some(true) => {
             append_box(&mut m, [x1, -T, 0.0], [x1 + T, 1.5, H], WALL, Mpcat40::Wall);
-            append_box(&mut m, [x1, 2.5, 0.0], [x1 + T, 4.0 + T, H], WALL, Mpcat40::Wall);
-            append_box(&mut m, [x1, 1.5, 2.1], [x1 + T, 2.5, H], WALL, Mpcat40::Wall);
+            append_box(
+                &mut m,
+                [x1, 2.5, 0.0],
+                [x1 + T, 4.0 + T, H],
+                WALL,
+                Mpcat40::Wall,
+            );
+            append_box(
+                &mut m,
+                [x1, 1.5, 2.1],
+                [x1 + T, 2.5, H],
+                WALL,
+                Mpcat40::Wall,
+            );
         }
-        Some(false) => append_box(&mut m, [x1, -T, 0.0], [x1 + T, 4.0 + T, H], WALL, Mpcat40::Wall),
+        Some(false) => append_box(
+            &mut m,
+            [x1, -T, 0.0],
+            [x1 + T, 4.0 + T, H],
+            WALL,
+            Mpcat40::Wall,
+        ),
         None => {}
     }
     m
@@ -99,10 +134,22 @@ fn three_rooms(root: &Path) -> std::path::PathBuf {
     meshes.insert(0, room_mesh(0.0, 4.0, [150, 150, 150], true, Some(true)));
     meshes.insert(1, room_mesh(4.1, 8.0, [110, 110, 150], false, Some(true)));
     let mut m2 = room_mesh(8.1, 12.0, [150, 110, 70], false, Some(false));
-    append_box(&mut m2, [10.0, 0.5, 0.0], [11.8, 2.5, 0.55], [200, 40, 40], Mpcat40::Bed);
+    append_box(
+        &mut m2,
+        [10.0, 0.5, 0.0],
+        [11.8, 2.5, 0.55],
+        [200, 40, 40],
+        Mpcat40::Bed,
+    );
     meshes.insert(2, m2);
     if let Some(m1) = meshes.get_mut(&1) {
-        append_box(m1, [5.0, 3.0, 0.0], [7.0, 3.9, 0.8], [40, 40, 160], Mpcat40::Sofa);
+        append_box(
+            m1,
+            [5.0, 3.0, 0.0],
+            [7.0, 3.9, 0.8],
+            [40, 40, 160],
+            Mpcat40::Sofa,
+        );
     }
     let house = House {
         scan_id: "three_rooms".into(),
@@ -165,7 +212,11 @@ fn the_chair_drives_through_two_doors() {
         mcap.to_str().unwrap(),
     ]);
     let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
     assert_eq!(o["chosen"], 2, "{stdout}");
     assert_eq!(o["questions"], 1, "{stdout}");

@@ -102,13 +102,23 @@ fn quick_experiment_end_to_end() {
 
     let results: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(a.join("results.json")).unwrap()).unwrap();
-    let n_cal = results["data"]["calibration_pairs"]["brief"].as_f64().unwrap();
-    let n_test = results["data"]["test_instructions"]["brief"].as_f64().unwrap();
+    let n_cal = results["data"]["calibration_pairs"]["brief"]
+        .as_f64()
+        .unwrap();
+    let n_test = results["data"]["test_instructions"]["brief"]
+        .as_f64()
+        .unwrap();
     let episodes = std::fs::read_to_string(a.join("episodes.jsonl")).unwrap();
     assert!(episodes.lines().count() >= 3, "{episodes}");
     for line in episodes.lines() {
         let e: serde_json::Value = serde_json::from_str(line).unwrap();
-        for k in ["recognition_success", "navigation_success", "task_success", "spl", "failure_reason"] {
+        for k in [
+            "recognition_success",
+            "navigation_success",
+            "task_success",
+            "spl",
+            "failure_reason",
+        ] {
             assert!(e.get(k).is_some(), "{k} in {line}");
         }
     }
@@ -121,8 +131,13 @@ fn quick_experiment_end_to_end() {
             .iter()
             .find(|r| r.method == "lac" && r.setting == "average" && r.alpha == Some(alpha))
             .expect("lac at alpha");
-        let tol = 3.0 * (alpha * (1.0 - alpha) * (1.0 / (3.0 * n_test) + 1.0 / (3.0 * n_cal))).sqrt();
-        assert!(r.coverage >= 1.0 - alpha - tol, "alpha {alpha}: coverage {}", r.coverage);
+        let tol =
+            3.0 * (alpha * (1.0 - alpha) * (1.0 / (3.0 * n_test) + 1.0 / (3.0 * n_cal))).sqrt();
+        assert!(
+            r.coverage >= 1.0 - alpha - tol,
+            "alpha {alpha}: coverage {}",
+            r.coverage
+        );
         assert!(
             r.coverage <= 1.0 - alpha + 1.0 / (n_cal + 1.0) + tol,
             "alpha {alpha}: coverage {}",
@@ -142,7 +157,11 @@ fn quick_experiment_end_to_end() {
             .filter(|r| r.method == "lac-plus1" && r.setting == "average" && r.help <= h)
             .map(|r| r.success)
             .fold(0.0, f64::max);
-        assert!(cp > no_help.success, "help <= {h}: CP {cp} vs No Help {}", no_help.success);
+        assert!(
+            cp > no_help.success,
+            "help <= {h}: CP {cp} vs No Help {}",
+            no_help.success
+        );
     }
 
     // One thread gives byte-identical results.
@@ -187,7 +206,11 @@ fn quick_experiment_end_to_end() {
         "--out",
         m.to_str().unwrap(),
     ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for f in ["results.json", "curves.csv", "episodes.jsonl"] {
         assert_eq!(
             std::fs::read(a.join(f)).unwrap(),
@@ -207,15 +230,32 @@ fn print_config_round_trips_and_bad_flags_fail() {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("c.toml");
     std::fs::write(&path, text.replace("seed = 0\n", "seed = 5\n")).unwrap();
-    let out = swpc(&["experiment", "--config", path.to_str().unwrap(), "--print-config"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = swpc(&[
+        "experiment",
+        "--config",
+        path.to_str().unwrap(),
+        "--print-config",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("seed = 5"));
     let out = swpc(&["experiment", "--shard", "2/2", "--print-config"]);
-    assert!(out.status.success(), "--print-config does not look at --shard");
+    assert!(
+        out.status.success(),
+        "--print-config does not look at --shard"
+    );
     let out = swpc(&["experiment", "--alpha", "1.5", "--print-config"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("episodes.alpha"));
-    let out = swpc(&["merge", tmp.path().to_str().unwrap(), "--out", tmp.path().join("o").to_str().unwrap()]);
+    let out = swpc(&[
+        "merge",
+        tmp.path().to_str().unwrap(),
+        "--out",
+        tmp.path().join("o").to_str().unwrap(),
+    ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("run.json"));
 }

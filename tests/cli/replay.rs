@@ -22,10 +22,23 @@ fn replay_prints_the_episode_summary() {
     record_episode(&file);
     let out = swpc(&["replay", file.to_str().unwrap()]);
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{text}{}", String::from_utf8_lossy(&out.stderr));
-    assert!(text.contains(&format!("instruction: {}", sample::INSTRUCTION)), "{text}");
-    assert!(text.contains("set: {bedroom (2), kitchen (0)} (size 2, method conformal, alpha 0.1"), "{text}");
-    assert!(text.contains("agent: Do you mean the bedroom (2) or the kitchen (0)?"), "{text}");
+    assert!(
+        out.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains(&format!("instruction: {}", sample::INSTRUCTION)),
+        "{text}"
+    );
+    assert!(
+        text.contains("set: {bedroom (2), kitchen (0)} (size 2, method conformal, alpha 0.1"),
+        "{text}"
+    );
+    assert!(
+        text.contains("agent: Do you mean the bedroom (2) or the kitchen (0)?"),
+        "{text}"
+    );
     assert!(text.contains("user: The bedroom."), "{text}");
     assert!(text.contains("outcome: reached (decision right, reached true); intended bedroom (2), chosen bedroom (2); 1 question(s)"), "{text}");
     assert!(text.contains("120 poses"), "{text}");
@@ -38,7 +51,11 @@ fn replay_json_is_machine_readable() {
     let file = dir.path().join("episode.mcap");
     record_episode(&file);
     let out = swpc(&["replay", "--json", file.to_str().unwrap()]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["instruction"], sample::INSTRUCTION);
     assert_eq!(v["set"]["regions"], serde_json::json!([2, 0]));
@@ -58,7 +75,10 @@ fn replay_of_a_bad_file_fails_with_the_reason() {
     let out = swpc(&["replay", bad.to_str().unwrap()]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("cannot replay") && err.contains("not a valid MCAP file"), "{err}");
+    assert!(
+        err.contains("cannot replay") && err.contains("not a valid MCAP file"),
+        "{err}"
+    );
 
     let out = swpc(&["replay", dir.path().join("missing.mcap").to_str().unwrap()]);
     assert!(!out.status.success());

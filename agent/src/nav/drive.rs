@@ -140,8 +140,8 @@ pub struct DriveOutcome {
     pub path_length_m: f64,
     /// The length of the first plan, metres (0 when there was none).
     pub planned_length_m: f64,
-    /// The reference length for SPL from the start pose ([`shortest_path_m`]), metres; `None`
-    /// when no path exists.
+    /// The reference length for SPL ([`shortest_path_m`]): from the start pose to the nearest
+    /// free cell at the arrival depth inside the room, metres; `None` when no path exists.
     pub shortest_path_m: Option<f64>,
     /// How many times the chair started touching a wall or furniture during the drive.
     pub collisions: u64,
@@ -190,6 +190,9 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
 ) -> Result<DriveOutcome, NavError> {
     config.validate()?;
     let room = RoomGoal::new(grid, footprint.clone(), config.room_margin_m)?;
+    // The reference length ends where success is declared (at the arrival depth), not at the
+    // deeper goal cells the plan aims for so that arrival is certain to trigger.
+    let reference_room = RoomGoal::new(grid, footprint.clone(), config.arrive_depth_m)?;
     let start = world.pose().ok_or(NavError::NoWheelchair)?;
     let t0 = world.time_s();
     let c0 = world.collisions();
@@ -200,7 +203,7 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
         failure: None,
         path_length_m: 0.0,
         planned_length_m: 0.0,
-        shortest_path_m: shortest_path_m(grid, [start.x_m, start.y_m], &room).ok(),
+        shortest_path_m: shortest_path_m(grid, [start.x_m, start.y_m], &reference_room).ok(),
         collisions: 0,
         sim_time_s: 0.0,
         replans: 0,

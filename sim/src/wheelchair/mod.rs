@@ -112,7 +112,10 @@ impl DriveLimits {
             ("DriveLimits::max_forward_mps", self.max_forward_mps),
             ("DriveLimits::max_reverse_mps", self.max_reverse_mps),
             ("DriveLimits::max_angular_radps", self.max_angular_radps),
-            ("DriveLimits::max_linear_accel_mps2", self.max_linear_accel_mps2),
+            (
+                "DriveLimits::max_linear_accel_mps2",
+                self.max_linear_accel_mps2,
+            ),
             (
                 "DriveLimits::max_angular_accel_radps2",
                 self.max_angular_accel_radps2,
@@ -193,7 +196,10 @@ impl WheelchairConfig {
                 "WheelchairConfig::default_max_torque_nm",
                 self.default_max_torque_nm,
             ),
-            ("WheelchairConfig::spawn_clearance_m", self.spawn_clearance_m),
+            (
+                "WheelchairConfig::spawn_clearance_m",
+                self.spawn_clearance_m,
+            ),
         ];
         for (field, v) in fields {
             if !(v.is_finite() && v >= 0.0) {
@@ -334,7 +340,10 @@ impl WheelchairModel {
         };
         let mut radii = Vec::new();
         let mut origins = Vec::new();
-        for name in [&self.config.left_wheel_joint, &self.config.right_wheel_joint] {
+        for name in [
+            &self.config.left_wheel_joint,
+            &self.config.right_wheel_joint,
+        ] {
             let joint = self
                 .joint(name)
                 .ok_or_else(|| invalid(format!("the drive joint `{name}` is not defined")))?;
@@ -344,7 +353,12 @@ impl WheelchairModel {
                 .links
                 .iter()
                 .find(|l| l.name == joint.child.link)
-                .ok_or_else(|| invalid(format!("the wheel link `{}` is not defined", joint.child.link)))?;
+                .ok_or_else(|| {
+                    invalid(format!(
+                        "the wheel link `{}` is not defined",
+                        joint.child.link
+                    ))
+                })?;
             let radius = link
                 .collision
                 .iter()
@@ -399,7 +413,11 @@ impl WheelchairModel {
             reason,
         };
         if !(pose.x_m.is_finite() && pose.y_m.is_finite() && pose.yaw_rad.is_finite()) {
-            return Err(SimError::config("pose", format!("{pose:?}"), "finite values"));
+            return Err(SimError::config(
+                "pose",
+                format!("{pose:?}"),
+                "finite values",
+            ));
         }
         let geometry = self.drive_geometry()?;
         let shift = Pose::from_parts(
@@ -455,9 +473,12 @@ impl WheelchairModel {
             .enumerate()
             .map(|(i, n)| (n.as_str(), i))
             .collect();
-        let chassis_index = *by_link
-            .get(config.base_link.as_str())
-            .ok_or_else(|| invalid(format!("the base link `{}` was not built", config.base_link)))?;
+        let chassis_index = *by_link.get(config.base_link.as_str()).ok_or_else(|| {
+            invalid(format!(
+                "the base link `{}` was not built",
+                config.base_link
+            ))
+        })?;
         let chassis = handles.links[chassis_index].body;
 
         let mut wheel_bodies = Vec::new();

@@ -57,7 +57,10 @@ pub(crate) fn validate(robot: &Robot, path: &Path) -> Result<String, SimError> {
     let mut names = BTreeSet::new();
     for link in &robot.links {
         if !names.insert(link.name.as_str()) {
-            return Err(invalid(path, format!("link `{}` is defined twice", link.name)));
+            return Err(invalid(
+                path,
+                format!("link `{}` is defined twice", link.name),
+            ));
         }
         let m = link.inertial.mass.value;
         if !(m.is_finite() && m > 0.0) {
@@ -138,7 +141,10 @@ pub(crate) fn validate(robot: &Robot, path: &Path) -> Result<String, SimError> {
     let mut parent_of: BTreeMap<&str, &str> = BTreeMap::new();
     for joint in &robot.joints {
         if !joint_names.insert(joint.name.as_str()) {
-            return Err(invalid(path, format!("joint `{}` is defined twice", joint.name)));
+            return Err(invalid(
+                path,
+                format!("joint `{}` is defined twice", joint.name),
+            ));
         }
         for (role, link) in [("parent", &joint.parent.link), ("child", &joint.child.link)] {
             if !names.contains(link.as_str()) {
@@ -263,8 +269,7 @@ fn combine(a: (f64, DVec3, DMat3), b: (f64, DVec3, DMat3)) -> (f64, DVec3, DMat3
     let m = a.0 + b.0;
     let c = (a.1 * a.0 + b.1 * b.0) / m;
     let shift = |mass: f64, d: DVec3| {
-        (DMat3::IDENTITY * d.length_squared() - DMat3::from_cols(d * d.x, d * d.y, d * d.z))
-            * mass
+        (DMat3::IDENTITY * d.length_squared() - DMat3::from_cols(d * d.x, d * d.y, d * d.z)) * mass
     };
     let i = a.2 + shift(a.0, a.1 - c) + b.2 + shift(b.0, b.1 - c);
     (m, c, i)
@@ -423,15 +428,22 @@ mod tests {
             <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
         </robot>"#;
         let robot = parse(text, Path::new("bad.urdf")).unwrap();
-        let err = validate(&robot, Path::new("bad.urdf")).unwrap_err().to_string();
-        assert!(err.contains("bad.urdf") && err.contains("`b`") && err.contains("`j`"), "{err}");
+        let err = validate(&robot, Path::new("bad.urdf"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("bad.urdf") && err.contains("`b`") && err.contains("`j`"),
+            "{err}"
+        );
     }
 
     #[test]
     fn a_link_without_inertial_is_an_error() {
         let text = r#"<robot name="r"><link name="a"/></robot>"#;
         let robot = parse(text, Path::new("m.urdf")).unwrap();
-        let err = validate(&robot, Path::new("m.urdf")).unwrap_err().to_string();
+        let err = validate(&robot, Path::new("m.urdf"))
+            .unwrap_err()
+            .to_string();
         assert!(err.contains("`a`") && err.contains("inertial"), "{err}");
     }
 
@@ -440,6 +452,9 @@ mod tests {
         let err = parse("<robot name=\"r\"><link name=", Path::new("x.urdf"))
             .unwrap_err()
             .to_string();
-        assert!(err.contains("x.urdf") && err.contains("not a valid URDF"), "{err}");
+        assert!(
+            err.contains("x.urdf") && err.contains("not a valid URDF"),
+            "{err}"
+        );
     }
 }
