@@ -135,9 +135,12 @@ fn asking_for_a_second_backend_is_an_error_not_a_panic() {
             ..ScorerConfig::default()
         },
     )
-    .expect_err("a missing library cannot be used");
+    .expect_err("a second backend cannot be used in this process");
+    // tract is already set up here, so the one-backend rule answers before the library is
+    // looked at; either way it is an error with the reason, not a panic.
+    let msg = err.to_string();
     assert!(
-        err.to_string().contains("/nonexistent/libonnxruntime.so"),
-        "{err}"
+        msg.contains("one backend per process") || msg.contains("/nonexistent"),
+        "{msg}"
     );
 }
