@@ -13,6 +13,8 @@
 //! 5 standard errors (a spurious failure has probability below 1e-6 per comparison) plus
 //! 1e-9 for rounding, where sd is the sample standard deviation over the R splits.
 
+#![allow(clippy::unwrap_used)]
+
 use agent::conformal::{Calibration, Method, conformal_rank};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};

@@ -2,6 +2,8 @@
 //! request they send, and what they make of a good answer, a malformed one, a slow server, an
 //! error status, a body that is no chat completion, and a closed port.
 
+#![allow(clippy::unwrap_used)]
+
 use std::io::{BufRead, BufReader, Read, Write};
 use std::net::TcpListener;
 use std::thread::{self, JoinHandle};

@@ -1,6 +1,8 @@
 //! Keeps the conformal core pure: no IO, no simulation, no scene formats, no models, no other
 //! module of the agent. Score matrices and labels in, sets and metrics out.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 
 /// Text that must not appear in the code of `agent/src/conformal` (comments excluded).

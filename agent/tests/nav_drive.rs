@@ -1,6 +1,8 @@
 //! The drive loop in a physics world built from a hand-made floor: three 4 m rooms in a row,
 //! their walls in the region meshes, joined by 0.95 m doors; the chair starts in the first room.
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 

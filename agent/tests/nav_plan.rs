@@ -2,6 +2,8 @@
 //! centring in doorways, determinism, and (property tests) that A* is optimal and that smoothed
 //! paths never cross an occupied cell.
 
+#![allow(clippy::unwrap_used)]
+
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 use std::f64::consts::SQRT_2;

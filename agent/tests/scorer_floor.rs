@@ -2,6 +2,8 @@
 //! and described, each description scored against every room of the floor. The intended room
 //! must come first far more often than chance.
 
+#![allow(clippy::unwrap_used)]
+
 mod scorer_common;
 
 use agent::describe::{Annotations, Describer, Setting, TemplateDescriber, floor_facts, room_rng};

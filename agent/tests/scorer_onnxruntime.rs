@@ -1,6 +1,8 @@
 //! The bundled model on ONNX Runtime opened from the PyPI wheel's shared library: the same
 //! embeddings as Python's onnxruntime, and a clear error for a library that is not there.
 
+#![allow(clippy::unwrap_used)]
+
 mod scorer_common;
 
 use agent::scorer::{BackendChoice, BackendInfo, OnnxScorer, ScorerConfig};

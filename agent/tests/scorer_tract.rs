@@ -1,6 +1,8 @@
 //! The bundled model on the pure-Rust tract backend: the same embeddings as Python's
 //! onnxruntime on the same inputs, and probabilities that behave like a CLIP scorer's.
 
+#![allow(clippy::unwrap_used)]
+
 mod scorer_common;
 
 use agent::scorer::{
@@ -121,7 +123,7 @@ fn text_longer_than_the_context_is_truncated() {
     let l = s.manifest().text.context_length;
     assert_eq!(ids.len(), 2 * l);
     assert!(mask[..l].iter().all(|&m| m == 1));
-    assert!(mask[l..].iter().any(|&m| m == 0));
+    assert!(mask[l..].contains(&0));
     assert!(s.encode_texts(&[long.as_str()]).is_ok());
 }
 

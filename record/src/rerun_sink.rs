@@ -480,7 +480,7 @@ fn decode_rgba(png_bytes: &[u8]) -> Result<(Vec<u8>, u32, u32), png::DecodingErr
     let mut reader = decoder.read_info()?;
     let size = reader
         .output_buffer_size()
-        .ok_or_else(|| png::DecodingError::LimitsExceeded)?;
+        .ok_or(png::DecodingError::LimitsExceeded)?;
     let mut buf = vec![0; size];
     let info = reader.next_frame(&mut buf)?;
     buf.truncate(info.buffer_size());

@@ -2,6 +2,8 @@
 //! Python reader for `.rrd`, the PyPI `mcap` reader with CRC checks and the Foxglove protobuf
 //! decoder for `.mcap`; plus the integrity guarantees (no partial file under the final name).
 
+#![allow(clippy::unwrap_used)]
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

@@ -1,6 +1,8 @@
 //! Datasets on disk: the official and the unzipped download layouts, a single scan folder,
 //! scans written atomically, floors listed and loaded, meshes read only when asked for.
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::BTreeMap;
 use std::path::Path;
 

@@ -2,6 +2,8 @@
 //! `-` nulls, `#` in a category name, a trailing extra field) read to exact values and written
 //! back.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::Path;
 
 use scenes::house::{HouseFile, RecordKind};

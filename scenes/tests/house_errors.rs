@@ -1,6 +1,8 @@
 //! Malformed `.house` files: each is a specific error naming the file and the line, never a
 //! panic.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::Path;
 
 use scenes::Error;

@@ -1,6 +1,8 @@
 //! Region meshes: binary and ASCII round trips, the Matterport3D layout, polygon fanning, and
 //! malformed files as errors.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::Path;
 
 use scenes::Error;

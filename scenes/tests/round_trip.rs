@@ -1,6 +1,8 @@
 //! Round trips between the domain model, the records and the text: `to_house(from_house(h))
 //! == h` and `parse(write(f)) == f`, for a hand-built house and for random ones.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::Path;
 
 use proptest::prelude::*;

@@ -1,6 +1,8 @@
 //! Property tests of generated houses: the invariants the rest of the project relies on,
 //! checked on the `House` values and meshes alone (no knowledge of how they were made).
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::BTreeMap;
 
 use proptest::prelude::*;

@@ -1,6 +1,8 @@
 //! Generated houses written in the Matterport3D layout read back as the same houses, meshes
 //! and annotations, and a dataset is the same bytes whatever the number of threads.
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::BTreeMap;
 use std::path::Path;
 

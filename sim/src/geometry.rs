@@ -340,9 +340,9 @@ impl Bounds2 {
 
     pub fn add(&mut self, p: [f64; 2]) {
         if p[0].is_finite() && p[1].is_finite() {
-            for k in 0..2 {
-                self.min[k] = self.min[k].min(p[k]);
-                self.max[k] = self.max[k].max(p[k]);
+            for (k, v) in p.into_iter().enumerate() {
+                self.min[k] = self.min[k].min(v);
+                self.max[k] = self.max[k].max(v);
             }
         }
     }

@@ -418,7 +418,8 @@ fn raster(img: &mut RgbImage, depth: &mut [f32], q: &[[f32; 3]; 3], c: &[[f32; 3
         std::mem::swap(&mut cb, &mut ccc);
         area = -area;
     }
-    if !(area > 1e-12) {
+    // NaN areas (degenerate input) are skipped too.
+    if area.is_nan() || area <= 1e-12 {
         return;
     }
     let xmin = a[0].min(b[0]).min(cc[0]);

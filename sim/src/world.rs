@@ -42,7 +42,8 @@ pub struct WorldConfig {
     /// How far a door opening's box is grown on every side to join the two regions' footprints
     /// across the wall in the walkable area, metres. Default 0.25.
     pub door_walkable_margin_m: f64,
-    /// Solver iterations per step. Default 4 (rapier's default).
+    /// Solver iterations per step. Default 8: with rapier's default of 4 the wheel motors lag
+    /// and the chair covers about 5% less ground than its wheels turn.
     pub solver_iterations: usize,
 }
 
@@ -58,7 +59,7 @@ impl Default for WorldConfig {
             object_colliders: true,
             door_tolerance_m: 0.02,
             door_walkable_margin_m: 0.25,
-            solver_iterations: 4,
+            solver_iterations: 8,
         }
     }
 }
@@ -239,12 +240,6 @@ impl SimWorld {
         physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
         physics.integration_parameters.dt = config.dt_s as f32;
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
-        if std::env::var("XF").is_ok() {
-            physics.integration_parameters.friction_model = FrictionModel::Coulomb;
-        }
-        if std::env::var("XW").is_ok() {
-            physics.integration_parameters.warmstart_joints = true;
-        }
 
         // The ground: a slab whose top is the floor surface, reaching well past the floor.
         let [lo, hi] = geometry.bounds_m;
@@ -476,7 +471,7 @@ impl SimWorld {
     pub fn cast_ray(&self, origin_m: [f64; 3], dir: [f64; 3], max_dist_m: f64) -> Option<RayHit> {
         let d = Vector::new(dir[0] as f32, dir[1] as f32, dir[2] as f32);
         let len = d.length();
-        if !(len.is_finite() && len > 0.0) || !max_dist_m.is_finite() {
+        if !(len.is_finite() && len > 0.0 && max_dist_m.is_finite()) {
             return None;
         }
         let d = d / len;
@@ -545,37 +540,5 @@ impl SimWorld {
     /// The underlying rapier world, for inspection.
     pub fn physics(&self) -> &PhysicsWorld {
         &self.physics
-    }
-}
-
-impl SimWorld {
-    #[doc(hidden)]
-    pub fn debug_state(&self) -> String {
-        let Some(c) = self.chair.as_ref() else {
-            return String::new();
-        };
-        let b = &self.physics.bodies[c.chassis];
-        let up = *b.rotation() * Vector::Z;
-        let ws = c.wheel_speeds_mps(&self.physics);
-        let mut s = format!(
-            "up {:.4} {:.4} linvel {:.3?} angvel {:.3?} wheels {:.3?}",
-            up.x,
-            up.y,
-            b.linvel(),
-            b.angvel(),
-            ws
-        );
-        for (_h, b2) in self.physics.bodies.iter() {
-            s += &format!(" | m {:.1} z {:.3}", b2.mass(), b2.translation().z);
-        }
-        let n = self
-            .physics
-            .narrow_phase
-            .contact_pairs()
-            .filter(|p| p.has_any_active_contact())
-            .map(|p| p.manifolds().iter().map(|m| m.points.len()).sum::<usize>())
-            .collect::<Vec<_>>();
-        s += &format!(" contacts {n:?}");
-        s
     }
 }

@@ -1,6 +1,8 @@
 //! The occupancy grid of the two-room floor: walls, furniture and the outside are obstacles, the
 //! inflation keeps the chair's footprint off them, and a 0.9 m door stays passable.
 
+#![allow(clippy::unwrap_used)]
+
 use std::collections::VecDeque;
 
 use sim::fixture::two_room_floor;

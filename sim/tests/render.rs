@@ -2,8 +2,11 @@
 //! known pixels, framing on the region, the ceiling cut away, neighbours seen through the door,
 //! and byte-identical output across runs and thread counts.
 
+#![allow(clippy::unwrap_used)]
+
 use sim::fixture::{
-    BED_COLOR, BEDROOM_FLOOR_COLOR, CEILING_COLOR, LIVING_FLOOR_COLOR, TABLE_COLOR, two_room_floor,
+    BED_COLOR, BEDROOM_FLOOR_COLOR, CEILING_COLOR, LIVING_FLOOR_COLOR, TABLE_COLOR, WALL_COLOR,
+    two_room_floor,
 };
 use sim::{RgbImage, TopDownScene, ViewConfig, render_floor_map, render_region_views};
 
@@ -42,9 +45,16 @@ fn known_colours_at_known_pixels() {
         pixel_at(&scene, &bedroom, 0, 4.2, 2.0),
         lit_from_above(LIVING_FLOOR_COLOR)
     );
-    // Walls are cut at 2 m; from above one looks down into them onto nothing.
-    assert_eq!(pixel_at(&scene, &bedroom, 0, -0.05, 2.0), config.background);
-    assert_eq!(pixel_at(&scene, &bedroom, 0, 4.0, 3.0), config.background);
+    // Walls are cut at 2 m; from above one looks down into them onto their base, lit from the
+    // side the camera sees (faces are two-sided), so walls read as pale bands.
+    assert_eq!(
+        pixel_at(&scene, &bedroom, 0, -0.05, 2.0),
+        lit_from_above(WALL_COLOR)
+    );
+    assert_eq!(
+        pixel_at(&scene, &bedroom, 0, 2.0, -0.05),
+        lit_from_above(WALL_COLOR)
+    );
     // Beyond the outer wall lies nothing either.
     assert_eq!(pixel_at(&scene, &bedroom, 0, -0.25, 2.0), config.background);
 

@@ -1,6 +1,8 @@
 //! The bundled wheelchair URDF passes the reference parser (`check_urdf` from liburdfdom-tools),
 //! and bad URDF files give errors that name the file and the fault.
 
+#![allow(clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 

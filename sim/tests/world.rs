@@ -1,6 +1,8 @@
 //! Building the physics world from a floor: what geometry goes in, ray and shape casts against
 //! it, and clear errors for bad meshes.
 
+#![allow(clippy::unwrap_used)]
+
 use scenes::{MeshFace, MeshVertex, Mpcat40, RegionMesh};
 use sim::fixture::{append_box, two_room_floor};
 use sim::{Pose2, SimError, SimWorld, StaticGeometry, WorldConfig};
@@ -41,7 +43,7 @@ fn rays_hit_the_walls_and_pass_the_door() {
     assert!(hit.normal[0] < -0.99, "{hit:?}");
     // Through the door the ray reaches the table's box, then nothing stands before the far wall.
     let through = world
-        .cast_ray([2.0, 2.0, 0.5], [1.0, 0.0, 0.0], 10.0)
+        .cast_ray([2.0, 2.2, 0.5], [1.0, 0.0, 0.0], 10.0)
         .unwrap();
     assert!((through.point_m[0] - 5.5).abs() < 1e-3, "{through:?}");
     let high = world
@@ -68,7 +70,7 @@ fn a_box_sweep_stops_at_the_wall() {
         .unwrap();
     assert!((d - (3.95 - 1.5 - 0.55)).abs() < 0.01, "{d}");
     // Aligned with the door, the box passes into the living room.
-    let d = world.cast_box(Pose2::new(3.0, 2.0, 0.0), half, 0.08, [1.0, 0.0], 1.5);
+    let d = world.cast_box(Pose2::new(3.2, 2.0, 0.0), half, 0.08, [1.0, 0.0], 1.5);
     assert_eq!(d, None);
 }
 

@@ -51,14 +51,14 @@ pub fn run(args: RenderArgs) -> Result<()> {
     let floor = dataset
         .load_floor(&id)
         .with_context(|| format!("loading floor {id}"))?;
-    if let Some(region) = args.region {
-        if floor.region(region).is_none() {
-            let known: Vec<String> = floor.regions.iter().map(|r| r.index.to_string()).collect();
-            bail!(
-                "floor {id} has no region {region} (its regions: {})",
-                known.join(", ")
-            );
-        }
+    if let Some(region) = args.region
+        && floor.region(region).is_none()
+    {
+        let known: Vec<String> = floor.regions.iter().map(|r| r.index.to_string()).collect();
+        bail!(
+            "floor {id} has no region {region} (its regions: {})",
+            known.join(", ")
+        );
     }
     let mut meshes = BTreeMap::new();
     for r in &floor.regions {

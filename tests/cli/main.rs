@@ -1,5 +1,7 @@
 //! End-to-end tests of the `swpc` program, run as a user runs it. One module per subcommand.
 
+#![allow(clippy::unwrap_used)]
+
 mod conformal;
 mod episode;
 mod experiment;

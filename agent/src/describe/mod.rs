@@ -177,7 +177,7 @@ fn ambiguous(facts: &RoomFacts, config: &TemplateConfig, rng: &mut ChaCha8Rng) -
 /// Objects of a room ordered from most to least distinctive on its floor: an object whose
 /// (name, colour) pair no other room has comes first, then one whose name no other room has,
 /// then the rest; ties keep the room's order.
-fn distinctive_objects<'a>(floor: &'a [RoomFacts], room: usize) -> Vec<&'a ObjectFacts> {
+fn distinctive_objects(floor: &[RoomFacts], room: usize) -> Vec<&ObjectFacts> {
     let facts = &floor[room];
     let mut scored: Vec<(usize, usize, &ObjectFacts)> = facts
         .objects

@@ -178,7 +178,7 @@ impl EpisodeOutcome {
 /// Success weighted by path length (Anderson et al. 2018): `success * l / max(p, l)` with l the
 /// shortest path and p the path driven; 0 without success or when l is not positive.
 pub fn spl(success: bool, shortest_m: f64, driven_m: f64) -> f64 {
-    if !success || !(shortest_m > 0.0) {
+    if !success || shortest_m.is_nan() || shortest_m <= 0.0 {
         return if success && shortest_m <= 0.0 {
             1.0
         } else {

@@ -285,7 +285,7 @@ impl ExperimentConfig {
                 self.episodes.alpha
             ));
         }
-        if !(self.episodes.max_sim_time_s > 0.0) {
+        if self.episodes.max_sim_time_s.is_nan() || self.episodes.max_sim_time_s <= 0.0 {
             return bad(format!(
                 "episodes.max_sim_time_s: must be positive, got {}",
                 self.episodes.max_sim_time_s

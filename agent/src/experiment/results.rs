@@ -285,7 +285,7 @@ fn rng_for(seed: u64, what: &str, method: &str, setting: Setting) -> ChaCha8Rng 
 }
 
 /// Sorted, deduplicated, error-free records of one part.
-fn usable<'a>(records: &'a [FloorRecord], part: SplitPart) -> Vec<&'a FloorRecord> {
+fn usable(records: &[FloorRecord], part: SplitPart) -> Vec<&FloorRecord> {
     let mut v: Vec<&FloorRecord> = records
         .iter()
         .filter(|r| r.part == part && r.error.is_none())
@@ -489,8 +489,10 @@ pub fn evaluate(
 /// The mean over settings of every (method, alpha) that every setting has, in the order the
 /// rows first appear.
 fn average_curves(curves: &[CurveRow], settings: usize) -> Vec<CurveRow> {
-    let mut groups: Vec<((String, Option<u64>), Vec<&CurveRow>)> = Vec::new();
-    let mut index: BTreeMap<(String, Option<u64>), usize> = BTreeMap::new();
+    // A curve point's key: the method and the bits of its alpha.
+    type Key = (String, Option<u64>);
+    let mut groups: Vec<(Key, Vec<&CurveRow>)> = Vec::new();
+    let mut index: BTreeMap<Key, usize> = BTreeMap::new();
     for row in curves {
         let key = (row.method.clone(), row.alpha.map(f64::to_bits));
         match index.get(&key) {

@@ -277,7 +277,7 @@ fn score_floor(
             )));
         }
     }
-    rows.sort_by(|a, b| (a.room, a.setting).cmp(&(b.room, b.setting)));
+    rows.sort_by_key(|r| (r.room, r.setting));
     Ok(FloorRecord {
         floor: FloorKey::from(&scene.id),
         part,

@@ -285,7 +285,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         .copied()
         .min()
         .unwrap_or(0);
-    let figs: [(&str, Box<dyn Fn(&Path) -> Result<(), ExperimentError>>); 3] = [
+    type Draw<'a> = Box<dyn Fn(&Path) -> Result<(), ExperimentError> + 'a>;
+    let figs: [(&str, Draw<'_>); 3] = [
         (files::FIG3A, Box::new(|p| figures::fig3a(p, &curves))),
         (files::FIG3B, Box::new(|p| figures::fig3b(p, &curves))),
         (

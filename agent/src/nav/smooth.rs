@@ -210,7 +210,8 @@ mod tests {
     #[test]
     fn a_staircase_smooths_to_its_ends() {
         let m = OccupancyMap::new(10, 10, 0.5, [0.0; 2]).unwrap();
-        let pts: Vec<[f64; 2]> = (0..10)
+        // Nine steps keep every point inside the 5 m grid.
+        let pts: Vec<[f64; 2]> = (0..9)
             .flat_map(|k| {
                 let k = k as f64;
                 [

@@ -148,7 +148,7 @@ impl Manifest {
                 m.image.size
             )));
         }
-        if m.image.std.iter().any(|&s| !(s > 0.0)) {
+        if m.image.std.iter().any(|&s| s.is_nan() || s <= 0.0) {
             return Err(bad(format!(
                 "image.std must be positive, got {:?}",
                 m.image.std
