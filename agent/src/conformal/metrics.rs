@@ -5,8 +5,11 @@
 //! - *success*: the intended room is in the set (the person picks it when the set has several
 //!   rooms); for a single answer, it is the intended room. For sets this is coverage, the
 //!   quantity of the guarantee. An empty set names no room, so it is never a success.
-//! - *help*: the agent must involve the person, i.e. the set has more than one room or none (an
-//!   empty set leads to an open question, which is help too).
+//! - *help* (the paper's help rate): the set has more than one room, so the agent asks which.
+//!   An empty set is counted apart, as the *empty rate*: in an episode the agent asks an open
+//!   question there (it never guesses), but as in the paper it is neither help nor success in
+//!   these rates, so that help falls and success with it as alpha grows (the curves of Fig. 3).
+//!   The embodied episodes count every question, open ones included, in `asked_help`.
 //! - *set size* and *normalized set size* (size / K, since K differs from floor to floor).
 
 use std::collections::BTreeMap;
@@ -27,9 +30,9 @@ pub struct SetMetrics {
     /// Share of descriptions whose set (or single answer) holds the intended room; equal to
     /// coverage.
     pub success_rate: f64,
-    /// Share of descriptions that need help: sets of more than one room, and empty sets.
+    /// Share of descriptions whose set has more than one room (the paper's help rate).
     pub help_rate: f64,
-    /// Share of empty sets (a part of the help rate).
+    /// Share of empty sets (neither help nor success here; an open question in an episode).
     pub empty_rate: f64,
     /// Mean number of rooms in the set.
     pub avg_set_size: f64,
@@ -92,7 +95,7 @@ impl Accumulator {
     pub(crate) fn add(&mut self, size: usize, num_rooms: usize, success: bool) {
         self.n += 1;
         self.successes += usize::from(success);
-        self.helps += usize::from(size != 1);
+        self.helps += usize::from(size > 1);
         self.empties += usize::from(size == 0);
         self.size_sum += size;
         self.normalized_sum += size as f64 / num_rooms as f64;
@@ -100,8 +103,8 @@ impl Accumulator {
 
     fn add_decision(&mut self, d: &Decision, num_rooms: usize, label: usize) {
         self.add(d.num_candidates(), num_rooms, d.reaches(label));
-        // An open question names no candidate but is help all the same; `add` counts it as
-        // help through its size 0. A question over all rooms is help with a full set.
+        // An open question names no candidate: counted as empty, not as help. A question over
+        // all rooms is help with a full set.
     }
 
     pub(crate) fn finish(self, what: &'static str) -> Result<SetMetrics, ConformalError> {
@@ -384,8 +387,8 @@ mod tests {
         assert_eq!(m.n, 4);
         // Successes: the first two.
         assert_eq!(m.success_rate, 0.5);
-        // Help: the pair and the empty set.
-        assert_eq!(m.help_rate, 0.5);
+        // Help: the pair only; the empty set is counted apart.
+        assert_eq!(m.help_rate, 0.25);
         assert_eq!(m.empty_rate, 0.25);
         assert_eq!(m.avg_set_size, 1.0);
         let norm = (0.25 + 0.5 + 0.0 + 0.5) / 4.0;
@@ -403,7 +406,7 @@ mod tests {
         ];
         let m = SetMetrics::from_decisions(&decisions, &[1, 1, 2, 0], &[3, 3, 3, 3]).unwrap();
         assert_eq!(m.success_rate, 0.5);
-        assert_eq!(m.help_rate, 0.5);
+        assert_eq!(m.help_rate, 0.25);
         assert_eq!(m.empty_rate, 0.25);
         assert_eq!(m.avg_set_size, 1.25);
     }

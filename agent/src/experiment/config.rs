@@ -23,7 +23,9 @@ pub struct DataConfig {
     /// with other settings (checked by its manifest). False for a folder of real scans. Default
     /// true.
     pub generate: bool,
-    /// Houses to generate. Default 90 (the paper's Matterport3D has 90).
+    /// Houses to generate. Default 100: the dataset the bundled model was trained on, so that
+    /// the split (a function of the set of floors) keeps the model's training floors out of
+    /// calibration and test. Another count reshuffles the split and needs a model trained on it.
     pub houses: usize,
     /// Seed of the generator. Default 0.
     pub seed: u64,
@@ -34,7 +36,7 @@ impl Default for DataConfig {
         DataConfig {
             dir: PathBuf::from("runs/data"),
             generate: true,
-            houses: 90,
+            houses: 100,
             seed: 0,
         }
     }

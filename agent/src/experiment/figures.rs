@@ -156,8 +156,14 @@ fn success_chart(
             let c = colour(m);
             let name = display_name(m);
             if swept(m) {
-                let mut pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+                // A parametric curve in alpha: drawn in alpha's order, so that a method whose
+                // x is not monotone in alpha (empty sets at large alpha) is not zig-zagged.
+                let mut rows = rows.clone();
+                rows.sort_by(|a, b| {
+                    let (a, b) = (a.alpha.unwrap_or(0.0), b.alpha.unwrap_or(0.0));
+                    a.total_cmp(&b)
+                });
+                let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
                 let style = if m == SIMPLE_SET {
                     c.stroke_width(2)
                 } else {
