@@ -42,9 +42,12 @@ pub struct WorldConfig {
     /// How far a door opening's box is grown on every side to join the two regions' footprints
     /// across the wall in the walkable area, metres. Default 0.25.
     pub door_walkable_margin_m: f64,
-    /// Solver iterations per step. Default 8: with rapier's default of 4 the wheel motors lag
-    /// and the chair covers about 5% less ground than its wheels turn.
+    /// Solver iterations per step. Default 4 (rapier's default).
     pub solver_iterations: usize,
+    /// PGS iterations inside each solver iteration. Default 2: with rapier's default of 1 the
+    /// wheel motors lag and the chair covers about 5% less ground than its wheels turn; 2 fixes
+    /// that for less than 8 solver iterations would cost.
+    pub pgs_iterations: usize,
 }
 
 impl Default for WorldConfig {
@@ -59,7 +62,8 @@ impl Default for WorldConfig {
             object_colliders: true,
             door_tolerance_m: 0.02,
             door_walkable_margin_m: 0.25,
-            solver_iterations: 8,
+            solver_iterations: 4,
+            pgs_iterations: 2,
         }
     }
 }
@@ -102,6 +106,13 @@ impl WorldConfig {
         if self.solver_iterations == 0 {
             return Err(SimError::config(
                 "WorldConfig::solver_iterations",
+                0,
+                "at least 1",
+            ));
+        }
+        if self.pgs_iterations == 0 {
+            return Err(SimError::config(
+                "WorldConfig::pgs_iterations",
                 0,
                 "at least 1",
             ));
@@ -240,6 +251,7 @@ impl SimWorld {
         physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
         physics.integration_parameters.dt = config.dt_s as f32;
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
+        physics.integration_parameters.num_internal_pgs_iterations = config.pgs_iterations;
 
         // The ground: a slab whose top is the floor surface, reaching well past the floor.
         let [lo, hi] = geometry.bounds_m;

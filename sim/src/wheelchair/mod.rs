@@ -564,9 +564,12 @@ impl WheelchairModel {
                     .colliders
                     .insert_with_parent(tyre, link.body, &mut world.bodies);
             }
-            if let Some(body) = world.bodies.get_mut(link.body) {
+            if i == chassis_index
+                && let Some(body) = world.bodies.get_mut(link.body)
+            {
                 // Continuous collision detection keeps a chair at full speed from passing
-                // through a thin scanned wall between two steps.
+                // through a thin scanned wall between two steps. The chassis (with the user
+                // and casters lumped into it) spans the wheels, so it alone needs it.
                 body.enable_ccd(true);
             }
         }
