@@ -1,6 +1,7 @@
 //! The merge of a batch's shards: the same records cut into shards, in any order, give
 //! byte-identical results to one run; failed floors are reported and skipped; conformal
-//! coverage on exchangeable rows lies within the guarantee's bounds.
+//! coverage on exchangeable rows lies within the guarantee's bounds, on the fixed split and on
+//! average over re-splits of the floors and of the pairs (the diagnostics of `results.json`).
 
 #![allow(clippy::unwrap_used)]
 
@@ -14,6 +15,9 @@ use agent::experiment::shard::{RunManifest, ShardSpec, files, merge, write_json}
 use agent::split::SplitPart;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// The room type codes of the synthetic floors, in turn.
+const ROOM_TYPES: [&str; 3] = ["b", "k", "l"];
 
 /// A floor of `k` rooms with one row per (room, setting): probabilities from a softmax of
 /// noisy logits where the intended room gets a boost that shrinks with vaguer settings, so
@@ -51,7 +55,7 @@ fn floor(scan: &str, part: SplitPart, k: usize, rng: &mut ChaCha8Rng) -> FloorRe
         },
         part,
         regions: (0..k).collect(),
-        labels: vec!["b".into(); k],
+        labels: (0..k).map(|j| ROOM_TYPES[j % 3].to_string()).collect(),
         rows,
         error: None,
     }
@@ -239,4 +243,93 @@ fn curves_have_every_method_and_coverage_holds() {
     assert_eq!(no_help.help_rate, 0.0);
     let cp = agent::experiment::results::best_success(&rows, "lac", |r| r.help_rate <= 0.65);
     assert!(cp > no_help.success, "{cp} vs {}", no_help.success);
+}
+
+#[test]
+fn diagnostics_resplit_coverage_is_near_the_target() {
+    let (cal, test) = batch();
+    let names: Vec<String> = test.iter().map(|r| r.floor.to_string()).collect();
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let all: Vec<&FloorRecord> = cal.iter().chain(&test).collect();
+    write_run(&dir, ShardSpec::default(), &all, &names);
+    let report = merge(std::slice::from_ref(&dir), &dir).unwrap();
+    let r = &report.results;
+    let d = &r.diagnostics;
+    assert_eq!(d.method, "lac");
+    assert_eq!(d.alpha, r.alpha);
+    assert_eq!(d.resplits, 200);
+    let target = 1.0 - r.alpha;
+    for s in ["detailed", "brief", "ambiguous"] {
+        let x = d
+            .settings
+            .get(s)
+            .unwrap_or_else(|| panic!("no diagnostics for {s}"));
+        assert_eq!(x.calibration_pairs, r.data.calibration_pairs[s]);
+        assert_eq!(x.test_pairs, r.data.test_instructions[s]);
+        // The fixed split's coverage is the per-method result's.
+        assert_eq!(x.fixed_coverage, r.settings[s]["lac"].coverage);
+
+        // The floors are exchangeable, so the mean over re-splits of the pooled floors is near
+        // 1 - alpha (at most 1/(n + 1) above it, plus the Monte Carlo error of the mean and
+        // a margin for the clustering of pairs by floor).
+        let f = x.floor_resplits.as_ref().unwrap();
+        assert_eq!(f.repeats, 200);
+        assert_eq!((f.calibration_floors, f.test_floors), (12, 12));
+        let n_cal = x.calibration_pairs as f64;
+        let tol = 0.02 + 3.0 * f.sd / (f.repeats as f64).sqrt();
+        assert!(
+            f.mean >= target - tol && f.mean <= target + 1.0 / (n_cal + 1.0) + tol,
+            "{s}: floor re-splits {f:?}"
+        );
+        assert!(f.min <= f.mean && f.mean <= f.max && f.sd > 0.0, "{f:?}");
+
+        let p = x.pair_resplits.as_ref().unwrap();
+        assert_eq!(p.repeats, 200);
+        assert_eq!(p.n_calib, x.calibration_pairs);
+        assert_eq!(p.n_test, x.test_pairs);
+        let tol = 0.02 + 3.0 * p.sd / (p.repeats as f64).sqrt();
+        assert!(
+            p.mean >= target - tol && p.mean <= target + 1.0 / (n_cal + 1.0) + tol,
+            "{s}: pair re-splits {p:?}"
+        );
+        // The observed spread has the size theory predicts (a loose factor).
+        let ratio = p.variance / p.expected_variance;
+        assert!(ratio > 0.3 && ratio < 3.0, "{s}: {p:?}");
+
+        // Every room type of the test floors, and every test pair in one size bucket.
+        let types: Vec<&str> = x.by_room_type.keys().map(String::as_str).collect();
+        assert_eq!(types, ROOM_TYPES);
+        assert_eq!(
+            x.by_room_type.values().map(|g| g.n).sum::<usize>(),
+            x.test_pairs
+        );
+        assert_eq!(x.by_set_size.len(), 7);
+        assert_eq!(
+            x.by_set_size.iter().map(|b| b.n).sum::<usize>(),
+            x.test_pairs
+        );
+    }
+    assert!(
+        report.summary.contains("floor re-splits:") && report.summary.contains("pair re-splits:"),
+        "{}",
+        report.summary
+    );
+
+    // Re-splits off: no re-split figures, the rest as before.
+    let mut c = config();
+    c.conformal.resplits = 0;
+    let records: Vec<FloorRecord> = cal.iter().chain(&test).cloned().collect();
+    let calibration = agent::experiment::results::calibrate(&c, &records).unwrap();
+    let (off, _) =
+        agent::experiment::results::evaluate(&c, &calibration, &records, &[], "synthetic").unwrap();
+    for (s, x) in &off.diagnostics.settings {
+        assert!(
+            x.floor_resplits.is_none() && x.pair_resplits.is_none(),
+            "{s}"
+        );
+        assert_eq!(x.by_room_type, d.settings[s].by_room_type);
+    }
+    let json = serde_json::to_string(&off).unwrap();
+    assert!(!json.contains("floor_resplits"), "{json}");
 }

@@ -76,6 +76,12 @@ pub struct ConformalConfig {
     pub raps_lambda: f64,
     /// RAPS rooms without penalty. Default 2.
     pub raps_k_reg: usize,
+    /// Random re-splits behind the coverage diagnostics of `results.json`: the calibration and
+    /// test floors pooled and split again into halves of the real split's floor counts, and
+    /// the pooled pairs split again at the pair level, this many times each (seeded from
+    /// `seed`). They show how far the fixed split's coverage is from the mean over splits.
+    /// 0 disables both. Default 200.
+    pub resplits: usize,
 }
 
 impl Default for ConformalConfig {
@@ -88,6 +94,7 @@ impl Default for ConformalConfig {
             randomized: false,
             raps_lambda: 0.01,
             raps_k_reg: 2,
+            resplits: 200,
         }
     }
 }
@@ -320,7 +327,13 @@ mod tests {
         let back = ExperimentConfig::from_toml(&text, "defaults").expect("valid");
         assert_eq!(back, c);
         assert!(text.contains("alpha_step = 0.01"), "{text}");
+        assert!(text.contains("resplits = 200"), "{text}");
         assert_eq!(c.split.test_floors, 43);
+        let mut off = c.clone();
+        off.conformal.resplits = 0;
+        let back = ExperimentConfig::from_toml(&off.to_toml(), "off").expect("valid");
+        assert_eq!(back.conformal.resplits, 0);
+        assert_ne!(off.fingerprint(), c.fingerprint());
     }
 
     #[test]
