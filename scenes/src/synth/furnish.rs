@@ -195,6 +195,409 @@ impl Spec {
     }
 }
 
+/// A range a size is drawn from, metres: uniform in `[lo, hi)`.
+type Range = (f64, f64);
+
+/// A kind of object, as the recipes ask for it: what it is, the ranges its width (across),
+/// depth (back to front) and height are drawn from, and the palettes of its colour and accent.
+/// `Furnisher::spec` draws a `Spec` from it.
+#[derive(Debug, Clone, Copy)]
+struct Kind {
+    cat: Mpcat40,
+    name: &'static str,
+    shape: Shape,
+    w: Range,
+    d: Range,
+    h: Range,
+    palette: &'static [Swatch],
+    accent: &'static [Swatch],
+    /// The height of the surface things rest on where it is not the top (a seat), metres.
+    seat: Option<f64>,
+}
+
+/// A size range a recipe sets from the room (a bed's class, a pillow's share of the bed, the
+/// storey's height, a television's wall or stand).
+const VARIES: Range = (0.0, 0.0);
+
+impl Kind {
+    const fn new(cat: Mpcat40, name: &'static str, shape: Shape) -> Kind {
+        Kind {
+            cat,
+            name,
+            shape,
+            w: VARIES,
+            d: VARIES,
+            h: VARIES,
+            palette: &[],
+            accent: &[],
+            seat: None,
+        }
+    }
+
+    const fn size(mut self, w: Range, d: Range, h: Range) -> Kind {
+        self.w = w;
+        self.d = d;
+        self.h = h;
+        self
+    }
+
+    const fn colors(mut self, palette: &'static [Swatch], accent: &'static [Swatch]) -> Kind {
+        self.palette = palette;
+        self.accent = accent;
+        self
+    }
+
+    const fn seat(mut self, z: f64) -> Kind {
+        self.seat = Some(z);
+        self
+    }
+}
+
+/// Every kind of object the recipes place, each defined once, grouped by the rooms they are
+/// first found in.
+mod kind {
+    use super::{Kind, Shape as S, VARIES, pal};
+    use crate::taxonomy::Mpcat40 as M;
+
+    const BASIN: S = S::Sink { pedestal: false };
+    const PEDESTAL: S = S::Sink { pedestal: true };
+
+    // Found in many rooms.
+    pub const CHAIR: Kind = Kind::new(M::Chair, "chair", S::Chair)
+        .size((0.44, 0.5), (0.48, 0.55), (0.85, 0.95))
+        .colors(pal::CHAIR, pal::CHAIR)
+        .seat(0.46);
+    pub const ARMCHAIR: Kind = Kind::new(M::Chair, "armchair", S::Sofa)
+        .size((0.75, 0.9), (0.82, 0.98), (0.78, 0.9))
+        .colors(pal::UPHOLSTERY, pal::WOOD)
+        .seat(0.44);
+    pub const SOFA: Kind = Kind::new(M::Sofa, "sofa", S::Sofa)
+        .size((1.8, 2.4), (0.82, 0.98), (0.78, 0.9))
+        .colors(pal::UPHOLSTERY, pal::WOOD)
+        .seat(0.44);
+    pub const SMALL_SOFA: Kind = Kind::new(M::Sofa, "sofa", S::Sofa)
+        .size((1.6, 2.2), (0.82, 0.98), (0.78, 0.9))
+        .colors(pal::UPHOLSTERY, pal::WOOD)
+        .seat(0.44);
+    pub const PLANT: Kind = Kind::new(M::Plant, "potted plant", S::Plant)
+        .size((0.35, 0.6), (0.35, 0.6), (0.6, 1.5))
+        .colors(pal::FOLIAGE, pal::POT);
+    pub const PICTURE: Kind = Kind::new(M::Picture, "picture", S::Panel)
+        .size((0.4, 1.0), (0.03, 0.04), (0.35, 0.7))
+        .colors(pal::PICTURE, pal::WOOD);
+    pub const SHELF: Kind = Kind::new(M::Shelving, "shelf", S::Shelving)
+        .size((0.8, 1.8), (0.3, 0.42), (1.6, 2.1))
+        .colors(pal::WOOD, pal::BOXES);
+    pub const BOXES: Kind = Kind::new(M::Objects, "boxes", S::Boxes)
+        .size((0.4, 0.8), (0.35, 0.6), (0.3, 0.7))
+        .colors(pal::BOXES, pal::BOXES);
+    pub const TABLE_LAMP: Kind = Kind::new(M::Lighting, "table lamp", S::Lamp)
+        .size((0.22, 0.3), (0.22, 0.3), (0.4, 0.55))
+        .colors(pal::LAMP, pal::METAL);
+    pub const FLOOR_LAMP: Kind = Kind::new(M::Lighting, "floor lamp", S::Lamp)
+        .size((0.35, 0.45), (0.35, 0.45), (1.5, 1.75))
+        .colors(pal::LAMP, pal::METAL);
+    pub const MIRROR: Kind = Kind::new(M::Mirror, "mirror", S::Panel)
+        .size(VARIES, (0.03, 0.03), VARIES)
+        .colors(pal::MIRROR, pal::METAL);
+    pub const TOWEL: Kind = Kind::new(M::Towel, "towel", S::Panel)
+        .size((0.35, 0.6), (0.05, 0.06), (0.45, 0.7))
+        .colors(pal::TOWEL, pal::METAL);
+    pub const TV: Kind = Kind::new(M::TvMonitor, "tv", S::Panel)
+        .size(VARIES, (0.06, 0.08), (0.55, 0.85))
+        .colors(pal::SCREEN, pal::SCREEN);
+    pub const DESK: Kind = Kind::new(M::Table, "desk", S::Table)
+        .size((1.1, 1.6), (0.6, 0.75), (0.73, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const OFFICE_CHAIR: Kind = Kind::new(M::Chair, "office chair", S::Chair)
+        .size((0.55, 0.62), (0.55, 0.62), (0.9, 1.05))
+        .colors(pal::CHAIR, pal::METAL)
+        .seat(0.48);
+    pub const MONITOR: Kind = Kind::new(M::TvMonitor, "computer monitor", S::Panel)
+        .size((0.5, 0.65), (0.05, 0.06), (0.35, 0.45))
+        .colors(pal::SCREEN, pal::SCREEN);
+    pub const TOILET: Kind = Kind::new(M::Toilet, "toilet", S::Toilet)
+        .size((0.38, 0.44), (0.66, 0.75), (0.72, 0.8))
+        .colors(pal::PORCELAIN, pal::PORCELAIN);
+    pub const SHOWER: Kind = Kind::new(M::Shower, "shower", S::Shower)
+        .size((0.85, 1.0), (0.85, 1.0), (1.95, 2.1))
+        .colors(pal::GLASS, pal::PORCELAIN);
+    pub const EXERCISE_BIKE: Kind = Kind::new(M::GymEquipment, "exercise bike", S::Block)
+        .size((0.55, 0.62), (1.1, 1.3), (1.2, 1.4))
+        .colors(pal::METAL, pal::SCREEN);
+
+    // Bedroom.
+    pub const BED: Kind = Kind::new(M::Bed, "bed", S::Bed)
+        .size(VARIES, VARIES, (0.9, 1.15))
+        .colors(pal::TEXTILE, pal::WOOD);
+    pub const PILLOW: Kind = Kind::new(M::Cushion, "pillow", S::Pillow)
+        .size(VARIES, (0.32, 0.4), (0.1, 0.15))
+        .colors(pal::TEXTILE, pal::TEXTILE);
+    pub const NIGHTSTAND: Kind = Kind::new(M::ChestOfDrawers, "nightstand", S::Cabinet)
+        .size((0.42, 0.55), (0.38, 0.45), (0.5, 0.65))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const DRESSER: Kind = Kind::new(M::ChestOfDrawers, "dresser", S::Cabinet)
+        .size((1.0, 1.6), (0.45, 0.55), (0.75, 0.95))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const WARDROBE: Kind = Kind::new(M::Cabinet, "wardrobe", S::Cabinet)
+        .size((1.0, 1.8), (0.55, 0.62), (1.9, 2.1))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const CURTAIN: Kind = Kind::new(M::Curtain, "curtain", S::Panel)
+        .size((1.2, 2.2), (0.06, 0.08), (1.5, 1.7))
+        .colors(pal::TEXTILE, pal::METAL);
+
+    // Bathroom and toilet.
+    pub const VANITY: Kind = Kind::new(M::Cabinet, "vanity", S::Counter)
+        .size((0.6, 1.5), (0.5, 0.56), (0.8, 0.86))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const VANITY_SINK: Kind = Kind::new(M::Sink, "sink", BASIN)
+        .size((0.42, 0.5), (0.34, 0.4), (0.12, 0.16))
+        .colors(pal::PORCELAIN, pal::METAL);
+    pub const PEDESTAL_SINK: Kind = Kind::new(M::Sink, "sink", PEDESTAL)
+        .size((0.5, 0.6), (0.42, 0.5), (0.82, 0.88))
+        .colors(pal::PORCELAIN, pal::METAL);
+    pub const BATHTUB: Kind = Kind::new(M::Bathtub, "bathtub", S::Bathtub)
+        .size((1.52, 1.7), (0.76, 0.81), (0.5, 0.6))
+        .colors(pal::PORCELAIN, pal::METAL);
+    pub const HAND_BASIN: Kind = Kind::new(M::Sink, "hand basin", BASIN)
+        .size((0.38, 0.45), (0.28, 0.34), (0.12, 0.15))
+        .colors(pal::PORCELAIN, pal::METAL);
+
+    // Closet.
+    pub const HANGING_CLOTHES: Kind = Kind::new(M::Clothes, "hanging clothes", S::Clothes)
+        .size((0.8, 2.0), (0.5, 0.6), (1.5, 1.8))
+        .colors(pal::CLOTHES, pal::METAL);
+    pub const CHEST_OF_DRAWERS: Kind = Kind::new(M::ChestOfDrawers, "chest of drawers", S::Cabinet)
+        .size((0.6, 1.0), (0.45, 0.5), (0.8, 1.1))
+        .colors(pal::WOOD, pal::WOOD);
+
+    // Kitchen.
+    pub const COUNTER: Kind = Kind::new(M::Counter, "counter", S::Counter)
+        .size((1.8, 4.0), (0.6, 0.65), (0.9, 0.92))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const SECOND_COUNTER: Kind = Kind::new(M::Counter, "counter", S::Counter)
+        .size((1.5, 3.0), (0.6, 0.65), (0.9, 0.92))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const KITCHEN_SINK: Kind = Kind::new(M::Sink, "kitchen sink", BASIN)
+        .size((0.55, 0.8), (0.42, 0.48), (0.03, 0.05))
+        .colors(pal::APPLIANCE, pal::METAL);
+    pub const STOVE: Kind = Kind::new(M::Appliances, "stove", S::Stove)
+        .size((0.76, 0.76), (0.62, 0.66), (0.91, 0.93))
+        .colors(pal::APPLIANCE, pal::SCREEN);
+    pub const FRIDGE: Kind = Kind::new(M::Appliances, "refrigerator", S::Fridge)
+        .size((0.76, 0.91), (0.68, 0.76), (1.7, 1.85))
+        .colors(pal::APPLIANCE, pal::METAL);
+    pub const MICROWAVE: Kind = Kind::new(M::Appliances, "microwave", S::Block)
+        .size((0.45, 0.55), (0.34, 0.4), (0.27, 0.32))
+        .colors(pal::APPLIANCE, pal::SCREEN);
+    pub const KITCHEN_ISLAND: Kind = Kind::new(M::Counter, "kitchen island", S::Counter)
+        .size((0.9, 1.0), (1.5, 2.4), (0.9, 0.92))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const KITCHEN_STOOL: Kind = Kind::new(M::Stool, "bar stool", S::Stool)
+        .size((0.36, 0.4), (0.36, 0.4), (0.65, 0.75))
+        .colors(pal::CHAIR, pal::METAL);
+    pub const KITCHEN_TABLE: Kind = Kind::new(M::Table, "kitchen table", S::Table)
+        .size((0.75, 0.9), (0.9, 1.2), (0.73, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const PANTRY_CABINET: Kind = Kind::new(M::Cabinet, "pantry cabinet", S::Cabinet)
+        .size((0.6, 1.0), (0.5, 0.6), (1.9, 2.1))
+        .colors(pal::WOOD, pal::WOOD);
+
+    // Dining room.
+    pub const DINING_TABLE: Kind = Kind::new(M::Table, "dining table", S::Table)
+        .size((0.9, 1.1), (1.4, 2.4), (0.74, 0.77))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const PENDANT_LAMP: Kind = Kind::new(M::Lighting, "pendant lamp", S::Pendant)
+        .size((0.35, 0.55), (0.35, 0.55), (0.25, 0.35))
+        .colors(pal::LAMP, pal::METAL);
+    pub const SIDEBOARD: Kind = Kind::new(M::Cabinet, "sideboard", S::Cabinet)
+        .size((1.2, 1.8), (0.42, 0.5), (0.8, 0.9))
+        .colors(pal::WOOD, pal::WOOD);
+
+    // Living rooms.
+    pub const CUSHION: Kind = Kind::new(M::Cushion, "cushion", S::Pillow)
+        .size((0.38, 0.45), (0.12, 0.16), (0.36, 0.42))
+        .colors(pal::TEXTILE, pal::TEXTILE);
+    pub const COFFEE_TABLE: Kind = Kind::new(M::Table, "coffee table", S::Table)
+        .size((0.9, 1.3), (0.5, 0.7), (0.4, 0.46))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const TV_STAND: Kind = Kind::new(M::Furniture, "tv stand", S::Cabinet)
+        .size((1.2, 1.8), (0.4, 0.5), (0.45, 0.6))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const SIDE_TABLE: Kind = Kind::new(M::Table, "side table", S::Table)
+        .size((0.4, 0.55), (0.4, 0.55), (0.5, 0.6))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const LOUNGE_CHAIR: Kind = Kind::new(M::Seating, "armchair", S::Sofa)
+        .size((0.75, 0.95), (0.82, 0.98), (0.78, 0.9))
+        .colors(pal::UPHOLSTERY, pal::WOOD)
+        .seat(0.44);
+    pub const FIREPLACE: Kind = Kind::new(M::Fireplace, "fireplace", S::Fireplace)
+        .size((1.2, 1.6), (0.4, 0.55), (1.0, 1.2))
+        .colors(pal::FIREPLACE, pal::SCREEN);
+    pub const GAME_TABLE: Kind = Kind::new(M::Table, "game table", S::Table)
+        .size((0.8, 1.0), (0.8, 1.2), (0.72, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+
+    // Office.
+    pub const FILING_CABINET: Kind = Kind::new(M::Cabinet, "filing cabinet", S::Cabinet)
+        .size((0.4, 0.5), (0.55, 0.65), (0.7, 1.3))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const WHITEBOARD: Kind = Kind::new(M::BoardPanel, "whiteboard", S::Panel)
+        .size((0.9, 1.8), (0.03, 0.04), (0.6, 1.0))
+        .colors(pal::BOARD, pal::METAL);
+
+    // Entryway and hallway.
+    pub const ENTRY_BENCH: Kind = Kind::new(M::Seating, "bench", S::Bench)
+        .size((0.9, 1.4), (0.35, 0.45), (0.44, 0.5))
+        .colors(pal::WOOD, pal::TEXTILE);
+    pub const SHOE_CABINET: Kind = Kind::new(M::Cabinet, "shoe cabinet", S::Cabinet)
+        .size((0.8, 1.2), (0.32, 0.4), (0.8, 1.1))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const COAT_RACK: Kind = Kind::new(M::Furniture, "coat rack", S::Lamp)
+        .size((0.45, 0.5), (0.45, 0.5), (1.7, 1.85))
+        .colors(pal::WOOD, pal::METAL);
+    pub const CONSOLE_TABLE: Kind = Kind::new(M::Table, "console table", S::Table)
+        .size((0.9, 1.2), (0.3, 0.4), (0.75, 0.8))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const HALL_TABLE: Kind = Kind::new(M::Table, "console table", S::Table)
+        .size((0.8, 1.1), (0.3, 0.35), (0.75, 0.8))
+        .colors(pal::TABLE, pal::WOOD);
+
+    // Stairs.
+    pub const STAIRS: Kind = Kind::new(M::Stairs, "stairs", S::Stairs)
+        .size((1.9, 2.1), (3.1, 3.4), VARIES)
+        .colors(pal::WOOD, pal::METAL);
+    pub const STAIR_WELL: Kind = Kind::new(M::Stairs, "stair well", S::Stairwell)
+        .size((1.9, 2.1), (3.1, 3.4), (1.0, 1.0))
+        .colors(pal::WOOD, pal::METAL);
+
+    // Laundry and utility rooms, garage.
+    pub const WASHER: Kind = Kind::new(M::Appliances, "washing machine", S::Washer)
+        .size((0.6, 0.69), (0.6, 0.7), (0.85, 0.9))
+        .colors(pal::APPLIANCE, pal::SCREEN);
+    pub const DRYER: Kind = Kind::new(M::Appliances, "dryer", S::Block)
+        .size((0.6, 0.69), (0.6, 0.7), (0.85, 0.9))
+        .colors(pal::APPLIANCE, pal::SCREEN);
+    pub const UTILITY_SINK: Kind = Kind::new(M::Sink, "utility sink", PEDESTAL)
+        .size((0.5, 0.6), (0.48, 0.55), (0.86, 0.9))
+        .colors(pal::PORCELAIN, pal::METAL);
+    pub const FOLDING_COUNTER: Kind = Kind::new(M::Counter, "folding counter", S::Counter)
+        .size((1.0, 1.8), (0.55, 0.62), (0.88, 0.92))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const LAUNDRY_BASKET: Kind = Kind::new(M::Objects, "laundry basket", S::Boxes)
+        .size((0.4, 0.55), (0.35, 0.45), (0.4, 0.55))
+        .colors(pal::BOXES, pal::TEXTILE);
+    pub const WATER_HEATER: Kind = Kind::new(M::Appliances, "water heater", S::Tank)
+        .size((0.5, 0.65), (0.5, 0.65), (1.3, 1.6))
+        .colors(pal::APPLIANCE, pal::METAL);
+    pub const FURNACE: Kind = Kind::new(M::Appliances, "furnace", S::Block)
+        .size((0.55, 0.8), (0.65, 0.8), (1.2, 1.5))
+        .colors(pal::APPLIANCE, pal::METAL);
+    pub const UTILITY_CABINET: Kind = Kind::new(M::Cabinet, "cabinet", S::Cabinet)
+        .size((0.6, 1.2), (0.45, 0.6), (0.8, 1.9))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const CAR: Kind = Kind::new(M::Misc, "car", S::Car)
+        .size((1.75, 1.9), (4.2, 4.8), (1.4, 1.5))
+        .colors(pal::CAR, pal::SCREEN);
+    pub const WORKBENCH: Kind = Kind::new(M::Table, "workbench", S::Table)
+        .size((1.4, 2.0), (0.6, 0.75), (0.85, 0.9))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const TOOL_CABINET: Kind = Kind::new(M::Cabinet, "tool cabinet", S::Cabinet)
+        .size((0.6, 1.2), (0.45, 0.6), (0.9, 1.8))
+        .colors(pal::METAL, pal::METAL);
+
+    // Porch, balcony and outdoors.
+    pub const RAILING: Kind = Kind::new(M::Railing, "railing", S::Railing)
+        .size((2.0, 6.0), (0.05, 0.06), (0.95, 1.05))
+        .colors(pal::METAL, pal::WOOD);
+    pub const OUTDOOR_TABLE: Kind = Kind::new(M::Table, "outdoor table", S::Table)
+        .size((0.75, 1.0), (0.75, 1.2), (0.72, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const GARDEN_BENCH: Kind = Kind::new(M::Seating, "bench", S::Bench)
+        .size((1.0, 1.6), (0.4, 0.5), (0.44, 0.5))
+        .colors(pal::WOOD, pal::TEXTILE);
+    pub const GRILL: Kind = Kind::new(M::Appliances, "grill", S::Stove)
+        .size((0.9, 1.2), (0.5, 0.6), (0.95, 1.05))
+        .colors(pal::METAL, pal::SCREEN);
+
+    // Rec room, workout room, library.
+    pub const POOL_TABLE: Kind = Kind::new(M::Table, "pool table", S::PoolTable)
+        .size((1.4, 1.5), (2.5, 2.7), (0.78, 0.82))
+        .colors(pal::WOOD, pal::FELT);
+    pub const CARD_TABLE: Kind = Kind::new(M::Table, "card table", S::Table)
+        .size((0.8, 0.9), (0.8, 0.9), (0.72, 0.75))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const TREADMILL: Kind = Kind::new(M::GymEquipment, "treadmill", S::Treadmill)
+        .size((0.75, 0.85), (1.8, 2.0), (1.3, 1.45))
+        .colors(pal::METAL, pal::SCREEN);
+    pub const WEIGHT_BENCH: Kind = Kind::new(M::GymEquipment, "weight bench", S::Bench)
+        .size((0.5, 0.6), (1.2, 1.4), (0.44, 0.5))
+        .colors(pal::METAL, pal::UPHOLSTERY);
+    pub const WEIGHT_RACK: Kind = Kind::new(M::GymEquipment, "weight rack", S::Shelving)
+        .size((1.0, 1.4), (0.45, 0.6), (0.9, 1.1))
+        .colors(pal::METAL, pal::METAL);
+    pub const READING_TABLE: Kind = Kind::new(M::Table, "reading table", S::Table)
+        .size((0.8, 1.0), (1.2, 1.8), (0.74, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+
+    // Meeting room and classroom.
+    pub const BLACKBOARD: Kind = Kind::new(M::BoardPanel, "blackboard", S::Panel)
+        .size((1.8, 3.0), (0.03, 0.04), (0.9, 1.2))
+        .colors(pal::BOARD, pal::WOOD);
+    pub const SCHOOL_DESK: Kind = Kind::new(M::Table, "school desk", S::Table)
+        .size((0.6, 0.7), (0.5, 0.55), (0.7, 0.74))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const CONFERENCE_TABLE: Kind = Kind::new(M::Table, "conference table", S::Table)
+        .size((1.0, 1.4), (2.4, 4.0), (0.74, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const MEETING_CABINET: Kind = Kind::new(M::Cabinet, "cabinet", S::Cabinet)
+        .size((0.8, 1.4), (0.45, 0.55), (0.8, 0.95))
+        .colors(pal::WOOD, pal::WOOD);
+
+    // Bar and dining booth.
+    pub const BAR_COUNTER: Kind = Kind::new(M::Counter, "bar counter", S::Counter)
+        .size((2.0, 3.5), (0.55, 0.65), (1.02, 1.1))
+        .colors(pal::COUNTER_TOP, pal::WOOD);
+    pub const BAR_STOOL: Kind = Kind::new(M::Stool, "bar stool", S::Stool)
+        .size((0.36, 0.4), (0.36, 0.4), (0.7, 0.8))
+        .colors(pal::CHAIR, pal::METAL);
+    pub const WINE_FRIDGE: Kind = Kind::new(M::Appliances, "wine fridge", S::Fridge)
+        .size((0.5, 0.6), (0.55, 0.6), (0.85, 0.9))
+        .colors(pal::APPLIANCE, pal::METAL);
+    pub const BAR_TABLE: Kind = Kind::new(M::Table, "bar table", S::Table)
+        .size((0.6, 0.8), (0.6, 0.8), (1.0, 1.05))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const BOOTH_TABLE: Kind = Kind::new(M::Table, "booth table", S::Table)
+        .size((0.7, 0.8), (1.1, 1.5), (0.72, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const BOOTH_BENCH: Kind = Kind::new(M::Seating, "booth bench", S::Sofa)
+        .size(VARIES, (0.5, 0.6), (0.9, 1.0))
+        .colors(pal::UPHOLSTERY, pal::WOOD)
+        .seat(0.45);
+
+    // Spa.
+    pub const HOT_TUB: Kind = Kind::new(M::Bathtub, "hot tub", S::Bathtub)
+        .size((1.8, 2.1), (1.8, 2.1), (0.85, 0.95))
+        .colors(pal::PORCELAIN, pal::WOOD);
+    pub const SAUNA_BENCH: Kind = Kind::new(M::Seating, "sauna bench", S::Bench)
+        .size((1.5, 2.2), (0.5, 0.6), (0.45, 0.5))
+        .colors(pal::WOOD, pal::WOOD);
+
+    // Junk and other rooms.
+    pub const OLD_FURNITURE: Kind = Kind::new(M::Misc, "old furniture", S::Block)
+        .size((0.6, 1.2), (0.5, 0.8), (0.6, 1.2))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const OTHER_CABINET: Kind = Kind::new(M::Cabinet, "cabinet", S::Cabinet)
+        .size((0.8, 1.4), (0.45, 0.6), (0.8, 1.9))
+        .colors(pal::WOOD, pal::WOOD);
+    pub const TABLE: Kind = Kind::new(M::Table, "table", S::Table)
+        .size((0.8, 1.0), (1.0, 1.6), (0.72, 0.76))
+        .colors(pal::TABLE, pal::WOOD);
+    pub const PIANO: Kind = Kind::new(M::Furniture, "piano", S::Cabinet)
+        .size((1.4, 1.6), (0.58, 0.68), (1.15, 1.3))
+        .colors(pal::SCREEN, pal::WOOD);
+}
+
 /// Where along a wall to put an object.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Align {
@@ -516,25 +919,14 @@ pub(crate) fn furnish(rng: &mut impl Rng, room: &RoomInput<'_>) -> Vec<Item> {
     f.items
 }
 
-type Range = (f64, f64);
-
 impl<R: Rng> Furnisher<'_, R> {
     fn p(&mut self, p: f64) -> bool {
         self.rng.random_bool(p)
     }
 
-    #[allow(clippy::too_many_arguments)]
-    fn spec(
-        &mut self,
-        cat: Mpcat40,
-        name: &'static str,
-        shape: Shape,
-        w: Range,
-        d: Range,
-        h: Range,
-        palette: &[Swatch],
-        accent: &[Swatch],
-    ) -> Spec {
+    /// Draws an object of kind `k`: its size within the kind's ranges (its size class from
+    /// where the draws fall in them), then its colour and accent.
+    fn spec(&mut self, k: &Kind) -> Spec {
         let mut t = 0.0;
         let mut draw = |r: Range, rng: &mut R| {
             let x = uniform(rng, r.0, r.1);
@@ -545,9 +937,9 @@ impl<R: Rng> Furnisher<'_, R> {
             };
             q(x)
         };
-        let w = draw(w, self.rng);
-        let d = draw(d, self.rng);
-        let h = draw(h, self.rng);
+        let w = draw(k.w, self.rng);
+        let d = draw(k.d, self.rng);
+        let h = draw(k.h, self.rng);
         let t = t / 3.0;
         let size_class = if t < 1.0 / 3.0 {
             "small"
@@ -557,15 +949,15 @@ impl<R: Rng> Furnisher<'_, R> {
             "large"
         };
         Spec {
-            cat,
-            name,
-            shape,
+            cat: k.cat,
+            name: k.name,
+            shape: k.shape,
             w,
             d,
             h,
-            support: h,
-            color: pal::pick(self.rng, palette),
-            accent: pal::pick(self.rng, accent),
+            support: k.seat.map_or(h, q),
+            color: pal::pick(self.rng, k.palette),
+            accent: pal::pick(self.rng, k.accent),
             size_class,
         }
     }
@@ -885,165 +1277,36 @@ impl<R: Rng> Furnisher<'_, R> {
         }
     }
 
-    // Common objects.
+    // Objects found in many rooms, and the common ways of placing them.
 
-    fn chair(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Chair,
-            "chair",
-            Shape::Chair,
-            (0.44, 0.5),
-            (0.48, 0.55),
-            (0.85, 0.95),
-            pal::CHAIR,
-            pal::CHAIR,
-        )
-        .with_support(0.46)
-    }
-
-    fn plant(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Plant,
-            "potted plant",
-            Shape::Plant,
-            (0.35, 0.6),
-            (0.35, 0.6),
-            (0.6, 1.5),
-            pal::FOLIAGE,
-            pal::POT,
-        )
-    }
-
-    fn picture(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Picture,
-            "picture",
-            Shape::Panel,
-            (0.4, 1.0),
-            (0.03, 0.04),
-            (0.35, 0.7),
-            pal::PICTURE,
-            pal::WOOD,
-        )
-    }
-
+    /// A shelf unit of wood or metal.
     fn shelf(&mut self, name: &'static str) -> Spec {
-        let wood = self.p(0.7);
-        self.spec(
-            Mpcat40::Shelving,
+        let palette = if self.p(0.7) { pal::WOOD } else { pal::METAL };
+        self.spec(&Kind {
             name,
-            Shape::Shelving,
-            (0.8, 1.8),
-            (0.3, 0.42),
-            (1.6, 2.1),
-            if wood { pal::WOOD } else { pal::METAL },
-            pal::BOXES,
-        )
+            palette,
+            ..kind::SHELF
+        })
     }
 
-    fn cabinet(&mut self, name: &'static str, w: Range, d: Range, h: Range) -> Spec {
-        self.spec(
-            Mpcat40::Cabinet,
-            name,
-            Shape::Cabinet,
-            w,
-            d,
-            h,
-            pal::WOOD,
-            pal::WOOD,
-        )
-    }
-
-    fn lamp(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Lighting,
-            "table lamp",
-            Shape::Lamp,
-            (0.22, 0.3),
-            (0.22, 0.3),
-            (0.4, 0.55),
-            pal::LAMP,
-            pal::METAL,
-        )
-    }
-
-    fn boxes(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Objects,
-            "boxes",
-            Shape::Boxes,
-            (0.4, 0.8),
-            (0.35, 0.6),
-            (0.3, 0.7),
-            pal::BOXES,
-            pal::BOXES,
-        )
-    }
-
-    fn table(&mut self, name: &'static str, w: Range, d: Range, h: Range) -> Spec {
-        self.spec(
-            Mpcat40::Table,
-            name,
-            Shape::Table,
-            w,
-            d,
-            h,
-            pal::TABLE,
-            pal::WOOD,
-        )
-    }
-
-    fn sofa(&mut self, name: &'static str, cat: Mpcat40, w: Range) -> Spec {
-        self.spec(
-            cat,
-            name,
-            Shape::Sofa,
-            w,
-            (0.82, 0.98),
-            (0.78, 0.9),
-            pal::UPHOLSTERY,
-            pal::WOOD,
-        )
-        .with_support(0.44)
+    /// `n` shelf units against the walls, each narrowed (down to `min_w`) until it fits.
+    fn shelves(&mut self, name: &'static str, n: usize, min_w: f64) {
+        for _ in 0..n {
+            let s = self.shelf(name);
+            self.wall_fit(&s, Align::Any, min_w);
+        }
     }
 
     fn mirror(&mut self, w: Range, h: Range) -> Spec {
-        self.spec(
-            Mpcat40::Mirror,
-            "mirror",
-            Shape::Panel,
+        self.spec(&Kind {
             w,
-            (0.03, 0.03),
             h,
-            pal::MIRROR,
-            pal::METAL,
-        )
-    }
-
-    fn towel(&mut self) -> Spec {
-        self.spec(
-            Mpcat40::Towel,
-            "towel",
-            Shape::Panel,
-            (0.35, 0.6),
-            (0.05, 0.06),
-            (0.45, 0.7),
-            pal::TOWEL,
-            pal::METAL,
-        )
+            ..kind::MIRROR
+        })
     }
 
     fn tv(&mut self, w: Range) -> Spec {
-        self.spec(
-            Mpcat40::TvMonitor,
-            "tv",
-            Shape::Panel,
-            w,
-            (0.06, 0.08),
-            (0.55, 0.85),
-            pal::SCREEN,
-            pal::SCREEN,
-        )
+        self.spec(&Kind { w, ..kind::TV })
     }
 
     /// Something against a corner, such as a plant.
@@ -1051,9 +1314,57 @@ impl<R: Rng> Furnisher<'_, R> {
         self.wall(s, Align::End)
     }
 
+    /// A `k` against a wall.
+    fn put_wall(&mut self, k: &Kind, align: Align) -> Option<usize> {
+        let s = self.spec(k);
+        self.wall(&s, align)
+    }
+
+    /// A `k` against a wall, narrowed (down to `min_w`) until it fits.
+    fn put_wall_fit(&mut self, k: &Kind, align: Align, min_w: f64) -> Option<usize> {
+        let s = self.spec(k);
+        self.wall_fit(&s, align, min_w)
+    }
+
+    /// A `k` on a wall at height `z0`.
+    fn put_on_wall(&mut self, k: &Kind, align: Align, z0: f64) -> Option<usize> {
+        let s = self.spec(k);
+        self.on_wall(&s, align, z0)
+    }
+
+    /// A `k` against a corner.
+    fn put_corner(&mut self, k: &Kind) -> Option<usize> {
+        let s = self.spec(k);
+        self.corner(&s)
+    }
+
+    /// A `k` free-standing near the middle of the room.
+    fn put_center(&mut self, k: &Kind) -> Option<usize> {
+        let s = self.spec(k);
+        self.center(&s)
+    }
+
+    /// A `table` near the middle of the room with up to `max` seats of kind `seat` around it
+    /// (see [`Self::around`]).
+    fn seated_table(&mut self, table: &Kind, seat: &Kind, max: usize, ends: bool) -> Option<usize> {
+        let t = self.put_center(table)?;
+        self.around(t, &|f: &mut Self| f.spec(seat), max, ends);
+        Some(t)
+    }
+
+    /// With probability `p`, a table lamp on `stand` (where it was placed).
+    fn lamp_on(&mut self, stand: Option<usize>, p: f64) {
+        if let Some(st) = stand
+            && self.p(p)
+        {
+            let l = self.spec(&kind::TABLE_LAMP);
+            self.on_top(st, &l, 0.0, 0.0);
+        }
+    }
+
     fn pictures(&mut self, n: usize) {
         for _ in 0..n {
-            let s = self.picture();
+            let s = self.spec(&kind::PICTURE);
             let z0 = uniform(self.rng, 1.2, 1.5);
             self.on_wall(&s, Align::Any, z0);
         }
@@ -1079,16 +1390,11 @@ impl<R: Rng> Furnisher<'_, R> {
         let mut bed = None;
         for &(class, w, d) in &beds[first..] {
             let s = self
-                .spec(
-                    Mpcat40::Bed,
-                    "bed",
-                    Shape::Bed,
-                    (w, w),
-                    (d, d),
-                    (0.9, 1.15),
-                    pal::TEXTILE,
-                    pal::WOOD,
-                )
+                .spec(&Kind {
+                    w: (w, w),
+                    d: (d, d),
+                    ..kind::BED
+                })
                 .with_support(uniform(self.rng, 0.5, 0.62))
                 .with_class(class);
             bed = self.wall(&s, Align::Center);
@@ -1101,19 +1407,13 @@ impl<R: Rng> Furnisher<'_, R> {
             let color = pal::pick(self.rng, pal::TEXTILE);
             let n = if bw < 1.2 { 1 } else { 2 };
             for k in 0..n {
-                let mut s = self.spec(
-                    Mpcat40::Cushion,
-                    "pillow",
-                    Shape::Pillow,
-                    (
+                let mut s = self.spec(&Kind {
+                    w: (
                         (bw / n as f64 - 0.12).min(0.7),
                         (bw / n as f64 - 0.08).min(0.75),
                     ),
-                    (0.32, 0.4),
-                    (0.1, 0.15),
-                    pal::TEXTILE,
-                    pal::TEXTILE,
-                );
+                    ..kind::PILLOW
+                });
                 s.color = color;
                 let a = if n == 1 {
                     0.0
@@ -1124,105 +1424,47 @@ impl<R: Rng> Furnisher<'_, R> {
             }
             for right in [false, true] {
                 if self.p(0.8) {
-                    let s = self.spec(
-                        Mpcat40::ChestOfDrawers,
-                        "nightstand",
-                        Shape::Cabinet,
-                        (0.42, 0.55),
-                        (0.38, 0.45),
-                        (0.5, 0.65),
-                        pal::WOOD,
-                        pal::WOOD,
-                    );
-                    if let Some(ns) = self.beside(b, &s, right, 0.05)
-                        && self.p(0.6)
-                    {
-                        let l = self.lamp();
-                        self.on_top(ns, &l, 0.0, 0.0);
-                    }
+                    let s = self.spec(&kind::NIGHTSTAND);
+                    let ns = self.beside(b, &s, right, 0.05);
+                    self.lamp_on(ns, 0.6);
                 }
             }
             if self.p(0.4) {
-                let s = self.picture();
+                let s = self.spec(&kind::PICTURE);
                 self.above(b, &s, 1.25);
             }
         }
-        if self.p(0.65) {
-            let s = self.spec(
-                Mpcat40::ChestOfDrawers,
-                "dresser",
-                Shape::Cabinet,
-                (1.0, 1.6),
-                (0.45, 0.55),
-                (0.75, 0.95),
-                pal::WOOD,
-                pal::WOOD,
-            );
-            if let Some(d) = self.wall(&s, Align::Any)
-                && self.p(0.25)
-            {
-                let t = self.tv((0.6, 0.9));
-                let dd = self.items[d].depth();
-                self.on_top(d, &t, 0.0, -dd / 2.0 + 0.06);
-            }
+        if self.p(0.65)
+            && let Some(d) = self.put_wall(&kind::DRESSER, Align::Any)
+            && self.p(0.25)
+        {
+            let t = self.tv((0.6, 0.9));
+            let dd = self.items[d].depth();
+            self.on_top(d, &t, 0.0, -dd / 2.0 + 0.06);
         }
         if self.p(0.3) {
-            let s = self.cabinet("wardrobe", (1.0, 1.8), (0.55, 0.62), (1.9, 2.1));
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::WARDROBE, Align::End);
         }
         if self.p(0.25) {
             self.desk_with_chair();
         }
         if self.p(0.2) {
-            let s = self.sofa("armchair", Mpcat40::Chair, (0.75, 0.9));
-            self.corner(&s);
+            self.put_corner(&kind::ARMCHAIR);
         }
         if self.p(0.3) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::Curtain,
-                "curtain",
-                Shape::Panel,
-                (1.2, 2.2),
-                (0.06, 0.08),
-                (1.5, 1.7),
-                pal::TEXTILE,
-                pal::METAL,
-            );
-            self.on_wall(&s, Align::Center, 0.6);
+            self.put_on_wall(&kind::CURTAIN, Align::Center, 0.6);
         }
     }
 
     fn desk_with_chair(&mut self) -> Option<usize> {
-        let s = self.table("desk", (1.1, 1.6), (0.6, 0.75), (0.73, 0.76));
-        let d = self.wall(&s, Align::Any)?;
-        let c = self
-            .spec(
-                Mpcat40::Chair,
-                "office chair",
-                Shape::Chair,
-                (0.55, 0.62),
-                (0.55, 0.62),
-                (0.9, 1.05),
-                pal::CHAIR,
-                pal::METAL,
-            )
-            .with_support(0.48);
+        let d = self.put_wall(&kind::DESK, Align::Any)?;
+        let c = self.spec(&kind::OFFICE_CHAIR);
         self.front(d, &c, 0.05, true);
         if self.p(0.6) {
-            let m = self.spec(
-                Mpcat40::TvMonitor,
-                "computer monitor",
-                Shape::Panel,
-                (0.5, 0.65),
-                (0.05, 0.06),
-                (0.35, 0.45),
-                pal::SCREEN,
-                pal::SCREEN,
-            );
+            let m = self.spec(&kind::MONITOR);
             let dd = self.items[d].depth();
             self.on_top(d, &m, 0.0, -dd / 2.0 + 0.12);
         }
@@ -1230,111 +1472,44 @@ impl<R: Rng> Furnisher<'_, R> {
     }
 
     fn sink_with_mirror(&mut self) {
-        if self.p(0.7) {
-            let s = self.spec(
-                Mpcat40::Cabinet,
-                "vanity",
-                Shape::Counter,
-                (0.6, 1.5),
-                (0.5, 0.56),
-                (0.8, 0.86),
-                pal::COUNTER_TOP,
-                pal::WOOD,
-            );
-            if let Some(v) = self.wall_fit(&s, Align::Any, 0.6) {
-                let vw = self.items[v].width();
-                let n = if vw >= 1.3 { 2 } else { 1 };
-                for k in 0..n {
-                    let sink = self.spec(
-                        Mpcat40::Sink,
-                        "sink",
-                        Shape::Sink { pedestal: false },
-                        (0.42, 0.5),
-                        (0.34, 0.4),
-                        (0.12, 0.16),
-                        pal::PORCELAIN,
-                        pal::METAL,
-                    );
-                    let a = if n == 1 {
-                        0.0
-                    } else {
-                        (k as f64 - 0.5) * vw / 2.0
-                    };
-                    self.on_top(v, &sink, a, 0.0);
-                }
-                let m = self.mirror((0.5, vw.max(0.55)), (0.6, 0.9));
-                self.above(v, &m, 1.05);
-                return;
+        if self.p(0.7)
+            && let Some(v) = self.put_wall_fit(&kind::VANITY, Align::Any, 0.6)
+        {
+            let vw = self.items[v].width();
+            let n = if vw >= 1.3 { 2 } else { 1 };
+            for k in 0..n {
+                let sink = self.spec(&kind::VANITY_SINK);
+                let a = if n == 1 {
+                    0.0
+                } else {
+                    (k as f64 - 0.5) * vw / 2.0
+                };
+                self.on_top(v, &sink, a, 0.0);
             }
+            let m = self.mirror((0.5, vw.max(0.55)), (0.6, 0.9));
+            self.above(v, &m, 1.05);
+            return;
         }
-        let s = self.spec(
-            Mpcat40::Sink,
-            "sink",
-            Shape::Sink { pedestal: true },
-            (0.5, 0.6),
-            (0.42, 0.5),
-            (0.82, 0.88),
-            pal::PORCELAIN,
-            pal::METAL,
-        );
-        if let Some(sk) = self.wall(&s, Align::Any) {
+        if let Some(sk) = self.put_wall(&kind::PEDESTAL_SINK, Align::Any) {
             let m = self.mirror((0.45, 0.6), (0.6, 0.8));
             self.above(sk, &m, 1.05);
         }
     }
 
-    fn toilet(&mut self) -> Option<usize> {
-        let s = self.spec(
-            Mpcat40::Toilet,
-            "toilet",
-            Shape::Toilet,
-            (0.38, 0.44),
-            (0.66, 0.75),
-            (0.72, 0.8),
-            pal::PORCELAIN,
-            pal::PORCELAIN,
-        );
-        self.wall(&s, Align::Any)
-    }
-
-    fn shower(&mut self) -> Option<usize> {
-        let s = self.spec(
-            Mpcat40::Shower,
-            "shower",
-            Shape::Shower,
-            (0.85, 1.0),
-            (0.85, 1.0),
-            (1.95, 2.1),
-            pal::GLASS,
-            pal::PORCELAIN,
-        );
-        self.wall(&s, Align::End)
-    }
-
     fn bathroom(&mut self) {
-        self.toilet();
+        self.put_wall(&kind::TOILET, Align::Any);
         self.sink_with_mirror();
         let tub = if self.p(0.6) {
-            let s = self.spec(
-                Mpcat40::Bathtub,
-                "bathtub",
-                Shape::Bathtub,
-                (1.52, 1.7),
-                (0.76, 0.81),
-                (0.5, 0.6),
-                pal::PORCELAIN,
-                pal::METAL,
-            );
-            self.wall(&s, Align::End)
+            self.put_wall(&kind::BATHTUB, Align::End)
         } else {
             None
         };
         if tub.is_none() {
-            self.shower();
+            self.put_wall(&kind::SHOWER, Align::End);
         }
         let towels = self.rng.random_range(1..=2);
         for _ in 0..towels {
-            let s = self.towel();
+            let s = self.spec(&kind::TOWEL);
             let z0 = uniform(self.rng, 0.9, 1.1);
             self.on_wall(&s, Align::Any, z0);
         }
@@ -1347,219 +1522,90 @@ impl<R: Rng> Furnisher<'_, R> {
             self.wall(&s, Align::End);
         }
         if self.p(0.1) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn toilet_room(&mut self) {
-        self.toilet();
-        let s = self.spec(
-            Mpcat40::Sink,
-            "hand basin",
-            Shape::Sink { pedestal: false },
-            (0.38, 0.45),
-            (0.28, 0.34),
-            (0.12, 0.15),
-            pal::PORCELAIN,
-            pal::METAL,
-        );
-        if let Some(sk) = self.on_wall(&s, Align::Any, 0.72) {
+        self.put_wall(&kind::TOILET, Align::Any);
+        if let Some(sk) = self.put_on_wall(&kind::HAND_BASIN, Align::Any, 0.72) {
             let m = self.mirror((0.35, 0.45), (0.45, 0.6));
             self.above(sk, &m, 1.05);
         }
-        let s = self.towel();
-        self.on_wall(&s, Align::Any, 0.95);
+        self.put_on_wall(&kind::TOWEL, Align::Any, 0.95);
     }
 
     fn closet(&mut self) {
         let n = self.rng.random_range(1..=2);
         for _ in 0..n {
-            let s = self.spec(
-                Mpcat40::Clothes,
-                "hanging clothes",
-                Shape::Clothes,
-                (0.8, 2.0),
-                (0.5, 0.6),
-                (1.5, 1.8),
-                pal::CLOTHES,
-                pal::METAL,
-            );
-            self.wall_fit(&s, Align::Any, 0.5);
+            self.put_wall_fit(&kind::HANGING_CLOTHES, Align::Any, 0.5);
         }
-        let s = self.shelf("shelf");
-        self.wall_fit(&s, Align::Any, 0.5);
+        self.shelves("shelf", 1, 0.5);
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::ChestOfDrawers,
-                "chest of drawers",
-                Shape::Cabinet,
-                (0.6, 1.0),
-                (0.45, 0.5),
-                (0.8, 1.1),
-                pal::WOOD,
-                pal::WOOD,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::CHEST_OF_DRAWERS, Align::Any);
         }
         if self.p(0.4) {
-            let s = self.boxes();
-            self.corner(&s);
+            self.put_corner(&kind::BOXES);
         }
     }
 
     fn kitchen(&mut self) {
-        let s = self.spec(
-            Mpcat40::Counter,
-            "counter",
-            Shape::Counter,
-            (1.8, 4.0),
-            (0.6, 0.65),
-            (0.9, 0.92),
-            pal::COUNTER_TOP,
-            pal::WOOD,
-        );
-        if let Some(c) = self.wall_fit(&s, Align::End, 1.0) {
+        if let Some(c) = self.put_wall_fit(&kind::COUNTER, Align::End, 1.0) {
             let (cw, cd) = (self.items[c].width(), self.items[c].depth());
-            let sink = self.spec(
-                Mpcat40::Sink,
-                "kitchen sink",
-                Shape::Sink { pedestal: false },
-                (0.55, 0.8),
-                (0.42, 0.48),
-                (0.03, 0.05),
-                pal::APPLIANCE,
-                pal::METAL,
-            );
+            let sink = self.spec(&kind::KITCHEN_SINK);
             let slack = ((cw - sink.w) / 2.0 - 0.05).max(0.0);
             let a = uniform(self.rng, -slack, slack);
             self.on_top(c, &sink, a, 0.0);
             let right = self.p(0.5);
-            let stove = self.spec(
-                Mpcat40::Appliances,
-                "stove",
-                Shape::Stove,
-                (0.76, 0.76),
-                (0.62, 0.66),
-                (0.91, 0.93),
-                pal::APPLIANCE,
-                pal::SCREEN,
-            );
+            let stove = self.spec(&kind::STOVE);
             if self.beside(c, &stove, right, 0.02).is_none() {
                 self.wall(&stove, Align::Any);
             }
-            let fridge = self.spec(
-                Mpcat40::Appliances,
-                "refrigerator",
-                Shape::Fridge,
-                (0.76, 0.91),
-                (0.68, 0.76),
-                (1.7, 1.85),
-                pal::APPLIANCE,
-                pal::METAL,
-            );
+            let fridge = self.spec(&kind::FRIDGE);
             if self.beside(c, &fridge, !right, 0.02).is_none() {
                 self.wall(&fridge, Align::End);
             }
             if self.p(0.5) {
-                let m = self.spec(
-                    Mpcat40::Appliances,
-                    "microwave",
-                    Shape::Block,
-                    (0.45, 0.55),
-                    (0.34, 0.4),
-                    (0.27, 0.32),
-                    pal::APPLIANCE,
-                    pal::SCREEN,
-                );
+                let m = self.spec(&kind::MICROWAVE);
                 let a = (cw - m.w) / 2.0 - 0.02;
                 let a = if self.p(0.5) { a } else { -a };
                 self.on_top(c, &m, a, -cd / 2.0 + m.d / 2.0 + 0.02);
             }
         }
         if self.p(0.5) {
-            let s = self.spec(
-                Mpcat40::Counter,
-                "counter",
-                Shape::Counter,
-                (1.5, 3.0),
-                (0.6, 0.65),
-                (0.9, 0.92),
-                pal::COUNTER_TOP,
-                pal::WOOD,
-            );
-            self.wall_fit(&s, Align::End, 1.0);
+            self.put_wall_fit(&kind::SECOND_COUNTER, Align::End, 1.0);
         }
         if self.inner.min_side() >= 3.4 && self.p(0.6) {
-            let s = self.spec(
-                Mpcat40::Counter,
-                "kitchen island",
-                Shape::Counter,
-                (0.9, 1.0),
-                (1.5, 2.4),
-                (0.9, 0.92),
-                pal::COUNTER_TOP,
-                pal::WOOD,
-            );
-            if let Some(i) = self.center(&s)
+            if let Some(i) = self.put_center(&kind::KITCHEN_ISLAND)
                 && self.p(0.6)
             {
-                let stool = |f: &mut Self| {
-                    f.spec(
-                        Mpcat40::Stool,
-                        "bar stool",
-                        Shape::Stool,
-                        (0.36, 0.4),
-                        (0.36, 0.4),
-                        (0.65, 0.75),
-                        pal::CHAIR,
-                        pal::METAL,
-                    )
-                };
+                let stool = |f: &mut Self| f.spec(&kind::KITCHEN_STOOL);
                 self.around(i, &stool, 3, false);
             }
         } else if self.p(0.35) {
-            let s = self.table("kitchen table", (0.75, 0.9), (0.9, 1.2), (0.73, 0.76));
-            if let Some(t) = self.center(&s) {
-                self.around(t, &Self::chair, 4, false);
-            }
+            self.seated_table(&kind::KITCHEN_TABLE, &kind::CHAIR, 4, false);
         }
         if self.p(0.3) {
-            let s = self.cabinet("pantry cabinet", (0.6, 1.0), (0.5, 0.6), (1.9, 2.1));
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::PANTRY_CABINET, Align::End);
         }
         if self.p(0.2) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn dining(&mut self) {
-        let s = self.table("dining table", (0.9, 1.1), (1.4, 2.4), (0.74, 0.77));
-        if let Some(t) = self.center(&s) {
-            self.around(t, &Self::chair, 8, true);
-            if self.p(0.5) {
-                let l = self.spec(
-                    Mpcat40::Lighting,
-                    "pendant lamp",
-                    Shape::Pendant,
-                    (0.35, 0.55),
-                    (0.35, 0.55),
-                    (0.25, 0.35),
-                    pal::LAMP,
-                    pal::METAL,
-                );
-                let z0 = uniform(self.rng, 1.55, 1.75);
-                self.hang_over(t, &l, z0);
-            }
+        if let Some(t) = self.seated_table(&kind::DINING_TABLE, &kind::CHAIR, 8, true)
+            && self.p(0.5)
+        {
+            let l = self.spec(&kind::PENDANT_LAMP);
+            let z0 = uniform(self.rng, 1.55, 1.75);
+            self.hang_over(t, &l, z0);
         }
         if self.p(0.5) {
-            let s = self.cabinet("sideboard", (1.2, 1.8), (0.42, 0.5), (0.8, 0.9));
-            self.wall(&s, Align::Center);
+            self.put_wall(&kind::SIDEBOARD, Align::Center);
         }
         if self.p(0.3) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
         if self.p(0.5) {
             self.pictures(1);
@@ -1568,30 +1614,20 @@ impl<R: Rng> Furnisher<'_, R> {
 
     fn living(&mut self) {
         let big_tv = self.label == RegionLabel::TvRoom;
-        let s = self.sofa("sofa", Mpcat40::Sofa, (1.8, 2.4));
-        let sofa = self.wall(&s, Align::Center);
+        let sofa = self.put_wall(&kind::SOFA, Align::Center);
         if let Some(sf) = sofa {
             let (sw, sd) = (self.items[sf].width(), self.items[sf].depth());
             let n = self.rng.random_range(2..=3);
             let color = pal::pick(self.rng, pal::TEXTILE);
             for k in 0..n {
-                let mut c = self.spec(
-                    Mpcat40::Cushion,
-                    "cushion",
-                    Shape::Pillow,
-                    (0.38, 0.45),
-                    (0.12, 0.16),
-                    (0.36, 0.42),
-                    pal::TEXTILE,
-                    pal::TEXTILE,
-                );
+                let mut c = self.spec(&kind::CUSHION);
                 c.color = color;
                 let inner = sw - 0.5;
                 let a = -inner / 2.0 + inner * (k as f64 + 0.5) / n as f64;
                 self.on_top(sf, &c, a, -sd / 2.0 + 0.21 + c.d / 2.0);
             }
             let coffee = if self.p(0.8) {
-                let t = self.table("coffee table", (0.9, 1.3), (0.5, 0.7), (0.4, 0.46));
+                let t = self.spec(&kind::COFFEE_TABLE);
                 self.front(sf, &t, 0.45, false)
             } else {
                 None
@@ -1599,21 +1635,12 @@ impl<R: Rng> Furnisher<'_, R> {
             if let Some(ct) = coffee {
                 for right in [false, true] {
                     if self.p(0.45) {
-                        let a = self.sofa("armchair", Mpcat40::Chair, (0.75, 0.9));
+                        let a = self.spec(&kind::ARMCHAIR);
                         self.flank(ct, &a, right, 0.35);
                     }
                 }
             }
-            let stand = self.spec(
-                Mpcat40::Furniture,
-                "tv stand",
-                Shape::Cabinet,
-                (1.2, 1.8),
-                (0.4, 0.5),
-                (0.45, 0.6),
-                pal::WOOD,
-                pal::WOOD,
-            );
+            let stand = self.spec(&kind::TV_STAND);
             let tv_w: (f64, f64) = if big_tv { (1.3, 1.8) } else { (0.95, 1.45) };
             if self.p(0.6)
                 && let Some(st) = self.opposite(sf, &stand, 0.0)
@@ -1626,29 +1653,23 @@ impl<R: Rng> Furnisher<'_, R> {
                 self.opposite(sf, &t, 1.0);
             }
             if self.p(0.4) {
-                let t = self.table("side table", (0.4, 0.55), (0.4, 0.55), (0.5, 0.6));
+                let t = self.spec(&kind::SIDE_TABLE);
                 let right = self.p(0.5);
-                if let Some(st) = self.beside(sf, &t, right, 0.05)
-                    && self.p(0.5)
-                {
-                    let l = self.lamp();
-                    self.on_top(st, &l, 0.0, 0.0);
-                }
+                let st = self.beside(sf, &t, right, 0.05);
+                self.lamp_on(st, 0.5);
             }
             if self.p(0.5) {
-                let p = self.picture();
+                let p = self.spec(&kind::PICTURE);
                 self.above(sf, &p, 1.2);
             }
         }
         if big_tv && self.p(0.5) {
-            let s = self.sofa("sofa", Mpcat40::Sofa, (1.6, 2.2));
-            self.wall(&s, Align::Center);
+            self.put_wall(&kind::SMALL_SOFA, Align::Center);
         }
         if self.label == RegionLabel::Lounge {
             let n = self.rng.random_range(1..=3);
             for _ in 0..n {
-                let s = self.sofa("armchair", Mpcat40::Seating, (0.75, 0.95));
-                self.wall(&s, Align::Any);
+                self.put_wall(&kind::LOUNGE_CHAIR, Align::Any);
             }
         }
         if matches!(
@@ -1656,45 +1677,21 @@ impl<R: Rng> Furnisher<'_, R> {
             RegionLabel::LivingRoom | RegionLabel::FamilyRoom
         ) && self.p(0.25)
         {
-            let s = self.spec(
-                Mpcat40::Fireplace,
-                "fireplace",
-                Shape::Fireplace,
-                (1.2, 1.6),
-                (0.4, 0.55),
-                (1.0, 1.2),
-                pal::FIREPLACE,
-                pal::SCREEN,
-            );
-            self.wall(&s, Align::Center);
+            self.put_wall(&kind::FIREPLACE, Align::Center);
         }
         if self.p(0.35) {
             let s = self.shelf("bookshelf");
             self.wall(&s, Align::Any);
         }
         if self.label == RegionLabel::FamilyRoom && self.p(0.3) {
-            let s = self.table("game table", (0.8, 1.0), (0.8, 1.2), (0.72, 0.76));
-            if let Some(t) = self.center(&s) {
-                self.around(t, &Self::chair, 4, false);
-            }
+            self.seated_table(&kind::GAME_TABLE, &kind::CHAIR, 4, false);
         }
         let plants = self.rng.random_range(0..=2);
         for _ in 0..plants {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::Lighting,
-                "floor lamp",
-                Shape::Lamp,
-                (0.35, 0.45),
-                (0.35, 0.45),
-                (1.5, 1.75),
-                pal::LAMP,
-                pal::METAL,
-            );
-            self.corner(&s);
+            self.put_corner(&kind::FLOOR_LAMP);
         }
     }
 
@@ -1708,70 +1705,35 @@ impl<R: Rng> Furnisher<'_, R> {
             self.wall(&s, Align::Any);
         }
         if self.p(0.5) {
-            let s = self.cabinet("filing cabinet", (0.4, 0.5), (0.55, 0.65), (0.7, 1.3));
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::FILING_CABINET, Align::End);
         }
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::BoardPanel,
-                "whiteboard",
-                Shape::Panel,
-                (0.9, 1.8),
-                (0.03, 0.04),
-                (0.6, 1.0),
-                pal::BOARD,
-                pal::METAL,
-            );
-            self.on_wall(&s, Align::Center, 0.9);
+            self.put_on_wall(&kind::WHITEBOARD, Align::Center, 0.9);
         }
         if self.p(0.3) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn entryway(&mut self) {
         if self.p(0.5) {
-            let s = self.spec(
-                Mpcat40::Seating,
-                "bench",
-                Shape::Bench,
-                (0.9, 1.4),
-                (0.35, 0.45),
-                (0.44, 0.5),
-                pal::WOOD,
-                pal::TEXTILE,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::ENTRY_BENCH, Align::Any);
         }
         if self.p(0.4) {
-            let s = self.cabinet("shoe cabinet", (0.8, 1.2), (0.32, 0.4), (0.8, 1.1));
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::SHOE_CABINET, Align::Any);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Furniture,
-                "coat rack",
-                Shape::Lamp,
-                (0.45, 0.5),
-                (0.45, 0.5),
-                (1.7, 1.85),
-                pal::WOOD,
-                pal::METAL,
-            );
-            self.corner(&s);
+            self.put_corner(&kind::COAT_RACK);
         }
         if self.p(0.3) {
-            let s = self.table("console table", (0.9, 1.2), (0.3, 0.4), (0.75, 0.8));
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::CONSOLE_TABLE, Align::Any);
         }
         if self.p(0.5) {
             let s = self.mirror((0.5, 0.9), (0.7, 1.1));
             self.on_wall(&s, Align::Any, 0.9);
         }
         if self.p(0.4) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
@@ -1780,7 +1742,7 @@ impl<R: Rng> Furnisher<'_, R> {
         self.pictures(n);
         if self.inner.min_side() >= 1.75 {
             if self.p(0.3) {
-                let s = self.plant();
+                let s = self.spec(&kind::PLANT);
                 let s = Spec {
                     w: q(s.w.min(0.4)),
                     d: q(s.d.min(0.4)),
@@ -1789,28 +1751,21 @@ impl<R: Rng> Furnisher<'_, R> {
                 self.corner(&s);
             }
             if self.p(0.2) {
-                let s = self.table("console table", (0.8, 1.1), (0.3, 0.35), (0.75, 0.8));
-                self.wall(&s, Align::Any);
+                self.put_wall(&kind::HALL_TABLE, Align::Any);
             }
         }
     }
 
     fn stairs(&mut self, height: f64, level_above: bool) {
-        let (shape, name, h) = if level_above {
-            (Shape::Stairs, "stairs", height - 0.02)
+        let s = if level_above {
+            let h = height - 0.02;
+            self.spec(&Kind {
+                h: (h, h),
+                ..kind::STAIRS
+            })
         } else {
-            (Shape::Stairwell, "stair well", 1.0)
+            self.spec(&kind::STAIR_WELL)
         };
-        let s = self.spec(
-            Mpcat40::Stairs,
-            name,
-            shape,
-            (1.9, 2.1),
-            (3.1, 3.4),
-            (h, h),
-            pal::WOOD,
-            pal::METAL,
-        );
         if self.wall(&s, Align::Center).is_none() {
             let s = s.with_width(1.9);
             self.wall(&s, Align::Any);
@@ -1818,225 +1773,80 @@ impl<R: Rng> Furnisher<'_, R> {
     }
 
     fn laundry(&mut self) {
-        let w = self.spec(
-            Mpcat40::Appliances,
-            "washing machine",
-            Shape::Washer,
-            (0.6, 0.69),
-            (0.6, 0.7),
-            (0.85, 0.9),
-            pal::APPLIANCE,
-            pal::SCREEN,
-        );
-        if let Some(wm) = self.wall(&w, Align::End) {
-            let d = self.spec(
-                Mpcat40::Appliances,
-                "dryer",
-                Shape::Block,
-                (0.6, 0.69),
-                (0.6, 0.7),
-                (0.85, 0.9),
-                pal::APPLIANCE,
-                pal::SCREEN,
-            );
+        if let Some(wm) = self.put_wall(&kind::WASHER, Align::End) {
+            let d = self.spec(&kind::DRYER);
             let right = self.p(0.5);
             if self.beside(wm, &d, right, 0.03).is_none() {
                 self.beside(wm, &d, !right, 0.03);
             }
         }
         if self.p(0.45) {
-            let s = self.spec(
-                Mpcat40::Sink,
-                "utility sink",
-                Shape::Sink { pedestal: true },
-                (0.5, 0.6),
-                (0.48, 0.55),
-                (0.86, 0.9),
-                pal::PORCELAIN,
-                pal::METAL,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::UTILITY_SINK, Align::Any);
         }
         if self.p(0.5) {
-            let s = self.shelf("shelf");
-            self.wall_fit(&s, Align::Any, 0.6);
+            self.shelves("shelf", 1, 0.6);
         }
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::Counter,
-                "folding counter",
-                Shape::Counter,
-                (1.0, 1.8),
-                (0.55, 0.62),
-                (0.88, 0.92),
-                pal::COUNTER_TOP,
-                pal::WOOD,
-            );
-            self.wall_fit(&s, Align::Any, 0.8);
+            self.put_wall_fit(&kind::FOLDING_COUNTER, Align::Any, 0.8);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Objects,
-                "laundry basket",
-                Shape::Boxes,
-                (0.4, 0.55),
-                (0.35, 0.45),
-                (0.4, 0.55),
-                pal::BOXES,
-                pal::TEXTILE,
-            );
-            self.corner(&s);
+            self.put_corner(&kind::LAUNDRY_BASKET);
         }
     }
 
     fn utility(&mut self) {
         if self.p(0.6) {
-            let s = self.spec(
-                Mpcat40::Appliances,
-                "water heater",
-                Shape::Tank,
-                (0.5, 0.65),
-                (0.5, 0.65),
-                (1.3, 1.6),
-                pal::APPLIANCE,
-                pal::METAL,
-            );
-            self.corner(&s);
+            self.put_corner(&kind::WATER_HEATER);
         }
         if self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::Appliances,
-                "furnace",
-                Shape::Block,
-                (0.55, 0.8),
-                (0.65, 0.8),
-                (1.2, 1.5),
-                pal::APPLIANCE,
-                pal::METAL,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::FURNACE, Align::Any);
         }
         let n = self.rng.random_range(1..=2);
-        for _ in 0..n {
-            let s = self.shelf("shelf");
-            self.wall_fit(&s, Align::Any, 0.6);
-        }
+        self.shelves("shelf", n, 0.6);
         if self.p(0.4) {
-            let s = self.cabinet("cabinet", (0.6, 1.2), (0.45, 0.6), (0.8, 1.9));
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::UTILITY_CABINET, Align::Any);
         }
         if self.p(0.5) {
-            let s = self.boxes();
-            self.corner(&s);
+            self.put_corner(&kind::BOXES);
         }
     }
 
     fn garage(&mut self) {
-        let s = self.spec(
-            Mpcat40::Misc,
-            "car",
-            Shape::Car,
-            (1.75, 1.9),
-            (4.2, 4.8),
-            (1.4, 1.5),
-            pal::CAR,
-            pal::SCREEN,
-        );
-        self.center(&s);
+        self.put_center(&kind::CAR);
         let n = self.rng.random_range(1..=2);
-        for _ in 0..n {
-            let s = self.shelf("shelf");
-            self.wall_fit(&s, Align::Any, 0.6);
-        }
+        self.shelves("shelf", n, 0.6);
         if self.p(0.5) {
-            let s = self.table("workbench", (1.4, 2.0), (0.6, 0.75), (0.85, 0.9));
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::WORKBENCH, Align::Any);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Cabinet,
-                "tool cabinet",
-                Shape::Cabinet,
-                (0.6, 1.2),
-                (0.45, 0.6),
-                (0.9, 1.8),
-                pal::METAL,
-                pal::METAL,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::TOOL_CABINET, Align::Any);
         }
         if self.p(0.5) {
-            let s = self.boxes();
-            self.corner(&s);
+            self.put_corner(&kind::BOXES);
         }
     }
 
     fn outdoor(&mut self) {
-        let r = self.spec(
-            Mpcat40::Railing,
-            "railing",
-            Shape::Railing,
-            (2.0, 6.0),
-            (0.05, 0.06),
-            (0.95, 1.05),
-            pal::METAL,
-            pal::WOOD,
-        );
-        self.wall_fit(&r, Align::Center, 1.0);
+        self.put_wall_fit(&kind::RAILING, Align::Center, 1.0);
         if self.p(0.6) {
-            let t = self.table("outdoor table", (0.75, 1.0), (0.75, 1.2), (0.72, 0.76));
-            if let Some(t) = self.center(&t) {
-                self.around(t, &Self::chair, 4, false);
-            }
+            self.seated_table(&kind::OUTDOOR_TABLE, &kind::CHAIR, 4, false);
         }
         if self.p(0.5) {
-            let s = self.spec(
-                Mpcat40::Seating,
-                "bench",
-                Shape::Bench,
-                (1.0, 1.6),
-                (0.4, 0.5),
-                (0.44, 0.5),
-                pal::WOOD,
-                pal::TEXTILE,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::GARDEN_BENCH, Align::Any);
         }
         if self.label != RegionLabel::Balcony && self.p(0.3) {
-            let s = self.spec(
-                Mpcat40::Appliances,
-                "grill",
-                Shape::Stove,
-                (0.9, 1.2),
-                (0.5, 0.6),
-                (0.95, 1.05),
-                pal::METAL,
-                pal::SCREEN,
-            );
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::GRILL, Align::End);
         }
         let plants = self.rng.random_range(1..=4);
         for _ in 0..plants {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn rec_room(&mut self) {
-        let s = self.spec(
-            Mpcat40::Table,
-            "pool table",
-            Shape::PoolTable,
-            (1.4, 1.5),
-            (2.5, 2.7),
-            (0.78, 0.82),
-            pal::WOOD,
-            pal::FELT,
-        );
-        self.center(&s);
+        self.put_center(&kind::POOL_TABLE);
         if self.p(0.5) {
-            let s = self.sofa("sofa", Mpcat40::Sofa, (1.6, 2.2));
-            self.wall(&s, Align::Center);
+            self.put_wall(&kind::SMALL_SOFA, Align::Center);
         }
         if self.p(0.4) {
             let t = self.tv((1.0, 1.5));
@@ -2047,63 +1857,20 @@ impl<R: Rng> Furnisher<'_, R> {
             self.wall(&s, Align::Any);
         }
         if self.p(0.3) {
-            let s = self.table("card table", (0.8, 0.9), (0.8, 0.9), (0.72, 0.75));
-            if let Some(t) = self.center(&s) {
-                self.around(t, &Self::chair, 4, false);
-            }
+            self.seated_table(&kind::CARD_TABLE, &kind::CHAIR, 4, false);
         }
     }
 
     fn workout(&mut self) {
-        let t = self.spec(
-            Mpcat40::GymEquipment,
-            "treadmill",
-            Shape::Treadmill,
-            (0.75, 0.85),
-            (1.8, 2.0),
-            (1.3, 1.45),
-            pal::METAL,
-            pal::SCREEN,
-        );
-        self.wall(&t, Align::Any);
+        self.put_wall(&kind::TREADMILL, Align::Any);
         if self.p(0.7) {
-            let s = self.spec(
-                Mpcat40::GymEquipment,
-                "weight bench",
-                Shape::Bench,
-                (0.5, 0.6),
-                (1.2, 1.4),
-                (0.44, 0.5),
-                pal::METAL,
-                pal::UPHOLSTERY,
-            );
-            self.center(&s);
+            self.put_center(&kind::WEIGHT_BENCH);
         }
         if self.p(0.6) {
-            let s = self.spec(
-                Mpcat40::GymEquipment,
-                "weight rack",
-                Shape::Shelving,
-                (1.0, 1.4),
-                (0.45, 0.6),
-                (0.9, 1.1),
-                pal::METAL,
-                pal::METAL,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::WEIGHT_RACK, Align::Any);
         }
         if self.p(0.5) {
-            let s = self.spec(
-                Mpcat40::GymEquipment,
-                "exercise bike",
-                Shape::Block,
-                (0.55, 0.62),
-                (1.1, 1.3),
-                (1.2, 1.4),
-                pal::METAL,
-                pal::SCREEN,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::EXERCISE_BIKE, Align::Any);
         }
         if self.p(0.6) {
             let s = self.mirror((1.4, 2.4), (1.2, 1.5));
@@ -2113,103 +1880,51 @@ impl<R: Rng> Furnisher<'_, R> {
 
     fn library(&mut self) {
         let n = self.rng.random_range(2..=4);
-        for _ in 0..n {
-            let s = self.shelf("bookshelf");
-            self.wall_fit(&s, Align::Any, 0.8);
-        }
+        self.shelves("bookshelf", n, 0.8);
         if self.p(0.6) {
-            let s = self.table("reading table", (0.8, 1.0), (1.2, 1.8), (0.74, 0.76));
-            if let Some(t) = self.center(&s) {
-                self.around(t, &Self::chair, 6, false);
-            }
+            self.seated_table(&kind::READING_TABLE, &kind::CHAIR, 6, false);
         }
         if self.p(0.5) {
-            let s = self.sofa("armchair", Mpcat40::Chair, (0.75, 0.9));
-            self.corner(&s);
+            self.put_corner(&kind::ARMCHAIR);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Lighting,
-                "floor lamp",
-                Shape::Lamp,
-                (0.35, 0.45),
-                (0.35, 0.45),
-                (1.5, 1.75),
-                pal::LAMP,
-                pal::METAL,
-            );
-            self.corner(&s);
+            self.put_corner(&kind::FLOOR_LAMP);
         }
     }
 
     fn meeting(&mut self) {
         let classroom = self.label == RegionLabel::Classroom;
         if classroom {
-            let board = self.spec(
-                Mpcat40::BoardPanel,
-                "blackboard",
-                Shape::Panel,
-                (1.8, 3.0),
-                (0.03, 0.04),
-                (0.9, 1.2),
-                pal::BOARD,
-                pal::WOOD,
-            );
-            self.on_wall(&board, Align::Center, 0.9);
+            self.put_on_wall(&kind::BLACKBOARD, Align::Center, 0.9);
             // Rows of desks facing the room's long axis, each with its chair.
             let n = self.rng.random_range(6..=16);
             for _ in 0..n {
-                let d = self.table("school desk", (0.6, 0.7), (0.5, 0.55), (0.7, 0.74));
-                if let Some(di) = self.center(&d) {
-                    let c = self.chair();
+                if let Some(di) = self.put_center(&kind::SCHOOL_DESK) {
+                    let c = self.spec(&kind::CHAIR);
                     self.front(di, &c, 0.05, true);
                 }
             }
             return;
         }
-        let s = self.table("conference table", (1.0, 1.4), (2.4, 4.0), (0.74, 0.76));
-        if let Some(t) = self.center(&s) {
-            self.around(t, &Self::chair, 12, true);
-        }
+        self.seated_table(&kind::CONFERENCE_TABLE, &kind::CHAIR, 12, true);
         if self.p(0.7) {
             let t = self.tv((1.2, 1.8));
             self.on_wall(&t, Align::Center, 1.0);
         }
         if self.p(0.3) {
-            let s = self.cabinet("cabinet", (0.8, 1.4), (0.45, 0.55), (0.8, 0.95));
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::MEETING_CABINET, Align::Any);
         }
         if self.p(0.3) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn bar(&mut self) {
-        let s = self.spec(
-            Mpcat40::Counter,
-            "bar counter",
-            Shape::Counter,
-            (2.0, 3.5),
-            (0.55, 0.65),
-            (1.02, 1.1),
-            pal::COUNTER_TOP,
-            pal::WOOD,
-        );
-        if let Some(c) = self.wall_fit(&s, Align::Center, 1.2) {
+        if let Some(c) = self.put_wall_fit(&kind::BAR_COUNTER, Align::Center, 1.2) {
             let n = self.rng.random_range(2..=4);
             let cw = self.items[c].width();
             for k in 0..n {
-                let st = self.spec(
-                    Mpcat40::Stool,
-                    "bar stool",
-                    Shape::Stool,
-                    (0.36, 0.4),
-                    (0.36, 0.4),
-                    (0.7, 0.8),
-                    pal::CHAIR,
-                    pal::METAL,
-                );
+                let st = self.spec(&kind::BAR_STOOL);
                 let a = -cw / 2.0 + cw * (k as f64 + 0.5) / n as f64;
                 let it = &self.items[c];
                 let p = it.point(a, it.depth() / 2.0 + 0.1 + st.d / 2.0);
@@ -2223,54 +1938,21 @@ impl<R: Rng> Furnisher<'_, R> {
             self.wall(&s, Align::Any);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Appliances,
-                "wine fridge",
-                Shape::Fridge,
-                (0.5, 0.6),
-                (0.55, 0.6),
-                (0.85, 0.9),
-                pal::APPLIANCE,
-                pal::METAL,
-            );
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::WINE_FRIDGE, Align::End);
         }
         if self.p(0.4) {
-            let s = self.table("bar table", (0.6, 0.8), (0.6, 0.8), (1.0, 1.05));
-            if let Some(t) = self.center(&s) {
-                let stool = |f: &mut Self| {
-                    f.spec(
-                        Mpcat40::Stool,
-                        "bar stool",
-                        Shape::Stool,
-                        (0.36, 0.4),
-                        (0.36, 0.4),
-                        (0.7, 0.8),
-                        pal::CHAIR,
-                        pal::METAL,
-                    )
-                };
-                self.around(t, &stool, 3, false);
-            }
+            self.seated_table(&kind::BAR_TABLE, &kind::BAR_STOOL, 3, false);
         }
     }
 
     fn booth(&mut self) {
-        let s = self.table("booth table", (0.7, 0.8), (1.1, 1.5), (0.72, 0.76));
-        if let Some(t) = self.center(&s) {
+        if let Some(t) = self.put_center(&kind::BOOTH_TABLE) {
             let bench = |f: &mut Self| {
                 let w = f.items[t].depth();
-                f.spec(
-                    Mpcat40::Seating,
-                    "booth bench",
-                    Shape::Sofa,
-                    (w, w),
-                    (0.5, 0.6),
-                    (0.9, 1.0),
-                    pal::UPHOLSTERY,
-                    pal::WOOD,
-                )
-                .with_support(0.45)
+                f.spec(&Kind {
+                    w: (w, w),
+                    ..kind::BOOTH_BENCH
+                })
             };
             self.around(t, &bench, 2, false);
         }
@@ -2281,48 +1963,26 @@ impl<R: Rng> Furnisher<'_, R> {
 
     fn spa(&mut self) {
         if self.p(0.6) {
-            let s = self.spec(
-                Mpcat40::Bathtub,
-                "hot tub",
-                Shape::Bathtub,
-                (1.8, 2.1),
-                (1.8, 2.1),
-                (0.85, 0.95),
-                pal::PORCELAIN,
-                pal::WOOD,
-            );
-            self.wall(&s, Align::End);
+            self.put_wall(&kind::HOT_TUB, Align::End);
         } else {
-            let s = self.spec(
-                Mpcat40::Seating,
-                "sauna bench",
-                Shape::Bench,
-                (1.5, 2.2),
-                (0.5, 0.6),
-                (0.45, 0.5),
-                pal::WOOD,
-                pal::WOOD,
-            );
-            self.wall_fit(&s, Align::Any, 1.0);
+            self.put_wall_fit(&kind::SAUNA_BENCH, Align::Any, 1.0);
         }
         if self.p(0.4) {
-            self.shower();
+            self.put_wall(&kind::SHOWER, Align::End);
         }
         let n = self.rng.random_range(1..=3);
         for _ in 0..n {
-            let s = self.towel();
-            self.on_wall(&s, Align::Any, 1.0);
+            self.put_on_wall(&kind::TOWEL, Align::Any, 1.0);
         }
         if self.p(0.3) {
-            let s = self.plant();
-            self.corner(&s);
+            self.put_corner(&kind::PLANT);
         }
     }
 
     fn junk(&mut self) {
         let n = self.rng.random_range(3..=7);
         for _ in 0..n {
-            let s = self.boxes();
+            let s = self.spec(&kind::BOXES);
             if self.p(0.5) {
                 self.corner(&s);
             } else {
@@ -2330,21 +1990,10 @@ impl<R: Rng> Furnisher<'_, R> {
             }
         }
         if self.p(0.6) {
-            let s = self.shelf("shelf");
-            self.wall_fit(&s, Align::Any, 0.6);
+            self.shelves("shelf", 1, 0.6);
         }
         if self.p(0.4) {
-            let s = self.spec(
-                Mpcat40::Misc,
-                "old furniture",
-                Shape::Block,
-                (0.6, 1.2),
-                (0.5, 0.8),
-                (0.6, 1.2),
-                pal::WOOD,
-                pal::WOOD,
-            );
-            self.wall(&s, Align::Any);
+            self.put_wall(&kind::OLD_FURNITURE, Align::Any);
         }
     }
 
@@ -2353,63 +2002,35 @@ impl<R: Rng> Furnisher<'_, R> {
         for _ in 0..n {
             match self.rng.random_range(0..10) {
                 0 => {
-                    let s = self.cabinet("cabinet", (0.8, 1.4), (0.45, 0.6), (0.8, 1.9));
-                    self.wall(&s, Align::Any);
+                    self.put_wall(&kind::OTHER_CABINET, Align::Any);
                 }
                 1 => {
                     let s = self.shelf("shelf");
                     self.wall(&s, Align::Any);
                 }
                 2 => {
-                    let s = self.table("table", (0.8, 1.0), (1.0, 1.6), (0.72, 0.76));
-                    if let Some(t) = self.center(&s) {
-                        self.around(t, &Self::chair, 4, false);
-                    }
+                    self.seated_table(&kind::TABLE, &kind::CHAIR, 4, false);
                 }
                 3 => {
-                    let s = self.sofa("sofa", Mpcat40::Sofa, (1.6, 2.2));
-                    self.wall(&s, Align::Center);
+                    self.put_wall(&kind::SMALL_SOFA, Align::Center);
                 }
                 4 => {
-                    let s = self.sofa("armchair", Mpcat40::Chair, (0.75, 0.9));
-                    self.corner(&s);
+                    self.put_corner(&kind::ARMCHAIR);
                 }
                 5 => {
                     self.desk_with_chair();
                 }
                 6 => {
-                    let s = self.boxes();
-                    self.corner(&s);
+                    self.put_corner(&kind::BOXES);
                 }
                 7 => {
-                    let s = self.plant();
-                    self.corner(&s);
+                    self.put_corner(&kind::PLANT);
                 }
                 8 => {
-                    let s = self.spec(
-                        Mpcat40::Furniture,
-                        "piano",
-                        Shape::Cabinet,
-                        (1.4, 1.6),
-                        (0.58, 0.68),
-                        (1.15, 1.3),
-                        pal::SCREEN,
-                        pal::WOOD,
-                    );
-                    self.wall(&s, Align::Any);
+                    self.put_wall(&kind::PIANO, Align::Any);
                 }
                 _ => {
-                    let s = self.spec(
-                        Mpcat40::GymEquipment,
-                        "exercise bike",
-                        Shape::Block,
-                        (0.55, 0.62),
-                        (1.1, 1.3),
-                        (1.2, 1.4),
-                        pal::METAL,
-                        pal::SCREEN,
-                    );
-                    self.wall(&s, Align::Any);
+                    self.put_wall(&kind::EXERCISE_BIKE, Align::Any);
                 }
             }
         }
