@@ -323,7 +323,8 @@ fn score_round(
 mod tests {
     use super::*;
     use crate::conformal::Method;
-    use crate::describe::{ObjectAttributes, ObjectFacts, RoomFacts, Setting};
+    use crate::describe::fixtures::room;
+    use crate::describe::{RoomFacts, Setting};
     use crate::instruct::RuleParser;
     use crate::user::UserConfig;
     use scenes::{FloorId, RegionLabel};
@@ -392,39 +393,22 @@ mod tests {
     }
 
     fn facts() -> Vec<RoomFacts> {
-        let obj = |name: &str, colour: &str| ObjectFacts {
-            name: name.into(),
-            attributes: ObjectAttributes {
-                colour: Some(colour.into()),
-                material: None,
-                size: None,
-            },
-        };
         vec![
-            RoomFacts {
-                region: 0,
-                label: RegionLabel::Bedroom,
-                area_m2: 12.0,
-                objects: vec![obj("bed", "white"), obj("armchair", "green")],
-                neighbours: vec![RegionLabel::Hallway],
-                floor: ObjectAttributes::default(),
-            },
-            RoomFacts {
-                region: 1,
-                label: RegionLabel::Bedroom,
-                area_m2: 10.0,
-                objects: vec![obj("desk", "brown"), obj("lamp", "black")],
-                neighbours: vec![RegionLabel::Bathroom],
-                floor: ObjectAttributes::default(),
-            },
-            RoomFacts {
-                region: 2,
-                label: RegionLabel::Kitchen,
-                area_m2: 14.0,
-                objects: vec![obj("fridge", "silver")],
-                neighbours: vec![],
-                floor: ObjectAttributes::default(),
-            },
+            room(
+                0,
+                RegionLabel::Bedroom,
+                12.0,
+                &[("bed", "white"), ("armchair", "green")],
+                &[RegionLabel::Hallway],
+            ),
+            room(
+                1,
+                RegionLabel::Bedroom,
+                10.0,
+                &[("desk", "brown"), ("lamp", "black")],
+                &[RegionLabel::Bathroom],
+            ),
+            room(2, RegionLabel::Kitchen, 14.0, &[("fridge", "silver")], &[]),
         ]
     }
 

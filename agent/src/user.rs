@@ -305,43 +305,26 @@ impl<'a> SimulatedUser<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::describe::{ObjectAttributes, ObjectFacts};
+    use crate::describe::fixtures::room;
     use scenes::RegionLabel;
 
     fn facts() -> Vec<RoomFacts> {
-        let obj = |name: &str, colour: &str| ObjectFacts {
-            name: name.into(),
-            attributes: ObjectAttributes {
-                colour: Some(colour.into()),
-                material: None,
-                size: None,
-            },
-        };
         vec![
-            RoomFacts {
-                region: 4,
-                label: RegionLabel::Bedroom,
-                area_m2: 12.0,
-                objects: vec![obj("bed", "white"), obj("armchair", "green")],
-                neighbours: vec![RegionLabel::Hallway],
-                floor: ObjectAttributes::default(),
-            },
-            RoomFacts {
-                region: 7,
-                label: RegionLabel::Bedroom,
-                area_m2: 10.0,
-                objects: vec![obj("bed", "blue"), obj("desk", "brown")],
-                neighbours: vec![RegionLabel::Bathroom],
-                floor: ObjectAttributes::default(),
-            },
-            RoomFacts {
-                region: 9,
-                label: RegionLabel::Kitchen,
-                area_m2: 14.0,
-                objects: vec![obj("fridge", "silver")],
-                neighbours: vec![],
-                floor: ObjectAttributes::default(),
-            },
+            room(
+                4,
+                RegionLabel::Bedroom,
+                12.0,
+                &[("bed", "white"), ("armchair", "green")],
+                &[RegionLabel::Hallway],
+            ),
+            room(
+                7,
+                RegionLabel::Bedroom,
+                10.0,
+                &[("bed", "blue"), ("desk", "brown")],
+                &[RegionLabel::Bathroom],
+            ),
+            room(9, RegionLabel::Kitchen, 14.0, &[("fridge", "silver")], &[]),
         ]
     }
 

@@ -308,6 +308,26 @@ pub(crate) fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
     inside
 }
 
+/// The floor height of the region a mesh belongs to (the level's ground where the region gives
+/// none), or the error naming a mesh without its region.
+pub(crate) fn mesh_floor_z(
+    floor: &Floor,
+    regions: &BTreeMap<usize, &scenes::Region>,
+    index: usize,
+    ground_z_m: f64,
+) -> Result<f64, SimError> {
+    let region = regions.get(&index).ok_or_else(|| SimError::UnknownRegion {
+        region: index,
+        scan_id: floor.scan_id.clone(),
+        level: floor.level.index,
+    })?;
+    Ok(if region.floor_z.is_finite() {
+        region.floor_z
+    } else {
+        ground_z_m
+    })
+}
+
 /// The median of the regions' floor z, or `None` for a floor without regions.
 pub(crate) fn ground_z(floor: &Floor) -> Option<f64> {
     let mut zs: Vec<f64> = floor
@@ -445,16 +465,7 @@ impl StaticGeometry {
         let mut bounds = Bounds2::empty();
         let mut region_triangles = BTreeMap::new();
         for (&index, mesh) in meshes {
-            let region = regions.get(&index).ok_or_else(|| SimError::UnknownRegion {
-                region: index,
-                scan_id: floor.scan_id.clone(),
-                level: floor.level.index,
-            })?;
-            let floor_z = if region.floor_z.is_finite() {
-                region.floor_z
-            } else {
-                ground_z_m
-            };
+            let floor_z = mesh_floor_z(floor, &regions, index, ground_z_m)?;
             let band = [floor_z + config.band_min_m, floor_z + config.band_max_m];
             let tris = band_triangles(index, mesh, band, &doors, &mut stats)?;
             for t in &tris {

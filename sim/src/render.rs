@@ -191,16 +191,7 @@ impl TopDownScene {
         let mut chunks = Vec::new();
         let mut extent = Bounds2::empty();
         for (&index, mesh) in meshes {
-            let region = regions.get(&index).ok_or_else(|| SimError::UnknownRegion {
-                region: index,
-                scan_id: floor.scan_id.clone(),
-                level: floor.level.index,
-            })?;
-            let floor_z = if region.floor_z.is_finite() {
-                region.floor_z
-            } else {
-                ground
-            };
+            let floor_z = crate::geometry::mesh_floor_z(floor, &regions, index, ground)?;
             let cut = floor_z + config.cut_height_m;
             let first = tris.len();
             for face in &mesh.faces {

@@ -9,7 +9,6 @@ use agent::experiment::{ExperimentConfig, runner};
 use agent::instruct::RuleParser;
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use scenes::{Dataset, FloorId};
 use sim::{WheelchairConfig, WheelchairModel, WorldConfig};
 
 use super::experiment::{open_scorer, resolve};
@@ -82,19 +81,7 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     let predictor = calibration
         .calibration(setting, method)?
         .predictor(args.alpha)?;
-    let dataset =
-        Dataset::open(&args.scene).with_context(|| format!("opening {}", args.scene.display()))?;
-    let [scan] = dataset.scans() else {
-        bail!(
-            "{} holds {} scans; name one scan folder",
-            args.scene.display(),
-            dataset.scans().len()
-        );
-    };
-    let id = FloorId {
-        scan_id: scan.id.clone(),
-        level: args.level,
-    };
+    let (dataset, id) = super::open_one_scan(&args.scene, args.level)?;
     let scene = FloorScene::load(&dataset, &id, &runner::view_config(&config))?;
     if scene.position_of(args.target).is_none() {
         let regions: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();

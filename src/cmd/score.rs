@@ -6,7 +6,6 @@ use agent::instruct::{ChatConfig, ChatParser, InstructionParser, RuleParser};
 use agent::scorer::{OnnxScorer, Scorer, ScorerConfig, render_floor_views};
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use scenes::{Dataset, FloorId};
 use serde::Serialize;
 use sim::ViewConfig;
 
@@ -54,25 +53,13 @@ struct Output {
 
 /// Runs `swpc score`.
 pub fn run(args: ScoreArgs) -> Result<()> {
-    let dataset =
-        Dataset::open(&args.scene).with_context(|| format!("opening {}", args.scene.display()))?;
-    let [scan] = dataset.scans() else {
-        bail!(
-            "{} holds {} scans; name one scan folder",
-            args.scene.display(),
-            dataset.scans().len()
-        );
-    };
-    let id = FloorId {
-        scan_id: scan.id.clone(),
-        level: args.level,
-    };
+    let (dataset, id) = super::open_one_scan(&args.scene, args.level)?;
     let floors = dataset.floors()?;
     if !floors.contains(&id) {
         let levels: Vec<usize> = floors.iter().map(|f| f.level).collect();
         bail!(
             "scan {} has no level {} (levels: {levels:?})",
-            scan.id,
+            id.scan_id,
             args.level
         );
     }

@@ -356,6 +356,41 @@ fn detailed(
     text
 }
 
+/// Hand-written room facts for the unit tests of the modules that take them.
+#[cfg(test)]
+pub(crate) mod fixtures {
+    use super::{ObjectAttributes, ObjectFacts, RoomFacts};
+    use scenes::RegionLabel;
+
+    /// A room with coloured objects, `(name, colour)`, and no floor attributes.
+    pub(crate) fn room(
+        region: usize,
+        label: RegionLabel,
+        area_m2: f64,
+        objects: &[(&str, &str)],
+        neighbours: &[RegionLabel],
+    ) -> RoomFacts {
+        RoomFacts {
+            region,
+            label,
+            area_m2,
+            objects: objects
+                .iter()
+                .map(|(name, colour)| ObjectFacts {
+                    name: (*name).into(),
+                    attributes: ObjectAttributes {
+                        colour: Some((*colour).into()),
+                        material: None,
+                        size: None,
+                    },
+                })
+                .collect(),
+            neighbours: neighbours.to_vec(),
+            floor: ObjectAttributes::default(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
