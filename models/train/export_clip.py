@@ -15,7 +15,10 @@ same command exports them.
     swpc score --model models/longclip-L/model.toml ...
 
 Needs `torch`, `onnx` and `transformers` (not in requirements-train.txt: only this script uses
-transformers).
+transformers; 5.15.1 keeps its tokenizers==0.22.2, and 4.57 works too).
+
+models/train/check_export.py checks it on a tiny random CLIP (`--context 248`: LongCLIP-like):
+ONNX embeddings equal PyTorch's within 1e-4, and with `--swpc` so do swpc score's probabilities.
 """
 
 import argparse
@@ -46,12 +49,24 @@ def main():
     crop = crop.get("height", 224) if isinstance(crop, dict) else int(crop)
     size = pre.get("size", crop)
     size = size.get("shortest_edge", crop) if isinstance(size, dict) else int(size)
-    # PIL's resample codes: 2 bilinear, 3 bicubic (CLIP's).
-    resample = {2: "bilinear", 3: "bicubic"}.get(int(pre.get("resample", 3)), "bicubic")
+    # PIL's resample codes: 2 bilinear, 3 bicubic (CLIP's); the scorer has only these two.
+    resample = pre.get("resample", 3)
+    resample = {2: "bilinear", 3: "bicubic", "bilinear": "bilinear", "bicubic": "bicubic"}.get(
+        resample.lower() if isinstance(resample, str) else int(resample)
+    )
+    if resample is None:
+        raise SystemExit(f"resample {pre.get('resample')!r}: the scorer resizes bilinear (2) or bicubic (3) only")
     mean = [float(x) for x in pre.get("image_mean", [0.48145466, 0.4578275, 0.40821073])]
     std = [float(x) for x in pre.get("image_std", [0.26862954, 0.26130258, 0.27577711])]
     pad_id = tokenizer.pad_token_id if tokenizer.pad_token_id is not None else 0
-    logit_scale = float(model.logit_scale.exp())
+    with torch.no_grad():
+        logit_scale = float(model.logit_scale.exp())
+
+    def features(out):
+        # transformers 5 returns a BaseModelOutputWithPooling whose pooler_output holds the
+        # projected embeddings; 4.x returns the tensor. Exporting the ModelOutput would make
+        # last_hidden_state ([B, T, W]) the graph's first output, named image_embeds/text_embeds.
+        return out if torch.is_tensor(out) else out.pooler_output
 
     class ImageGraph(torch.nn.Module):
         def __init__(self, m):
@@ -59,7 +74,7 @@ def main():
             self.m = m
 
         def forward(self, pixel_values):
-            return self.m.get_image_features(pixel_values=pixel_values)
+            return features(self.m.get_image_features(pixel_values=pixel_values))
 
     class TextGraph(torch.nn.Module):
         def __init__(self, m):
@@ -67,7 +82,7 @@ def main():
             self.m = m
 
         def forward(self, input_ids, attention_mask):
-            return self.m.get_text_features(input_ids=input_ids, attention_mask=attention_mask)
+            return features(self.m.get_text_features(input_ids=input_ids, attention_mask=attention_mask))
 
     args.out.mkdir(parents=True, exist_ok=True)
     with torch.no_grad():
@@ -81,10 +96,14 @@ def main():
             opset_version=args.opset,
             dynamo=False,
         )
-        ids = torch.full((1, context), pad_id, dtype=torch.int64)
+        # Trace with a real, padded text (BOS, words, EOS, padding masked out), the kind of input
+        # the scorer sends, rather than all padding under a mask of ones.
+        example = tokenizer(["a photo of a room"], padding="max_length", max_length=context, truncation=True,
+                            return_tensors="pt")
+        ids, mask = example["input_ids"].to(torch.int64), example["attention_mask"].to(torch.int64)
         torch.onnx.export(
             TextGraph(model),
-            (ids, torch.ones_like(ids)),
+            (ids, mask),
             str(args.out / "text.onnx"),
             input_names=["input_ids", "attention_mask"],
             output_names=["text_embeds"],
@@ -99,8 +118,9 @@ def main():
         tokenizer.backend_tokenizer.save(str(args.out / "tokenizer.json"))
 
     name = args.name or args.checkpoint.name
+    # json.dumps gives TOML basic strings.
     manifest = f"""# Exported by models/train/export_clip.py from {args.checkpoint.name}.
-name = "{name}"
+name = {json.dumps(name)}
 logit_scale = {logit_scale:.6f}
 
 [image]
