@@ -166,7 +166,7 @@ impl Dataset {
             root: self.root.clone(),
             scan_id: scan_id.to_owned(),
         })?;
-        let mut house = HouseFile::read(&scan.house_path)?.to_house()?;
+        let mut house = HouseFile::read_house(&scan.house_path)?;
         house.scan_id = scan.id.clone();
         house.region_dir = Some(scan.region_dir.clone());
         Ok(house)
@@ -217,7 +217,7 @@ impl Dataset {
 /// The errors of [`HouseFile::read`].
 pub fn load_house_file(path: impl AsRef<Path>) -> Result<House, Error> {
     let path = path.as_ref();
-    let mut house = HouseFile::read(path)?.to_house()?;
+    let mut house = HouseFile::read_house(path)?;
     if house.scan_id.is_empty() {
         house.scan_id = path
             .file_stem()
@@ -257,6 +257,22 @@ pub fn write_scan(
     house: &House,
     meshes: &BTreeMap<usize, RegionMesh>,
 ) -> Result<PathBuf, Error> {
+    write_scan_with_files(root, house, meshes, &[])
+}
+
+/// [`write_scan`], with extra files `(name, bytes)` at the top of the scan folder (a sidecar
+/// such as the synthetic annotations), written before the folder is renamed into place, so
+/// that a scan never appears without them.
+///
+/// # Errors
+///
+/// As [`write_scan`]; [`Error::Io`] also for an extra file.
+pub fn write_scan_with_files(
+    root: &Path,
+    house: &House,
+    meshes: &BTreeMap<usize, RegionMesh>,
+    files: &[(&str, &[u8])],
+) -> Result<PathBuf, Error> {
     let id = house.scan_id.as_str();
     if !valid_scan_id(id) {
         return Err(Error::InvalidScanId {
@@ -288,6 +304,10 @@ pub fn write_scan(
         let path = region_dir.join(region_mesh_file_name(k));
         let mut bytes = Vec::new();
         write_region_mesh_to(&mut bytes, mesh, PlyEncoding::BinaryLittleEndian, &path)?;
+        std::fs::write(&path, bytes).map_err(|e| Error::io(&path, e))?;
+    }
+    for (name, bytes) in files {
+        let path = tmp.path().join(name);
         std::fs::write(&path, bytes).map_err(|e| Error::io(&path, e))?;
     }
 

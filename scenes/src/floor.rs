@@ -37,6 +37,14 @@ impl Aabb {
     pub fn center(&self) -> [f64; 3] {
         std::array::from_fn(|k| 0.5 * (self.min[k] + self.max[k]))
     }
+
+    /// The smallest box holding this box and `other`.
+    pub(crate) fn union(&self, other: &Aabb) -> Aabb {
+        Aabb {
+            min: std::array::from_fn(|k| self.min[k].min(other.min[k])),
+            max: std::array::from_fn(|k| self.max[k].max(other.max[k])),
+        }
+    }
 }
 
 impl OrientedBox {
@@ -64,15 +72,13 @@ impl OrientedBox {
     /// The smallest axis-aligned box holding the corners.
     pub fn aabb(&self) -> Aabb {
         let corners = self.corners();
-        let mut b = Aabb {
-            min: corners[0],
-            max: corners[0],
-        };
-        for c in &corners[1..] {
-            b.min = std::array::from_fn(|k| b.min[k].min(c[k]));
-            b.max = std::array::from_fn(|k| b.max[k].max(c[k]));
-        }
-        b
+        corners[1..].iter().fold(
+            Aabb {
+                min: corners[0],
+                max: corners[0],
+            },
+            |b, &c| b.union(&Aabb { min: c, max: c }),
+        )
     }
 }
 

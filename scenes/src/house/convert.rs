@@ -49,7 +49,12 @@ fn reference(i: usize) -> i64 {
 
 pub(crate) fn to_house(hf: &HouseFile) -> Result<House, Error> {
     validate(hf, &Locator::in_memory())?;
+    to_house_validated(hf)
+}
 
+/// [`to_house`] for records [`validate`] has already passed, as every parsed file has: the
+/// conversion without running the checks again.
+pub(crate) fn to_house_validated(hf: &HouseFile) -> Result<House, Error> {
     let levels = hf
         .levels
         .iter()
@@ -197,17 +202,7 @@ pub(crate) fn to_house(hf: &HouseFile) -> Result<House, Error> {
 
 /// The smallest box holding every box given, or a zero box when none is.
 fn union(boxes: impl Iterator<Item = Aabb>) -> Aabb {
-    let mut out: Option<Aabb> = None;
-    for b in boxes {
-        out = Some(match out {
-            None => b,
-            Some(o) => Aabb {
-                min: std::array::from_fn(|k| o.min[k].min(b.min[k])),
-                max: std::array::from_fn(|k| o.max[k].max(b.max[k])),
-            },
-        });
-    }
-    out.unwrap_or(Aabb {
+    boxes.reduce(|a, b| a.union(&b)).unwrap_or(Aabb {
         min: [0.0; 3],
         max: [0.0; 3],
     })

@@ -87,6 +87,16 @@ impl HouseFile {
         read::parse(&text, path)
     }
 
+    /// Reads a `.house` file and builds its domain model: [`HouseFile::read`] then
+    /// [`HouseFile::to_house`], with the records checked once (parsing checks them already).
+    ///
+    /// # Errors
+    ///
+    /// The errors of [`HouseFile::read`].
+    pub(crate) fn read_house(path: &Path) -> Result<House, Error> {
+        convert::to_house_validated(&HouseFile::read(path)?)
+    }
+
     /// The file's text: `ASCII 1.1` and one record a line, in file order.
     ///
     /// Numbers are written in the shortest form that reads back to the same value; text fields

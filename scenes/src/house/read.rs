@@ -266,9 +266,14 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
             });
         }
         Some((n, tokens)) => {
-            check_tag(&tokens, RecordKind::Header, file, n, || {
-                "the H (header) record after the version line".to_owned()
-            })?;
+            check_tag(
+                &tokens,
+                RecordKind::Header,
+                file,
+                n,
+                || "the H (header) record after the version line".to_owned(),
+                |found| format!("a {found} record"),
+            )?;
             record_lines.header = n;
             parse_header(Fields::new(&tokens[1..], RecordKind::Header, file, n)?)?
         }
@@ -307,22 +312,9 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
                     expected: announced(),
                 });
             };
-            if tokens.first().copied() != Some(kind.tag()) {
-                let found = tokens.first().copied().unwrap_or_default();
-                if !TAGS.contains(&found) {
-                    return Err(Error::UnknownRecord {
-                        file: file.to_path_buf(),
-                        line: n,
-                        found: quote(found),
-                    });
-                }
-                return Err(Error::CountMismatch {
-                    file: file.to_path_buf(),
-                    line: n,
-                    expected: announced(),
-                    found: format!("a {} record after {ordinal} {kind} record(s)", quote(found)),
-                });
-            }
+            check_tag(&tokens, kind, file, n, announced, |found| {
+                format!("a {found} record after {ordinal} {kind} record(s)")
+            })?;
             let fields = Fields::new(&tokens[1..], kind, file, n)?;
             push_record(&mut hf, fields)?;
             record_lines.body[slot].push(n);
@@ -331,50 +323,58 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
 
     if let Some((n, tokens)) = lines.next_record() {
         let found = tokens.first().copied().unwrap_or_default();
-        if !TAGS.contains(&found) {
-            return Err(Error::UnknownRecord {
-                file: file.to_path_buf(),
-                line: n,
-                found: quote(found),
-            });
-        }
-        return Err(Error::CountMismatch {
-            file: file.to_path_buf(),
-            line: n,
-            expected: "the end of the file (every count of the H record is used up)".to_owned(),
-            found: format!("another {} record", quote(found)),
-        });
+        return Err(wrong_record(
+            found,
+            file,
+            n,
+            || "the end of the file (every count of the H record is used up)".to_owned(),
+            |found| format!("another {found} record"),
+        ));
     }
 
     validate(&hf, &Locator::parsed(file, &record_lines))?;
     Ok(hf)
 }
 
-/// Checks that a line starts with `kind`'s tag.
+/// Checks that a line starts with `kind`'s tag (see [`wrong_record`] for the error).
 fn check_tag(
     tokens: &[&str],
     kind: RecordKind,
     file: &Path,
     line: usize,
     expected: impl FnOnce() -> String,
+    found: impl FnOnce(&str) -> String,
 ) -> Result<(), Error> {
-    let found = tokens.first().copied().unwrap_or_default();
-    if found == kind.tag() {
+    let tag = tokens.first().copied().unwrap_or_default();
+    if tag == kind.tag() {
         return Ok(());
     }
-    if !TAGS.contains(&found) {
-        return Err(Error::UnknownRecord {
+    Err(wrong_record(tag, file, line, expected, found))
+}
+
+/// The error for a line starting with `tag` where another record (or none) was due:
+/// [`Error::UnknownRecord`] when `tag` is no record tag, else [`Error::CountMismatch`] with
+/// `expected` and `found` (given the quoted tag).
+fn wrong_record(
+    tag: &str,
+    file: &Path,
+    line: usize,
+    expected: impl FnOnce() -> String,
+    found: impl FnOnce(&str) -> String,
+) -> Error {
+    if !TAGS.contains(&tag) {
+        return Error::UnknownRecord {
             file: file.to_path_buf(),
             line,
-            found: quote(found),
-        });
+            found: quote(tag),
+        };
     }
-    Err(Error::CountMismatch {
+    Error::CountMismatch {
         file: file.to_path_buf(),
         line,
         expected: expected(),
-        found: format!("a {} record", quote(found)),
-    })
+        found: found(&quote(tag)),
+    }
 }
 
 fn parse_header(mut f: Fields<'_, '_>) -> Result<HeaderRecord, Error> {

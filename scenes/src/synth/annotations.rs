@@ -161,6 +161,16 @@ impl SynthAnnotations {
         Ok(a)
     }
 
+    /// The sidecar's text (pretty JSON and a final newline); `path` names it in errors.
+    pub(crate) fn to_json(&self, path: &Path) -> Result<String, SynthError> {
+        let mut text = serde_json::to_string_pretty(self).map_err(|source| SynthError::Json {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        text.push('\n');
+        Ok(text)
+    }
+
     /// Writes the sidecar into a scan folder, whole or not at all.
     ///
     /// # Errors
@@ -168,11 +178,7 @@ impl SynthAnnotations {
     /// [`SynthError::Json`] when encoding fails, [`SynthError::Write`] when writing fails.
     pub fn write(&self, scan_dir: &Path) -> Result<PathBuf, SynthError> {
         let path = Self::path(scan_dir);
-        let mut text = serde_json::to_string_pretty(self).map_err(|source| SynthError::Json {
-            path: path.clone(),
-            source,
-        })?;
-        text.push('\n');
+        let text = self.to_json(&path)?;
         crate::fsutil::write_atomic(&path, text.as_bytes()).map_err(|source| {
             SynthError::Write {
                 scan_id: self.scan_id.clone(),

@@ -315,6 +315,11 @@ pub fn generate_scan(
     index: usize,
 ) -> Result<SynthScan, SynthError> {
     config.validate()?;
+    build_scan(config, seed, index)
+}
+
+/// [`generate_scan`] for a configuration that has passed [`SynthConfig::validate`].
+fn build_scan(config: &SynthConfig, seed: u64, index: usize) -> Result<SynthScan, SynthError> {
     let id = scan_id(seed, index);
     let mut rng = house_rng(seed, index);
     let levels = pick_weighted(&mut rng, &config.level_weights).map_or(1, |i| i + 1);
@@ -441,13 +446,7 @@ fn add_level(
             min: [r.x0, r.y0, z0],
             max: [r.x1, r.y1, q(z0 + height)],
         };
-        level_box = Some(match level_box {
-            None => bbox,
-            Some(b) => Aabb {
-                min: [0, 1, 2].map(|k| b.min[k].min(bbox.min[k])),
-                max: [0, 1, 2].map(|k| b.max[k].max(bbox.max[k])),
-            },
-        });
+        level_box = Some(level_box.map_or(bbox, |b| b.union(&bbox)));
         out.house.regions.push(Region {
             index: region_index,
             level,
@@ -582,15 +581,21 @@ pub fn generate_dataset(
     let summaries: Vec<Result<HouseSummary, SynthError>> = (0..houses)
         .into_par_iter()
         .map(|i| {
-            let scan = generate_scan(config, seed, i)?;
-            let dir =
-                crate::dataset::write_scan(out, &scan.house, &scan.meshes).map_err(|source| {
-                    SynthError::Write {
-                        scan_id: scan.house.scan_id.clone(),
-                        source,
-                    }
-                })?;
-            scan.annotations.write(&dir)?;
+            let scan = build_scan(config, seed, i)?;
+            // The sidecar goes into the scan folder before it is renamed into place.
+            let sidecar = scan
+                .annotations
+                .to_json(&SynthAnnotations::path(&out.join(&scan.house.scan_id)))?;
+            crate::dataset::write_scan_with_files(
+                out,
+                &scan.house,
+                &scan.meshes,
+                &[(annotations::ANNOTATIONS_FILE, sidecar.as_bytes())],
+            )
+            .map_err(|source| SynthError::Write {
+                scan_id: scan.house.scan_id.clone(),
+                source,
+            })?;
             Ok(HouseSummary::new(&scan.house, Some(&scan.meshes)))
         })
         .collect();

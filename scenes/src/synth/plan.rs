@@ -694,55 +694,40 @@ fn layout(
     }
 
     // Hallway segments.
-    let mut corridors = vec![Corridor::default(); k + usize::from(spine.is_some())];
-    for i in 0..k {
-        let (lo, hi) = corridor_y[i];
-        let forbid: Vec<Request> = b
-            .requests
-            .iter()
-            .filter(|r| r.corridor == i)
-            .copied()
-            .collect();
-        let cuts = split_points(rng, 0.0, lengths[i], &forbid, &[], min_room_width(cfg));
-        let mut start = 0.0;
-        for &end in cuts.iter().chain(std::iter::once(&lengths[i])) {
-            let room = b.room(RegionLabel::Hallway, Rect::new(start, lo, end, hi));
-            if let Some(&(_, _, prev)) = corridors[i].segments.last() {
-                let wall = WallSpan {
-                    along_x: false,
-                    c: start,
-                    s0: lo,
-                    s1: hi,
-                };
-                b.door(prev, room, wall, PortalKind::Opening);
-            }
-            corridors[i].segments.push((start, end, room));
-            start = end;
-        }
+    let mut corridors = Vec::with_capacity(k + usize::from(spine.is_some()));
+    for (i, (&(lo, hi), &len)) in corridor_y.iter().zip(&lengths).enumerate() {
+        corridors.push(hallway(
+            &mut b,
+            rng,
+            cfg,
+            i,
+            (0.0, len),
+            &[],
+            |s0, s1| Rect::new(s0, lo, s1, hi),
+            |c| WallSpan {
+                along_x: false,
+                c,
+                s0: lo,
+                s1: hi,
+            },
+        ));
     }
     if let Some((w, y0, y1)) = spine {
-        let forbid: Vec<Request> = b
-            .requests
-            .iter()
-            .filter(|r| r.corridor == k)
-            .copied()
-            .collect();
-        let cuts = split_points(rng, y0, y1, &forbid, &corridor_y, min_room_width(cfg));
-        let mut start = y0;
-        for &end in cuts.iter().chain(std::iter::once(&y1)) {
-            let room = b.room(RegionLabel::Hallway, Rect::new(-w, start, 0.0, end));
-            if let Some(&(_, _, prev)) = corridors[k].segments.last() {
-                let wall = WallSpan {
-                    along_x: true,
-                    c: start,
-                    s0: -w,
-                    s1: 0.0,
-                };
-                b.door(prev, room, wall, PortalKind::Opening);
-            }
-            corridors[k].segments.push((start, end, room));
-            start = end;
-        }
+        corridors.push(hallway(
+            &mut b,
+            rng,
+            cfg,
+            k,
+            (y0, y1),
+            &corridor_y,
+            |s0, s1| Rect::new(-w, s0, 0.0, s1),
+            |c| WallSpan {
+                along_x: true,
+                c,
+                s0: -w,
+                s1: 0.0,
+            },
+        ));
         // Each corridor opens onto the spine at its west end.
         for (i, &(lo, hi)) in corridor_y.iter().enumerate() {
             let first = corridors[i].segments[0].2;
@@ -790,6 +775,40 @@ fn layout(
 
     connect(rng, cfg, &mut b.plan)?;
     Ok(b.plan)
+}
+
+/// Corridor `corridor`, running from `start` to `end`, cut into hallway segments at the
+/// [`split_points`] (with `keep_whole` as there) and joined by openings: `rect(s0, s1)` is
+/// the segment from `s0` to `s1` and `wall(c)` the wall across the corridor at `c`.
+#[allow(clippy::too_many_arguments)]
+fn hallway(
+    b: &mut Builder,
+    rng: &mut impl Rng,
+    cfg: &SynthConfig,
+    corridor: usize,
+    (start, end): (f64, f64),
+    keep_whole: &[(f64, f64)],
+    rect: impl Fn(f64, f64) -> Rect,
+    wall: impl Fn(f64) -> WallSpan,
+) -> Corridor {
+    let forbid: Vec<Request> = b
+        .requests
+        .iter()
+        .filter(|r| r.corridor == corridor)
+        .copied()
+        .collect();
+    let cuts = split_points(rng, start, end, &forbid, keep_whole, min_room_width(cfg));
+    let mut out = Corridor::default();
+    let mut s0 = start;
+    for &s1 in cuts.iter().chain(std::iter::once(&end)) {
+        let room = b.room(RegionLabel::Hallway, rect(s0, s1));
+        if let Some(&(_, _, prev)) = out.segments.last() {
+            b.door(prev, room, wall(s0), PortalKind::Opening);
+        }
+        out.segments.push((s0, s1, room));
+        s0 = s1;
+    }
+    out
 }
 
 /// Where to split a corridor running from `start` to `end` into hallway segments: points that
