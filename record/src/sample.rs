@@ -10,6 +10,7 @@ use agent::record::{
     ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap,
     Outcome, Pose, RegionScore, RoomView, SinkError, Speaker, Velocity,
 };
+use agent::scorer::RgbImage;
 use scenes::{Aabb, Floor, Level, Region, RegionLabel};
 
 /// The side of a map pixel, metres.
@@ -70,19 +71,16 @@ fn region(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
 }
 
 /// Encodes 8-bit RGB pixels as a PNG.
-fn encode_png_rgb(width: u32, height: u32, rgb: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, width, height);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        // Encoding into a Vec cannot fail for a buffer of the declared size, which the callers
-        // of this module always pass.
-        let mut w = enc.write_header().expect("a PNG header writes into memory");
-        w.write_image_data(rgb)
-            .expect("pixel data of the declared size writes into memory");
+fn encode_png_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Vec<u8> {
+    // The callers of this module always pass a buffer of the declared size, which encodes into
+    // memory without failing.
+    RgbImage {
+        width,
+        height,
+        pixels: rgb,
     }
-    out
+    .to_png()
+    .expect("pixels of the declared size encode into memory")
 }
 
 fn room_colour(label: RegionLabel) -> [u8; 3] {
@@ -114,7 +112,7 @@ fn view_png(label: RegionLabel, index: usize) -> Vec<u8> {
             rgb.extend_from_slice(&c);
         }
     }
-    encode_png_rgb(w, h, &rgb)
+    encode_png_rgb(w, h, rgb)
 }
 
 fn map_png(floor: &Floor, origin_m: [f64; 2], width: u32, height: u32) -> Vec<u8> {
@@ -148,7 +146,7 @@ fn map_png(floor: &Floor, origin_m: [f64; 2], width: u32, height: u32) -> Vec<u8
             rgb[i..i + 3].copy_from_slice(&c);
         }
     }
-    encode_png_rgb(width, height, &rgb)
+    encode_png_rgb(width, height, rgb)
 }
 
 /// The point at arc length `s` along `path`, and the heading of its segment.

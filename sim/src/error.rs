@@ -118,4 +118,12 @@ impl SimError {
             expected,
         }
     }
+
+    /// The `BadConfig` error of the first field (name, value) that is not a finite number >= 0.
+    pub(crate) fn check_non_negative(fields: &[(&'static str, f64)]) -> Result<(), Self> {
+        match fields.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some(&(field, v)) => Err(Self::config(field, v, "a finite number >= 0")),
+            None => Ok(()),
+        }
+    }
 }

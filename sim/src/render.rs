@@ -14,7 +14,9 @@ use rayon::prelude::*;
 use scenes::{Floor, Mpcat40, RegionMesh};
 
 use crate::error::SimError;
-use crate::geometry::{Bounds2, clip_z, cross, face_category, face_corners, ground_z};
+use crate::geometry::{
+    Bounds2, clip_z, cross, dot, face_category, face_corners, ground_z, mesh_floor_z, norm, sub,
+};
 use crate::image::RgbImage;
 
 /// How views are framed and shaded.
@@ -65,14 +67,10 @@ impl ViewConfig {
                 return Err(SimError::config(field, v, "1 to 16384 pixels"));
             }
         }
-        for (field, v) in [
+        SimError::check_non_negative(&[
             ("ViewConfig::margin_m", self.margin_m),
             ("ViewConfig::map_margin_m", self.map_margin_m),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        ])?;
         if !self.cut_height_m.is_finite() {
             return Err(SimError::config(
                 "ViewConfig::cut_height_m",
@@ -88,7 +86,7 @@ impl ViewConfig {
             ));
         }
         let l = self.light_dir;
-        let n = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
+        let n = norm(l);
         if !(n.is_finite() && n > 0.0) {
             return Err(SimError::config(
                 "ViewConfig::light_dir",
@@ -184,14 +182,14 @@ impl TopDownScene {
         let regions: BTreeMap<usize, &scenes::Region> =
             floor.regions.iter().map(|r| (r.index, r)).collect();
         let l = config.light_dir;
-        let ln = (l[0] * l[0] + l[1] * l[1] + l[2] * l[2]).sqrt();
-        let light = [l[0] / ln, l[1] / ln, l[2] / ln];
+        let ln = norm(l);
+        let light = l.map(|v| v / ln);
 
         let mut tris = Vec::new();
         let mut chunks = Vec::new();
         let mut extent = Bounds2::empty();
         for (&index, mesh) in meshes {
-            let floor_z = crate::geometry::mesh_floor_z(floor, &regions, index, ground)?;
+            let floor_z = mesh_floor_z(floor, &regions, index, ground)?;
             let cut = floor_z + config.cut_height_m;
             let first = tris.len();
             for face in &mesh.faces {
@@ -201,11 +199,8 @@ impl TopDownScene {
                 let Some(t) = face_corners(mesh, face) else {
                     continue;
                 };
-                let n = cross(
-                    crate::geometry::sub(t[1], t[0]),
-                    crate::geometry::sub(t[2], t[0]),
-                );
-                let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+                let n = cross(sub(t[1], t[0]), sub(t[2], t[0]));
+                let len = norm(n);
                 // Seen from straight above, a face whose normal has no z part covers no pixel
                 // (|n.z| is twice its projected area).
                 if n[2].abs() < 1e-12 {
@@ -213,7 +208,7 @@ impl TopDownScene {
                 }
                 // Faces are lit from the side the camera sees.
                 let s = if n[2] < 0.0 { -1.0 / len } else { 1.0 / len };
-                let lambert = (n[0] * light[0] + n[1] * light[1] + n[2] * light[2]) * s;
+                let lambert = dot(n, light) * s;
                 let shade = (config.ambient + (1.0 - config.ambient) * lambert.max(0.0)) as f32;
                 let poly: Vec<([f64; 3], [f32; 3])> = (0..3)
                     .map(|k| {

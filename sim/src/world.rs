@@ -81,11 +81,7 @@ impl WorldConfig {
                 self.door_walkable_margin_m,
             ),
         ];
-        for (field, v) in finite_nonneg {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        SimError::check_non_negative(&finite_nonneg)?;
         if !(self.band_min_m.is_finite()
             && self.band_max_m.is_finite()
             && self.band_min_m < self.band_max_m)
@@ -221,6 +217,16 @@ impl SimWorld {
         config: &WorldConfig,
     ) -> Result<Self, SimError> {
         let geometry = StaticGeometry::from_floor(floor, meshes, config)?;
+        Self::from_floor_geometry(floor, geometry, config)
+    }
+
+    /// Builds the world of a floor from its static geometry, extracted with the same `config`
+    /// (so that one extraction serves the floor's occupancy grid and every world built on it).
+    pub fn from_floor_geometry(
+        floor: &Floor,
+        geometry: StaticGeometry,
+        config: &WorldConfig,
+    ) -> Result<Self, SimError> {
         let regions = floor
             .regions
             .iter()

@@ -12,7 +12,7 @@ mod scene;
 
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use run::{DriveContext, EpisodeConfig, SetRule, failed_outcome, grid_config, run_episode};
-pub use scene::{FloorScene, SimGrid};
+pub use scene::FloorScene;
 
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).
 #[derive(Debug, thiserror::Error)]

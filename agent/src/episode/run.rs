@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use sim::{GridConfig, OccupancyGrid, SimWorld, ViewConfig, WheelchairModel, WorldConfig};
+use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairModel, WorldConfig};
 
 use crate::conformal::{ConformalError, PredictionSet, Predictor};
 use crate::describe::{Describer, Setting, TemplateConfig, TemplateDescriber};
@@ -22,7 +22,7 @@ use crate::user::{SimulatedUser, UserConfig, stable_hash};
 
 use super::EpisodeError;
 use super::outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
-use super::scene::{FloorScene, SimGrid};
+use super::scene::FloorScene;
 
 /// How episodes run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -274,13 +274,13 @@ fn drive_episode(
     sink: &mut dyn EpisodeSink,
     out: &mut EpisodeOutcome,
 ) -> Result<(), EpisodeError> {
-    let grid = SimGrid(ctx.grid);
+    let grid = ctx.grid;
     let floor_err = |m: String| EpisodeError::Floor {
         floor: scene.id.to_string(),
         message: m,
     };
     let (_, start) = scene
-        .start_pose(ctx.grid, target)
+        .start_pose(grid, target)
         .ok_or_else(|| floor_err("no free cell to start from".into()))?;
     let footprint_of = |region: usize| {
         scene
@@ -295,21 +295,20 @@ fn drive_episode(
     };
     // The reference for SPL is the intended room, whichever room the agent chose.
     let intended = footprint_of(target)?;
-    out.shortest_path_m = RoomGoal::new(&grid, intended, drive_cfg.room_margin_m)
+    out.shortest_path_m = RoomGoal::new(grid, intended, drive_cfg.room_margin_m)
         .ok()
-        .and_then(|goal| shortest_path_m(&grid, [start.x_m, start.y_m], &goal).ok())
+        .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok())
         .unwrap_or(0.0);
     let Some(chosen) = chosen_region else {
         out.failure_reason = FailureReason::WrongRoom;
         return Ok(());
     };
-    let mut world = SimWorld::from_floor(&scene.floor, &scene.meshes, ctx.world)
-        .map_err(|e| floor_err(format!("building the physics world: {e}")))?;
+    let mut world = scene.world(ctx.world)?;
     world
         .spawn_model(ctx.chair, start)
         .map_err(|e| floor_err(format!("placing the wheelchair: {e}")))?;
     let footprint = footprint_of(chosen)?;
-    let drive = drive_to_room(&mut world, &grid, &footprint, &drive_cfg)
+    let drive = drive_to_room(&mut world, grid, &footprint, &drive_cfg)
         .map_err(|e| EpisodeError::Drive(e.to_string()))?;
     out.navigation_success = drive.reached;
     out.task_success = drive.reached && chosen == target;
@@ -383,14 +382,7 @@ fn record_decision(
         .views
         .rooms
         .iter()
-        .map(|v| {
-            let img = sim::RgbImage {
-                width: v.image.width,
-                height: v.image.height,
-                pixels: v.image.pixels.clone(),
-            };
-            img.to_png().map(|png| (v.region, png))
-        })
+        .map(|v| v.image.to_png().map(|png| (v.region, png)))
         .collect::<Result<_, _>>()
         .map_err(|e| EpisodeError::Floor {
             floor: scene.id.to_string(),

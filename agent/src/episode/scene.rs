@@ -1,10 +1,14 @@
 //! A floor loaded for episodes: its rooms, their facts and rendered views, its meshes, and
 //! (for driving) its occupancy grid and a deterministic start.
 
+use std::borrow::Cow;
 use std::collections::BTreeMap;
+use std::sync::OnceLock;
 
 use scenes::{Dataset, Floor, FloorId, RegionLabel, RegionMesh};
-use sim::{GridConfig, OccupancyGrid, Pose2, ViewConfig, WorldConfig};
+use sim::{
+    GridConfig, OccupancyGrid, Pose2, SimError, SimWorld, StaticGeometry, ViewConfig, WorldConfig,
+};
 
 use crate::describe::{Annotations, RoomFacts, floor_facts};
 use crate::nav::GridMap;
@@ -25,6 +29,9 @@ pub struct FloorScene {
     pub meshes: BTreeMap<usize, RegionMesh>,
     /// The rooms' top-down views, in floor order (the scorer's candidates).
     pub views: FloorViews,
+    /// The band geometry extracted with the first world configuration asked for, shared by the
+    /// occupancy grid and every episode's physics world.
+    geometry: OnceLock<(WorldConfig, StaticGeometry)>,
 }
 
 impl FloorScene {
@@ -65,10 +72,10 @@ impl FloorScene {
         }
         let rendered = sim::render_region_views(&floor, &meshes, view)
             .map_err(|e| err("rendering room views", &e))?;
-        let mut by_region: BTreeMap<usize, sim::RgbImage> = rendered.into_iter().collect();
+        let mut by_region: BTreeMap<usize, RgbImage> = rendered.into_iter().collect();
         let mut rooms = Vec::with_capacity(floor.regions.len());
         for r in &floor.regions {
-            let img = by_region.remove(&r.index).ok_or_else(|| {
+            let image = by_region.remove(&r.index).ok_or_else(|| {
                 err(
                     "rendering room views",
                     &format!("no view of region {}", r.index),
@@ -76,11 +83,7 @@ impl FloorScene {
             })?;
             rooms.push(RoomView {
                 region: r.index,
-                image: RgbImage {
-                    width: img.width,
-                    height: img.height,
-                    pixels: img.pixels,
-                },
+                image,
             });
         }
         Ok(FloorScene {
@@ -92,6 +95,7 @@ impl FloorScene {
             floor,
             facts,
             meshes,
+            geometry: OnceLock::new(),
         })
     }
 
@@ -115,12 +119,40 @@ impl FloorScene {
         world: &WorldConfig,
         grid: &GridConfig,
     ) -> Result<OccupancyGrid, EpisodeError> {
-        OccupancyGrid::from_floor(&self.floor, &self.meshes, world, grid).map_err(|e| {
-            EpisodeError::Floor {
+        self.geometry(world)
+            .and_then(|g| OccupancyGrid::from_geometry(&g, grid))
+            .map_err(|e| EpisodeError::Floor {
                 floor: self.id.to_string(),
                 message: format!("building the occupancy grid: {e}"),
-            }
-        })
+            })
+    }
+
+    /// A physics world of the floor (without the chair), from the same geometry as the grid.
+    ///
+    /// # Errors
+    ///
+    /// [`EpisodeError::Floor`] when the world cannot be built.
+    pub fn world(&self, world: &WorldConfig) -> Result<SimWorld, EpisodeError> {
+        self.geometry(world)
+            .and_then(|g| SimWorld::from_floor_geometry(&self.floor, g.into_owned(), world))
+            .map_err(|e| EpisodeError::Floor {
+                floor: self.id.to_string(),
+                message: format!("building the physics world: {e}"),
+            })
+    }
+
+    /// The floor's band geometry for `world`: extracted on the first call and kept; a call with
+    /// another configuration extracts its own.
+    fn geometry(&self, world: &WorldConfig) -> Result<Cow<'_, StaticGeometry>, SimError> {
+        if self.geometry.get().is_none() {
+            let g = StaticGeometry::from_floor(&self.floor, &self.meshes, world)?;
+            // Another thread may have stored its own first; either serves.
+            let _ = self.geometry.set((world.clone(), g));
+        }
+        match self.geometry.get() {
+            Some((config, g)) if config == world => Ok(Cow::Borrowed(g)),
+            _ => StaticGeometry::from_floor(&self.floor, &self.meshes, world).map(Cow::Owned),
+        }
     }
 
     /// The chair's start: in the entryway or hallway whose centre lies nearest the level's
@@ -128,7 +160,6 @@ impl FloorScene {
     /// free cell nearest that room's centre that lies inside it; facing +x. Deterministic:
     /// ties go to the lower region index.
     pub fn start_pose(&self, grid: &OccupancyGrid, target_region: usize) -> Option<(usize, Pose2)> {
-        let g = SimGrid(grid);
         let centre = {
             let b = &self.floor.level.bbox;
             let c = b.center();
@@ -165,7 +196,7 @@ impl FloorScene {
                 continue;
             };
             let c = region.centroid_xy();
-            if let Some(p) = nearest_free_inside(&g, c, |p| region.contains_xy(p)) {
+            if let Some(p) = nearest_free_inside(grid, c, |p| region.contains_xy(p)) {
                 return Some((index, Pose2::new(p[0], p[1], 0.0)));
             }
         }
@@ -175,7 +206,7 @@ impl FloorScene {
 
 /// The nearest free cell centre to `c` that satisfies `inside`, searched ring by ring.
 fn nearest_free_inside(
-    g: &SimGrid<'_>,
+    g: &impl GridMap,
     c: [f64; 2],
     inside: impl Fn([f64; 2]) -> bool,
 ) -> Option<[f64; 2]> {
@@ -212,34 +243,4 @@ fn nearest_free_inside(
         }
     }
     None
-}
-
-/// The simulation's occupancy grid as the planner's [`GridMap`].
-#[derive(Debug, Clone, Copy)]
-pub struct SimGrid<'a>(pub &'a OccupancyGrid);
-
-impl GridMap for SimGrid<'_> {
-    fn width(&self) -> usize {
-        self.0.width()
-    }
-
-    fn height(&self) -> usize {
-        self.0.height()
-    }
-
-    fn cell_size_m(&self) -> f64 {
-        self.0.cell_size_m()
-    }
-
-    fn is_free(&self, ix: usize, iy: usize) -> bool {
-        self.0.is_free(ix, iy)
-    }
-
-    fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {
-        self.0.cell_to_world(ix, iy)
-    }
-
-    fn world_to_cell(&self, x_m: f64, y_m: f64) -> Option<(usize, usize)> {
-        self.0.world_to_cell(x_m, y_m)
-    }
 }

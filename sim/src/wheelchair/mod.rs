@@ -121,11 +121,7 @@ impl DriveLimits {
                 self.max_angular_accel_radps2,
             ),
         ];
-        for (field, v) in fields {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        SimError::check_non_negative(&fields)?;
         Ok(())
     }
 }
@@ -201,11 +197,7 @@ impl WheelchairConfig {
                 self.spawn_clearance_m,
             ),
         ];
-        for (field, v) in fields {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(SimError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        SimError::check_non_negative(&fields)?;
         Ok(())
     }
 }
