@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use agent::describe::{
     Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
 };
+use agent::experiment::records::write_atomic;
 use agent::scorer::{FloorViews, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
 use agent::split::{SplitConfig, SplitPart, split_floors};
 use anyhow::{Context, Result, bail};
@@ -98,15 +99,6 @@ pub fn default_model() -> PathBuf {
         return here;
     }
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip/model.toml")
-}
-
-/// Writes `bytes` to `path` through a temporary file renamed when complete.
-fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path)
-        .with_context(|| format!("renaming {} to {}", tmp.display(), path.display()))?;
-    Ok(())
 }
 
 /// A floor with what describing and scoring it needs.

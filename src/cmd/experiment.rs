@@ -224,14 +224,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         return Ok(());
     }
     let merged = shard::merge(std::slice::from_ref(&out), &out)?;
-    print!("{}", merged.summary);
-    for w in &merged.warnings {
-        eprintln!("warning: {w}");
-    }
-    println!("\nwrote:");
-    for p in &merged.written {
-        println!("  {}", p.display());
-    }
+    super::merge::print_report(&merged);
     println!("  {}", out.join(files::FLOORS).display());
     eprintln!("total {:.1} s", started.elapsed().as_secs_f64());
     Ok(())

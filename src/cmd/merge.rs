@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use agent::experiment::shard;
+use agent::experiment::shard::{self, MergeReport};
 use anyhow::Result;
 use clap::Args;
 
@@ -20,6 +20,12 @@ pub struct MergeArgs {
 /// Runs `swpc merge`.
 pub fn run(args: MergeArgs) -> Result<()> {
     let merged = shard::merge(&args.dirs, &args.out)?;
+    print_report(&merged);
+    Ok(())
+}
+
+/// Prints a merge's summary table and the files it wrote on stdout, its warnings on stderr.
+pub fn print_report(merged: &MergeReport) {
     print!("{}", merged.summary);
     for w in &merged.warnings {
         eprintln!("warning: {w}");
@@ -28,5 +34,4 @@ pub fn run(args: MergeArgs) -> Result<()> {
     for p in &merged.written {
         println!("  {}", p.display());
     }
-    Ok(())
 }

@@ -56,6 +56,33 @@ fn run_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).expect("stdout is one JSON object")
 }
 
+/// The arguments of `swpc conformal` on `calib` and `test` at `alpha` with `method`.
+fn conformal_args<'a>(
+    calib: &'a str,
+    test: &'a str,
+    alpha: &'a str,
+    method: &'a str,
+) -> Vec<&'a str> {
+    vec![
+        "conformal",
+        "--calib",
+        calib,
+        "--test",
+        test,
+        "--alpha",
+        alpha,
+        "--method",
+        method,
+    ]
+}
+
+/// The JSON output of `swpc conformal` on `calib` and `test` at `alpha` with `method`.
+fn conformal_json(calib: &str, test: &str, alpha: &str, method: &str) -> Value {
+    let mut args = conformal_args(calib, test, alpha, method);
+    args.push("--json");
+    run_json(&args)
+}
+
 fn sets(v: &Value) -> Vec<Vec<u64>> {
     v["sets"]
         .as_array()
@@ -84,18 +111,7 @@ fn lac_uses_the_exact_order_statistic() {
     let (calib, test) = paths(dir.path());
     // n = 9, alpha = 0.1: k = ceil(10 * 0.9) = 9 exactly, q_hat the largest score (0.9). A rank
     // rounded up by floating error would give k = 10 > n and full sets.
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "0.1",
-        "--method",
-        "lac",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "0.1", "lac");
     assert_eq!(v["method"], "lac");
     assert_eq!(v["alpha"], 0.1);
     assert_eq!(v["n"], 9);
@@ -108,18 +124,7 @@ fn lac_uses_the_exact_order_statistic() {
     assert!((v["avg_set_size"].as_f64().unwrap() - 2.0).abs() < 1e-12);
     assert!((v["help_rate"].as_f64().unwrap() - 2.0 / 3.0).abs() < 1e-12);
     // At alpha = 0.5: k = 5, q_hat = 0.5.
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "0.5",
-        "--method",
-        "lac",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "0.5", "lac");
     assert_eq!(v["k"], 5);
     assert_eq!(sets(&v), vec![vec![1], vec![], vec![0]]);
     assert_eq!(v["empty_rate"].as_f64().unwrap(), 1.0 / 3.0);
@@ -129,64 +134,20 @@ fn lac_uses_the_exact_order_statistic() {
 fn the_ends_of_alpha() {
     let dir = tempfile::tempdir().unwrap();
     let (calib, test) = paths(dir.path());
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "0",
-        "--method",
-        "lac",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "0", "lac");
     assert_eq!(v["k"], 10);
     assert_eq!(v["qhat"], 1.0);
     assert_eq!(v["coverage"], 1.0);
     assert_eq!(sets(&v)[2].len(), 4);
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "1",
-        "--method",
-        "lac",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "1", "lac");
     assert_eq!(v["k"], 0);
     assert_eq!(v["qhat"], -1.0);
     assert_eq!(v["help_rate"], 1.0);
     assert!(sets(&v).iter().all(Vec::is_empty));
     // The paper's formula names the top room even then.
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "1",
-        "--method",
-        "lac-plus1",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "1", "lac-plus1");
     assert_eq!(sets(&v), vec![vec![1], vec![0], vec![0]]);
-    let v = run_json(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "0",
-        "--method",
-        "aps",
-        "--json",
-    ]);
+    let v = conformal_json(&calib, &test, "0", "aps");
     assert_eq!(v["qhat"], f64::MAX);
 }
 
@@ -249,18 +210,12 @@ fn unlabelled_test_rows_have_no_coverage() {
             r#"{"probs": [0.2, 0.3, 0.1, 0.1, 0.3]}"#,
         ],
     );
-    let v = run_json(&[
-        "conformal",
-        "--calib",
+    let v = conformal_json(
         calib.to_str().unwrap(),
-        "--test",
         test.to_str().unwrap(),
-        "--alpha",
         "0.2",
-        "--method",
         "lac",
-        "--json",
-    ]);
+    );
     assert!(v["coverage"].is_null());
     assert_eq!(v["n_test"], 2);
 }
@@ -269,17 +224,7 @@ fn unlabelled_test_rows_have_no_coverage() {
 fn text_summary() {
     let dir = tempfile::tempdir().unwrap();
     let (calib, test) = paths(dir.path());
-    let out = swpc(&[
-        "conformal",
-        "--calib",
-        &calib,
-        "--test",
-        &test,
-        "--alpha",
-        "0.1",
-        "--method",
-        "lac",
-    ]);
+    let out = swpc(&conformal_args(&calib, &test, "0.1", "lac"));
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("k = 9 of n = 9"), "{text}");
@@ -374,17 +319,12 @@ fn mixed_labels_in_the_test_file_are_refused() {
             r#"{"probs": [0.5, 0.5]}"#,
         ],
     );
-    let out = swpc(&[
-        "conformal",
-        "--calib",
+    let out = swpc(&conformal_args(
         calib.to_str().unwrap(),
-        "--test",
         test.to_str().unwrap(),
-        "--alpha",
         "0.2",
-        "--method",
         "lac",
-    ]);
+    ));
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("mixed.jsonl:2"), "{err}");

@@ -1,6 +1,7 @@
 //! `swpc score` and `swpc dataset export` on generated scenes.
 
 use std::path::{Path, PathBuf};
+use std::process::Output;
 
 use crate::util::swpc;
 
@@ -32,21 +33,36 @@ fn first_scan(dir: &Path) -> PathBuf {
     scans.into_iter().next().expect("a generated scan")
 }
 
-#[test]
-fn score_prints_probabilities_over_every_room_sorted() {
-    let dir = tempfile::tempdir().expect("tempdir");
-    generate(dir.path(), "1", "5");
-    let scan = first_scan(dir.path());
-    let out = swpc(&[
+/// One generated house with `seed` in `dir`, and its scan folder.
+fn generated_scan(dir: &Path, seed: &str) -> PathBuf {
+    generate(dir, "1", seed);
+    first_scan(dir)
+}
+
+/// `swpc score` of `text` on level 0 of `scene`, with `extra` arguments.
+fn score(scene: &Path, text: &str, extra: &[&str]) -> Output {
+    let mut args = vec![
         "score",
         "--scene",
-        scan.to_str().expect("utf-8"),
+        scene.to_str().expect("utf-8"),
         "--level",
         "0",
         "--text",
+        text,
+    ];
+    args.extend(extra);
+    swpc(&args)
+}
+
+#[test]
+fn score_prints_probabilities_over_every_room_sorted() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scan = generated_scan(dir.path(), "5");
+    let out = score(
+        &scan,
         "Could you take me to the bedroom with the bed?",
-        "--json",
-    ]);
+        &["--json"],
+    );
     assert!(
         out.status.success(),
         "score: {}",
@@ -79,31 +95,15 @@ fn score_prints_probabilities_over_every_room_sorted() {
 #[test]
 fn score_reports_bad_input_clearly() {
     let dir = tempfile::tempdir().expect("tempdir");
-    let out = swpc(&[
-        "score",
-        "--scene",
-        dir.path().to_str().expect("utf-8"),
-        "--level",
-        "0",
-        "--text",
-        "x",
-        "--json",
-    ]);
+    let out = score(dir.path(), "x", &["--json"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("error"));
-    generate(dir.path(), "1", "6");
-    let scan = first_scan(dir.path());
-    let out = swpc(&[
-        "score",
-        "--scene",
-        scan.to_str().expect("utf-8"),
-        "--level",
-        "0",
-        "--text",
+    let scan = generated_scan(dir.path(), "6");
+    let out = score(
+        &scan,
         "the kitchen",
-        "--model",
-        "/nonexistent/model.toml",
-    ]);
+        &["--model", "/nonexistent/model.toml"],
+    );
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("/nonexistent/model.toml"));
 }

@@ -336,18 +336,14 @@ fn room_parts(candidates: &[Candidate]) -> Vec<ContentPart> {
     parts
 }
 
-/// The Prompt Set conversation for `instruction` over the rooms `candidates`.
-pub fn prompt_set_messages(instruction: &str, candidates: &[Candidate]) -> Vec<ChatMessage> {
+/// The system prompt, then the person's `instruction`, the rooms `candidates` and `question`
+/// as the user's turn: the conversation both LLM baselines send.
+fn conversation(instruction: &str, candidates: &[Candidate], question: String) -> Vec<ChatMessage> {
     let mut parts = vec![ContentPart::Text(format!(
         "The person said: \"{instruction}\"\nThe rooms are:"
     ))];
     parts.extend(room_parts(candidates));
-    parts.push(ContentPart::Text(
-        "Which rooms could the person mean? List every room that could be the one they mean \
-         and no other. Answer with one line in exactly this form, with the letters of the \
-         rooms: Prediction set: [A, C]"
-            .into(),
-    ));
+    parts.push(ContentPart::Text(question));
     vec![
         ChatMessage {
             role: Role::System,
@@ -360,6 +356,18 @@ pub fn prompt_set_messages(instruction: &str, candidates: &[Candidate]) -> Vec<C
     ]
 }
 
+/// The Prompt Set conversation for `instruction` over the rooms `candidates`.
+pub fn prompt_set_messages(instruction: &str, candidates: &[Candidate]) -> Vec<ChatMessage> {
+    conversation(
+        instruction,
+        candidates,
+        "Which rooms could the person mean? List every room that could be the one they mean \
+         and no other. Answer with one line in exactly this form, with the letters of the \
+         rooms: Prediction set: [A, C]"
+            .into(),
+    )
+}
+
 /// The Binary Set conversation: is the model certain that `proposed` is the room meant?
 pub fn binary_set_messages(
     instruction: &str,
@@ -367,25 +375,15 @@ pub fn binary_set_messages(
     proposed: usize,
 ) -> Vec<ChatMessage> {
     let letter = room_letter(proposed);
-    let mut parts = vec![ContentPart::Text(format!(
-        "The person said: \"{instruction}\"\nThe rooms are:"
-    ))];
-    parts.extend(room_parts(candidates));
-    parts.push(ContentPart::Text(format!(
-        "The robot believes the person means room {letter}. Are you certain that room {letter} \
-         is the room the person means? Answer with one line in exactly one of these forms: \
-         Certain/Uncertain: Certain or Certain/Uncertain: Uncertain"
-    )));
-    vec![
-        ChatMessage {
-            role: Role::System,
-            parts: vec![ContentPart::Text(SYSTEM_PROMPT.into())],
-        },
-        ChatMessage {
-            role: Role::User,
-            parts,
-        },
-    ]
+    conversation(
+        instruction,
+        candidates,
+        format!(
+            "The robot believes the person means room {letter}. Are you certain that room \
+             {letter} is the room the person means? Answer with one line in exactly one of \
+             these forms: Certain/Uncertain: Certain or Certain/Uncertain: Uncertain"
+        ),
+    )
 }
 
 fn malformed(answer: &str, reason: impl Into<String>) -> LlmError {

@@ -13,6 +13,7 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
@@ -122,6 +123,56 @@ fn methods_of(curves: &[CurveRow]) -> Vec<String> {
     out
 }
 
+/// A chart's coordinates: x in [0, 1], y in [0, 1.02].
+type UnitChart<'a, 'b> =
+    ChartContext<'a, BitMapBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart over the unit square (y up to 1.02, so that 1 is not on the frame) with its caption,
+/// mesh and axis descriptions, as every chart figure has.
+fn unit_chart<'a, 'b>(
+    root: &'a DrawingArea<BitMapBackend<'b>, plotters::coord::Shift>,
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<UnitChart<'a, 'b>, ExperimentError> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, (FONT, 22))
+        .margin(16)
+        .x_label_area_size(48)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0f64..1f64, 0f64..1.02f64)
+        .map_err(fig_err)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style((FONT, 15))
+        .axis_desc_style((FONT, 17))
+        .draw()
+        .map_err(fig_err)?;
+    Ok(chart)
+}
+
+/// Draws the legend of `chart` at `position`.
+fn draw_legend<'a, 'b: 'a>(
+    chart: &mut UnitChart<'a, 'b>,
+    position: SeriesLabelPosition,
+) -> Result<(), ExperimentError> {
+    chart
+        .configure_series_labels()
+        .position(position)
+        .label_font((FONT, 15))
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .draw()
+        .map_err(fig_err)
+}
+
+/// The legend key of a line series: a short stroke of `colour`, `width` pixels wide.
+fn line_key(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
+}
+
 /// Draws one success-against-x chart.
 fn success_chart(
     path: &Path,
@@ -133,21 +184,7 @@ fn success_chart(
 ) -> Result<(), ExperimentError> {
     let methods = methods_of(curves);
     render_png(path, FIGURE_PX, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..1f64, 0f64..1.02f64)
-            .map_err(fig_err)?;
-        chart
-            .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc("Success rate")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .draw()
-            .map_err(fig_err)?;
+        let mut chart = unit_chart(root, title, x_desc, "Success rate")?;
         for m in &methods {
             let rows: Vec<&CurveRow> = curves
                 .iter()
@@ -173,9 +210,7 @@ fn success_chart(
                     .draw_series(LineSeries::new(pts, style))
                     .map_err(fig_err)?
                     .label(name)
-                    .legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                    });
+                    .legend(line_key(c, 3));
             } else if points_for.contains(&m.as_str()) {
                 let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
                 chart
@@ -185,15 +220,7 @@ fn success_chart(
                     .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::LowerRight)
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fig_err)?;
-        Ok(())
+        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
     })
 }
 
@@ -230,21 +257,12 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
         .filter(|m| swept(m) && m != SIMPLE_SET)
         .collect();
     render_png(path, FIGURE_PX, |root| {
-        let mut chart = ChartBuilder::on(root)
-            .caption("Coverage vs. 1 - alpha", (FONT, 22))
-            .margin(16)
-            .x_label_area_size(48)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0f64..1f64, 0f64..1.02f64)
-            .map_err(fig_err)?;
-        chart
-            .configure_mesh()
-            .x_desc("1 - alpha")
-            .y_desc("Empirical coverage")
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .draw()
-            .map_err(fig_err)?;
+        let mut chart = unit_chart(
+            root,
+            "Coverage vs. 1 - alpha",
+            "1 - alpha",
+            "Empirical coverage",
+        )?;
         let bound = 1.0 / (n as f64 + 1.0);
         let grey = RGBColor(150, 150, 150);
         chart
@@ -254,9 +272,7 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             ))
             .map_err(fig_err)?
             .label("1 - alpha (lower bound)")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2))
-            });
+            .legend(line_key(grey, 2));
         let light = RGBColor(200, 200, 200);
         chart
             .draw_series(LineSeries::new(
@@ -265,9 +281,7 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             ))
             .map_err(fig_err)?
             .label(format!("1 - alpha + 1/(n+1), n = {n}"))
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], light.stroke_width(2))
-            });
+            .legend(line_key(light, 2));
         for m in &methods {
             let mut pts: Vec<(f64, f64)> = curves
                 .iter()
@@ -280,19 +294,9 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
                 .draw_series(LineSeries::new(pts, c.stroke_width(3)))
                 .map_err(fig_err)?
                 .label(display_name(m))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(3))
-                });
+                .legend(line_key(c, 3));
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fig_err)?;
-        Ok(())
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
     })
 }
 

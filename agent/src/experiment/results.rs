@@ -525,22 +525,21 @@ pub fn evaluate(
                 MethodResult::ok(&row, n, finite(p.quantile.qhat)),
             );
         }
-        // Simple Set over the same grid.
-        for &a in &alphas {
+        // The metrics of a set baseline's sets on the rows.
+        let set_metrics = |set_of: &dyn Fn(&[f64]) -> Result<PredictionSet, ConformalError>| {
             let sets = rows
                 .probs
                 .iter()
-                .map(|p| simple_set(p, a))
+                .map(|p| set_of(p))
                 .collect::<Result<Vec<_>, _>>()?;
-            let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+            SetMetrics::from_sets(&sets, &rows.labels)
+        };
+        // Simple Set over the same grid.
+        for &a in &alphas {
+            let m = set_metrics(&|p| simple_set(p, a))?;
             curves.push(CurveRow::new(SIMPLE_SET, name, Some(a), &m));
         }
-        let sets = rows
-            .probs
-            .iter()
-            .map(|p| simple_set(p, alpha))
-            .collect::<Result<Vec<_>, _>>()?;
-        let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+        let m = set_metrics(&|p| simple_set(p, alpha))?;
         let row = CurveRow::new(SIMPLE_SET, name, Some(alpha), &m);
         per_method.insert(SIMPLE_SET.into(), MethodResult::ok(&row, n, None));
         // No Help and top-k: one operating point each.
@@ -553,12 +552,7 @@ pub fn evaluate(
         let row = CurveRow::new(NO_HELP, name, None, &m);
         per_method.insert(NO_HELP.into(), MethodResult::ok(&row, n, None));
         curves.push(row);
-        let sets = rows
-            .probs
-            .iter()
-            .map(|p| top_k(p, config.baselines.top_k))
-            .collect::<Result<Vec<_>, _>>()?;
-        let m = SetMetrics::from_sets(&sets, &rows.labels)?;
+        let m = set_metrics(&|p| top_k(p, config.baselines.top_k))?;
         let row = CurveRow::new(TOP_K, name, None, &m);
         per_method.insert(TOP_K.into(), MethodResult::ok(&row, n, None));
         curves.push(row);

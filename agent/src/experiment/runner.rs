@@ -452,10 +452,10 @@ pub fn run_shard(
     };
 
     let floors_path = out.join(files::FLOORS);
-    let done: BTreeSet<(SplitPart, FloorKey)> = read_jsonl::<FloorRecord>(&floors_path)?
-        .into_iter()
-        .map(|r| (r.part, r.floor))
-        .collect();
+    // The records of an earlier run (resume), then this call's, in memory: the file is read once.
+    let mut records: Vec<FloorRecord> = read_jsonl(&floors_path)?;
+    let done: BTreeSet<(SplitPart, FloorKey)> =
+        records.iter().map(|r| (r.part, r.floor.clone())).collect();
     let writer = Mutex::new(JsonlWriter::open_append(&floors_path)?);
     let view = view_config(config);
     let mut report = ShardReport::default();
@@ -467,7 +467,7 @@ pub fn run_shard(
         .filter(|f| !done.contains(&(SplitPart::Calibration, FloorKey::from(*f))))
         .collect();
     let bar = env.progress.bar("calibration floors", todo.len() as u64);
-    let results: Vec<Result<bool, ExperimentError>> = todo
+    let results: Vec<Result<FloorRecord, ExperimentError>> = todo
         .par_iter()
         .map(|id| {
             let rec = FloorScene::load(&dataset, id, &view)
@@ -476,18 +476,18 @@ pub fn run_shard(
                     score_floor(config, &scene, SplitPart::Calibration, env.scorer, None)
                 })
                 .unwrap_or_else(|e| failed_record(id, SplitPart::Calibration, e));
-            let failed = rec.error.is_some();
             lock(&writer)?.append(&rec)?;
             bar.inc();
-            Ok(failed)
+            Ok(rec)
         })
         .collect();
     bar.finish();
     for r in results {
-        report.floors_failed += usize::from(r?);
+        let rec = r?;
+        report.floors_failed += usize::from(rec.error.is_some());
         report.floors_scored.0 += 1;
+        records.push(rec);
     }
-    let records: Vec<FloorRecord> = read_jsonl(&floors_path)?;
     let calibration = calibrate(config, &records)?;
     let predictors = episode_predictors(config, &calibration)?;
 
@@ -515,43 +515,50 @@ pub fn run_shard(
         .take(config.episodes.record)
         .map(FloorKey::from)
         .collect();
+    let ep_config = episode_config(config);
     let chair = if config.episodes.enabled {
-        let ep = episode_config(config);
         Some(
-            WheelchairModel::from_file(&ep.urdf, &WheelchairConfig::default()).map_err(|e| {
-                ExperimentError::Config(format!("the wheelchair {}: {e}", ep.urdf.display()))
-            })?,
+            WheelchairModel::from_file(&ep_config.urdf, &WheelchairConfig::default()).map_err(
+                |e| {
+                    ExperimentError::Config(format!(
+                        "the wheelchair {}: {e}",
+                        ep_config.urdf.display()
+                    ))
+                },
+            )?,
         )
     } else {
         None
+    };
+    // The episodes of a floor's record still to run: none without a chair or for a failed floor.
+    let pending = |rec: &FloorRecord| -> Vec<EpisodeKey> {
+        if chair.is_none() || rec.error.is_some() {
+            return Vec::new();
+        }
+        episode_keys(config, rec)
+            .into_iter()
+            .filter(|k| !episodes_done.contains(k))
+            .collect()
     };
     let world_config = WorldConfig::default();
     let bar = env
         .progress
         .bar("test floors and episodes", owned.len() as u64);
-    let results: Vec<Result<(bool, bool, usize, usize), ExperimentError>> = owned
+    let results: Vec<Result<(bool, bool, usize), ExperimentError>> = owned
         .par_iter()
         .map(|(_, id)| {
             let key = FloorKey::from(*id);
-            let had = test_done.get(&key);
-            let keys: Vec<EpisodeKey> = match (had, chair.as_ref()) {
-                (Some(rec), Some(_)) if rec.error.is_none() => episode_keys(config, rec)
-                    .into_iter()
-                    .filter(|k| !episodes_done.contains(k))
-                    .collect(),
-                _ => Vec::new(),
-            };
-            if had.is_some() && keys.is_empty() {
-                bar.inc();
-                return Ok((false, false, 0, 0));
-            }
-            let scene = FloorScene::load(&dataset, id, &view);
-            let mut scored = false;
-            let mut failed = false;
-            let record = match had {
-                Some(rec) => rec.clone(),
+            let (keys, scene, scored, failed) = match test_done.get(&key) {
+                Some(rec) => {
+                    let keys = pending(rec);
+                    if keys.is_empty() {
+                        bar.inc();
+                        return Ok((false, false, 0));
+                    }
+                    (keys, FloorScene::load(&dataset, id, &view), false, false)
+                }
                 None => {
-                    scored = true;
+                    let scene = FloorScene::load(&dataset, id, &view);
                     let rec = scene
                         .as_ref()
                         .map_err(|e| e.to_string())
@@ -559,19 +566,13 @@ pub fn run_shard(
                             score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref())
                         })
                         .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
-                    failed = rec.error.is_some();
                     lock(&writer)?.append(&rec)?;
-                    rec
+                    (pending(&rec), scene, true, rec.error.is_some())
                 }
             };
             let mut ran = 0;
-            if let (Ok(scene), Some(chair), None) = (&scene, chair.as_ref(), &record.error) {
-                let keys: Vec<EpisodeKey> = episode_keys(config, &record)
-                    .into_iter()
-                    .filter(|k| !episodes_done.contains(k))
-                    .collect();
+            if let (Ok(scene), Some(chair), false) = (&scene, chair.as_ref(), keys.is_empty()) {
                 let grid = scene.grid(&world_config, &grid_config());
-                let ep_config = episode_config(config);
                 for (i, k) in keys.iter().enumerate() {
                     let Some((_, predictor)) = predictors.iter().find(|(s, _)| *s == k.setting)
                     else {
@@ -619,16 +620,15 @@ pub fn run_shard(
                 }
             }
             bar.inc();
-            Ok((scored, failed, ran, 0))
+            Ok((scored, failed, ran))
         })
         .collect();
     bar.finish();
     for r in results {
-        let (scored, failed, ran, skipped) = r?;
+        let (scored, failed, ran) = r?;
         report.floors_scored.1 += usize::from(scored);
         report.floors_failed += usize::from(failed);
         report.episodes_run += ran;
-        report.episodes_skipped += skipped;
     }
     report.episodes_skipped = episodes_done.len();
     Ok(report)

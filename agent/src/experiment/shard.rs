@@ -203,16 +203,15 @@ fn check_shards(manifests: &[(PathBuf, RunManifest)]) -> Result<(), ExperimentEr
 pub fn load_records(
     dirs: &[PathBuf],
 ) -> Result<(RunManifest, Vec<FloorRecord>, Vec<EpisodeOutcome>), ExperimentError> {
-    let manifests = dirs
+    let mut manifests = dirs
         .iter()
         .map(|d| read_manifest(d).map(|m| (d.clone(), m)))
         .collect::<Result<Vec<_>, _>>()?;
     check_shards(&manifests)?;
     let mut floors: Vec<FloorRecord> = Vec::new();
     let mut episodes: Vec<EpisodeOutcome> = Vec::new();
-    let mut manifests_sorted = manifests.clone();
-    manifests_sorted.sort_by_key(|(_, m)| m.shard.index);
-    for (i, (dir, _)) in manifests_sorted.iter().enumerate() {
+    manifests.sort_by_key(|(_, m)| m.shard.index);
+    for (i, (dir, _)) in manifests.iter().enumerate() {
         let recs: Vec<FloorRecord> = read_jsonl(&dir.join(files::FLOORS))?;
         floors.extend(
             recs.into_iter()
@@ -224,7 +223,7 @@ pub fn load_records(
     floors.dedup_by(|a, b| a.part == b.part && a.floor == b.floor);
     episodes.sort_by_key(|e| e.key());
     episodes.dedup_by_key(|e| e.key());
-    let first = manifests_sorted
+    let first = manifests
         .into_iter()
         .next()
         .map(|(_, m)| m)
