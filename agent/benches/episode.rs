@@ -11,9 +11,9 @@ use agent::conformal::{Calibration, Method};
 use agent::describe::Setting;
 use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
 use agent::instruct::RuleParser;
-use agent::record::NullSink;
 use agent::scorer::{OnnxScorer, ScorerConfig};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use episode_events::NullSink;
 use scenes::Dataset;
 use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 

@@ -19,8 +19,9 @@ use serde::{Deserialize, Serialize};
 use crate::baselines::llm::parse_room_letter;
 use crate::conformal::{ConformalError, Decision, PredictionSet};
 use crate::instruct::InstructionParser;
-use crate::record::Speaker;
-use crate::user::{Answer, CandidateRoom, Question, SimulatedUser};
+use crate::scorer::ScorerError;
+use crate::user::{Answer, CandidateRoom, Question, User};
+use episode_events::Speaker;
 
 /// How the agent runs the dialogue.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -130,22 +131,23 @@ impl DialogueOutcome {
 #[derive(Debug, thiserror::Error)]
 pub enum DialogueError {
     /// The scorer failed.
-    #[error("scoring {description:?}: {message}")]
+    #[error("scoring {description:?}")]
     Score {
         /// The description being scored.
         description: String,
         /// The scorer's error.
-        message: String,
+        #[source]
+        source: ScorerError,
     },
     /// The prediction set could not be formed.
-    #[error("forming the prediction set: {0}")]
+    #[error("forming the prediction set")]
     Set(#[from] ConformalError),
 }
 
 /// What the agent needs from the rest of the system to run a dialogue.
 pub trait DialogueModel {
     /// The probabilities over the floor's rooms for a description.
-    fn score(&mut self, description: &str) -> Result<Vec<f64>, String>;
+    fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError>;
     /// The prediction set of a row of probabilities.
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
     /// The short description the agent shows for a room (position on the floor).
@@ -193,7 +195,7 @@ fn top_remaining(probs: &[f64], excluded: &[usize]) -> Option<usize> {
 /// [`DialogueError`] when scoring or the set fails; a request without a room phrase is not an
 /// error (the agent asks an open question).
 pub fn run_dialogue(
-    user: &mut SimulatedUser<'_>,
+    user: &mut dyn User,
     parser: &dyn InstructionParser,
     model: &mut dyn DialogueModel,
     config: &DialogueConfig,
@@ -301,9 +303,9 @@ fn score_round(
     };
     let probs = model
         .score(&description)
-        .map_err(|message| DialogueError::Score {
+        .map_err(|source| DialogueError::Score {
             description: description.clone(),
-            message,
+            source,
         })?;
     let set = model.predict(&probs)?;
     let set = set
@@ -326,7 +328,7 @@ mod tests {
     use crate::describe::fixtures::room;
     use crate::describe::{RoomFacts, Setting};
     use crate::instruct::RuleParser;
-    use crate::user::UserConfig;
+    use crate::user::{SimulatedUser, UserConfig};
     use scenes::{FloorId, RegionLabel};
 
     /// A scorer for the seam: a word-overlap softmax between the description and each room's
@@ -337,7 +339,7 @@ mod tests {
     }
 
     impl DialogueModel for OverlapModel {
-        fn score(&mut self, description: &str) -> Result<Vec<f64>, String> {
+        fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
             let words: Vec<&str> = description.split_whitespace().collect();
             let logits: Vec<f64> = self
                 .facts

@@ -144,7 +144,17 @@ impl Answer {
     }
 }
 
-/// The person in the chair, with one intended room.
+/// The person the agent talks to: they give the instruction and answer the agent's questions.
+/// The dialogue sees a person only through this trait, so it cannot learn which room they mean
+/// other than by asking.
+pub trait User {
+    /// The first instruction ("Could you take me to the bedroom with the green armchair?").
+    fn instruction(&mut self) -> String;
+    /// The answer to a question of the agent.
+    fn answer(&mut self, question: &Question) -> Answer;
+}
+
+/// The simulated person in the chair, with one intended room that only it knows.
 #[derive(Debug, Clone)]
 pub struct SimulatedUser<'a> {
     facts: &'a [RoomFacts],
@@ -210,19 +220,9 @@ impl<'a> SimulatedUser<'a> {
         SimulatedUser::new(facts, intended, setting, config, rng)
     }
 
-    /// The intended room (position on the floor).
-    pub fn intended(&self) -> usize {
-        self.intended
-    }
-
     /// The setting the user started at.
     pub fn setting(&self) -> Setting {
         self.setting
-    }
-
-    /// The first instruction ("Could you take me to the bedroom with the green armchair?").
-    pub fn instruction(&mut self) -> String {
-        self.request(self.level)
     }
 
     fn request(&mut self, level: Setting) -> String {
@@ -258,9 +258,15 @@ impl<'a> SimulatedUser<'a> {
             request,
         }
     }
+}
+
+impl User for SimulatedUser<'_> {
+    fn instruction(&mut self) -> String {
+        self.request(self.level)
+    }
 
     /// Answers a question truthfully, except with probability `error_rate`.
-    pub fn answer(&mut self, question: &Question) -> Answer {
+    fn answer(&mut self, question: &Question) -> Answer {
         let wrong = self.error_rate > 0.0 && self.rng.random_bool(self.error_rate);
         match question {
             Question::Open => self.more_detail(OPEN_OPENERS),

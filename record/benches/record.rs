@@ -23,7 +23,7 @@ fn bench(c: &mut Criterion) {
         b.iter(|| {
             let mut sink = Box::new(McapSink::create(&path, McapConfig::default()).expect("opens"));
             ep.play(sink.as_mut(), None).expect("records");
-            agent::record::EpisodeSink::finish(sink).expect("finishes");
+            episode_events::EpisodeSink::finish(sink).expect("finishes");
         });
     });
     group.bench_function("rerun", |b| {
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
             let mut sink =
                 Box::new(RerunSink::create(&path, RerunConfig::default()).expect("opens"));
             ep.play(sink.as_mut(), None).expect("records");
-            agent::record::EpisodeSink::finish(sink).expect("finishes");
+            episode_events::EpisodeSink::finish(sink).expect("finishes");
         });
     });
     group.bench_function("null", |b| {

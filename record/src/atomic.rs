@@ -5,7 +5,7 @@ use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use agent::record::SinkError;
+use episode_events::SinkError;
 
 /// Tells apart the temporary files of several sinks of one process writing into one folder.
 static NEXT_ID: AtomicU64 = AtomicU64::new(0);

@@ -1,4 +1,4 @@
-//! Episode recorders: the two [`agent::record::EpisodeSink`]s that write an episode for replay,
+//! Episode recorders: the two [`episode_events::EpisodeSink`]s that write an episode for replay,
 //! and a reader that summarises a recorded episode.
 //!
 //! - [`RerunSink`] writes a Rerun recording (`.rrd`, opened with `rerun FILE.rrd`): the floor,
@@ -24,7 +24,7 @@ pub mod sample;
 
 use std::path::Path;
 
-pub use agent::record::{EpisodeEvent, EpisodeSink, MultiSink, NullSink, SinkError};
+pub use episode_events::{EpisodeEvent, EpisodeSink, MultiSink, NullSink, SinkError};
 pub use mcap_sink::{McapConfig, McapSink};
 pub use replay::{EpisodeSummary, ReplayError, read_episode};
 pub use rerun_sink::{RerunConfig, RerunSink};

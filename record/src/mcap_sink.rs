@@ -28,11 +28,10 @@ use std::fs::File;
 use std::io::BufWriter;
 use std::path::Path;
 
-use agent::record::{
+use episode_events::{
     ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, EventChecker,
-    FloorMap, Outcome, Pose, RegionScore, RoomView, SinkError,
+    FloorMap, FloorPlan, Outcome, Pose, RegionScore, RoomView, SinkError,
 };
-use scenes::Floor;
 use serde_json::{Value, json};
 
 use crate::atomic::TempFile;
@@ -344,29 +343,29 @@ impl McapSink {
 
     fn floor(
         &mut self,
-        floor: &Floor,
+        floor: &FloorPlan,
         map: Option<&FloorMap<'_>>,
         t_ns: u64,
     ) -> Result<(), SinkError> {
         self.labels = floor
-            .regions
+            .rooms
             .iter()
-            .map(|r| (r.index, r.label.name().to_owned()))
+            .map(|r| (r.region, r.label.clone()))
             .collect();
         let floor_z = floor
-            .regions
+            .rooms
             .iter()
-            .map(|r| r.floor_z)
+            .map(|r| r.floor_z_m)
             .fold(f64::INFINITY, f64::min);
         self.floor_z = if floor_z.is_finite() {
             floor_z
         } else {
-            floor.level.bbox.min[2]
+            floor.level_min_z_m
         };
         let mut metadata = BTreeMap::new();
         metadata.insert("format".to_owned(), FORMAT_VERSION.to_owned());
         metadata.insert("scan_id".to_owned(), floor.scan_id.clone());
-        metadata.insert("level".to_owned(), floor.level.index.to_string());
+        metadata.insert("level".to_owned(), floor.level.to_string());
         let md = mcap::records::Metadata {
             name: "swpc.episode".into(),
             metadata,
@@ -376,29 +375,29 @@ impl McapSink {
 
         let ts = fg::timestamp(t_ns);
         let mut entities = Vec::new();
-        for r in &floor.regions {
-            if r.footprint.len() < 2 {
+        for r in &floor.rooms {
+            if r.footprint_m.len() < 2 {
                 continue;
             }
-            let z = r.floor_z + 0.02;
-            let n = r.footprint.len() as f64;
+            let z = r.floor_z_m + 0.02;
+            let n = r.footprint_m.len() as f64;
             let (cx, cy) = r
-                .footprint
+                .footprint_m
                 .iter()
                 .fold((0.0, 0.0), |(x, y), p| (x + p[0] / n, y + p[1] / n));
-            let colour = rgba(crate::label_colour(r.label.code()), 1.0);
+            let colour = rgba(crate::label_colour(&r.code), 1.0);
             entities.push(fg::SceneEntity {
                 timestamp: Some(ts),
                 frame_id: "world".into(),
-                id: format!("room-{}", r.index),
+                id: format!("room-{}", r.region),
                 metadata: vec![
                     fg::KeyValuePair {
                         key: "region".into(),
-                        value: r.index.to_string(),
+                        value: r.region.to_string(),
                     },
                     fg::KeyValuePair {
                         key: "label".into(),
-                        value: r.label.name().into(),
+                        value: r.label.as_str().into(),
                     },
                 ],
                 lines: vec![fg::LinePrimitive {
@@ -406,7 +405,7 @@ impl McapSink {
                     pose: Some(identity_pose([0.0; 3])),
                     thickness: self.config.line_thickness_m,
                     points: r
-                        .footprint
+                        .footprint_m
                         .iter()
                         .map(|p| fg::Point3 {
                             x: p[0],
@@ -422,7 +421,7 @@ impl McapSink {
                     billboard: true,
                     font_size: 0.35,
                     color: Some(colour),
-                    text: format!("{} ({})", r.label.name(), r.index),
+                    text: format!("{} ({})", r.label.as_str(), r.region),
                     ..Default::default()
                 }],
                 ..Default::default()
@@ -463,15 +462,15 @@ impl McapSink {
             )?;
         }
         let regions: Vec<Value> = floor
-            .regions
+            .rooms
             .iter()
             .map(|r| {
                 json!({
-                    "index": r.index,
-                    "label": r.label.name(),
-                    "code": r.label.code(),
-                    "floor_z_m": r.floor_z,
-                    "footprint_m": r.footprint,
+                    "index": r.region,
+                    "label": r.label.as_str(),
+                    "code": &r.code,
+                    "floor_z_m": r.floor_z_m,
+                    "footprint_m": r.footprint_m,
                 })
             })
             .collect();
@@ -481,7 +480,7 @@ impl McapSink {
             t_ns,
             &json!({
                 "scan_id": floor.scan_id,
-                "level": floor.level.index,
+                "level": floor.level,
                 "floor_z_m": self.floor_z,
                 "regions": regions,
                 "map": map_json,
@@ -724,7 +723,7 @@ impl EpisodeSink for McapSink {
         let t_s = ev.time_s().unwrap_or_else(|| self.checker.now_s());
         let t_ns = crate::seconds_to_ns(t_s);
         match ev {
-            EpisodeEvent::Floor { floor, map } => self.floor(floor, map.as_ref(), t_ns),
+            EpisodeEvent::Floor { plan, map } => self.floor(plan, map.as_ref(), t_ns),
             EpisodeEvent::Chair(shape) => self.chair(shape, t_ns),
             EpisodeEvent::Instruction { text, .. } => self.json(
                 topics::INSTRUCTION,

@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use agent::record::{Outcome, RegionScore, Speaker};
+use episode_events::{Outcome, RegionScore, Speaker};
 use prost::Message as _;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;

@@ -27,16 +27,15 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::Path;
 
-use agent::record::{
+use episode_events::{
     ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, EventChecker,
-    FloorMap, Outcome, Pose, RegionScore, RoomView, SinkError,
+    FloorMap, FloorPlan, Outcome, Pose, RegionScore, RoomView, SinkError,
 };
 use rerun::blueprint::{
     BarChartView, Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView,
     Spatial3DView, TextDocumentView, TextLogView, TimePanel, Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
-use scenes::Floor;
 
 const SINK: &str = "rerun";
 
@@ -160,34 +159,34 @@ impl RerunSink {
         (self.floor_z + self.config.line_lift_m) as f32
     }
 
-    fn floor(&mut self, floor: &Floor, map: Option<&FloorMap<'_>>) -> Result<(), SinkError> {
+    fn floor(&mut self, floor: &FloorPlan, map: Option<&FloorMap<'_>>) -> Result<(), SinkError> {
         self.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
         self.labels = floor
-            .regions
+            .rooms
             .iter()
-            .map(|r| (r.index, r.label.name().to_owned()))
+            .map(|r| (r.region, r.label.clone()))
             .collect();
         self.floor_z = floor
-            .regions
+            .rooms
             .iter()
-            .map(|r| r.floor_z)
+            .map(|r| r.floor_z_m)
             .fold(f64::INFINITY, f64::min);
         if !self.floor_z.is_finite() {
-            self.floor_z = floor.level.bbox.min[2];
+            self.floor_z = floor.level_min_z_m;
         }
         let rooms: Vec<_> = floor
-            .regions
+            .rooms
             .iter()
-            .filter(|r| r.footprint.len() >= 2)
+            .filter(|r| r.footprint_m.len() >= 2)
             .collect();
         if !rooms.is_empty() {
             let lift = self.config.line_lift_m;
             let strips: Vec<Vec<[f32; 3]>> = rooms
                 .iter()
                 .map(|r| {
-                    let z = (r.floor_z + lift) as f32;
+                    let z = (r.floor_z_m + lift) as f32;
                     let mut s: Vec<[f32; 3]> = r
-                        .footprint
+                        .footprint_m
                         .iter()
                         .map(|p| [p[0] as f32, p[1] as f32, z])
                         .collect();
@@ -198,12 +197,12 @@ impl RerunSink {
                 .collect();
             let labels: Vec<String> = rooms
                 .iter()
-                .map(|r| format!("{} ({})", r.label.name(), r.index))
+                .map(|r| format!("{} ({})", r.label.as_str(), r.region))
                 .collect();
             let colours: Vec<rerun::Color> = rooms
                 .iter()
                 .map(|r| {
-                    let [red, g, b] = crate::label_colour(r.label.code());
+                    let [red, g, b] = crate::label_colour(&r.code);
                     rerun::Color::from_rgb(red, g, b)
                 })
                 .collect();
@@ -220,15 +219,15 @@ impl RerunSink {
         }
         let mut md = format!(
             "# Episode\n\nscan `{}`, level {}\n\n| region | room | floor z (m) |\n| --- | --- | --- |\n",
-            floor.scan_id, floor.level.index
+            floor.scan_id, floor.level
         );
-        for r in &floor.regions {
+        for r in &floor.rooms {
             let _ = writeln!(
                 md,
                 "| {} | {} | {:.2} |",
-                r.index,
-                r.label.name(),
-                r.floor_z
+                r.region,
+                r.label.as_str(),
+                r.floor_z_m
             );
         }
         self.log_static("episode", &rerun::TextDocument::from_markdown(md))
@@ -509,7 +508,7 @@ impl EpisodeSink for RerunSink {
             self.rec.set_duration_secs(TIMELINE, t_s);
         }
         match ev {
-            EpisodeEvent::Floor { floor, map } => self.floor(floor, map.as_ref()),
+            EpisodeEvent::Floor { plan, map } => self.floor(plan, map.as_ref()),
             EpisodeEvent::Chair(shape) => self.chair(shape),
             EpisodeEvent::Instruction { text, .. } => {
                 self.text(rerun::TextLogLevel::INFO, format!("user: {text}"))

@@ -6,12 +6,10 @@
 //! It exercises every event kind with realistic values; it is not a simulation (the `sim` and
 //! `agent` crates make real episodes).
 
-use agent::record::{
+use episode_events::{
     ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap,
-    Outcome, Pose, RegionScore, RoomView, SinkError, Speaker, Velocity,
+    FloorPlan, Outcome, Pose, RegionScore, RoomOutline, RoomView, SinkError, Speaker, Velocity,
 };
-use agent::scorer::RgbImage;
-use scenes::{Aabb, Floor, Level, Region, RegionLabel};
 
 /// The side of a map pixel, metres.
 pub const MAP_METRES_PER_PIXEL: f64 = 0.05;
@@ -31,8 +29,8 @@ pub const DIALOGUE: [(Speaker, &str); 2] = [
 /// A scripted episode's data.
 #[derive(Debug, Clone)]
 pub struct SampleEpisode {
-    /// The floor.
-    pub floor: Floor,
+    /// The floor's rooms.
+    pub floor: FloorPlan,
     /// The top-down map, PNG.
     pub map_png: Vec<u8>,
     /// The world (x, y) of the map's top-left corner, metres.
@@ -53,50 +51,63 @@ pub struct SampleEpisode {
     pub outcome: Outcome,
 }
 
-fn region(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
+/// A rectangular room from x0 to x1 (metres) across the 3 m deep floor.
+fn room(region: usize, code: &str, label: &str, x0: f64, x1: f64) -> RoomOutline {
     let (y0, y1) = (0.0, 3.0);
-    Region {
-        index,
-        level: 0,
-        label,
-        position: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.0],
-        bbox: Aabb {
-            min: [x0, y0, 0.0],
-            max: [x1, y1, 2.6],
-        },
-        height_m: 2.6,
-        footprint: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
-        floor_z: 0.0,
+    RoomOutline {
+        region,
+        code: code.into(),
+        label: label.into(),
+        floor_z_m: 0.0,
+        footprint_m: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
     }
 }
 
-/// Encodes 8-bit RGB pixels as a PNG.
+/// The (min, max) corners of a footprint, metres.
+fn bounds(footprint: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    footprint.iter().fold(
+        ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]),
+        |(lo, hi), p| {
+            (
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            )
+        },
+    )
+}
+
+/// Encodes 8-bit RGB pixels of the declared size as a PNG, in memory.
 fn encode_png_rgb(width: u32, height: u32, rgb: Vec<u8>) -> Vec<u8> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, width, height);
+    encoder.set_color(png::ColorType::Rgb);
+    encoder.set_depth(png::BitDepth::Eight);
     // The callers of this module always pass a buffer of the declared size, which encodes into
     // memory without failing.
-    RgbImage {
-        width,
-        height,
-        pixels: rgb,
-    }
-    .to_png()
-    .expect("pixels of the declared size encode into memory")
+    let mut writer = encoder
+        .write_header()
+        .expect("a PNG header encodes into memory");
+    writer
+        .write_image_data(&rgb)
+        .expect("pixels of the declared size encode into memory");
+    drop(writer);
+    out
 }
 
-fn room_colour(label: RegionLabel) -> [u8; 3] {
-    match label {
-        RegionLabel::Kitchen => [230, 200, 120],
-        RegionLabel::Hallway => [200, 200, 200],
-        RegionLabel::Bedroom => [150, 180, 230],
+fn room_colour(code: &str) -> [u8; 3] {
+    match code {
+        "k" => [230, 200, 120],
+        "h" => [200, 200, 200],
+        "b" => [150, 180, 230],
         _ => [180, 180, 180],
     }
 }
 
 /// A 32 x 32 top-down view of a room: its floor colour with a darker piece of furniture whose
 /// place depends on the room.
-fn view_png(label: RegionLabel, index: usize) -> Vec<u8> {
+fn view_png(code: &str, index: usize) -> Vec<u8> {
     let (w, h) = (32u32, 32u32);
-    let base = room_colour(label);
+    let base = room_colour(code);
     let mut rgb = Vec::with_capacity((w * h * 3) as usize);
     for y in 0..h {
         for x in 0..w {
@@ -115,29 +126,25 @@ fn view_png(label: RegionLabel, index: usize) -> Vec<u8> {
     encode_png_rgb(w, h, rgb)
 }
 
-fn map_png(floor: &Floor, origin_m: [f64; 2], width: u32, height: u32) -> Vec<u8> {
+fn map_png(floor: &FloorPlan, origin_m: [f64; 2], width: u32, height: u32) -> Vec<u8> {
     let mut rgb = vec![255u8; (width * height * 3) as usize];
     for py in 0..height {
         for px in 0..width {
             let x = origin_m[0] + (f64::from(px) + 0.5) * MAP_METRES_PER_PIXEL;
             let y = origin_m[1] - (f64::from(py) + 0.5) * MAP_METRES_PER_PIXEL;
-            let inside = floor.regions.iter().find(|r| {
-                x >= r.bbox.min[0] && x < r.bbox.max[0] && y >= r.bbox.min[1] && y < r.bbox.max[1]
+            let inside = floor.rooms.iter().find_map(|r| {
+                let (lo, hi) = bounds(&r.footprint_m);
+                (x >= lo[0] && x < hi[0] && y >= lo[1] && y < hi[1]).then_some((r, lo, hi))
             });
             let c = match inside {
-                Some(r) => {
-                    let near_wall = [
-                        x - r.bbox.min[0],
-                        r.bbox.max[0] - x,
-                        y - r.bbox.min[1],
-                        r.bbox.max[1] - y,
-                    ]
-                    .iter()
-                    .any(|d| *d < 0.08);
+                Some((r, lo, hi)) => {
+                    let near_wall = [x - lo[0], hi[0] - x, y - lo[1], hi[1] - y]
+                        .iter()
+                        .any(|d| *d < 0.08);
                     if near_wall {
                         [60, 60, 60]
                     } else {
-                        room_colour(r.label)
+                        room_colour(&r.code)
                     }
                 }
                 None => [255, 255, 255],
@@ -175,32 +182,22 @@ impl SampleEpisode {
     /// tests use 300 over 5 s). `poses` must be at least 2.
     pub fn new(poses: usize, duration_s: f64) -> SampleEpisode {
         let poses = poses.max(2);
-        let floor = Floor {
+        let floor = FloorPlan {
             scan_id: "sample0000".into(),
-            level: Level {
-                index: 0,
-                label: "-".into(),
-                position: [5.0, 1.5, 0.0],
-                bbox: Aabb {
-                    min: [0.0, 0.0, 0.0],
-                    max: [10.0, 3.0, 2.6],
-                },
-            },
-            regions: vec![
-                region(0, RegionLabel::Kitchen, 0.0, 4.0),
-                region(1, RegionLabel::Hallway, 4.0, 6.0),
-                region(2, RegionLabel::Bedroom, 6.0, 10.0),
+            level: 0,
+            level_min_z_m: 0.0,
+            rooms: vec![
+                room(0, "k", "kitchen", 0.0, 4.0),
+                room(1, "h", "hallway", 4.0, 6.0),
+                room(2, "b", "bedroom", 6.0, 10.0),
             ],
-            portals: vec![],
-            objects: vec![],
-            region_dir: None,
         };
         let origin = [-0.5, 3.5];
         let map = map_png(&floor, origin, 220, 80);
         let views = floor
-            .regions
+            .rooms
             .iter()
-            .map(|r| (r.index, view_png(r.label, r.index)))
+            .map(|r| (r.region, view_png(&r.code, r.region)))
             .collect();
         let path_m: Vec<[f64; 2]> = vec![[2.0, 1.0], [4.5, 1.0], [5.5, 2.0], [8.0, 2.0]];
         let length: f64 = path_m
@@ -285,7 +282,7 @@ impl SampleEpisode {
             .collect();
         let mut events: Vec<EpisodeEvent<'_>> = vec![
             EpisodeEvent::Floor {
-                floor: &self.floor,
+                plan: &self.floor,
                 map: Some(FloorMap {
                     png: &self.map_png,
                     origin_m: self.map_origin_m,

@@ -8,7 +8,7 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
-use agent::record::{EpisodeEvent, EpisodeSink, Pose, SinkError};
+use episode_events::{EpisodeEvent, EpisodeSink, Pose, SinkError};
 use record::sample::{self, SampleEpisode};
 use record::{McapConfig, McapSink, RerunConfig, RerunSink, is_partial_file, open_sinks};
 use serde_json::Value;

@@ -8,11 +8,11 @@ use std::path::{Path, PathBuf};
 use agent::describe::{
     Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
 };
-use agent::experiment::records::write_atomic;
 use agent::scorer::{FloorViews, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
 use agent::split::{SplitConfig, SplitPart, split_floors};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
+use experiment::journal::write_atomic;
 use scenes::{Dataset, Floor, FloorId};
 use serde::Serialize;
 use sim::ViewConfig;

@@ -4,11 +4,11 @@ use std::path::PathBuf;
 
 use agent::describe::Setting;
 use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
-use agent::experiment::results::CalibrationFile;
-use agent::experiment::{ExperimentConfig, runner};
 use agent::instruct::RuleParser;
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use experiment::results::CalibrationFile;
+use experiment::{ExperimentConfig, runner};
 use sim::{WheelchairConfig, WheelchairModel, WorldConfig};
 
 use super::experiment::{open_scorer, resolve};

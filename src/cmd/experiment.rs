@@ -4,13 +4,13 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use agent::experiment::runner::{self, NoProgress, Progress, ProgressBar, RunEnv, RunOptions};
-use agent::experiment::shard::{self, files};
-use agent::experiment::{ExperimentConfig, ShardSpec};
-use agent::record::{EpisodeSink, SinkError};
 use agent::scorer::{BackendChoice, OnnxScorer, ScorerConfig};
 use anyhow::{Context, Result};
 use clap::Args;
+use episode_events::{EpisodeSink, SinkError};
+use experiment::runner::{self, NoProgress, Progress, ProgressBar, RunEnv, RunOptions};
+use experiment::shard::{self, files};
+use experiment::{ExperimentConfig, ShardSpec};
 
 /// Arguments of `swpc experiment`.
 #[derive(Debug, Args)]

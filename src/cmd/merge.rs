@@ -2,9 +2,9 @@
 
 use std::path::PathBuf;
 
-use agent::experiment::shard::{self, MergeReport};
 use anyhow::Result;
 use clap::Args;
+use experiment::shard::{self, MergeReport};
 
 /// Arguments of `swpc merge`.
 #[derive(Debug, Args)]

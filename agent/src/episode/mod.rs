@@ -26,12 +26,27 @@ pub enum EpisodeError {
         message: String,
     },
     /// The dialogue failed (the scorer or the set).
-    #[error("dialogue: {0}")]
-    Dialogue(String),
+    #[error("dialogue")]
+    Dialogue(#[from] crate::dialogue::DialogueError),
     /// The drive could not run.
-    #[error("drive: {0}")]
-    Drive(String),
+    #[error("drive")]
+    Drive(#[from] crate::nav::NavError),
     /// A recorder rejected an event or could not write.
-    #[error("recording: {0}")]
-    Record(#[from] crate::record::SinkError),
+    #[error("recording")]
+    Record(#[from] episode_events::SinkError),
+}
+
+impl EpisodeError {
+    /// The error and its chain of causes on one line, `cause: its cause: ...`, as an episode's
+    /// record keeps it.
+    pub fn chain_text(&self) -> String {
+        let mut text = self.to_string();
+        let mut cause = std::error::Error::source(self);
+        while let Some(c) = cause {
+            text.push_str(": ");
+            text.push_str(&c.to_string());
+            cause = c.source();
+        }
+        text
+    }
 }

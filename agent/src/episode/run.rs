@@ -13,12 +13,12 @@ use crate::describe::{Describer, Setting, TemplateConfig, TemplateDescriber};
 use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
 use crate::instruct::InstructionParser;
 use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
-use crate::record::{
+use crate::scorer::{Scorer, ScorerError};
+use crate::user::{SimulatedUser, UserConfig, stable_hash};
+use episode_events::{
     ChairShape, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap, Outcome, Pose,
     RegionScore, RoomView,
 };
-use crate::scorer::Scorer;
-use crate::user::{SimulatedUser, UserConfig, stable_hash};
 
 use super::EpisodeError;
 use super::outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
@@ -94,11 +94,8 @@ struct AgentModel<'a> {
 }
 
 impl DialogueModel for AgentModel<'_> {
-    fn score(&mut self, description: &str) -> Result<Vec<f64>, String> {
-        let p = self
-            .scorer
-            .probabilities(&self.scene.views, description)
-            .map_err(|e| e.to_string())?;
+    fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
+        let p = self.scorer.probabilities(&self.scene.views, description)?;
         let v: Vec<f64> = p.iter().map(|&x| f64::from(x)).collect();
         let s: f64 = v.iter().sum();
         Ok(if s > 0.0 {
@@ -183,8 +180,7 @@ pub fn run_episode(
         ])),
         describer: TemplateDescriber::new(TemplateConfig::default()),
     };
-    let dialogue = run_dialogue(&mut user, parser, &mut model, &config.dialogue)
-        .map_err(|e| EpisodeError::Dialogue(e.to_string()))?;
+    let dialogue = run_dialogue(&mut user, parser, &mut model, &config.dialogue)?;
     let t_decided = if recording {
         record_decision(scene, &dialogue, rule, config.turn_time_s, sink)?
     } else {
@@ -308,8 +304,7 @@ fn drive_episode(
         .spawn_model(ctx.chair, start)
         .map_err(|e| floor_err(format!("placing the wheelchair: {e}")))?;
     let footprint = footprint_of(chosen)?;
-    let drive = drive_to_room(&mut world, grid, &footprint, &drive_cfg)
-        .map_err(|e| EpisodeError::Drive(e.to_string()))?;
+    let drive = drive_to_room(&mut world, grid, &footprint, &drive_cfg)?;
     out.navigation_success = drive.reached;
     out.task_success = drive.reached && chosen == target;
     out.path_length_m = drive.path_length_m;
@@ -352,8 +347,9 @@ fn record_static(scene: &FloorScene, sink: &mut dyn EpisodeSink) -> Result<(), E
     let topdown = sim::TopDownScene::new(&scene.floor, &scene.meshes, &view).map_err(png_err)?;
     let frame = topdown.map_frame();
     let png = topdown.render_map().to_png().map_err(png_err)?;
+    let plan = scene.floor_plan();
     sink.event(&EpisodeEvent::Floor {
-        floor: &scene.floor,
+        plan: &plan,
         map: Some(FloorMap {
             png: &png,
             origin_m: [frame.x_min_m, frame.y_max_m],
@@ -469,7 +465,7 @@ pub fn failed_outcome(
         config.seed,
         rule.alpha,
         rule.predictor.method().name(),
-        e.to_string(),
+        e.chain_text(),
     )
 }
 

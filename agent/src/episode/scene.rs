@@ -35,6 +35,27 @@ pub struct FloorScene {
 }
 
 impl FloorScene {
+    /// The floor as its recorders draw it: each room's outline and label.
+    pub fn floor_plan(&self) -> episode_events::FloorPlan {
+        episode_events::FloorPlan {
+            scan_id: self.floor.scan_id.clone(),
+            level: self.floor.level.index,
+            level_min_z_m: self.floor.level.bbox.min[2],
+            rooms: self
+                .floor
+                .regions
+                .iter()
+                .map(|r| episode_events::RoomOutline {
+                    region: r.index,
+                    code: r.label.code().to_owned(),
+                    label: r.label.name().to_owned(),
+                    floor_z_m: r.floor_z,
+                    footprint_m: r.footprint.clone(),
+                })
+                .collect(),
+        }
+    }
+
     /// Loads a floor of a dataset: its `.house` records, annotations sidecar (when present),
     /// region meshes, and one rendered view per room.
     ///

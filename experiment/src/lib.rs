@@ -18,16 +18,18 @@
 
 pub mod config;
 pub mod curves;
+mod diagnostics;
 pub mod figures;
-pub mod records;
+pub mod journal;
 pub mod results;
 pub mod runner;
 pub mod shard;
+mod summary;
 
 use std::path::{Path, PathBuf};
 
 pub use config::ExperimentConfig;
-pub use records::{FloorKey, FloorRecord, InstructionRow};
+pub use journal::{FloorKey, FloorRecord, InstructionRow};
 pub use results::{CurveRow, Results};
 pub use shard::{ShardSpec, merge};
 
@@ -67,7 +69,7 @@ pub enum ExperimentError {
     Scorer(String),
     /// The conformal core refused its input.
     #[error(transparent)]
-    Conformal(#[from] crate::conformal::ConformalError),
+    Conformal(#[from] agent::conformal::ConformalError),
     /// A figure could not be drawn.
     #[error("figure: {0}")]
     Figure(String),

@@ -8,10 +8,10 @@
 
 use rand::Rng;
 
-use super::calibrate::Quantile;
-use super::methods::{Calibration, Method, RankedRow, draw_u};
-use super::metrics::{Accumulator, SetMetrics};
-use super::{ConformalError, check_alpha, check_lengths, validate_pair};
+use crate::calibrate::Quantile;
+use crate::methods::{Calibration, Method, RankedRow, draw_u};
+use crate::metrics::{Accumulator, SetMetrics};
+use crate::{ConformalError, check_alpha, check_lengths, validate_pair};
 
 /// Default step of the alpha grid.
 pub const DEFAULT_ALPHA_STEP: f64 = 0.01;

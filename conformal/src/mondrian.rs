@@ -17,9 +17,9 @@ use std::collections::BTreeMap;
 
 use rand::Rng;
 
-use super::calibrate::{Quantile, SortedScores};
-use super::methods::{Method, RankedRow, draw_u, nonconformity_scores};
-use super::{ConformalError, PredictionSet, check_lengths, validate_probs};
+use crate::calibrate::{Quantile, SortedScores};
+use crate::methods::{Method, RankedRow, draw_u, nonconformity_scores};
+use crate::{ConformalError, PredictionSet, check_lengths, validate_probs};
 
 /// Settings of Mondrian calibration.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

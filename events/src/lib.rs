@@ -1,11 +1,12 @@
-//! The recording seam: what an episode tells its recorders, and the trait a recorder implements.
+//! Episode events: what an episode tells its recorders, and the trait a recorder implements.
 //!
 //! An episode sends [`EpisodeEvent`]s to an [`EpisodeSink`] as it runs: first the static scene
 //! (the floor and the wheelchair's shape), then, over simulated time, the decision (instruction,
 //! room views, scores, the conformal set, the dialogue), the plan, the chair's poses, collisions
 //! and the outcome. The events carry plain data (borrowed where the episode already owns it) and
-//! no type of any viewer's SDK: the Rerun and MCAP writers live in the `record` crate, so the
-//! agent and the simulation know neither format.
+//! no type of any viewer's SDK or of the agent: the crate is plain data (it depends on `serde`
+//! and `thiserror` only), so the agent that sends events and the `record` crate that writes
+//! them to Rerun and MCAP both depend on it, and neither depends on the other.
 //!
 //! Times are simulated time in seconds from the start of the episode. They never go back: every
 //! sink checks that with an [`EventChecker`] and rejects an event that goes back in time, so a
@@ -14,7 +15,6 @@
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
-use scenes::Floor;
 use serde::{Deserialize, Serialize};
 
 /// The eight bytes every PNG file starts with.
@@ -30,6 +30,36 @@ pub struct FloorMap<'a> {
     pub origin_m: [f64; 2],
     /// The side of one (square) pixel, metres.
     pub metres_per_pixel: f64,
+}
+
+/// A floor as its recorders draw it: its rooms' outlines and labels (plain data, built once per
+/// floor by the agent from its floor model).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorPlan {
+    /// The scan id of the house.
+    pub scan_id: String,
+    /// The level's index in the house.
+    pub level: usize,
+    /// The lowest z of the level's bounding box, metres (the floor height when no room has a
+    /// finite one).
+    pub level_min_z_m: f64,
+    /// The rooms, in region index order.
+    pub rooms: Vec<RoomOutline>,
+}
+
+/// One room of a [`FloorPlan`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoomOutline {
+    /// The region index (as in the `.house` file).
+    pub region: usize,
+    /// The Matterport3D region label code ("b").
+    pub code: String,
+    /// The label's name ("bedroom").
+    pub label: String,
+    /// The height of the room's floor, metres.
+    pub floor_z_m: f64,
+    /// The footprint polygon in world (x, y), metres.
+    pub footprint_m: Vec<[f64; 2]>,
 }
 
 /// The wheelchair's shape, as a box around its footprint.
@@ -174,8 +204,8 @@ pub enum EpisodeEvent<'a> {
     /// The floor the episode runs on (static): its rooms with their footprints and labels, and
     /// optionally a top-down map image.
     Floor {
-        /// The floor.
-        floor: &'a Floor,
+        /// The floor's rooms.
+        plan: &'a FloorPlan,
         /// A top-down map image placed in the world frame.
         map: Option<FloorMap<'a>>,
     },
@@ -479,8 +509,8 @@ impl EventChecker {
             }
         }
         self.check_values(ev).map_err(invalid)?;
-        if let EpisodeEvent::Floor { floor, .. } = ev {
-            self.regions = Some(floor.regions.iter().map(|r| r.index).collect());
+        if let EpisodeEvent::Floor { plan, .. } = ev {
+            self.regions = Some(plan.rooms.iter().map(|r| r.region).collect());
         }
         if let Some(t_s) = ev.time_s() {
             self.last_t_s = Some(t_s);
@@ -499,15 +529,15 @@ impl EventChecker {
 
     fn check_values(&self, ev: &EpisodeEvent<'_>) -> Result<(), String> {
         match ev {
-            EpisodeEvent::Floor { floor, map } => {
+            EpisodeEvent::Floor { plan, map } => {
                 if self.regions.is_some() {
                     return Err("a floor was already recorded for this episode".into());
                 }
-                for region in &floor.regions {
-                    if let Some(p) = region.footprint.iter().find(|p| !finite(&p[..])) {
+                for room in &plan.rooms {
+                    if let Some(p) = room.footprint_m.iter().find(|p| !finite(&p[..])) {
                         return Err(format!(
                             "region {} has a non-finite footprint point {p:?}",
-                            region.index
+                            room.region
                         ));
                     }
                 }
@@ -631,38 +661,20 @@ fn check_png(bytes: &[u8], what: &str) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use scenes::{Aabb, Level, Region, RegionLabel};
 
-    fn floor() -> Floor {
-        let bbox = Aabb {
-            min: [0.0, 0.0, 0.0],
-            max: [4.0, 4.0, 3.0],
+    fn floor() -> FloorPlan {
+        let room = |region: usize, code: &str, label: &str| RoomOutline {
+            region,
+            code: code.into(),
+            label: label.into(),
+            floor_z_m: 0.0,
+            footprint_m: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
         };
-        let region = |index: usize, label| Region {
-            index,
-            level: 0,
-            label,
-            position: [1.0, 1.0, 0.0],
-            bbox,
-            height_m: 2.5,
-            footprint: vec![[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]],
-            floor_z: 0.0,
-        };
-        Floor {
+        FloorPlan {
             scan_id: "test".into(),
-            level: Level {
-                index: 0,
-                label: "-".into(),
-                position: [0.0; 3],
-                bbox,
-            },
-            regions: vec![
-                region(0, RegionLabel::Kitchen),
-                region(2, RegionLabel::Bedroom),
-            ],
-            portals: vec![],
-            objects: vec![],
-            region_dir: None,
+            level: 0,
+            level_min_z_m: 0.0,
+            rooms: vec![room(0, "k", "kitchen"), room(2, "b", "bedroom")],
         }
     }
 
@@ -719,7 +731,7 @@ mod tests {
         })
         .unwrap();
         c.check(&EpisodeEvent::Floor {
-            floor: &floor,
+            plan: &floor,
             map: None,
         })
         .unwrap();
@@ -741,7 +753,7 @@ mod tests {
         .unwrap();
         let err = c
             .check(&EpisodeEvent::Floor {
-                floor: &floor,
+                plan: &floor,
                 map: None,
             })
             .unwrap_err();

@@ -2,8 +2,8 @@
 
 use rand::Rng;
 
-use super::calibrate::{Quantile, SortedScores};
-use super::{ConformalError, PredictionSet, check_lengths, validate_pair, validate_probs};
+use crate::calibrate::{Quantile, SortedScores};
+use crate::{ConformalError, PredictionSet, check_lengths, validate_pair, validate_probs};
 
 /// How non-conformity is scored and how a set is formed from q_hat.
 ///

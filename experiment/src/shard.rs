@@ -11,15 +11,15 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::describe::Setting;
-use crate::episode::EpisodeOutcome;
-use crate::split::SplitPart;
+use agent::describe::Setting;
+use agent::episode::EpisodeOutcome;
+use agent::split::SplitPart;
 
-use super::ExperimentError;
-use super::config::ExperimentConfig;
-use super::figures::{self, MapPanel, MapRoom, QualitativeCase};
-use super::records::{FloorRecord, read_jsonl, write_atomic};
-use super::results::{self, CalibrationFile, CurveRow, Results};
+use crate::ExperimentError;
+use crate::config::ExperimentConfig;
+use crate::figures::{self, MapPanel, MapRoom, QualitativeCase};
+use crate::journal::{FloorRecord, read_jsonl, write_atomic};
+use crate::results::{self, CalibrationFile, CurveRow, Results};
 
 /// Part K of N of a batch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -256,7 +256,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     write_json(&path, &results)?;
     written.push(path);
     let path = out.join(files::CURVES);
-    super::curves::write_csv(&path, &curves)?;
+    crate::curves::write_csv(&path, &curves)?;
     written.push(path);
     let path = out.join(files::CALIBRATION);
     write_json(&path, &calibration)?;
@@ -354,7 +354,7 @@ fn qualitative_case(
             if cp.len() < 2 || !cp.contains(row.room) {
                 continue;
             }
-            let simple = crate::baselines::simple_set(&probs, alpha)?;
+            let simple = agent::baselines::simple_set(&probs, alpha)?;
             let c = (rec, row, cp.rooms().to_vec(), simple.rooms().to_vec());
             if !simple.contains(row.room) {
                 chosen = Some(c);

@@ -4,13 +4,11 @@
 
 #![allow(clippy::unwrap_used)]
 
-mod scorer_common;
-
+use crate::scorer_common::bundled_manifest;
 use agent::describe::{Annotations, Describer, Setting, TemplateDescriber, floor_facts, room_rng};
 use agent::scorer::{BackendChoice, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
 use scenes::Dataset;
 use scenes::synth::{SynthConfig, generate_dataset};
-use scorer_common::bundled_manifest;
 
 #[test]
 fn generated_floor_is_scored_well_above_chance() {

@@ -15,7 +15,7 @@
 
 #![allow(clippy::unwrap_used)]
 
-use agent::conformal::{Calibration, Method, conformal_rank};
+use conformal::{Calibration, Method, conformal_rank};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
 use rand::seq::SliceRandom;

@@ -1,8 +1,9 @@
 //! Conformal room sets: which rooms of a floor a person may mean, with a coverage guarantee.
 //!
-//! The module is pure: probability rows and labels in, sets, decisions and metrics out. It does
-//! no IO and knows nothing of images, files, models or the simulation; a test
-//! (`agent/tests/conformal_purity.rs`) keeps it so.
+//! The crate is pure: probability rows and labels in, sets, decisions and metrics out. It does
+//! no IO and knows nothing of images, files, models or the simulation; it depends only on the
+//! `rand` family and `thiserror`, which the compiler enforces (and `scripts/check_boundaries.py`
+//! keeps its manifest so).
 //!
 //! # Data
 //! A *row* is the probability the scorer gives to each of the K rooms of one floor for one
@@ -39,6 +40,34 @@
 //! not turn it into a guess of the top room (that would silently become the No Help baseline):
 //! [`Decision::AskOpen`] tells it to ask an open question. A set of one room is
 //! [`Decision::Single`] (drive there), a larger one [`Decision::Ask`] (ask which of these).
+//!
+//! # Example
+//!
+//! A calibration of LAC on four descriptions, and the set of a new one at alpha = 0.25:
+//!
+//! ```
+//! use conformal::{Calibration, Decision, Method};
+//! use rand::SeedableRng;
+//! use rand_chacha::ChaCha8Rng;
+//!
+//! // Four calibration descriptions: each a softmax over its floor's rooms, and the intended room.
+//! let rows = vec![
+//!     vec![0.7, 0.2, 0.1],
+//!     vec![0.5, 0.5],
+//!     vec![0.1, 0.6, 0.2, 0.1],
+//!     vec![0.3, 0.3, 0.4],
+//! ];
+//! let labels = vec![0, 1, 1, 2];
+//! // LAC draws nothing; the RNG serves the randomised methods.
+//! let mut rng = ChaCha8Rng::seed_from_u64(0);
+//! let calibration = Calibration::fit(Method::Lac, &rows, &labels, &mut rng)?;
+//! let set = calibration
+//!     .predictor(0.25)?
+//!     .predict(&[0.5, 0.45, 0.05], &mut rng)?;
+//! assert_eq!(set.rooms(), &[0, 1]);
+//! assert_eq!(set.decision(), Decision::Ask(vec![0, 1]));
+//! # Ok::<(), conformal::ConformalError>(())
+//! ```
 
 mod calibrate;
 mod methods;

@@ -8,11 +8,11 @@
 use std::path::{Path, PathBuf};
 
 use agent::describe::Setting;
-use agent::experiment::ExperimentConfig;
-use agent::experiment::curves::{HEADER, parse_csv};
-use agent::experiment::records::{FloorKey, FloorRecord, InstructionRow, JsonlWriter};
-use agent::experiment::shard::{RunManifest, ShardSpec, files, merge, write_json};
 use agent::split::SplitPart;
+use experiment::ExperimentConfig;
+use experiment::curves::{HEADER, parse_csv};
+use experiment::journal::{FloorKey, FloorRecord, InstructionRow, JsonlWriter};
+use experiment::shard::{RunManifest, ShardSpec, files, merge, write_json};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -241,7 +241,7 @@ fn curves_have_every_method_and_coverage_holds() {
         .find(|r| r.method == "no-help" && r.setting == "average")
         .unwrap();
     assert_eq!(no_help.help_rate, 0.0);
-    let cp = agent::experiment::results::best_success(&rows, "lac", |r| r.help_rate <= 0.65);
+    let cp = experiment::results::best_success(&rows, "lac", |r| r.help_rate <= 0.65);
     assert!(cp > no_help.success, "{cp} vs {}", no_help.success);
 }
 
@@ -320,9 +320,9 @@ fn diagnostics_resplit_coverage_is_near_the_target() {
     let mut c = config();
     c.conformal.resplits = 0;
     let records: Vec<FloorRecord> = cal.iter().chain(&test).cloned().collect();
-    let calibration = agent::experiment::results::calibrate(&c, &records).unwrap();
+    let calibration = experiment::results::calibrate(&c, &records).unwrap();
     let (off, _) =
-        agent::experiment::results::evaluate(&c, &calibration, &records, &[], "synthetic").unwrap();
+        experiment::results::evaluate(&c, &calibration, &records, &[], "synthetic").unwrap();
     for (s, x) in &off.diagnostics.settings {
         assert!(
             x.floor_resplits.is_none() && x.pair_resplits.is_none(),

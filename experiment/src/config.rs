@@ -5,13 +5,13 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::conformal::Method;
-use crate::describe::Setting;
-use crate::dialogue::DialogueConfig;
-use crate::split::SplitConfig;
-use crate::user::{UserConfig, stable_hash};
+use agent::conformal::Method;
+use agent::describe::Setting;
+use agent::dialogue::DialogueConfig;
+use agent::split::SplitConfig;
+use agent::user::{UserConfig, stable_hash};
 
-use super::ExperimentError;
+use crate::ExperimentError;
 
 /// Where the scenes come from.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -286,7 +286,7 @@ impl ExperimentConfig {
         }
         self.conformal.parsed_methods()?;
         self.conformal.method(&self.episodes.method)?;
-        crate::conformal::alpha_grid(self.conformal.alpha_step)
+        agent::conformal::alpha_grid(self.conformal.alpha_step)
             .map_err(|e| ExperimentError::Config(format!("conformal.alpha_step: {e}")))?;
         if !(0.0..=1.0).contains(&self.episodes.alpha) {
             return bad(format!(

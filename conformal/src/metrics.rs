@@ -18,9 +18,9 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
-use super::calibrate::conformal_rank;
-use super::methods::{Calibration, Method};
-use super::{ConformalError, Decision, PredictionSet, check_alpha, check_lengths, validate_pair};
+use crate::calibrate::conformal_rank;
+use crate::methods::{Calibration, Method};
+use crate::{ConformalError, Decision, PredictionSet, check_alpha, check_lengths, validate_pair};
 
 /// Rates and averages over a batch of descriptions.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -18,24 +18,24 @@ use scenes::{Dataset, FloorId};
 use serde::{Deserialize, Serialize};
 use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
-use crate::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
-use crate::conformal::{Decision, Predictor};
-use crate::describe::Setting;
-use crate::episode::{
+use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
+use agent::conformal::{Decision, Predictor};
+use agent::describe::Setting;
+use agent::episode::{
     DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule, failed_outcome,
     grid_config, run_episode,
 };
-use crate::instruct::{InstructionParser, RuleParser};
-use crate::record::{EpisodeSink, NullSink, SinkError};
-use crate::scorer::Scorer;
-use crate::split::{SplitPart, split_floors};
-use crate::user::{SimulatedUser, stable_hash};
+use agent::instruct::{InstructionParser, RuleParser};
+use agent::scorer::Scorer;
+use agent::split::{SplitPart, split_floors};
+use agent::user::{SimulatedUser, User, stable_hash};
+use episode_events::{EpisodeSink, NullSink, SinkError};
 
-use super::ExperimentError;
-use super::config::ExperimentConfig;
-use super::records::{FloorKey, FloorRecord, InstructionRow, JsonlWriter, LlmAnswer, read_jsonl};
-use super::results::{CalibrationFile, calibrate};
-use super::shard::{RunManifest, ShardSpec, files, read_manifest, write_json};
+use crate::ExperimentError;
+use crate::config::ExperimentConfig;
+use crate::journal::{FloorKey, FloorRecord, InstructionRow, JsonlWriter, LlmAnswer, read_jsonl};
+use crate::results::{CalibrationFile, calibrate};
+use crate::shard::{RunManifest, ShardSpec, files, read_manifest, write_json};
 
 /// A progress bar of one step.
 pub trait ProgressBar: Send + Sync {
@@ -269,7 +269,7 @@ fn score_floor(
         let candidates = llm_candidates(scene)?;
         for row in &mut rows {
             row.prompt_set = Some(llm_answer(llm.prompt_set(&row.instruction, &candidates)));
-            let top = crate::baselines::top_room(&row.probs_f64()).unwrap_or(0);
+            let top = agent::baselines::top_room(&row.probs_f64()).unwrap_or(0);
             row.binary_set = Some(llm_answer(llm.binary_set(
                 &row.instruction,
                 &candidates,
@@ -314,7 +314,7 @@ fn llm_candidates(scene: &FloorScene) -> Result<Vec<Candidate>, String> {
         .collect()
 }
 
-fn llm_answer(r: Result<LlmOutcome, crate::baselines::llm::LlmError>) -> LlmAnswer {
+fn llm_answer(r: Result<LlmOutcome, agent::baselines::llm::LlmError>) -> LlmAnswer {
     match r {
         Ok(LlmOutcome::Decided { decision, .. }) => LlmAnswer::Set(match decision {
             Decision::Single(r) => vec![r],
@@ -645,8 +645,8 @@ impl From<SinkError> for ExperimentError {
     }
 }
 
-impl From<crate::episode::EpisodeError> for ExperimentError {
-    fn from(e: crate::episode::EpisodeError) -> Self {
-        ExperimentError::Config(e.to_string())
+impl From<agent::episode::EpisodeError> for ExperimentError {
+    fn from(e: agent::episode::EpisodeError) -> Self {
+        ExperimentError::Config(e.chain_text())
     }
 }

@@ -5,7 +5,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use agent::conformal::{Calibration, Method, SortedScores, alpha_grid, quantile_in_place, sweep};
+use conformal::{Calibration, Method, SortedScores, alpha_grid, quantile_in_place, sweep};
 use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

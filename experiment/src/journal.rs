@@ -3,7 +3,7 @@
 //!
 //! - `floors.jsonl`: one [`FloorRecord`] per floor scored (calibration and test floors), with
 //!   every instruction's probabilities over the floor's rooms, or the error that stopped it.
-//! - `episodes.jsonl`: one [`crate::episode::EpisodeOutcome`] per embodied episode.
+//! - `episodes.jsonl`: one [`agent::episode::EpisodeOutcome`] per embodied episode.
 //!
 //! Lines are appended and flushed one at a time, so a killed run leaves every finished record
 //! in place and at most one partial last line, which [`JsonlWriter::open_append`] cuts off
@@ -17,10 +17,10 @@ use scenes::FloorId;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use crate::describe::Setting;
-use crate::split::SplitPart;
+use agent::describe::Setting;
+use agent::split::SplitPart;
 
-use super::ExperimentError;
+use crate::ExperimentError;
 
 /// A floor id as written in records.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

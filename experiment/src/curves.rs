@@ -8,9 +8,9 @@
 
 use std::path::Path;
 
-use super::ExperimentError;
-use super::records::write_atomic;
-use super::results::CurveRow;
+use crate::ExperimentError;
+use crate::journal::write_atomic;
+use crate::results::CurveRow;
 
 /// The header line of `curves.csv` (without its newline).
 pub const HEADER: &str =

@@ -1,6 +1,6 @@
 //! The conformal quantile q_hat: the exact k-th smallest calibration score.
 
-use super::{ConformalError, check_alpha};
+use crate::{ConformalError, check_alpha};
 
 /// The rank k = ceil((n + 1)(1 - alpha)) of the calibration score that becomes q_hat, in
 /// 0..=n + 1 (0: alpha = 1, empty sets; n + 1: alpha < 1/(n + 1), full sets).

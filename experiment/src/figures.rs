@@ -17,9 +17,9 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::ExperimentError;
-use super::records::write_atomic;
-use super::results::{AVERAGE, BINARY_SET, CurveRow, NO_HELP, PROMPT_SET, SIMPLE_SET, TOP_K};
+use crate::ExperimentError;
+use crate::journal::write_atomic;
+use crate::results::{AVERAGE, BINARY_SET, CurveRow, NO_HELP, PROMPT_SET, SIMPLE_SET, TOP_K};
 
 /// Width and height of a chart figure, pixels.
 pub const FIGURE_PX: (u32, u32) = (800, 600);

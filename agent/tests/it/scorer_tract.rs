@@ -3,12 +3,10 @@
 
 #![allow(clippy::unwrap_used)]
 
-mod scorer_common;
-
+use crate::scorer_common::*;
 use agent::scorer::{
     BackendChoice, BackendInfo, FloorViews, OnnxScorer, RoomView, Scorer, ScorerConfig,
 };
-use scorer_common::*;
 
 fn scorer() -> OnnxScorer {
     OnnxScorer::open(
