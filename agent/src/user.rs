@@ -350,8 +350,9 @@ mod tests {
         assert_ne!(a, user_seed(0, &f, 5, Setting::Brief));
         assert_ne!(a, user_seed(0, &f, 4, Setting::Detailed));
         assert_ne!(stable_hash(&[b"ab", b"c"]), stable_hash(&[b"a", b"bc"]));
-        // A fixed value: a change of the hash would silently change every experiment.
-        assert_eq!(stable_hash(&[b"swpc"]), stable_hash(&[b"swpc"]));
+        // A fixed value (FNV-1a with a 0xff separator, then SplitMix64, computed by hand): a
+        // change of the hash would silently change every experiment.
+        assert_eq!(stable_hash(&[b"swpc"]), 0xbaaa_f45e_c876_6b0f);
     }
 
     #[test]
