@@ -13,10 +13,6 @@
 //! When no server is configured the baselines return [`LlmOutcome::NotRun`]: an experiment then
 //! reports them as not run instead of inventing numbers.
 
-use std::time::Duration;
-
-use base64::Engine;
-use serde_json::{Value, json};
 use thiserror::Error;
 
 use crate::conformal::{Decision, PredictionSet};
@@ -33,6 +29,13 @@ pub struct LlmConfig {
     /// Limit on a whole request, connection to last byte, in seconds. Default 120 (a 7B LLaVA
     /// on a CPU takes tens of seconds for a few images).
     pub timeout_secs: f64,
+    /// Limit on opening the connection, seconds. Default 5 (the server is local).
+    pub connect_timeout_secs: f64,
+    /// Limit on each wait for more bytes, seconds (capped by `timeout_secs`): a server that
+    /// stops sending is cut off after it. Default 60.
+    pub read_timeout_secs: f64,
+    /// Largest response body read, bytes. Default 4 MiB.
+    pub max_response_bytes: u64,
     /// Most tokens the answer may have. Default 64 (an answer is one short line).
     pub max_tokens: u32,
     /// Sampling temperature. Default 0 (the most likely answer, repeatable).
@@ -45,6 +48,9 @@ impl Default for LlmConfig {
             base_url: None,
             model: "llava".into(),
             timeout_secs: 120.0,
+            connect_timeout_secs: 5.0,
+            read_timeout_secs: 60.0,
+            max_response_bytes: 4 << 20,
             max_tokens: 64,
             temperature: 0.0,
         }
@@ -101,187 +107,55 @@ pub enum LlmError {
     },
 }
 
-/// Who speaks a message.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
-    /// Instructions to the model.
-    System,
-    /// The question.
-    User,
-}
+pub use crate::chat::{ChatClient, ChatMessage, ContentPart, Role, request_body, response_text};
+use crate::chat::{ChatError, ChatOptions, OpenAiChatClient};
 
-/// One part of a message's content.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum ContentPart {
-    /// Text.
-    Text(String),
-    /// A PNG image (the bytes of the file).
-    PngImage(Vec<u8>),
-}
-
-/// One chat message.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct ChatMessage {
-    /// The speaker.
-    pub role: Role,
-    /// The content, in order.
-    pub parts: Vec<ContentPart>,
-}
-
-/// A chat model: messages in, the assistant's text out. Clients are shared across the worker
-/// threads of an experiment, hence `Send + Sync`.
-pub trait ChatClient: Send + Sync {
-    /// Sends the conversation and returns the answer's text.
-    fn complete(&self, messages: &[ChatMessage]) -> Result<String, LlmError>;
-}
-
-/// A [`ChatClient`] for `POST {base_url}/v1/chat/completions` over plain HTTP.
-#[derive(Debug)]
-pub struct OpenAiChatClient {
-    agent: ureq::Agent,
-    url: String,
-    config: LlmConfig,
-}
-
-impl OpenAiChatClient {
-    /// A client for `config`, or `None` when no base URL is configured.
-    pub fn new(config: &LlmConfig) -> Result<Option<Self>, LlmError> {
-        let Some(base) = &config.base_url else {
-            return Ok(None);
-        };
-        if !base.starts_with("http://") {
-            return Err(LlmError::Config(format!(
-                "base_url must be a plain http:// URL of a local server, got {base:?}"
-            )));
-        }
-        if !(config.timeout_secs.is_finite() && config.timeout_secs > 0.0) {
-            return Err(LlmError::Config(format!(
-                "timeout_secs must be positive, got {}",
-                config.timeout_secs
-            )));
-        }
-        let agent_config = ureq::Agent::config_builder()
-            .timeout_global(Some(Duration::from_secs_f64(config.timeout_secs)))
-            // Error statuses are read as data so that their body reaches the message.
-            .http_status_as_error(false)
-            // The server is local: a proxy from the environment must not intercept it.
-            .proxy(None)
-            .build();
-        Ok(Some(Self {
-            agent: agent_config.into(),
-            url: format!("{}/v1/chat/completions", base.trim_end_matches('/')),
-            config: config.clone(),
-        }))
-    }
-
-    /// The endpoint requests go to.
-    pub fn url(&self) -> &str {
-        &self.url
-    }
-
-    fn transport_error(&self, err: ureq::Error) -> LlmError {
-        match err {
-            ureq::Error::Timeout(_) => LlmError::Timeout {
-                url: self.url.clone(),
-                timeout_secs: self.config.timeout_secs,
+impl From<ChatError> for LlmError {
+    fn from(e: ChatError) -> Self {
+        match e {
+            ChatError::Config(m) => LlmError::Config(m),
+            ChatError::Timeout { url, timeout_s, .. } => LlmError::Timeout {
+                url,
+                timeout_secs: timeout_s,
             },
-            ureq::Error::Io(e) if e.kind() == std::io::ErrorKind::TimedOut => LlmError::Timeout {
-                url: self.url.clone(),
-                timeout_secs: self.config.timeout_secs,
+            ChatError::Transport { url, message } => LlmError::Transport { url, message },
+            ChatError::Status { url, status, body } => LlmError::Status { url, status, body },
+            ChatError::TooLarge { url, limit_bytes } => LlmError::Transport {
+                url,
+                message: format!("the response is larger than the {limit_bytes}-byte limit"),
             },
-            other => LlmError::Transport {
-                url: self.url.clone(),
-                message: other.to_string(),
-            },
+            ChatError::BadResponse { url, reason } => LlmError::BadResponse { url, reason },
         }
     }
 }
 
-/// The JSON body of a chat-completions request.
-pub fn request_body(
-    model: &str,
-    max_tokens: u32,
-    temperature: f64,
-    messages: &[ChatMessage],
-) -> Value {
-    let b64 = base64::engine::general_purpose::STANDARD;
-    let messages: Vec<Value> = messages
-        .iter()
-        .map(|m| {
-            let role = match m.role {
-                Role::System => "system",
-                Role::User => "user",
-            };
-            let parts: Vec<Value> = m
-                .parts
-                .iter()
-                .map(|p| match p {
-                    ContentPart::Text(t) => json!({"type": "text", "text": t}),
-                    ContentPart::PngImage(bytes) => json!({
-                        "type": "image_url",
-                        "image_url": {"url": format!("data:image/png;base64,{}", b64.encode(bytes))}
-                    }),
-                })
-                .collect();
-            json!({"role": role, "content": parts})
-        })
-        .collect();
-    json!({
-        "model": model,
-        "messages": messages,
-        "max_tokens": max_tokens,
-        "temperature": temperature,
-        "stream": false,
-    })
-}
-
-/// The assistant's text of a chat-completions response body.
-pub fn response_text(body: &str) -> Result<String, String> {
-    let v: Value = serde_json::from_str(body).map_err(|e| format!("not JSON: {e}"))?;
-    let content = v
-        .get("choices")
-        .and_then(|c| c.get(0))
-        .and_then(|c| c.get("message"))
-        .and_then(|m| m.get("content"))
-        .ok_or_else(|| "no choices[0].message.content".to_string())?;
-    content
-        .as_str()
-        .map(str::to_owned)
-        .ok_or_else(|| "choices[0].message.content is not a string".to_string())
-}
-
-impl ChatClient for OpenAiChatClient {
-    fn complete(&self, messages: &[ChatMessage]) -> Result<String, LlmError> {
-        let body = request_body(
-            &self.config.model,
-            self.config.max_tokens,
-            self.config.temperature,
-            messages,
-        )
-        .to_string();
-        let mut response = self
-            .agent
-            .post(&self.url)
-            .header("Content-Type", "application/json")
-            .send(body)
-            .map_err(|e| self.transport_error(e))?;
-        let status = response.status().as_u16();
-        let text = response
-            .body_mut()
-            .read_to_string()
-            .map_err(|e| self.transport_error(e))?;
-        if !(200..300).contains(&status) {
-            return Err(LlmError::Status {
-                url: self.url.clone(),
-                status,
-                body: text.chars().take(300).collect(),
-            });
-        }
-        response_text(&text).map_err(|reason| LlmError::BadResponse {
-            url: self.url.clone(),
-            reason,
-        })
+/// The client of `config`, or `None` when no base URL is configured.
+fn open_client(config: &LlmConfig) -> Result<Option<OpenAiChatClient>, LlmError> {
+    let Some(base) = &config.base_url else {
+        return Ok(None);
+    };
+    if !base.starts_with("http://") {
+        return Err(LlmError::Config(format!(
+            "base_url must be a plain http:// URL of a local server, got {base:?}"
+        )));
     }
+    if !(config.timeout_secs.is_finite() && config.timeout_secs > 0.0) {
+        return Err(LlmError::Config(format!(
+            "timeout_secs must be positive, got {}",
+            config.timeout_secs
+        )));
+    }
+    let options = ChatOptions {
+        model: config.model.clone(),
+        max_tokens: config.max_tokens,
+        temperature: config.temperature,
+        timeout_s: config.timeout_secs,
+        connect_timeout_s: config.connect_timeout_secs.min(config.timeout_secs),
+        read_timeout_s: config.read_timeout_secs.min(config.timeout_secs),
+        max_response_bytes: config.max_response_bytes,
+    };
+    let url = format!("{}/v1/chat/completions", base.trim_end_matches('/'));
+    Ok(Some(OpenAiChatClient::new(url, options)?))
 }
 
 /// The letter of room `index`: A..Z, then AA, AB, ... (bijective base 26).
@@ -506,7 +380,7 @@ impl LlmBaselines {
     /// Baselines against the server of `config` (not run when it names none).
     pub fn from_config(config: &LlmConfig) -> Result<Self, LlmError> {
         Ok(Self {
-            client: OpenAiChatClient::new(config)?.map(|c| Box::new(c) as Box<dyn ChatClient>),
+            client: open_client(config)?.map(|c| Box::new(c) as Box<dyn ChatClient>),
         })
     }
 

@@ -1,11 +1,10 @@
 //! An instruction parser backed by a local OpenAI-compatible chat server (llama.cpp's server,
 //! vLLM, Ollama's `/v1` endpoint): the paper's LLM inference module with a real LLM.
 
-use std::time::Duration;
-
 use serde::{Deserialize, Serialize};
 
 use super::{InstructError, InstructionParser};
+use crate::chat::{ChatClient, ChatError, ChatMessage, ChatOptions, OpenAiChatClient, Role};
 
 /// Where the chat server is and how to ask it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -17,6 +16,12 @@ pub struct ChatConfig {
     pub model: String,
     /// The whole-request timeout, seconds. Default 30.
     pub timeout_s: f64,
+    /// The connect timeout, seconds (capped by `timeout_s`). Default 5.
+    pub connect_timeout_s: f64,
+    /// The limit on each wait for more bytes, seconds (capped by `timeout_s`). Default 30.
+    pub read_timeout_s: f64,
+    /// Largest response body read, bytes. Default 1 MiB.
+    pub max_response_bytes: u64,
     /// The system prompt. Default [`ChatConfig::DEFAULT_PROMPT`].
     pub system_prompt: String,
 }
@@ -35,6 +40,9 @@ impl Default for ChatConfig {
             base_url: "http://127.0.0.1:8080/v1".to_string(),
             model: "local".to_string(),
             timeout_s: 30.0,
+            connect_timeout_s: 5.0,
+            read_timeout_s: 30.0,
+            max_response_bytes: 1 << 20,
             system_prompt: ChatConfig::DEFAULT_PROMPT.to_string(),
         }
     }
@@ -43,115 +51,40 @@ impl Default for ChatConfig {
 /// Asks a chat server for the room description; temperature 0 for repeatable answers.
 #[derive(Debug)]
 pub struct ChatParser {
-    config: ChatConfig,
-    agent: ureq::Agent,
-}
-
-#[derive(Serialize)]
-struct Message<'a> {
-    role: &'a str,
-    content: &'a str,
-}
-
-#[derive(Serialize)]
-struct Request<'a> {
-    model: &'a str,
-    messages: Vec<Message<'a>>,
-    temperature: f64,
-    max_tokens: u32,
-}
-
-#[derive(Deserialize)]
-struct Response {
-    choices: Vec<Choice>,
-}
-
-#[derive(Deserialize)]
-struct Choice {
-    message: ResponseMessage,
-}
-
-#[derive(Deserialize)]
-struct ResponseMessage {
-    content: String,
+    system_prompt: String,
+    client: OpenAiChatClient,
 }
 
 impl ChatParser {
     /// A parser for the server in `config`.
-    pub fn new(config: ChatConfig) -> ChatParser {
-        let agent = ureq::Agent::config_builder()
-            .timeout_global(Some(Duration::from_secs_f64(config.timeout_s.max(0.001))))
-            .http_status_as_error(false)
-            .build()
-            .into();
-        ChatParser { config, agent }
-    }
-
-    fn url(&self) -> String {
-        format!(
-            "{}/chat/completions",
-            self.config.base_url.trim_end_matches('/')
-        )
+    ///
+    /// # Errors
+    ///
+    /// [`ChatError::Config`] for a URL that is not plain HTTP or a limit that is not positive.
+    pub fn new(config: ChatConfig) -> Result<ChatParser, ChatError> {
+        let url = format!("{}/chat/completions", config.base_url.trim_end_matches('/'));
+        let options = ChatOptions {
+            model: config.model,
+            max_tokens: 96,
+            temperature: 0.0,
+            timeout_s: config.timeout_s,
+            connect_timeout_s: config.connect_timeout_s.min(config.timeout_s),
+            read_timeout_s: config.read_timeout_s.min(config.timeout_s),
+            max_response_bytes: config.max_response_bytes,
+        };
+        Ok(ChatParser {
+            system_prompt: config.system_prompt,
+            client: OpenAiChatClient::new(url, options)?,
+        })
     }
 }
 
 impl InstructionParser for ChatParser {
     fn room_description(&self, instruction: &str) -> Result<String, InstructError> {
-        let url = self.url();
-        let body = Request {
-            model: &self.config.model,
-            messages: vec![
-                Message {
-                    role: "system",
-                    content: &self.config.system_prompt,
-                },
-                Message {
-                    role: "user",
-                    content: instruction,
-                },
-            ],
-            temperature: 0.0,
-            max_tokens: 96,
-        };
-        let body = serde_json::to_string(&body).map_err(|e| InstructError::BadResponse {
-            url: url.clone(),
-            message: e.to_string(),
-        })?;
-        let http = |message: String| InstructError::Http {
-            url: url.clone(),
-            message,
-        };
-        let mut response = self
-            .agent
-            .post(&url)
-            .header("content-type", "application/json")
-            .send(body.as_str())
-            .map_err(|e| http(e.to_string()))?;
-        let status = response.status();
-        let text = response
-            .body_mut()
-            .read_to_string()
-            .map_err(|e| http(e.to_string()))?;
-        if !status.is_success() {
-            return Err(http(format!(
-                "HTTP {status}: {}",
-                text.chars().take(200).collect::<String>()
-            )));
-        }
-        let parsed: Response =
-            serde_json::from_str(&text).map_err(|e| InstructError::BadResponse {
-                url: url.clone(),
-                message: e.to_string(),
-            })?;
-        let content = parsed
-            .choices
-            .into_iter()
-            .next()
-            .map(|c| c.message.content)
-            .ok_or_else(|| InstructError::BadResponse {
-                url: url.clone(),
-                message: "no choices".to_string(),
-            })?;
+        let content = self.client.complete(&[
+            ChatMessage::text(Role::System, self.system_prompt.as_str()),
+            ChatMessage::text(Role::User, instruction),
+        ])?;
         // Models often wrap the phrase in quotes or end it with a full stop.
         let d = content
             .trim()
@@ -223,13 +156,20 @@ mod tests {
             base_url: url,
             model: "tiny".to_string(),
             ..ChatConfig::default()
-        });
+        })
+        .expect("valid parser");
         let d = p
             .room_description("Could you take me to the bedroom with the green armchair?")
             .expect("answer");
         assert_eq!(d, "the bedroom with the green armchair");
         let err = p.room_description("take me to the kitchen").unwrap_err();
-        assert!(err.to_string().contains("HTTP 500"), "{err}");
+        assert!(
+            matches!(
+                &err,
+                InstructError::Chat(ChatError::Status { status: 500, .. })
+            ),
+            "{err}"
+        );
         let seen = handle.join().expect("server");
         assert!(
             seen[0].starts_with("POST /v1/chat/completions"),
@@ -263,10 +203,11 @@ mod tests {
             base_url: format!("http://127.0.0.1:{port}/v1"),
             timeout_s: 2.0,
             ..ChatConfig::default()
-        });
+        })
+        .expect("valid parser");
         assert!(matches!(
             p.room_description("take me home"),
-            Err(InstructError::Http { .. })
+            Err(InstructError::Chat(ChatError::Transport { .. }))
         ));
     }
 }

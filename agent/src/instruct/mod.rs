@@ -24,22 +24,10 @@ pub enum InstructError {
         /// The instruction as given.
         instruction: String,
     },
-    /// The chat server could not be reached or answered with an HTTP error.
-    #[error("chat server {url}: {message}")]
-    Http {
-        /// The URL requested.
-        url: String,
-        /// What went wrong.
-        message: String,
-    },
-    /// The chat server's answer was not the expected JSON.
-    #[error("chat server {url} answered unexpected JSON: {message}")]
-    BadResponse {
-        /// The URL requested.
-        url: String,
-        /// What was wrong.
-        message: String,
-    },
+    /// The chat server could not be reached, answered with an error, or answered something
+    /// that is not a chat completion.
+    #[error("asking the chat server for the room description")]
+    Chat(#[from] crate::chat::ChatError),
 }
 
 /// Turns an instruction into the room description the scorer takes.
