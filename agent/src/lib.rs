@@ -3,6 +3,7 @@
 //! episodes, experiments and their recorders.
 
 pub mod baselines;
+pub mod chat;
 pub mod conformal;
 pub mod describe;
 pub mod dialogue;
@@ -11,6 +12,8 @@ pub mod experiment;
 pub mod instruct;
 pub mod nav;
 pub mod record;
+pub mod retrieval;
+pub mod scorefile;
 pub mod scorer;
 pub mod split;
 pub mod user;

@@ -55,6 +55,7 @@ impl SplitPart {
 
 /// How floors are split.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct SplitConfig {
     /// The seed of the shuffle. Default 0.
     pub seed: u64,

@@ -17,7 +17,7 @@ use crate::mcap_sink::topics;
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
     /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -25,14 +25,23 @@ pub enum ReplayError {
         #[source]
         source: std::io::Error,
     },
-    /// The file is not a valid MCAP file (or is truncated, or a CRC does not match).
-    #[error("{path} is not a valid MCAP file: {source}")]
+    /// The file is not a valid MCAP file (or is cut short, or a CRC does not match).
+    #[error(
+        "{} is not a valid MCAP file{}",
+        path.display(),
+        cut_at.map_or(String::new(), |n| format!(
+            ": it is incomplete (it starts as an MCAP file but ends after {n} bytes without its \
+             closing footer, as a recording cut short by a killed process does)"
+        ))
+    )]
     Mcap {
         /// The file.
         path: PathBuf,
         /// The reader's error.
         #[source]
         source: mcap::McapError,
+        /// The file's length, when it starts as an MCAP file but does not end as one.
+        cut_at: Option<usize>,
     },
     /// A message does not decode as its channel's schema says.
     #[error("{path}: message {sequence} on {topic} at {log_time_ns} ns does not decode: {reason}")]
@@ -219,15 +228,23 @@ fn from_json<T: serde::de::DeserializeOwned>(v: &Value) -> Result<T, String> {
     T::deserialize(v).map_err(|e| e.to_string())
 }
 
+/// The magic bytes that open and close an MCAP file.
+const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
+
 /// Reads the episode recorded in the MCAP file at `path`, checking its CRCs.
 pub fn read_episode(path: &Path) -> Result<EpisodeSummary, ReplayError> {
     let bytes = std::fs::read(path).map_err(|e| ReplayError::Io {
         path: path.to_path_buf(),
         source: e,
     })?;
+    // A file with MCAP's opening magic but not its closing one was cut short; said so, since
+    // the reader's own words ("bad magic") do not tell a user what happened.
+    let cut_at =
+        (bytes.starts_with(MCAP_MAGIC) && !bytes.ends_with(MCAP_MAGIC)).then_some(bytes.len());
     let mcap_err = |e| ReplayError::Mcap {
         path: path.to_path_buf(),
         source: e,
+        cut_at,
     };
     // Reading the summary first rejects a truncated file (it has no footer) before any message
     // is trusted.

@@ -73,6 +73,7 @@ pub trait Describer {
 
 /// How template descriptions are written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct TemplateConfig {
     /// Probability that an ambiguous description is a vague phrase instead of the bare room
     /// type. Default 0.3.

@@ -245,16 +245,48 @@ impl ExperimentConfig {
 
     /// Parses TOML; missing fields take their defaults.
     pub fn from_toml(text: &str, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
-        let c: ExperimentConfig =
-            toml::from_str(text).map_err(|e| ExperimentError::Config(format!("{origin}: {e}")))?;
+        ExperimentConfig::from_toml_over(&ExperimentConfig::default(), text, origin)
+    }
+
+    /// Parses TOML over `base`: the fields the text sets replace `base`'s, the missing ones keep
+    /// `base`'s values (`--quick --config FILE` is the quick run with the file's changes).
+    pub fn from_toml_over(
+        base: &ExperimentConfig,
+        text: &str,
+        origin: &str,
+    ) -> Result<ExperimentConfig, ExperimentError> {
+        let config_err = |e: &dyn std::fmt::Display| {
+            ExperimentError::Config(format!("{origin}: {}", e.to_string().trim_end()))
+        };
+        // Parsed on its own first, over the defaults: the errors then name the line and the key
+        // of the file.
+        let alone: ExperimentConfig = toml::from_str(text).map_err(|e| config_err(&e))?;
+        let c = if *base == ExperimentConfig::default() {
+            alone
+        } else {
+            let mut merged = toml::Table::try_from(base).map_err(|e| config_err(&e))?;
+            let file: toml::Table = toml::from_str(text).map_err(|e| config_err(&e))?;
+            overlay(&mut merged, file);
+            toml::Value::Table(merged)
+                .try_into()
+                .map_err(|e| config_err(&e))?
+        };
         c.validate()?;
         Ok(c)
     }
 
     /// Reads a TOML file.
     pub fn read(path: &std::path::Path) -> Result<ExperimentConfig, ExperimentError> {
+        ExperimentConfig::read_over(&ExperimentConfig::default(), path)
+    }
+
+    /// Reads a TOML file over `base` (see [`ExperimentConfig::from_toml_over`]).
+    pub fn read_over(
+        base: &ExperimentConfig,
+        path: &std::path::Path,
+    ) -> Result<ExperimentConfig, ExperimentError> {
         let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
-        ExperimentConfig::from_toml(&text, &path.display().to_string())
+        ExperimentConfig::from_toml_over(base, &text, &path.display().to_string())
     }
 
     /// The configuration as TOML.
@@ -284,8 +316,19 @@ impl ExperimentConfig {
         if self.settings.is_empty() {
             return bad("settings: at least one setting is needed".into());
         }
-        self.conformal.parsed_methods()?;
-        self.conformal.method(&self.episodes.method)?;
+        for method in self.conformal.parsed_methods()? {
+            method
+                .validate()
+                .map_err(|e| ExperimentError::Config(format!("conformal.raps_lambda: {e}")))?;
+        }
+        self.conformal
+            .method(&self.episodes.method)
+            .map_err(|e| match e {
+                ExperimentError::Config(m) => {
+                    ExperimentError::Config(m.replacen("conformal.methods", "episodes.method", 1))
+                }
+                other => other,
+            })?;
         crate::conformal::alpha_grid(self.conformal.alpha_step)
             .map_err(|e| ExperimentError::Config(format!("conformal.alpha_step: {e}")))?;
         if !(0.0..=1.0).contains(&self.episodes.alpha) {
@@ -313,6 +356,19 @@ impl ExperimentConfig {
             ));
         }
         Ok(())
+    }
+}
+
+/// Sets every key of `top` in `base`, table by table: a table in both is merged, anything else
+/// replaced.
+fn overlay(base: &mut toml::Table, top: toml::Table) {
+    for (key, value) in top {
+        match (base.get_mut(&key), value) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(t)) => overlay(b, t),
+            (_, value) => {
+                base.insert(key, value);
+            }
+        }
     }
 }
 
@@ -350,6 +406,40 @@ mod tests {
         let err = ExperimentConfig::from_toml("[conformal]\nmethods = [\"lacc\"]\n", "x.toml")
             .unwrap_err();
         assert!(err.to_string().contains("lacc"), "{err}");
+    }
+
+    #[test]
+    fn partial_split_and_describe_tables_keep_defaults() {
+        let c = ExperimentConfig::from_toml(
+            "[split]\ntest_floors = 7\n[user.describe]\nsize_prob = 0.25\n",
+            "x.toml",
+        )
+        .expect("partial tables are valid");
+        assert_eq!(c.split.test_floors, 7);
+        assert_eq!(c.split.calibration_floors, 43);
+        assert_eq!(c.user.describe.size_prob, 0.25);
+        assert_eq!(c.user.describe.vague_phrase_prob, 0.3);
+        let err = ExperimentConfig::from_toml("[split]\ntest_flors = 7\n", "x.toml").unwrap_err();
+        assert!(err.to_string().contains("test_flors"), "{err}");
+        let err = ExperimentConfig::from_toml("[split]\nseed = \"a\"\n", "x.toml").unwrap_err();
+        assert!(err.to_string().contains("line 2"), "{err}");
+    }
+
+    #[test]
+    fn a_file_over_the_quick_run_keeps_the_quick_values_it_does_not_set() {
+        let quick = ExperimentConfig::quick();
+        let c =
+            ExperimentConfig::from_toml_over(&quick, "seed = 3\n[split]\ntest_floors = 2\n", "q")
+                .expect("valid");
+        assert_eq!(c.seed, 3);
+        assert_eq!(c.split.test_floors, 2);
+        assert_eq!(c.split.calibration_floors, quick.split.calibration_floors);
+        assert_eq!(c.data.houses, quick.data.houses);
+        assert_eq!(c.episodes.per_floor, quick.episodes.per_floor);
+        let empty = ExperimentConfig::from_toml_over(&quick, "", "q").expect("valid");
+        assert_eq!(empty, quick);
+        let err = ExperimentConfig::from_toml_over(&quick, "[data]\nhouse = 1\n", "q").unwrap_err();
+        assert!(err.to_string().contains("house"), "{err}");
     }
 
     #[test]

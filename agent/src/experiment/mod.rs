@@ -19,6 +19,7 @@
 pub mod config;
 pub mod curves;
 pub mod figures;
+pub mod lock;
 pub mod records;
 pub mod results;
 pub mod runner;
@@ -38,7 +39,7 @@ pub enum ExperimentError {
     #[error("configuration: {0}")]
     Config(String),
     /// Reading or writing a file failed.
-    #[error("{path}: {source}")]
+    #[error("{}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -60,14 +61,46 @@ pub enum ExperimentError {
     #[error("no data: {0}")]
     NoData(String),
     /// The dataset could not be read or generated.
-    #[error("dataset: {0}")]
-    Dataset(String),
+    #[error("dataset {}", dir.display())]
+    Dataset {
+        /// The dataset folder.
+        dir: PathBuf,
+        /// The cause (boxed: it is large, and errors are rare).
+        #[source]
+        source: Box<scenes::Error>,
+    },
+    /// The synthetic dataset could not be generated.
+    #[error("generating the dataset {}", dir.display())]
+    Generate {
+        /// The dataset folder.
+        dir: PathBuf,
+        /// The cause (boxed: it is large, and errors are rare).
+        #[source]
+        source: Box<scenes::synth::SynthError>,
+    },
+    /// The dataset folder holds files that were not generated, and generation is on.
+    #[error(
+        "{0} holds files that swpc did not generate; to use them as they are, set \
+         data.generate = false (or pass --data {0} --no-generate), or choose another data.dir"
+    )]
+    NotGenerated(String),
     /// The scorer could not be set up.
     #[error("scorer: {0}")]
     Scorer(String),
     /// The conformal core refused its input.
     #[error(transparent)]
     Conformal(#[from] crate::conformal::ConformalError),
+    /// Another process is writing to the run folder.
+    #[error(
+        "{} is in use by {holder}: wait for it to finish, or choose another --out",
+        dir.display()
+    )]
+    Locked {
+        /// The run folder.
+        dir: PathBuf,
+        /// Who holds it, in words.
+        holder: String,
+    },
     /// A figure could not be drawn.
     #[error("figure: {0}")]
     Figure(String),

@@ -141,16 +141,21 @@ pub fn ensure_dataset(
     progress: &dyn Progress,
 ) -> Result<Dataset, ExperimentError> {
     let dir = &config.data.dir;
-    let data_err =
-        |e: &dyn std::fmt::Display| ExperimentError::Dataset(format!("{}: {e}", dir.display()));
+    let data_err = |source: scenes::Error| ExperimentError::Dataset {
+        dir: dir.clone(),
+        source: Box::new(source),
+    };
     if !config.data.generate {
-        return Dataset::open(dir).map_err(|e| data_err(&e));
+        return Dataset::open(dir).map_err(data_err);
     }
     let synth = scenes::synth::SynthConfig::default();
     let want = DatasetManifest {
         houses: config.data.houses,
         seed: config.data.seed,
-        synth: serde_json::to_value(&synth).map_err(|e| data_err(&e))?,
+        synth: serde_json::to_value(&synth).map_err(|e| ExperimentError::Format {
+            path: dir.join(DATASET_MANIFEST),
+            message: e.to_string(),
+        })?,
     };
     let manifest_path = dir.join(DATASET_MANIFEST);
     if let Ok(text) = std::fs::read_to_string(&manifest_path)
@@ -158,16 +163,12 @@ pub fn ensure_dataset(
         && have == want
         && !dir.join(GENERATING_MARK).exists()
     {
-        return Dataset::open(dir).map_err(|e| data_err(&e));
+        return Dataset::open(dir).map_err(data_err);
     }
     let ours = manifest_path.exists() || dir.join(GENERATING_MARK).exists();
     let non_empty = std::fs::read_dir(dir).is_ok_and(|mut d| d.next().is_some());
     if non_empty && !ours {
-        return Err(ExperimentError::Dataset(format!(
-            "{} holds files that swpc did not generate; to use them as they are, set \
-             data.generate = false (or pass --data {0} --no-generate), or choose another data.dir",
-            dir.display()
-        )));
+        return Err(ExperimentError::NotGenerated(dir.display().to_string()));
     }
     if dir.exists() {
         std::fs::remove_dir_all(dir).map_err(|e| ExperimentError::io(dir, e))?;
@@ -181,11 +182,15 @@ pub fn ensure_dataset(
         config.data.seed,
         dir.display()
     ));
-    scenes::synth::generate_dataset(dir, config.data.houses, config.data.seed, &synth)
-        .map_err(|e| data_err(&e))?;
+    scenes::synth::generate_dataset(dir, config.data.houses, config.data.seed, &synth).map_err(
+        |source| ExperimentError::Generate {
+            dir: dir.clone(),
+            source: Box::new(source),
+        },
+    )?;
     write_json(&manifest_path, &want)?;
     std::fs::remove_file(&mark).map_err(|e| ExperimentError::io(&mark, e))?;
-    Dataset::open(dir).map_err(|e| data_err(&e))
+    Dataset::open(dir).map_err(data_err)
 }
 
 /// The view configuration of the scorer's room views.
@@ -396,94 +401,27 @@ pub fn run_shard(
     env: &RunEnv<'_>,
 ) -> Result<ShardReport, ExperimentError> {
     config.validate()?;
+    let (dataset, split) = open_run_folder(config, options, env)?;
+    let llm = llm_baselines(config)?;
     let out = &options.out;
-    std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
-    let dataset = ensure_dataset(config, env.progress)?;
-    let floors = dataset
-        .floors()
-        .map_err(|e| ExperimentError::Dataset(e.to_string()))?;
-    let split = split_floors(&floors, &config.split);
-    let manifest = RunManifest {
-        config_fingerprint: config.fingerprint(),
-        config: config.to_toml(),
-        shard: options.shard,
-        model: env.scorer.name().to_string(),
-        test_floors: split.test.iter().map(|f| f.to_string()).collect(),
-    };
-    let run_path = out.join(files::RUN);
-    if options.resume && run_path.exists() {
-        let have = read_manifest(out)?;
-        if have.config_fingerprint != manifest.config_fingerprint || have.shard != manifest.shard {
-            return Err(ExperimentError::Mismatch(format!(
-                "{} holds shard {} of configuration {}, not shard {} of {}: resume with the \
-                 same configuration and shard, or start afresh without --resume",
-                out.display(),
-                have.shard,
-                have.config_fingerprint,
-                manifest.shard,
-                manifest.config_fingerprint
-            )));
-        }
-    } else {
-        for name in [
-            files::FLOORS,
-            files::EPISODES,
-            files::RESULTS,
-            files::CURVES,
-        ] {
-            let p = out.join(name);
-            if p.exists() {
-                std::fs::remove_file(&p).map_err(|e| ExperimentError::io(&p, e))?;
-            }
-        }
-    }
-    write_json(&run_path, &manifest)?;
-
-    let llm = if config.baselines.llm_base_url.is_empty() {
-        None
-    } else {
-        let c = LlmConfig {
-            base_url: Some(config.baselines.llm_base_url.clone()),
-            model: config.baselines.llm_model.clone(),
-            timeout_secs: config.baselines.llm_timeout_s,
-            ..LlmConfig::default()
-        };
-        Some(LlmBaselines::from_config(&c).map_err(|e| ExperimentError::Config(e.to_string()))?)
-    };
-
     let floors_path = out.join(files::FLOORS);
     // The records of an earlier run (resume), then this call's, in memory: the file is read once.
     let mut records: Vec<FloorRecord> = read_jsonl(&floors_path)?;
-    let done: BTreeSet<(SplitPart, FloorKey)> =
-        records.iter().map(|r| (r.part, r.floor.clone())).collect();
     let writer = Mutex::new(JsonlWriter::open_append(&floors_path)?);
     let view = view_config(config);
     let mut report = ShardReport::default();
 
     // 1. Every calibration floor (each shard needs the whole calibration).
-    let todo: Vec<&FloorId> = split
-        .calibration
-        .iter()
-        .filter(|f| !done.contains(&(SplitPart::Calibration, FloorKey::from(*f))))
-        .collect();
-    let bar = env.progress.bar("calibration floors", todo.len() as u64);
-    let results: Vec<Result<FloorRecord, ExperimentError>> = todo
-        .par_iter()
-        .map(|id| {
-            let rec = FloorScene::load(&dataset, id, &view)
-                .map_err(|e| e.to_string())
-                .and_then(|scene| {
-                    score_floor(config, &scene, SplitPart::Calibration, env.scorer, None)
-                })
-                .unwrap_or_else(|e| failed_record(id, SplitPart::Calibration, e));
-            lock(&writer)?.append(&rec)?;
-            bar.inc();
-            Ok(rec)
-        })
-        .collect();
-    bar.finish();
-    for r in results {
-        let rec = r?;
+    let scored = score_calibration_floors(
+        config,
+        env,
+        &dataset,
+        &split.calibration,
+        &records,
+        &writer,
+        &view,
+    )?;
+    for rec in scored {
         report.floors_failed += usize::from(rec.error.is_some());
         report.floors_scored.0 += 1;
         records.push(rec);
@@ -497,7 +435,6 @@ pub fn run_shard(
         .iter()
         .map(EpisodeOutcome::key)
         .collect();
-    let ep_writer = Mutex::new(JsonlWriter::open_append(&episodes_path)?);
     let test_done: std::collections::BTreeMap<FloorKey, FloorRecord> = records
         .into_iter()
         .filter(|r| r.part == SplitPart::Test)
@@ -508,12 +445,6 @@ pub fn run_shard(
         .iter()
         .enumerate()
         .filter(|(i, _)| options.shard.owns(*i))
-        .collect();
-    let recorded: BTreeSet<FloorKey> = split
-        .test
-        .iter()
-        .take(config.episodes.record)
-        .map(FloorKey::from)
         .collect();
     let ep_config = episode_config(config);
     let chair = if config.episodes.enabled {
@@ -530,6 +461,21 @@ pub fn run_shard(
     } else {
         None
     };
+    let episodes = EpisodeStep {
+        config,
+        env,
+        out,
+        predictors: &predictors,
+        ep_config: &ep_config,
+        world: &WorldConfig::default(),
+        recorded: split
+            .test
+            .iter()
+            .take(config.episodes.record)
+            .map(FloorKey::from)
+            .collect(),
+        writer: Mutex::new(JsonlWriter::open_append(&episodes_path)?),
+    };
     // The episodes of a floor's record still to run: none without a chair or for a failed floor.
     let pending = |rec: &FloorRecord| -> Vec<EpisodeKey> {
         if chair.is_none() || rec.error.is_some() {
@@ -540,7 +486,6 @@ pub fn run_shard(
             .filter(|k| !episodes_done.contains(k))
             .collect()
     };
-    let world_config = WorldConfig::default();
     let bar = env
         .progress
         .bar("test floors and episodes", owned.len() as u64);
@@ -570,55 +515,10 @@ pub fn run_shard(
                     (pending(&rec), scene, true, rec.error.is_some())
                 }
             };
-            let mut ran = 0;
-            if let (Ok(scene), Some(chair), false) = (&scene, chair.as_ref(), keys.is_empty()) {
-                let grid = scene.grid(&world_config, &grid_config());
-                for (i, k) in keys.iter().enumerate() {
-                    let Some((_, predictor)) = predictors.iter().find(|(s, _)| *s == k.setting)
-                    else {
-                        continue;
-                    };
-                    let rule = SetRule {
-                        predictor,
-                        alpha: config.episodes.alpha,
-                    };
-                    let outcome = match &grid {
-                        Ok(grid) => {
-                            let ctx = DriveContext {
-                                grid,
-                                chair,
-                                world: &world_config,
-                            };
-                            let mut sink: Box<dyn EpisodeSink> = match env.sinks {
-                                Some(open) if i == 0 && recorded.contains(&key) => {
-                                    let base = options.out.join("recordings").join(k.file_stem());
-                                    open(&base)?
-                                }
-                                _ => Box::new(NullSink),
-                            };
-                            let r = run_episode(
-                                scene,
-                                k.target,
-                                k.setting,
-                                env.scorer,
-                                &RuleParser,
-                                rule,
-                                Some(&ctx),
-                                &ep_config,
-                                sink.as_mut(),
-                            );
-                            let r = match r {
-                                Ok(o) => sink.finish().map(|()| o).map_err(Into::into),
-                                Err(e) => Err(e),
-                            };
-                            r.unwrap_or_else(|e| failed_outcome(k, &ep_config, rule, &e))
-                        }
-                        Err(e) => failed_outcome(k, &ep_config, rule, e),
-                    };
-                    lock(&ep_writer)?.append(&outcome)?;
-                    ran += 1;
-                }
-            }
+            let ran = match (&scene, chair.as_ref(), keys.is_empty()) {
+                (Ok(scene), Some(chair), false) => episodes.run_floor(scene, chair, &key, &keys)?,
+                _ => 0,
+            };
             bar.inc();
             Ok((scored, failed, ran))
         })
@@ -632,6 +532,234 @@ pub fn run_shard(
     }
     report.episodes_skipped = episodes_done.len();
     Ok(report)
+}
+
+/// Prepares the run folder: refuses one of another configuration or shard when resuming
+/// (before any work), removes what a killed run left half-written, makes sure of the dataset,
+/// and writes the run's manifest. Returns the dataset and its split.
+fn open_run_folder(
+    config: &ExperimentConfig,
+    options: &RunOptions,
+    env: &RunEnv<'_>,
+) -> Result<(Dataset, crate::split::Split), ExperimentError> {
+    let out = &options.out;
+    if options.resume && !out.join(files::RUN).exists() {
+        env.progress.note(&format!(
+            "--resume: {} holds no run to continue; starting afresh",
+            out.display()
+        ));
+    }
+    std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
+    let removed = remove_partials(out)?;
+    if removed > 0 {
+        env.progress.note(&format!(
+            "removed {removed} unfinished file(s) (*.partial) that an interrupted run left in {}",
+            out.display()
+        ));
+    }
+    // A folder of another configuration or shard is refused before any work.
+    let run_path = out.join(files::RUN);
+    let fingerprint = config.fingerprint();
+    let resuming = options.resume && run_path.exists();
+    if resuming {
+        let have = read_manifest(out)?;
+        if have.config_fingerprint != fingerprint || have.shard != options.shard {
+            return Err(ExperimentError::Mismatch(format!(
+                "{} holds shard {} of configuration {}, not shard {} of {}: resume with the \
+                 same configuration and shard, or start afresh without --resume",
+                out.display(),
+                have.shard,
+                have.config_fingerprint,
+                options.shard,
+                fingerprint
+            )));
+        }
+    }
+    let dataset = ensure_dataset(config, env.progress)?;
+    let floors = dataset
+        .floors()
+        .map_err(|source| ExperimentError::Dataset {
+            dir: config.data.dir.clone(),
+            source: Box::new(source),
+        })?;
+    let split = split_floors(&floors, &config.split);
+    let manifest = RunManifest {
+        config_fingerprint: fingerprint,
+        config: config.to_toml(),
+        shard: options.shard,
+        model: env.scorer.name().to_string(),
+        test_floors: split.test.iter().map(|f| f.to_string()).collect(),
+    };
+    if !resuming {
+        for name in [
+            files::FLOORS,
+            files::EPISODES,
+            files::RESULTS,
+            files::CURVES,
+        ] {
+            let p = out.join(name);
+            if p.exists() {
+                std::fs::remove_file(&p).map_err(|e| ExperimentError::io(&p, e))?;
+            }
+        }
+    }
+    write_json(&run_path, &manifest)?;
+    Ok((dataset, split))
+}
+
+/// The multimodal-LLM baselines, when a chat server is configured.
+fn llm_baselines(config: &ExperimentConfig) -> Result<Option<LlmBaselines>, ExperimentError> {
+    if config.baselines.llm_base_url.is_empty() {
+        return Ok(None);
+    }
+    let c = LlmConfig {
+        base_url: Some(config.baselines.llm_base_url.clone()),
+        model: config.baselines.llm_model.clone(),
+        timeout_secs: config.baselines.llm_timeout_s,
+        ..LlmConfig::default()
+    };
+    LlmBaselines::from_config(&c)
+        .map(Some)
+        .map_err(|e| ExperimentError::Config(format!("baselines.llm_base_url: {e}")))
+}
+
+/// Scores the calibration floors that `records` do not hold yet, in parallel, appending each
+/// record to `writer` as it is done; returns the new records.
+fn score_calibration_floors(
+    config: &ExperimentConfig,
+    env: &RunEnv<'_>,
+    dataset: &Dataset,
+    floors: &[FloorId],
+    records: &[FloorRecord],
+    writer: &Mutex<JsonlWriter>,
+    view: &ViewConfig,
+) -> Result<Vec<FloorRecord>, ExperimentError> {
+    let done: BTreeSet<(SplitPart, FloorKey)> =
+        records.iter().map(|r| (r.part, r.floor.clone())).collect();
+    let todo: Vec<&FloorId> = floors
+        .iter()
+        .filter(|f| !done.contains(&(SplitPart::Calibration, FloorKey::from(*f))))
+        .collect();
+    let bar = env.progress.bar("calibration floors", todo.len() as u64);
+    let results: Vec<Result<FloorRecord, ExperimentError>> = todo
+        .par_iter()
+        .map(|id| {
+            let rec = FloorScene::load(dataset, id, view)
+                .map_err(|e| e.to_string())
+                .and_then(|scene| {
+                    score_floor(config, &scene, SplitPart::Calibration, env.scorer, None)
+                })
+                .unwrap_or_else(|e| failed_record(id, SplitPart::Calibration, e));
+            lock(writer)?.append(&rec)?;
+            bar.inc();
+            Ok(rec)
+        })
+        .collect();
+    bar.finish();
+    results.into_iter().collect()
+}
+
+/// What the episodes of the test floors share.
+struct EpisodeStep<'a> {
+    config: &'a ExperimentConfig,
+    env: &'a RunEnv<'a>,
+    out: &'a Path,
+    predictors: &'a [(Setting, Predictor)],
+    ep_config: &'a EpisodeConfig,
+    world: &'a WorldConfig,
+    /// The floors whose first episode is recorded.
+    recorded: BTreeSet<FloorKey>,
+    writer: Mutex<JsonlWriter>,
+}
+
+impl EpisodeStep<'_> {
+    /// Runs the episodes `keys` of one loaded floor, appending each outcome as it ends (a
+    /// failed episode is an outcome too); returns how many ran.
+    fn run_floor(
+        &self,
+        scene: &FloorScene,
+        chair: &WheelchairModel,
+        key: &FloorKey,
+        keys: &[EpisodeKey],
+    ) -> Result<usize, ExperimentError> {
+        let grid = scene.grid(self.world, &grid_config());
+        let mut ran = 0;
+        for (i, k) in keys.iter().enumerate() {
+            let Some((_, predictor)) = self.predictors.iter().find(|(s, _)| *s == k.setting) else {
+                continue;
+            };
+            let rule = SetRule {
+                predictor,
+                alpha: self.config.episodes.alpha,
+            };
+            let outcome = match &grid {
+                Ok(grid) => {
+                    let ctx = DriveContext {
+                        grid,
+                        chair,
+                        world: self.world,
+                    };
+                    let mut sink: Box<dyn EpisodeSink> = match self.env.sinks {
+                        Some(open) if i == 0 && self.recorded.contains(key) => {
+                            open(&self.out.join("recordings").join(k.file_stem()))?
+                        }
+                        _ => Box::new(NullSink),
+                    };
+                    let r = run_episode(
+                        scene,
+                        k.target,
+                        k.setting,
+                        self.env.scorer,
+                        &RuleParser,
+                        rule,
+                        Some(&ctx),
+                        self.ep_config,
+                        sink.as_mut(),
+                    );
+                    let r = match r {
+                        Ok(o) => sink.finish().map(|()| o).map_err(Into::into),
+                        Err(e) => Err(e),
+                    };
+                    r.unwrap_or_else(|e| failed_outcome(k, self.ep_config, rule, &e))
+                }
+                Err(e) => failed_outcome(k, self.ep_config, rule, e),
+            };
+            lock(&self.writer)?.append(&outcome)?;
+            ran += 1;
+        }
+        Ok(ran)
+    }
+}
+
+/// Removes the temporary `*.partial` files of [`super::records::write_atomic`] that a killed
+/// run left in `dir` and its sub-folders (figures, recordings); returns how many.
+pub fn remove_partials(dir: &Path) -> Result<usize, ExperimentError> {
+    let mut removed = 0;
+    let mut folders = vec![dir.to_path_buf()];
+    while let Some(folder) = folders.pop() {
+        let entries = match std::fs::read_dir(&folder) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
+            Err(e) => return Err(ExperimentError::io(&folder, e)),
+        };
+        for entry in entries {
+            let entry = entry.map_err(|e| ExperimentError::io(&folder, e))?;
+            let path = entry.path();
+            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+            let name = entry.file_name();
+            let name = name.to_string_lossy();
+            if is_dir {
+                // The run folder's own sub-folders only: a dataset inside it is not ours.
+                if folder == dir {
+                    folders.push(path);
+                }
+            } else if name.starts_with('.') && name.ends_with(".partial") {
+                std::fs::remove_file(&path).map_err(|e| ExperimentError::io(&path, e))?;
+                removed += 1;
+            }
+        }
+    }
+    Ok(removed)
 }
 
 fn lock<T>(m: &Mutex<T>) -> Result<std::sync::MutexGuard<'_, T>, ExperimentError> {

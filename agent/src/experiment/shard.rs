@@ -368,11 +368,12 @@ fn qualitative_case(
     let Some((rec, row, cp, simple)) = chosen.or(fallback) else {
         return Ok(None);
     };
-    let dataset = scenes::Dataset::open(&config.data.dir)
-        .map_err(|e| ExperimentError::Dataset(e.to_string()))?;
-    let floor = dataset
-        .load_floor(&rec.floor.id())
-        .map_err(|e| ExperimentError::Dataset(e.to_string()))?;
+    let data_err = |source| ExperimentError::Dataset {
+        dir: config.data.dir.clone(),
+        source: Box::new(source),
+    };
+    let dataset = scenes::Dataset::open(&config.data.dir).map_err(data_err)?;
+    let floor = dataset.load_floor(&rec.floor.id()).map_err(data_err)?;
     let rooms = rec
         .regions
         .iter()

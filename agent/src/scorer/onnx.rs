@@ -91,6 +91,24 @@ impl OnnxScorer {
         OnnxScorer::from_manifest(manifest, config)
     }
 
+    /// Opens the model of `manifest_path` on the backend that `SWPC_ORT_BACKEND` names (see
+    /// [`BackendChoice::from_env`]; unset means [`BackendChoice::Auto`]), with `config`'s other
+    /// settings. Every command of the program opens its scorer this way.
+    ///
+    /// # Errors
+    ///
+    /// A bad `SWPC_ORT_BACKEND`, and the errors of [`OnnxScorer::open`].
+    pub fn open_from_env(
+        manifest_path: &Path,
+        config: ScorerConfig,
+    ) -> Result<OnnxScorer, ScorerError> {
+        let config = ScorerConfig {
+            backend: BackendChoice::from_env()?,
+            ..config
+        };
+        OnnxScorer::open(manifest_path, config)
+    }
+
     /// Opens the model of a manifest whose paths are already resolved.
     pub fn from_manifest(
         manifest: Manifest,
