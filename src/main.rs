@@ -40,12 +40,32 @@ enum Command {
 fn main() {
     let cli = Cli::parse();
     if let Err(err) = run(cli) {
+        if closed_stdout(&err) {
+            // The reader of our output went away (`swpc score ... | head`): what it wanted was
+            // printed, so the program ends quietly, as `cat` or `grep` do.
+            return;
+        }
         eprintln!("error: {err}");
+        let mut shown = err.to_string();
         for cause in err.chain().skip(1) {
-            eprintln!("  caused by: {cause}");
+            let text = cause.to_string();
+            // A message that already quotes its cause (`{path}: {source}`) is not repeated.
+            if !shown.contains(&text) {
+                eprintln!("  caused by: {text}");
+            }
+            shown = text;
         }
         std::process::exit(1);
     }
+}
+
+/// Whether an error is a write to a closed pipe.
+fn closed_stdout(err: &anyhow::Error) -> bool {
+    err.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|e| e.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 fn run(cli: Cli) -> Result<()> {

@@ -16,30 +16,17 @@
 //! the two ends apart: 0 or n + 1.
 
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use agent::conformal::{
-    Calibration, ConformalError, Method, PredictionSet, SetMetrics, validate_probs,
-};
+use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics};
+use agent::scorefile::{self, SetSummary};
 use anyhow::{Context, Result, bail};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 
-/// The method names of the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodName {
-    /// Least ambiguous sets: every room with 1 - p <= q_hat (the paper's score).
-    Lac,
-    /// The paper's formula as written: the LAC set plus the next most likely room.
-    #[value(name = "lac-plus1")]
-    LacPlus1,
-    /// Adaptive prediction sets.
-    Aps,
-    /// Regularised adaptive prediction sets.
-    Raps,
-}
+use super::args::{MethodName, OutputArgs};
 
 /// Arguments of `swpc conformal`.
 #[derive(Debug, Args)]
@@ -51,16 +38,15 @@ pub struct ConformalArgs {
     #[arg(long)]
     test: PathBuf,
     /// Error rate in [0, 1]: sets hold the intended room with probability at least 1 - alpha.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
     alpha: f64,
     /// Score function and set rule.
     #[arg(long, value_enum)]
     method: MethodName,
-    /// Print JSON instead of a summary.
-    #[arg(long)]
-    json: bool,
-    /// RAPS penalty per room beyond the first k-reg (default 0.01).
-    #[arg(long)]
+    #[command(flatten)]
+    output: OutputArgs,
+    /// RAPS penalty per room beyond the first k-reg, a finite number >= 0 (default 0.01).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::non_negative)]
     lambda: Option<f64>,
     /// RAPS: number of top rooms without penalty (default 2).
     #[arg(long = "k-reg")]
@@ -74,71 +60,6 @@ pub struct ConformalArgs {
     seed: u64,
 }
 
-#[derive(Debug, Deserialize)]
-#[serde(deny_unknown_fields)]
-struct Line {
-    label: Option<usize>,
-    probs: Vec<f64>,
-}
-
-/// The rows of one file and, when present, their labels.
-struct Rows {
-    probs: Vec<Vec<f64>>,
-    labels: Vec<Option<usize>>,
-    lines: Vec<usize>,
-}
-
-fn read_rows(path: &Path) -> Result<Rows> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let mut rows = Rows {
-        probs: Vec::new(),
-        labels: Vec::new(),
-        lines: Vec::new(),
-    };
-    for (i, raw) in text.lines().enumerate() {
-        let line_no = i + 1;
-        if raw.trim().is_empty() {
-            continue;
-        }
-        let where_ = || format!("{}:{line_no}", path.display());
-        let line: Line =
-            serde_json::from_str(raw).with_context(|| format!("{}: bad JSON", where_()))?;
-        validate_probs(0, &line.probs)
-            .map_err(|e| anyhow::anyhow!("{}: {}", where_(), describe_row_error(&e)))?;
-        if let Some(label) = line.label
-            && label >= line.probs.len()
-        {
-            bail!(
-                "{}: label {label} is out of range for {} rooms (labels count from 0)",
-                where_(),
-                line.probs.len()
-            );
-        }
-        rows.probs.push(line.probs);
-        rows.labels.push(line.label);
-        rows.lines.push(line_no);
-    }
-    Ok(rows)
-}
-
-/// A row error in the words of the file (the library names rows by index, a user needs the
-/// field).
-fn describe_row_error(e: &ConformalError) -> String {
-    match e {
-        ConformalError::EmptyRow { .. } => {
-            "\"probs\" is empty (a floor needs at least one room)".into()
-        }
-        ConformalError::BadProbability { room, value, .. } => {
-            format!("probs[{room}] = {value} is not a finite non-negative number")
-        }
-        ConformalError::NotNormalised { sum, tolerance, .. } => {
-            format!("probs sum to {sum}, expected 1 within {tolerance}")
-        }
-        other => other.to_string(),
-    }
-}
-
 fn method_of(args: &ConformalArgs) -> Result<Method> {
     if args.method != MethodName::Raps && (args.lambda.is_some() || args.k_reg.is_some()) {
         bail!("--lambda and --k-reg apply to --method raps only");
@@ -146,18 +67,11 @@ fn method_of(args: &ConformalArgs) -> Result<Method> {
     if matches!(args.method, MethodName::Lac | MethodName::LacPlus1) && args.randomized {
         bail!("--randomized applies to --method aps and raps only");
     }
-    let method = match args.method {
-        MethodName::Lac => Method::Lac,
-        MethodName::LacPlus1 => Method::LacPlus1,
-        MethodName::Aps => Method::Aps {
-            randomized: args.randomized,
-        },
-        MethodName::Raps => Method::Raps {
-            lambda: args.lambda.unwrap_or(0.01),
-            k_reg: args.k_reg.unwrap_or(2),
-            randomized: args.randomized,
-        },
-    };
+    let method = args.method.method(
+        args.randomized,
+        args.lambda.unwrap_or(0.01),
+        args.k_reg.unwrap_or(2),
+    );
     method.validate().context("--lambda")?;
     Ok(method)
 }
@@ -196,47 +110,23 @@ fn finite_qhat(method: &Method, qhat: f64) -> f64 {
 
 /// Runs `swpc conformal`.
 pub fn run(args: ConformalArgs) -> Result<()> {
-    if !(0.0..=1.0).contains(&args.alpha) {
-        bail!("--alpha must be a number in [0, 1], got {}", args.alpha);
-    }
     let method = method_of(&args)?;
-    let calib = read_rows(&args.calib)?;
+    let calib = scorefile::read(&args.calib)?;
     if calib.probs.is_empty() {
         bail!(
             "{}: no calibration pairs (the file has no non-blank line)",
             args.calib.display()
         );
     }
-    let mut calib_labels = Vec::with_capacity(calib.labels.len());
-    for (label, line) in calib.labels.iter().zip(&calib.lines) {
-        match label {
-            Some(l) => calib_labels.push(*l),
-            None => bail!(
-                "{}:{line}: missing \"label\" (every calibration pair needs one)",
-                args.calib.display()
-            ),
-        }
-    }
-    let test = read_rows(&args.test)?;
+    let calib_labels = calib.all_labels(&args.calib, "every calibration pair needs one")?;
+    let test = scorefile::read(&args.test)?;
     if test.probs.is_empty() {
         bail!(
             "{}: no test rows (the file has no non-blank line)",
             args.test.display()
         );
     }
-    let labelled = test.labels.iter().filter(|l| l.is_some()).count();
-    if labelled != 0 && labelled != test.labels.len() {
-        let line = test
-            .labels
-            .iter()
-            .zip(&test.lines)
-            .find(|(l, _)| l.is_none())
-            .map_or(0, |(_, &n)| n);
-        bail!(
-            "{}:{line}: missing \"label\" (other lines have one: give it on all lines or none)",
-            args.test.display()
-        );
-    }
+    let test_labels = test.labels_all_or_none(&args.test)?;
 
     let mut rng = ChaCha8Rng::seed_from_u64(args.seed);
     let calibration = Calibration::fit(method, &calib.probs, &calib_labels, &mut rng)
@@ -246,23 +136,22 @@ pub fn run(args: ConformalArgs) -> Result<()> {
         .predict_all(&test.probs, &mut rng)
         .with_context(|| format!("predicting {}", args.test.display()))?;
 
-    let n_test = sets.len() as f64;
-    let coverage = if labelled == 0 {
-        None
-    } else {
-        let labels: Vec<usize> = test.labels.iter().flatten().copied().collect();
-        Some(SetMetrics::from_sets(&sets, &labels)?.coverage())
+    let coverage = match &test_labels {
+        None => None,
+        Some(labels) => Some(SetMetrics::from_sets(&sets, labels)?.coverage()),
     };
-    let avg_set_size = sets.iter().map(PredictionSet::len).sum::<usize>() as f64 / n_test;
-    let avg_normalized_set_size =
-        sets.iter().map(PredictionSet::normalized_size).sum::<f64>() / n_test;
-    let help_rate = sets.iter().filter(|s| s.decision().needs_help()).count() as f64 / n_test;
-    let empty_rate = sets.iter().filter(|s| s.is_empty()).count() as f64 / n_test;
+    let SetSummary {
+        avg_set_size,
+        avg_normalized_set_size,
+        help_rate,
+        empty_rate,
+        ..
+    } = SetSummary::of(&sets);
     let q = predictor.quantile();
 
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    if args.json {
+    if args.output.json {
         let output = Output {
             method: method.name(),
             alpha: args.alpha,

@@ -3,19 +3,22 @@
 
 use std::collections::BTreeMap;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use agent::describe::{
     Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
 };
 use agent::experiment::records::write_atomic;
-use agent::scorer::{FloorViews, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
-use agent::split::{SplitConfig, SplitPart, split_floors};
+use agent::retrieval::RetrievalMetrics;
+use agent::scorer::{FloorViews, Scorer, ScorerConfig, render_floor_views};
+use agent::split::{SplitConfig, split_floors};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
 use scenes::{Dataset, Floor, FloorId};
 use serde::Serialize;
 use sim::ViewConfig;
+
+use super::args::{ModelArgs, OutputArgs, SplitName};
 
 /// Subcommands of `swpc dataset`.
 #[derive(Debug, Subcommand)]
@@ -33,9 +36,9 @@ pub struct SplitArgs {
     /// The scenes folder (Matterport3D layout).
     #[arg(long)]
     pub scenes: PathBuf,
-    /// The part of the split: train, calibration or test.
-    #[arg(long, value_parser = ["train", "calibration", "test"])]
-    pub split: String,
+    /// The part of the split.
+    #[arg(long, value_enum)]
+    pub split: SplitName,
     /// The seed of the floor split (agent::split).
     #[arg(long, default_value_t = 0)]
     pub split_seed: u64,
@@ -71,12 +74,10 @@ pub struct ExportArgs {
 pub struct EvalArgs {
     #[command(flatten)]
     pub split: SplitArgs,
-    /// The model manifest.
-    #[arg(long)]
-    pub model: Option<PathBuf>,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
 }
 
 /// One line of `pairs.jsonl`.
@@ -91,16 +92,6 @@ struct Pair<'a> {
     setting: &'a str,
 }
 
-/// The default model: `models/roomclip/model.toml` under the working folder, else the one in
-/// the source tree the program was built from.
-pub fn default_model() -> PathBuf {
-    let here = PathBuf::from("models/roomclip/model.toml");
-    if here.is_file() {
-        return here;
-    }
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip/model.toml")
-}
-
 /// A floor with what describing and scoring it needs.
 struct LoadedFloor {
     floor: Floor,
@@ -108,8 +99,11 @@ struct LoadedFloor {
 }
 
 fn part_floors(args: &SplitArgs) -> Result<(Dataset, Vec<FloorId>)> {
+    if !args.scenes.exists() {
+        bail!("--scenes {}: no such folder", args.scenes.display());
+    }
     let dataset = Dataset::open(&args.scenes)
-        .with_context(|| format!("opening {}", args.scenes.display()))?;
+        .with_context(|| format!("opening --scenes {}", args.scenes.display()))?;
     let floors = dataset.floors().context("listing floors")?;
     let config = SplitConfig {
         seed: args.split_seed,
@@ -117,15 +111,14 @@ fn part_floors(args: &SplitArgs) -> Result<(Dataset, Vec<FloorId>)> {
         calibration_floors: args.calibration_floors,
     };
     let split = split_floors(&floors, &config);
-    let part = SplitPart::from_name(&args.split).context("unknown split part")?;
-    let mut ids = split.part(part).to_vec();
+    let mut ids = split.part(args.split.part()).to_vec();
     if args.max_floors > 0 {
         ids.truncate(args.max_floors);
     }
     if ids.is_empty() {
         bail!(
             "the {} split of {} is empty ({} floors in the dataset)",
-            args.split,
+            args.split.part().name(),
             args.scenes.display(),
             floors.len()
         );
@@ -217,40 +210,28 @@ fn export(args: &ExportArgs) -> Result<()> {
         writeln!(body, "{l}")?;
     }
     write_atomic(&args.out.join("pairs.jsonl"), &body)?;
-    println!(
+    super::println(&format!(
         "wrote {} rooms of {} {} floors and {} descriptions to {}",
         rooms,
         ids.len(),
-        args.split.split,
+        args.split.split.part().name(),
         lines.len(),
         args.out.display()
-    );
-    Ok(())
-}
-
-/// Retrieval figures of one setting.
-#[derive(Debug, Default, Serialize)]
-struct SettingMetrics {
-    queries: usize,
-    top1: f64,
-    top3: f64,
-    room_type: f64,
-    chance: f64,
+    ))
 }
 
 fn eval(args: &EvalArgs) -> Result<()> {
     let (dataset, ids) = part_floors(&args.split)?;
-    let model = args.model.clone().unwrap_or_else(default_model);
-    let scorer = OnnxScorer::open(&model, ScorerConfig::default())
-        .with_context(|| format!("opening the model {}", model.display()))?;
+    let model = args.model.manifest();
+    let scorer = super::open_scorer(&model, ScorerConfig::default())?;
     let view_config = ViewConfig::default();
-    let mut sums: BTreeMap<Setting, SettingMetrics> = BTreeMap::new();
+    let mut sums: BTreeMap<Setting, RetrievalMetrics> = BTreeMap::new();
     let mut rooms_total = 0usize;
     for id in &ids {
         let f = load(&dataset, id)?;
         let views: FloorViews = render_floor_views(&f.floor, &view_config)?;
-        let k = views.rooms.len();
-        rooms_total += k;
+        rooms_total += views.rooms.len();
+        let regions: Vec<usize> = views.rooms.iter().map(|r| r.region).collect();
         let label_of: BTreeMap<usize, scenes::RegionLabel> =
             f.facts.iter().map(|r| (r.region, r.label)).collect();
         for setting in Setting::ALL {
@@ -267,69 +248,54 @@ fn eval(args: &EvalArgs) -> Result<()> {
             let probs = scorer.score_batch(&views, &refs)?;
             let m = sums.entry(setting).or_default();
             for ((region, _), p) in queries.iter().zip(&probs) {
-                let mut order: Vec<usize> = (0..k).collect();
-                order.sort_by(|&a, &b| p[b].total_cmp(&p[a]));
-                let rank = order
-                    .iter()
-                    .position(|&i| views.rooms[i].region == *region)
-                    .unwrap_or(k);
-                m.queries += 1;
-                m.top1 += f64::from(u8::from(rank == 0));
-                m.top3 += f64::from(u8::from(rank < 3));
-                let top_label = label_of.get(&views.rooms[order[0]].region);
-                m.room_type += f64::from(u8::from(top_label == label_of.get(region)));
-                m.chance += 1.0 / k as f64;
+                m.add(p, &regions, *region, |r| label_of.get(&r));
             }
         }
     }
     for m in sums.values_mut() {
-        let n = m.queries.max(1) as f64;
-        m.top1 /= n;
-        m.top3 /= n;
-        m.room_type /= n;
-        m.chance /= n;
+        m.finish();
     }
-    let by_name: BTreeMap<&str, &SettingMetrics> =
+    let split = args.split.split.part().name();
+    let by_name: BTreeMap<&str, &RetrievalMetrics> =
         sums.iter().map(|(s, m)| (s.name(), m)).collect();
-    if args.json {
+    if args.output.json {
         let v = serde_json::json!({
             "model": scorer.manifest().name,
             "backend": scorer.backend().to_string(),
-            "split": args.split.split,
+            "split": split,
             "floors": ids.len(),
             "rooms": rooms_total,
             "settings": by_name,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        super::println(&serde_json::to_string_pretty(&v)?)
     } else {
-        println!(
-            "{} on {} ({}): {} {} floors, {} rooms",
+        let mut text = format!(
+            "{} on {} ({}): {} {split} floors, {} rooms\n",
             scorer.manifest().name,
             scorer.backend(),
             model.display(),
             ids.len(),
-            args.split.split,
             rooms_total
         );
-        println!(
-            "{:10} {:>8} {:>7} {:>7} {:>9} {:>8}",
+        text.push_str(&format!(
+            "{:10} {:>8} {:>7} {:>7} {:>9} {:>8}\n",
             "setting", "queries", "top-1", "top-3", "room type", "chance"
-        );
+        ));
         for s in Setting::ALL {
             if let Some(m) = sums.get(&s) {
-                println!(
-                    "{:10} {:>8} {:>7.3} {:>7.3} {:>9.3} {:>8.3}",
+                text.push_str(&format!(
+                    "{:10} {:>8} {:>7.3} {:>7.3} {:>9.3} {:>8.3}\n",
                     s.name(),
                     m.queries,
                     m.top1,
                     m.top3,
                     m.room_type,
                     m.chance
-                );
+                ));
             }
         }
+        super::print(&text)
     }
-    Ok(())
 }
 
 /// Runs a `swpc dataset` subcommand.

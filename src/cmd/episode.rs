@@ -2,7 +2,6 @@
 
 use std::path::PathBuf;
 
-use agent::describe::Setting;
 use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
 use agent::experiment::results::CalibrationFile;
 use agent::experiment::{ExperimentConfig, runner};
@@ -11,43 +10,45 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use sim::{WheelchairConfig, WheelchairModel, WorldConfig};
 
-use super::experiment::{open_scorer, resolve};
+use super::args::{MethodName, ModelArgs, SceneArgs, SettingName};
+use super::experiment::open_scorer;
+use super::resolve;
 
 /// Arguments of `swpc episode`.
 #[derive(Debug, Args)]
 pub struct EpisodeArgs {
-    /// A scan folder (or a folder holding one scan).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// The level (floor) of the scan.
-    #[arg(long)]
-    pub level: usize,
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The intended room's region index.
     #[arg(long)]
     pub target: usize,
-    /// The instruction's level of detail: detailed, brief or ambiguous.
-    #[arg(long, default_value = "ambiguous")]
-    pub setting: String,
+    /// The instruction's level of detail.
+    #[arg(long, value_enum, default_value_t = SettingName::Ambiguous)]
+    pub setting: SettingName,
     /// The seed of the simulated user.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// The error rate of the conformal set.
-    #[arg(long, default_value_t = 0.1)]
+    /// The error rate of the conformal set, in [0, 1].
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true, value_parser = super::args::alpha)]
     pub alpha: f64,
-    /// The conformal method: lac, lac-plus1, aps or raps.
-    #[arg(long, default_value = "lac")]
-    pub method: String,
+    /// The conformal method (with the experiment's RAPS parameters).
+    #[arg(long, value_enum, default_value_t = MethodName::Lac)]
+    pub method: MethodName,
     /// The calibration scores (`calibration.json` of `swpc experiment`).
     #[arg(long, default_value = "runs/experiment/calibration.json")]
     pub calibration: PathBuf,
-    /// The model manifest. Default: the bundled room-CLIP model.
-    #[arg(long)]
-    pub model: Option<PathBuf>,
+    #[command(flatten)]
+    pub model: ModelArgs,
     /// Decide and talk only; do not drive.
     #[arg(long)]
     pub no_drive: bool,
-    /// Simulated time the drive may take, seconds.
-    #[arg(long, default_value_t = 180.0)]
+    /// Simulated time the drive may take, seconds (> 0).
+    #[arg(
+        long,
+        default_value_t = 180.0,
+        allow_negative_numbers = true,
+        value_parser = super::args::positive_seconds
+    )]
     pub max_sim_time_s: f64,
     /// Write a Rerun recording here.
     #[arg(long)]
@@ -59,17 +60,21 @@ pub struct EpisodeArgs {
 
 /// Runs `swpc episode`.
 pub fn run(args: EpisodeArgs) -> Result<()> {
-    let setting = Setting::from_name(&args.setting).with_context(|| {
-        format!(
-            "--setting {:?}: expected detailed, brief or ambiguous",
-            args.setting
-        )
-    })?;
+    let setting = args.setting.into();
     let mut config = ExperimentConfig::default();
-    if let Some(m) = &args.model {
-        config.model.manifest = m.clone();
+    config.model.manifest = args.model.manifest();
+    let method = config.conformal.method(args.method.name())?;
+    // The scene first: a wrong --scene, --level or --target is named before anything else.
+    let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;
+    let scene = FloorScene::load(&dataset, &id, &runner::view_config(&config))?;
+    if scene.position_of(args.target).is_none() {
+        let regions: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
+        bail!(
+            "--target {}: region {} is not on {id} (its regions: {regions:?})",
+            args.target,
+            args.target
+        );
     }
-    let method = config.conformal.method(&args.method)?;
     let text = std::fs::read_to_string(&args.calibration).with_context(|| {
         format!(
             "reading the calibration {} (run `swpc experiment` first, or pass --calibration)",
@@ -77,19 +82,11 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         )
     })?;
     let calibration: CalibrationFile = serde_json::from_str(&text)
-        .with_context(|| format!("parsing {}", args.calibration.display()))?;
+        .with_context(|| format!("parsing the calibration {}", args.calibration.display()))?;
     let predictor = calibration
-        .calibration(setting, method)?
+        .calibration(setting, method)
+        .with_context(|| format!("--calibration {}", args.calibration.display()))?
         .predictor(args.alpha)?;
-    let (dataset, id) = super::open_one_scan(&args.scene, args.level)?;
-    let scene = FloorScene::load(&dataset, &id, &runner::view_config(&config))?;
-    if scene.position_of(args.target).is_none() {
-        let regions: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
-        bail!(
-            "region {} is not on {id} (its regions: {regions:?})",
-            args.target
-        );
-    }
     let scorer = open_scorer(&config)?;
     let ep = EpisodeConfig {
         seed: args.seed,
@@ -124,6 +121,5 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         sink.as_mut(),
     )?;
     sink.finish()?;
-    println!("{}", serde_json::to_string_pretty(&outcome)?);
-    Ok(())
+    super::println(&serde_json::to_string_pretty(&outcome)?)
 }

@@ -2,21 +2,25 @@
 
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::time::Instant;
 
-use agent::experiment::runner::{self, NoProgress, Progress, ProgressBar, RunEnv, RunOptions};
+use agent::experiment::lock::RunLock;
+use agent::experiment::runner::{self, Progress, ProgressBar, RunEnv, RunOptions};
 use agent::experiment::shard::{self, files};
 use agent::experiment::{ExperimentConfig, ShardSpec};
 use agent::record::{EpisodeSink, SinkError};
-use agent::scorer::{BackendChoice, OnnxScorer, ScorerConfig};
-use anyhow::{Context, Result};
+use agent::scorer::{OnnxScorer, ScorerConfig};
+use anyhow::Result;
 use clap::Args;
+
+use super::resolve;
 
 /// Arguments of `swpc experiment`.
 #[derive(Debug, Args)]
 pub struct ExperimentArgs {
     /// A TOML file with any of the knobs `--print-config` shows (missing ones keep their
-    /// defaults).
+    /// defaults, or the values of `--quick` when it is given too).
     #[arg(long)]
     pub config: Option<PathBuf>,
     /// Print the configuration (the defaults, or `--config`'s with the flags applied) as TOML
@@ -43,8 +47,8 @@ pub struct ExperimentArgs {
     /// The experiment's seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// The error rate of the per-method results and of the episodes.
-    #[arg(long)]
+    /// The error rate of the per-method results and of the episodes, in [0, 1].
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
     pub alpha: Option<f64>,
     /// Embodied episodes per test floor (0: every instruction).
     #[arg(long)]
@@ -60,24 +64,16 @@ pub struct ExperimentArgs {
     pub model: Option<PathBuf>,
 }
 
-/// A path as given, or under the source tree when it is relative and missing here (so the
-/// bundled model and URDF are found from any working directory).
-pub fn resolve(path: &Path) -> PathBuf {
-    if path.is_relative() && !path.exists() {
-        let alt = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-        if alt.exists() {
-            return alt;
-        }
-    }
-    path.to_path_buf()
-}
-
 /// The configuration from the arguments.
 pub fn config_of(args: &ExperimentArgs) -> Result<ExperimentConfig> {
+    let base = if args.quick {
+        ExperimentConfig::quick()
+    } else {
+        ExperimentConfig::default()
+    };
     let mut c = match &args.config {
-        Some(p) => ExperimentConfig::read(p)?,
-        None if args.quick => ExperimentConfig::quick(),
-        None => ExperimentConfig::default(),
+        Some(p) => ExperimentConfig::read_over(&base, p)?,
+        None => base,
     };
     if let Some(s) = args.seed {
         c.seed = s;
@@ -104,7 +100,7 @@ pub fn config_of(args: &ExperimentArgs) -> Result<ExperimentConfig> {
     Ok(c)
 }
 
-/// indicatif bars on stderr, drawn only when stderr is a terminal.
+/// indicatif bars on stderr, for a terminal.
 struct Bars;
 
 struct Bar(indicatif::ProgressBar);
@@ -135,18 +131,72 @@ impl Progress for Bars {
     }
 }
 
+/// Plain progress lines on stderr, for a log file or CI: a line when a step starts, at every
+/// tenth of it, and when it ends.
+struct Lines;
+
+struct LineBar {
+    step: String,
+    total: u64,
+    started: Instant,
+    done: Mutex<u64>,
+}
+
+impl LineBar {
+    fn line(&self, done: u64) {
+        eprintln!(
+            "{}: {done}/{} ({:.0} s)",
+            self.step,
+            self.total,
+            self.started.elapsed().as_secs_f64()
+        );
+    }
+}
+
+impl ProgressBar for LineBar {
+    fn inc(&self) {
+        let Ok(mut done) = self.done.lock() else {
+            return;
+        };
+        *done += 1;
+        let tenth = self.total.div_ceil(10).max(1);
+        if *done % tenth == 0 && *done < self.total {
+            self.line(*done);
+        }
+    }
+
+    fn finish(&self) {
+        let done = self.done.lock().map_or(self.total, |d| *d);
+        self.line(done);
+    }
+}
+
+impl Progress for Lines {
+    fn bar(&self, step: &str, total: u64) -> Box<dyn ProgressBar> {
+        let bar = LineBar {
+            step: step.to_string(),
+            total,
+            started: Instant::now(),
+            done: Mutex::new(0),
+        };
+        bar.line(0);
+        Box::new(bar)
+    }
+
+    fn note(&self, text: &str) {
+        eprintln!("{text}");
+    }
+}
+
 /// Opens the scorer of `config`.
 pub fn open_scorer(config: &ExperimentConfig) -> Result<OnnxScorer> {
-    let manifest = resolve(&config.model.manifest);
     let scorer_config = ScorerConfig {
-        backend: BackendChoice::from_env()?,
         // One thread per operator: the experiment runs floors in parallel instead, and results
         // must not depend on how many threads an operator used.
         intra_threads: 1,
         ..ScorerConfig::default()
     };
-    OnnxScorer::open(&manifest, scorer_config)
-        .with_context(|| format!("opening the model {}", manifest.display()))
+    super::open_scorer(&config.model.manifest, scorer_config)
 }
 
 /// Opens the recorders of an episode at `base` + `.rrd` / `.mcap`.
@@ -168,8 +218,7 @@ pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
 pub fn run(args: ExperimentArgs) -> Result<()> {
     let mut config = config_of(&args)?;
     if args.print_config {
-        print!("{}", config.to_toml());
-        return Ok(());
+        return super::print(&config.to_toml());
     }
     config.episodes.urdf = resolve(&config.episodes.urdf);
     config.model.manifest = resolve(&config.model.manifest);
@@ -186,13 +235,19 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         }
     });
     let started = Instant::now();
+    // One process per run folder: a second one would interleave its records with ours.
+    let lock = RunLock::acquire(&out)?;
+    if let Some(stale) = &lock.replaced {
+        eprintln!(
+            "{} was locked by {stale}, which is no longer running: taking it over",
+            out.display()
+        );
+    }
     let scorer = open_scorer(&config)?;
-    let bars = Bars;
-    let quiet = NoProgress;
     let progress: &dyn Progress = if std::io::stderr().is_terminal() {
-        &bars
+        &Bars
     } else {
-        &quiet
+        &Lines
     };
     let opener = open_recorders;
     let env = RunEnv {
@@ -224,8 +279,9 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         return Ok(());
     }
     let merged = shard::merge(std::slice::from_ref(&out), &out)?;
-    super::merge::print_report(&merged);
-    println!("  {}", out.join(files::FLOORS).display());
+    super::merge::print_report(&merged)?;
+    super::println(&format!("  {}", out.join(files::FLOORS).display()))?;
     eprintln!("total {:.1} s", started.elapsed().as_secs_f64());
+    drop(lock);
     Ok(())
 }

@@ -2,6 +2,7 @@
 
 use std::path::PathBuf;
 
+use agent::experiment::lock::RunLock;
 use agent::experiment::shard::{self, MergeReport};
 use anyhow::Result;
 use clap::Args;
@@ -19,19 +20,28 @@ pub struct MergeArgs {
 
 /// Runs `swpc merge`.
 pub fn run(args: MergeArgs) -> Result<()> {
+    for dir in &args.dirs {
+        if !dir.is_dir() {
+            anyhow::bail!("{}: no such run folder", dir.display());
+        }
+    }
+    // The output folder may be one of the shards' (a single run merges its own folder): one
+    // lock on it keeps a running shard and this merge apart.
+    let lock = RunLock::acquire(&args.out)?;
     let merged = shard::merge(&args.dirs, &args.out)?;
-    print_report(&merged);
-    Ok(())
+    drop(lock);
+    print_report(&merged)
 }
 
 /// Prints a merge's summary table and the files it wrote on stdout, its warnings on stderr.
-pub fn print_report(merged: &MergeReport) {
-    print!("{}", merged.summary);
+pub fn print_report(merged: &MergeReport) -> Result<()> {
+    let mut text = merged.summary.clone();
     for w in &merged.warnings {
         eprintln!("warning: {w}");
     }
-    println!("\nwrote:");
+    text.push_str("\nwrote:\n");
     for p in &merged.written {
-        println!("  {}", p.display());
+        text.push_str(&format!("  {}\n", p.display()));
     }
+    super::print(&text)
 }

@@ -1,5 +1,6 @@
 //! One module per subcommand; each parses its own arguments and prints its own output.
 
+pub mod args;
 pub mod conformal;
 pub mod dataset;
 pub mod episode;
@@ -10,15 +11,59 @@ pub mod replay;
 pub mod scenes;
 pub mod score;
 
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
 use ::scenes::{Dataset, FloorId};
+use agent::scorer::{OnnxScorer, ScorerConfig};
 use anyhow::{Context, Result, bail};
 
+/// A path as given, or under the source tree when it is relative and missing here (so the
+/// bundled model and URDF are found from any working directory).
+pub fn resolve(path: &Path) -> PathBuf {
+    if path.is_relative() && !path.exists() {
+        let alt = Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
+        if alt.exists() {
+            return alt;
+        }
+    }
+    path.to_path_buf()
+}
+
+/// Opens the scorer of the model manifest `manifest` on the backend `SWPC_ORT_BACKEND` names:
+/// the one way every command opens its model.
+pub fn open_scorer(manifest: &Path, config: ScorerConfig) -> Result<OnnxScorer> {
+    let manifest = resolve(manifest);
+    OnnxScorer::open_from_env(&manifest, config)
+        .with_context(|| format!("opening the model {}", manifest.display()))
+}
+
+/// Writes `text` to stdout. A closed pipe comes back as an error (which `main` treats as a
+/// quiet end) instead of the panic of `print!`.
+pub fn print(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.flush()?;
+    Ok(())
+}
+
+/// Writes `text` and a newline to stdout (see [`print`]).
+pub fn println(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    out.write_all(text.as_bytes())?;
+    out.write_all(b"\n")?;
+    out.flush()?;
+    Ok(())
+}
+
 /// Opens a folder that holds exactly one scan and names its floor at `level`; the error names
-/// the folder when it holds none or several.
+/// the folder when it holds none or several, and the levels when `level` is not one of them.
 pub fn open_one_scan(scene: &Path, level: usize) -> Result<(Dataset, FloorId)> {
-    let dataset = Dataset::open(scene).with_context(|| format!("opening {}", scene.display()))?;
+    if !scene.exists() {
+        bail!("--scene {}: no such file or folder", scene.display());
+    }
+    let dataset =
+        Dataset::open(scene).with_context(|| format!("opening --scene {}", scene.display()))?;
     let [scan] = dataset.scans() else {
         bail!(
             "{} holds {} scans; name one scan folder",
@@ -30,5 +75,16 @@ pub fn open_one_scan(scene: &Path, level: usize) -> Result<(Dataset, FloorId)> {
         scan_id: scan.id.clone(),
         level,
     };
+    let floors = dataset
+        .floors()
+        .with_context(|| format!("listing the levels of {}", scene.display()))?;
+    if !floors.contains(&id) {
+        let levels: Vec<String> = floors.iter().map(|f| f.level.to_string()).collect();
+        bail!(
+            "--level {level}: scan {} has no level {level} (its levels: {})",
+            id.scan_id,
+            levels.join(", ")
+        );
+    }
     Ok((dataset, id))
 }

@@ -5,18 +5,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
-use scenes::{Dataset, FloorId};
 use sim::{TopDownScene, ViewConfig};
+
+use super::args::SceneArgs;
 
 /// Arguments of `swpc render`.
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// A scan folder (holding `house_segmentations/` and `region_segmentations/`).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// The level (floor) of the scan.
-    #[arg(long, default_value_t = 0)]
-    pub level: usize,
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The region to view (its `.house` region index).
     #[arg(long, conflicts_with = "map", required_unless_present = "map")]
     pub region: Option<usize>,
@@ -26,28 +23,25 @@ pub struct RenderArgs {
     /// The PNG file to write.
     #[arg(long)]
     pub out: PathBuf,
-    /// Image size in pixels: a region view's side (default 224), or the map's longer side
-    /// (default 1024).
-    #[arg(long)]
+    /// Image size in pixels, 1 to 16384: a region view's side (default 224), or the map's
+    /// longer side (default 1024).
+    #[arg(long, allow_negative_numbers = true, value_parser = super::args::pixels)]
     pub size: Option<u32>,
 }
 
 /// Runs `swpc render`.
 pub fn run(args: RenderArgs) -> Result<()> {
-    let dataset = Dataset::open(&args.scene)
-        .with_context(|| format!("opening the scene {}", args.scene.display()))?;
-    let scans = dataset.scans();
-    let [scan] = scans else {
+    if let Some(parent) = args.out.parent()
+        && !parent.as_os_str().is_empty()
+        && !parent.is_dir()
+    {
         bail!(
-            "{} holds {} scans; give one scan folder",
-            args.scene.display(),
-            scans.len()
+            "--out {}: {} is not a folder",
+            args.out.display(),
+            parent.display()
         );
-    };
-    let id = FloorId {
-        scan_id: scan.id.clone(),
-        level: args.level,
-    };
+    }
+    let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;
     let floor = dataset
         .load_floor(&id)
         .with_context(|| format!("loading floor {id}"))?;
@@ -56,7 +50,7 @@ pub fn run(args: RenderArgs) -> Result<()> {
     {
         let known: Vec<String> = floor.regions.iter().map(|r| r.index.to_string()).collect();
         bail!(
-            "floor {id} has no region {region} (its regions: {})",
+            "--region {region}: floor {id} has no region {region} (its regions: {})",
             known.join(", ")
         );
     }
@@ -84,11 +78,10 @@ pub fn run(args: RenderArgs) -> Result<()> {
     image
         .write_png(&args.out)
         .with_context(|| format!("writing {}", args.out.display()))?;
-    println!(
+    super::println(&format!(
         "wrote {} ({} x {} px)",
         args.out.display(),
         image.width,
         image.height
-    );
-    Ok(())
+    ))
 }

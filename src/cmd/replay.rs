@@ -19,9 +19,8 @@ pub fn run(args: &ReplayArgs) -> Result<()> {
     let summary = record::read_episode(&args.file)
         .with_context(|| format!("cannot replay {}", args.file.display()))?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary)?);
+        super::println(&serde_json::to_string_pretty(&summary)?)
     } else {
-        println!("{summary}");
+        super::println(&summary.to_string())
     }
-    Ok(())
 }

@@ -67,6 +67,9 @@ struct RegionInfo {
 
 /// Loads the house a path names: a `.house` file, or a folder holding exactly one scan.
 fn load(path: &Path) -> Result<House> {
+    if !path.exists() {
+        bail!("{}: no such file or folder", path.display());
+    }
     if path.is_file() {
         return scenes::dataset::load_house_file(path)
             .with_context(|| format!("reading {}", path.display()));
@@ -156,9 +159,8 @@ fn info(args: &InfoArgs) -> Result<()> {
     let house = load(&args.path)?;
     let info = summarise(&house);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&info)?);
+        super::println(&serde_json::to_string_pretty(&info)?)
     } else {
-        print!("{}", text(&info));
+        super::print(&text(&info))
     }
-    Ok(())
 }

@@ -1,32 +1,28 @@
 //! `swpc score`: a person's instruction scored against every room of one floor.
 
-use std::path::PathBuf;
+use std::fmt::Write as _;
 
 use agent::instruct::{ChatConfig, ChatParser, InstructionParser, RuleParser};
-use agent::scorer::{OnnxScorer, Scorer, ScorerConfig, render_floor_views};
-use anyhow::{Context, Result, bail};
+use agent::scorer::{Scorer, ScorerConfig, render_floor_views};
+use anyhow::{Context, Result};
 use clap::Args;
 use serde::Serialize;
 use sim::ViewConfig;
 
+use super::args::{ModelArgs, OutputArgs, SceneArgs};
+
 /// Arguments of `swpc score`.
 #[derive(Debug, Args)]
 pub struct ScoreArgs {
-    /// A scan folder (or a scenes folder holding one scan).
-    #[arg(long)]
-    pub scene: PathBuf,
-    /// The level (floor) of the scan.
-    #[arg(long)]
-    pub level: usize,
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The instruction or room description ("Could you take me to the bedroom?").
     #[arg(long)]
     pub text: String,
-    /// The model manifest. Default: the bundled room-CLIP model.
-    #[arg(long)]
-    pub model: Option<PathBuf>,
-    /// Print JSON instead of a table.
-    #[arg(long)]
-    pub json: bool,
+    #[command(flatten)]
+    pub model: ModelArgs,
+    #[command(flatten)]
+    pub output: OutputArgs,
     /// Turn the instruction into a description with this OpenAI-compatible chat server (its
     /// base URL, up to `/v1`) instead of the built-in rules.
     #[arg(long)]
@@ -53,16 +49,7 @@ struct Output {
 
 /// Runs `swpc score`.
 pub fn run(args: ScoreArgs) -> Result<()> {
-    let (dataset, id) = super::open_one_scan(&args.scene, args.level)?;
-    let floors = dataset.floors()?;
-    if !floors.contains(&id) {
-        let levels: Vec<usize> = floors.iter().map(|f| f.level).collect();
-        bail!(
-            "scan {} has no level {} (levels: {levels:?})",
-            id.scan_id,
-            args.level
-        );
-    }
+    let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;
     let floor = dataset
         .load_floor(&id)
         .with_context(|| format!("loading floor {id}"))?;
@@ -72,15 +59,11 @@ pub fn run(args: ScoreArgs) -> Result<()> {
             model: args.llm_model.clone(),
             ..ChatConfig::default()
         })
+        .context("--llm-url")?
         .room_description(&args.text)?,
         None => RuleParser.room_description(&args.text)?,
     };
-    let model = args
-        .model
-        .clone()
-        .unwrap_or_else(super::dataset::default_model);
-    let scorer = OnnxScorer::open(&model, ScorerConfig::default())
-        .with_context(|| format!("opening the model {}", model.display()))?;
+    let scorer = super::open_scorer(&args.model.manifest(), ScorerConfig::default())?;
     let views = render_floor_views(&floor, &ViewConfig::default())?;
     let probs = scorer.probabilities(&views, &description)?;
     let mut rooms: Vec<Room> = views
@@ -103,16 +86,21 @@ pub fn run(args: ScoreArgs) -> Result<()> {
         description,
         backend: scorer.backend().to_string(),
     };
-    if args.json {
-        println!("{}", serde_json::to_string_pretty(&out)?);
+    if args.output.json {
+        super::println(&serde_json::to_string_pretty(&out)?)
     } else {
-        println!(
-            "\"{}\" on {} level {} ({}, {}):",
+        let mut text = format!(
+            "\"{}\" on {} level {} ({}, {}):\n",
             out.description, id.scan_id, id.level, out.model, out.backend
         );
         for r in &out.rooms {
-            println!("  region {:3}  {:28} {:.4}", r.region, r.label, r.prob);
+            // Writing to a String cannot fail.
+            let _ = writeln!(
+                text,
+                "  region {:3}  {:28} {:.4}",
+                r.region, r.label, r.prob
+            );
         }
+        super::print(&text)
     }
-    Ok(())
 }

@@ -249,7 +249,7 @@ fn print_config_round_trips_and_bad_flags_fail() {
     );
     let out = swpc(&["experiment", "--alpha", "1.5", "--print-config"]);
     assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("episodes.alpha"));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--alpha"));
     let out = swpc(&[
         "merge",
         tmp.path().to_str().unwrap(),

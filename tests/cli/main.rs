@@ -2,9 +2,13 @@
 
 #![allow(clippy::unwrap_used)]
 
+mod backend;
+mod bad_inputs;
 mod conformal;
 mod episode;
 mod experiment;
+mod fuzz_seeds;
+mod kills;
 mod render;
 mod replay;
 mod scenes_generate;

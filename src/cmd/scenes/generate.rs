@@ -1,9 +1,9 @@
 //! `swpc scenes generate`: writes a synthetic dataset in the Matterport3D layout.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use scenes::synth::{SynthConfig, generate_dataset};
 
 /// Arguments of `swpc scenes generate`.
@@ -25,9 +25,46 @@ pub struct GenerateArgs {
     pub stats: bool,
 }
 
+/// Removes the temporary scan folders (`.tmp-scan-*`) that a killed generation left in `out`;
+/// returns how many. Finished scans are renamed into place whole, so these are never read as
+/// scans, but they would stay forever.
+fn remove_unfinished_scans(out: &Path) -> Result<usize> {
+    let Ok(entries) = std::fs::read_dir(out) else {
+        return Ok(0);
+    };
+    let mut removed = 0;
+    for entry in entries {
+        let entry = entry.with_context(|| format!("listing {}", out.display()))?;
+        let unfinished = entry
+            .file_name()
+            .to_string_lossy()
+            .starts_with(".tmp-scan-")
+            && entry.file_type().is_ok_and(|t| t.is_dir());
+        if unfinished {
+            std::fs::remove_dir_all(entry.path())
+                .with_context(|| format!("removing {}", entry.path().display()))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// Runs `swpc scenes generate`.
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let start = Instant::now();
+    if args.out.is_file() {
+        bail!(
+            "--out {}: a file is in the way of the folder",
+            args.out.display()
+        );
+    }
+    let removed = remove_unfinished_scans(&args.out)?;
+    if removed > 0 {
+        eprintln!(
+            "removed {removed} unfinished scan folder(s) that an interrupted generation left in {}",
+            args.out.display()
+        );
+    }
     let summary = generate_dataset(&args.out, args.houses, args.seed, &SynthConfig::default())
         .with_context(|| {
             format!(
@@ -37,14 +74,14 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
             )
         })?;
     let secs = start.elapsed().as_secs_f64();
-    println!(
-        "generated {} into {} in {secs:.1} s (seed {})",
+    let mut text = format!(
+        "generated {} into {} in {secs:.1} s (seed {})\n",
         summary.headline(),
         args.out.display(),
         args.seed
     );
     if args.stats {
-        print!("{}", summary.report());
+        text.push_str(&summary.report());
     }
-    Ok(())
+    crate::cmd::print(&text)
 }

@@ -1,0 +1,207 @@
+//! The command line's shared vocabulary: argument groups that several subcommands flatten in,
+//! the closed sets as value enums, and the parsers of numbers with a range. The same mistake
+//! gets the same words in every command, and a range is checked before any work starts.
+
+use std::path::{Path, PathBuf};
+
+use agent::conformal::Method;
+use agent::describe::Setting;
+use agent::split::SplitPart;
+use clap::{Args, ValueEnum};
+
+/// One floor of one scan.
+#[derive(Debug, Clone, Args)]
+pub struct SceneArgs {
+    /// A scan folder (holding `house_segmentations/` and `region_segmentations/`), or a scenes
+    /// folder holding exactly one scan.
+    #[arg(long)]
+    pub scene: PathBuf,
+    /// The level (floor) of the scan.
+    #[arg(long, default_value_t = 0)]
+    pub level: usize,
+}
+
+/// The vision-language model.
+#[derive(Debug, Clone, Args)]
+pub struct ModelArgs {
+    /// The model manifest (`model.toml`). Default: the bundled room-CLIP model.
+    #[arg(long)]
+    pub model: Option<PathBuf>,
+}
+
+impl ModelArgs {
+    /// The manifest given, or the bundled model's.
+    pub fn manifest(&self) -> PathBuf {
+        self.model.clone().unwrap_or_else(default_model)
+    }
+}
+
+/// How results are printed.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct OutputArgs {
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The default model: `models/roomclip/model.toml` under the working folder, else the one in
+/// the source tree the program was built from.
+pub fn default_model() -> PathBuf {
+    let here = PathBuf::from("models/roomclip/model.toml");
+    if here.is_file() {
+        return here;
+    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip/model.toml")
+}
+
+/// The instruction's level of detail (`--setting`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SettingName {
+    /// Room type, objects, colours and neighbours.
+    Detailed,
+    /// Room type and one detail.
+    Brief,
+    /// A room type or a vague phrase.
+    Ambiguous,
+}
+
+impl From<SettingName> for Setting {
+    fn from(s: SettingName) -> Setting {
+        match s {
+            SettingName::Detailed => Setting::Detailed,
+            SettingName::Brief => Setting::Brief,
+            SettingName::Ambiguous => Setting::Ambiguous,
+        }
+    }
+}
+
+/// The conformal method (`--method`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MethodName {
+    /// Least ambiguous sets: every room with 1 - p <= q_hat (the paper's score).
+    Lac,
+    /// The paper's formula as written: the LAC set plus the next most likely room.
+    #[value(name = "lac-plus1")]
+    LacPlus1,
+    /// Adaptive prediction sets.
+    Aps,
+    /// Regularised adaptive prediction sets.
+    Raps,
+}
+
+impl MethodName {
+    /// The library's name of the method (`lac`, `lac-plus1`, `aps`, `raps`).
+    pub fn name(self) -> &'static str {
+        match self {
+            MethodName::Lac => "lac",
+            MethodName::LacPlus1 => "lac-plus1",
+            MethodName::Aps => "aps",
+            MethodName::Raps => "raps",
+        }
+    }
+
+    /// The method with its parameters.
+    pub fn method(self, randomized: bool, lambda: f64, k_reg: usize) -> Method {
+        match self {
+            MethodName::Lac => Method::Lac,
+            MethodName::LacPlus1 => Method::LacPlus1,
+            MethodName::Aps => Method::Aps { randomized },
+            MethodName::Raps => Method::Raps {
+                lambda,
+                k_reg,
+                randomized,
+            },
+        }
+    }
+}
+
+/// The part of the floor split (`--split`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SplitName {
+    /// The floors the model is trained on.
+    Train,
+    /// The floors conformal sets are calibrated on.
+    Calibration,
+    /// The floors results are reported on.
+    Test,
+}
+
+impl SplitName {
+    /// The part of the split.
+    pub fn part(self) -> SplitPart {
+        match self {
+            SplitName::Train => SplitPart::Train,
+            SplitName::Calibration => SplitPart::Calibration,
+            SplitName::Test => SplitPart::Test,
+        }
+    }
+}
+
+fn number(text: &str) -> Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("{text:?} is not a number"))
+}
+
+/// An error rate: a number in [0, 1] (`--alpha`).
+pub fn alpha(text: &str) -> Result<f64, String> {
+    let v = number(text)?;
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(format!("must be a number in [0, 1], got {v}"))
+    }
+}
+
+/// A finite number of seconds greater than 0 (`--max-sim-time-s`).
+pub fn positive_seconds(text: &str) -> Result<f64, String> {
+    let v = number(text)?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a finite number of seconds > 0, got {v}"))
+    }
+}
+
+/// A finite number >= 0 (`--lambda`).
+pub fn non_negative(text: &str) -> Result<f64, String> {
+    let v = number(text)?;
+    if v.is_finite() && v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("must be a finite number >= 0, got {v}"))
+    }
+}
+
+/// An image side in pixels, 1 to 16384 (`--size`).
+pub fn pixels(text: &str) -> Result<u32, String> {
+    match text.trim().parse::<i64>() {
+        Ok(v) if (1..=16384).contains(&v) => Ok(v as u32),
+        Ok(v) => Err(format!("must be 1 to 16384 pixels, got {v}")),
+        Err(_) => Err(format!("{text:?} is not a whole number of pixels")),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_are_checked_with_the_same_words() {
+        assert_eq!(alpha("0.1"), Ok(0.1));
+        assert_eq!(alpha("1"), Ok(1.0));
+        for bad in ["-1", "1.5", "NaN", "inf"] {
+            let err = alpha(bad).unwrap_err();
+            assert!(err.starts_with("must be a number in [0, 1]"), "{err}");
+        }
+        assert_eq!(alpha("abc").unwrap_err(), "\"abc\" is not a number");
+        assert!(positive_seconds("0").is_err());
+        assert!(positive_seconds("-5").is_err());
+        assert_eq!(positive_seconds("2.5"), Ok(2.5));
+        assert!(non_negative("-1").is_err());
+        assert_eq!(non_negative("0"), Ok(0.0));
+        assert!(pixels("0").is_err());
+        assert!(pixels("-3").is_err());
+        assert_eq!(pixels("64"), Ok(64));
+    }
+}
