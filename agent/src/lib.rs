@@ -9,11 +9,14 @@
 pub use conformal;
 
 pub mod baselines;
+pub mod chat;
 pub mod describe;
 pub mod dialogue;
 pub mod episode;
 pub mod instruct;
 pub mod nav;
+pub mod retrieval;
+pub mod scorefile;
 pub mod scorer;
 pub mod split;
 pub mod user;
