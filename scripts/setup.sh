@@ -5,7 +5,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-debs=(liburdfdom-tools)
+# liburdfdom-tools: check_urdf for the wheelchair; mesa-vulkan-drivers: llvmpipe's Vulkan, on
+# which the Rerun viewer renders screenshots with no display or GPU (record/tests).
+debs=(liburdfdom-tools mesa-vulkan-drivers)
 missing=()
 for d in "${debs[@]}"; do
   dpkg -s "$d" >/dev/null 2>&1 || missing+=("$d")

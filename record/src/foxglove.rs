@@ -1,15 +1,17 @@
 //! Foxglove's well-known message schemas in protobuf encoding: the message structs (field names
 //! and numbers as Foxglove publishes them in `foxglove/*.proto`) and, for each schema, the
-//! serialized `FileDescriptorSet` an MCAP schema record carries, built in code so that no
-//! `protoc` is needed.
+//! serialized `FileDescriptorSet` an MCAP schema record carries, taken from Foxglove's own
+//! `foxglove` crate (default features off: its generated descriptors only, no server or
+//! runtime).
 //!
-//! Only the schemas an episode recording uses are here, with every message type they reference
-//! (a descriptor set must be closed under references for a reader to decode it).
+//! The structs are ours, not the crate's: they are what the recorder writes and the replay
+//! reads, with `prost_types` timestamps. That they agree with Foxglove's descriptors is tested
+//! here on the wire (decoding their bytes with the descriptors) and, field by field, against the
+//! descriptors Foxglove publishes on PyPI (`record/tests`).
+//!
+//! Only the schemas an episode recording uses are here, with every message type they reference.
 
-use prost_types::{
-    DescriptorProto, EnumDescriptorProto, EnumValueDescriptorProto, FieldDescriptorProto,
-    FileDescriptorProto, FileDescriptorSet, field_descriptor_proto,
-};
+use prost_types::FileDescriptorSet;
 
 pub use prost_types::{Duration, Timestamp};
 
@@ -463,380 +465,6 @@ pub fn timestamp(ns: u64) -> Timestamp {
 
 // --- Schema descriptors ------------------------------------------------------------------------
 
-/// The type of one field in a schema table.
-#[derive(Clone, Copy)]
-enum Ty {
-    Double,
-    Bool,
-    Str,
-    Bytes,
-    Fixed32,
-    Int32,
-    Int64,
-    /// A message type, fully qualified without the leading dot.
-    Msg(&'static str),
-    /// An enum type, fully qualified without the leading dot.
-    Enum(&'static str),
-}
-
-/// One field: name, number, type, repeated.
-type FieldSpec = (&'static str, i32, Ty, bool);
-
-struct MessageSpec {
-    name: &'static str,
-    fields: &'static [FieldSpec],
-    /// Nested enums: name and (value name, number) pairs.
-    enums: &'static [(&'static str, &'static [(&'static str, i32)])],
-}
-
-struct FileSpec {
-    /// The file name, as imported ("foxglove/Color.proto").
-    name: &'static str,
-    package: &'static str,
-    deps: &'static [&'static str],
-    message: MessageSpec,
-}
-
-const fn f(name: &'static str, number: i32, ty: Ty) -> FieldSpec {
-    (name, number, ty, false)
-}
-
-const fn rep(name: &'static str, number: i32, ty: Ty) -> FieldSpec {
-    (name, number, ty, true)
-}
-
-const fn file(
-    name: &'static str,
-    deps: &'static [&'static str],
-    message: &'static str,
-    fields: &'static [FieldSpec],
-) -> FileSpec {
-    FileSpec {
-        name,
-        package: "foxglove",
-        deps,
-        message: MessageSpec {
-            name: message,
-            fields,
-            enums: &[],
-        },
-    }
-}
-
-const TS: &str = "google/protobuf/timestamp.proto";
-const DUR: &str = "google/protobuf/duration.proto";
-const COLOR: &str = "foxglove/Color.proto";
-const POSE: &str = "foxglove/Pose.proto";
-const VEC3: &str = "foxglove/Vector3.proto";
-const QUAT: &str = "foxglove/Quaternion.proto";
-const POINT3: &str = "foxglove/Point3.proto";
-
-/// Every file the recording's schemas need, as Foxglove publishes them.
-static FILES: &[FileSpec] = &[
-    FileSpec {
-        name: TS,
-        package: "google.protobuf",
-        deps: &[],
-        message: MessageSpec {
-            name: "Timestamp",
-            fields: &[f("seconds", 1, Ty::Int64), f("nanos", 2, Ty::Int32)],
-            enums: &[],
-        },
-    },
-    FileSpec {
-        name: DUR,
-        package: "google.protobuf",
-        deps: &[],
-        message: MessageSpec {
-            name: "Duration",
-            fields: &[f("seconds", 1, Ty::Int64), f("nanos", 2, Ty::Int32)],
-            enums: &[],
-        },
-    },
-    file(
-        VEC3,
-        &[],
-        "Vector3",
-        &[
-            f("x", 1, Ty::Double),
-            f("y", 2, Ty::Double),
-            f("z", 3, Ty::Double),
-        ],
-    ),
-    file(
-        QUAT,
-        &[],
-        "Quaternion",
-        &[
-            f("x", 1, Ty::Double),
-            f("y", 2, Ty::Double),
-            f("z", 3, Ty::Double),
-            f("w", 4, Ty::Double),
-        ],
-    ),
-    file(
-        POINT3,
-        &[],
-        "Point3",
-        &[
-            f("x", 1, Ty::Double),
-            f("y", 2, Ty::Double),
-            f("z", 3, Ty::Double),
-        ],
-    ),
-    file(
-        COLOR,
-        &[],
-        "Color",
-        &[
-            f("r", 1, Ty::Double),
-            f("g", 2, Ty::Double),
-            f("b", 3, Ty::Double),
-            f("a", 4, Ty::Double),
-        ],
-    ),
-    file(
-        POSE,
-        &[QUAT, VEC3],
-        "Pose",
-        &[
-            f("position", 1, Ty::Msg("foxglove.Vector3")),
-            f("orientation", 2, Ty::Msg("foxglove.Quaternion")),
-        ],
-    ),
-    file(
-        "foxglove/KeyValuePair.proto",
-        &[],
-        "KeyValuePair",
-        &[f("key", 1, Ty::Str), f("value", 2, Ty::Str)],
-    ),
-    file(
-        "foxglove/FrameTransform.proto",
-        &[QUAT, VEC3, TS],
-        "FrameTransform",
-        &[
-            f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-            f("parent_frame_id", 2, Ty::Str),
-            f("child_frame_id", 3, Ty::Str),
-            f("translation", 4, Ty::Msg("foxglove.Vector3")),
-            f("rotation", 5, Ty::Msg("foxglove.Quaternion")),
-        ],
-    ),
-    file(
-        "foxglove/PoseInFrame.proto",
-        &[POSE, TS],
-        "PoseInFrame",
-        &[
-            f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-            f("frame_id", 2, Ty::Str),
-            f("pose", 3, Ty::Msg("foxglove.Pose")),
-        ],
-    ),
-    file(
-        "foxglove/CompressedImage.proto",
-        &[TS],
-        "CompressedImage",
-        &[
-            f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-            f("frame_id", 4, Ty::Str),
-            f("data", 2, Ty::Bytes),
-            f("format", 3, Ty::Str),
-        ],
-    ),
-    FileSpec {
-        name: "foxglove/Log.proto",
-        package: "foxglove",
-        deps: &[TS],
-        message: MessageSpec {
-            name: "Log",
-            fields: &[
-                f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-                f("level", 2, Ty::Enum("foxglove.Log.Level")),
-                f("message", 3, Ty::Str),
-                f("name", 4, Ty::Str),
-                f("file", 5, Ty::Str),
-                f("line", 6, Ty::Fixed32),
-            ],
-            enums: &[(
-                "Level",
-                &[
-                    ("UNKNOWN", 0),
-                    ("DEBUG", 1),
-                    ("INFO", 2),
-                    ("WARNING", 3),
-                    ("ERROR", 4),
-                    ("FATAL", 5),
-                ],
-            )],
-        },
-    },
-    FileSpec {
-        name: "foxglove/SceneEntityDeletion.proto",
-        package: "foxglove",
-        deps: &[TS],
-        message: MessageSpec {
-            name: "SceneEntityDeletion",
-            fields: &[
-                f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-                f("type", 2, Ty::Enum("foxglove.SceneEntityDeletion.Type")),
-                f("id", 3, Ty::Str),
-            ],
-            enums: &[("Type", &[("MATCHING_ID", 0), ("ALL", 1)])],
-        },
-    },
-    file(
-        "foxglove/ArrowPrimitive.proto",
-        &[COLOR, POSE],
-        "ArrowPrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("shaft_length", 2, Ty::Double),
-            f("shaft_diameter", 3, Ty::Double),
-            f("head_length", 4, Ty::Double),
-            f("head_diameter", 5, Ty::Double),
-            f("color", 6, Ty::Msg("foxglove.Color")),
-        ],
-    ),
-    file(
-        "foxglove/CubePrimitive.proto",
-        &[COLOR, POSE, VEC3],
-        "CubePrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("size", 2, Ty::Msg("foxglove.Vector3")),
-            f("color", 3, Ty::Msg("foxglove.Color")),
-        ],
-    ),
-    file(
-        "foxglove/SpherePrimitive.proto",
-        &[COLOR, POSE, VEC3],
-        "SpherePrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("size", 2, Ty::Msg("foxglove.Vector3")),
-            f("color", 3, Ty::Msg("foxglove.Color")),
-        ],
-    ),
-    file(
-        "foxglove/CylinderPrimitive.proto",
-        &[COLOR, POSE, VEC3],
-        "CylinderPrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("size", 2, Ty::Msg("foxglove.Vector3")),
-            f("bottom_scale", 3, Ty::Double),
-            f("top_scale", 4, Ty::Double),
-            f("color", 5, Ty::Msg("foxglove.Color")),
-        ],
-    ),
-    FileSpec {
-        name: "foxglove/LinePrimitive.proto",
-        package: "foxglove",
-        deps: &[COLOR, POINT3, POSE],
-        message: MessageSpec {
-            name: "LinePrimitive",
-            fields: &[
-                f("type", 1, Ty::Enum("foxglove.LinePrimitive.Type")),
-                f("pose", 2, Ty::Msg("foxglove.Pose")),
-                f("thickness", 3, Ty::Double),
-                f("scale_invariant", 4, Ty::Bool),
-                rep("points", 5, Ty::Msg("foxglove.Point3")),
-                f("color", 6, Ty::Msg("foxglove.Color")),
-                rep("colors", 7, Ty::Msg("foxglove.Color")),
-                rep("indices", 8, Ty::Fixed32),
-            ],
-            enums: &[(
-                "Type",
-                &[("LINE_STRIP", 0), ("LINE_LOOP", 1), ("LINE_LIST", 2)],
-            )],
-        },
-    },
-    file(
-        "foxglove/TriangleListPrimitive.proto",
-        &[COLOR, POINT3, POSE],
-        "TriangleListPrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            rep("points", 2, Ty::Msg("foxglove.Point3")),
-            f("color", 3, Ty::Msg("foxglove.Color")),
-            rep("colors", 4, Ty::Msg("foxglove.Color")),
-            rep("indices", 5, Ty::Fixed32),
-        ],
-    ),
-    file(
-        "foxglove/TextPrimitive.proto",
-        &[COLOR, POSE],
-        "TextPrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("billboard", 2, Ty::Bool),
-            f("font_size", 3, Ty::Double),
-            f("scale_invariant", 4, Ty::Bool),
-            f("color", 5, Ty::Msg("foxglove.Color")),
-            f("text", 6, Ty::Str),
-        ],
-    ),
-    file(
-        "foxglove/ModelPrimitive.proto",
-        &[COLOR, POSE, VEC3],
-        "ModelPrimitive",
-        &[
-            f("pose", 1, Ty::Msg("foxglove.Pose")),
-            f("scale", 2, Ty::Msg("foxglove.Vector3")),
-            f("color", 3, Ty::Msg("foxglove.Color")),
-            f("override_color", 4, Ty::Bool),
-            f("url", 5, Ty::Str),
-            f("media_type", 6, Ty::Str),
-            f("data", 7, Ty::Bytes),
-        ],
-    ),
-    file(
-        "foxglove/SceneEntity.proto",
-        &[
-            "foxglove/ArrowPrimitive.proto",
-            "foxglove/CubePrimitive.proto",
-            "foxglove/CylinderPrimitive.proto",
-            "foxglove/KeyValuePair.proto",
-            "foxglove/LinePrimitive.proto",
-            "foxglove/ModelPrimitive.proto",
-            "foxglove/SpherePrimitive.proto",
-            "foxglove/TextPrimitive.proto",
-            "foxglove/TriangleListPrimitive.proto",
-            DUR,
-            TS,
-        ],
-        "SceneEntity",
-        &[
-            f("timestamp", 1, Ty::Msg("google.protobuf.Timestamp")),
-            f("frame_id", 2, Ty::Str),
-            f("id", 3, Ty::Str),
-            f("lifetime", 4, Ty::Msg("google.protobuf.Duration")),
-            f("frame_locked", 5, Ty::Bool),
-            rep("metadata", 6, Ty::Msg("foxglove.KeyValuePair")),
-            rep("arrows", 7, Ty::Msg("foxglove.ArrowPrimitive")),
-            rep("cubes", 8, Ty::Msg("foxglove.CubePrimitive")),
-            rep("spheres", 9, Ty::Msg("foxglove.SpherePrimitive")),
-            rep("cylinders", 10, Ty::Msg("foxglove.CylinderPrimitive")),
-            rep("lines", 11, Ty::Msg("foxglove.LinePrimitive")),
-            rep("triangles", 12, Ty::Msg("foxglove.TriangleListPrimitive")),
-            rep("texts", 13, Ty::Msg("foxglove.TextPrimitive")),
-            rep("models", 14, Ty::Msg("foxglove.ModelPrimitive")),
-        ],
-    ),
-    file(
-        "foxglove/SceneUpdate.proto",
-        &[
-            "foxglove/SceneEntity.proto",
-            "foxglove/SceneEntityDeletion.proto",
-        ],
-        "SceneUpdate",
-        &[
-            rep("deletions", 1, Ty::Msg("foxglove.SceneEntityDeletion")),
-            rep("entities", 2, Ty::Msg("foxglove.SceneEntity")),
-        ],
-    ),
-];
-
 /// The schemas an episode recording writes, by their MCAP schema name.
 pub const SCHEMA_NAMES: &[&str] = &[
     "foxglove.FrameTransform",
@@ -846,118 +474,35 @@ pub const SCHEMA_NAMES: &[&str] = &[
     "foxglove.SceneUpdate",
 ];
 
-fn field_proto(spec: &FieldSpec) -> FieldDescriptorProto {
-    use field_descriptor_proto::{Label, Type};
-    let (name, number, ty, repeated) = *spec;
-    let (ty, type_name) = match ty {
-        Ty::Double => (Type::Double, None),
-        Ty::Bool => (Type::Bool, None),
-        Ty::Str => (Type::String, None),
-        Ty::Bytes => (Type::Bytes, None),
-        Ty::Fixed32 => (Type::Fixed32, None),
-        Ty::Int32 => (Type::Int32, None),
-        Ty::Int64 => (Type::Int64, None),
-        Ty::Msg(n) => (Type::Message, Some(format!(".{n}"))),
-        Ty::Enum(n) => (Type::Enum, Some(format!(".{n}"))),
-    };
-    FieldDescriptorProto {
-        name: Some(name.to_owned()),
-        number: Some(number),
-        label: Some(if repeated {
-            Label::Repeated
-        } else {
-            Label::Optional
-        } as i32),
-        r#type: Some(ty as i32),
-        type_name,
-        json_name: Some(json_name(name)),
-        ..Default::default()
+/// Foxglove's own schema of `full_name`, from the `foxglove` crate: the descriptor set Foxglove
+/// generates from its `.proto` files with every file they import.
+fn official_schema(full_name: &str) -> Option<foxglove::Schema> {
+    use foxglove::Encode;
+    use foxglove::messages as m;
+    match full_name {
+        "foxglove.FrameTransform" => m::FrameTransform::get_schema(),
+        "foxglove.PoseInFrame" => m::PoseInFrame::get_schema(),
+        "foxglove.CompressedImage" => m::CompressedImage::get_schema(),
+        "foxglove.Log" => m::Log::get_schema(),
+        "foxglove.SceneUpdate" => m::SceneUpdate::get_schema(),
+        _ => None,
     }
-}
-
-/// The lowerCamelCase name protoc records for a field.
-fn json_name(name: &str) -> String {
-    let mut out = String::with_capacity(name.len());
-    let mut upper = false;
-    for c in name.chars() {
-        if c == '_' {
-            upper = true;
-        } else if upper {
-            out.extend(c.to_uppercase());
-            upper = false;
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
-fn file_proto(spec: &FileSpec) -> FileDescriptorProto {
-    let enums = spec
-        .message
-        .enums
-        .iter()
-        .map(|(name, values)| EnumDescriptorProto {
-            name: Some((*name).to_owned()),
-            value: values
-                .iter()
-                .map(|(v, n)| EnumValueDescriptorProto {
-                    name: Some((*v).to_owned()),
-                    number: Some(*n),
-                    options: None,
-                })
-                .collect(),
-            ..Default::default()
-        })
-        .collect();
-    FileDescriptorProto {
-        name: Some(spec.name.to_owned()),
-        package: Some(spec.package.to_owned()),
-        dependency: spec.deps.iter().map(|d| (*d).to_owned()).collect(),
-        message_type: vec![DescriptorProto {
-            name: Some(spec.message.name.to_owned()),
-            field: spec.message.fields.iter().map(field_proto).collect(),
-            enum_type: enums,
-            ..Default::default()
-        }],
-        syntax: Some("proto3".to_owned()),
-        ..Default::default()
-    }
-}
-
-fn find_file(name: &str) -> Option<&'static FileSpec> {
-    FILES.iter().find(|f| f.name == name)
 }
 
 /// The descriptor set for the schema `full_name` ("foxglove.SceneUpdate"): its file and every
-/// file it imports, directly or not, dependencies first. `None` for a schema not listed in
-/// [`SCHEMA_NAMES`] or one of the types they use.
+/// file it imports, as Foxglove publishes them. `None` for a schema not listed in
+/// [`SCHEMA_NAMES`].
 pub fn descriptor_set(full_name: &str) -> Option<FileDescriptorSet> {
-    let (package, message) = full_name.rsplit_once('.')?;
-    let root = FILES
-        .iter()
-        .find(|f| f.package == package && f.message.name == message)?;
-    let mut ordered: Vec<&'static FileSpec> = Vec::new();
-    fn visit(spec: &'static FileSpec, ordered: &mut Vec<&'static FileSpec>) {
-        if ordered.iter().any(|s| s.name == spec.name) {
-            return;
-        }
-        for dep in spec.deps {
-            if let Some(d) = find_file(dep) {
-                visit(d, ordered);
-            }
-        }
-        ordered.push(spec);
-    }
-    visit(root, &mut ordered);
-    Some(FileDescriptorSet {
-        file: ordered.into_iter().map(file_proto).collect(),
-    })
+    let data = schema_data(full_name)?;
+    // The crate's descriptors are generated by protoc; a failure to decode them would be a
+    // broken build of that crate, which the tests catch.
+    prost::Message::decode(data.as_slice()).ok()
 }
 
 /// [`descriptor_set`], serialized as an MCAP `protobuf` schema record's data.
 pub fn schema_data(full_name: &str) -> Option<Vec<u8>> {
-    descriptor_set(full_name).map(|set| prost::Message::encode_to_vec(&set))
+    let schema = official_schema(full_name)?;
+    (schema.encoding == "protobuf").then(|| schema.data.into_owned())
 }
 
 #[cfg(test)]
@@ -978,30 +523,6 @@ mod tests {
             assert!(pool.get_message_by_name(name).is_some(), "{name}");
         }
         assert!(descriptor_set("foxglove.Nothing").is_none());
-    }
-
-    #[test]
-    fn every_file_lists_the_files_its_fields_need() {
-        for spec in FILES {
-            for (field, _, ty, _) in spec.message.fields {
-                let (Ty::Msg(n) | Ty::Enum(n)) = ty else {
-                    continue;
-                };
-                let owner = FILES
-                    .iter()
-                    .find(|f| {
-                        n.starts_with(f.package)
-                            && n[f.package.len() + 1..].split('.').next() == Some(f.message.name)
-                    })
-                    .unwrap_or_else(|| panic!("{n} has no file"));
-                assert!(
-                    owner.name == spec.name || spec.deps.contains(&owner.name),
-                    "{}: field {field} needs {}",
-                    spec.name,
-                    owner.name
-                );
-            }
-        }
     }
 
     #[test]
@@ -1121,11 +642,5 @@ mod tests {
             d.get_field_by_name("frame_id").map(|v| v.into_owned()),
             Some(Value::String("region_2".into()))
         );
-    }
-
-    #[test]
-    fn json_names_are_lower_camel_case() {
-        assert_eq!(json_name("parent_frame_id"), "parentFrameId");
-        assert_eq!(json_name("x"), "x");
     }
 }

@@ -12,6 +12,10 @@
 //! | `world/trajectory` | LineStrips3D: the path travelled so far | every `trajectory_period_s` |
 //! | `world/plan` | LineStrips3D: the planned path | each plan |
 //! | `world/collisions` | Points3D: every collision so far | each collision |
+//! | `map/image` | EncodedImage (PNG): the floor map, seen from above | static |
+//! | `map/set` | LineStrips2D: the set's rooms, outlined and named | each decision |
+//! | `map/plan`, `map/trajectory`, `map/collisions` | the same as in `world`, in map pixels | as in `world` |
+//! | `map/chair` | Points2D and Arrows2D: the chair and its heading | each pose |
 //! | `chair/speed_mps` | Scalars: forward speed | each pose with a velocity |
 //! | `views/region_<k>` | EncodedImage (PNG): room k's view | each decision |
 //! | `decision/scores` | BarChart: probability by region index | each decision |
@@ -20,8 +24,14 @@
 //! | `outcome` | TextDocument (markdown) | at the end |
 //! | `episode` | TextDocument (markdown): scan, level, rooms | static |
 //!
-//! A blueprint stored in the file shows the map with the chair and its paths, the views, the
-//! bar chart, the set, the outcome and the dialogue log side by side.
+//! The `map/` entities exist only when the floor event carries a map image; they draw the episode
+//! over it in its pixels (x right, y down), so that the layout can show the floor from above
+//! without a camera setting. A blueprint stored in the file lays out what a person reads at a
+//! glance: the map from above with the chair, its plan and its trajectory (the 3D scene in a
+//! second tab); the views of the candidate rooms only (the set's, at most
+//! `max_candidate_views`; every view is in the file, for other layouts); the bar chart, the set,
+//! the outcome and the dialogue log. The time panel follows the latest data, so the viewer
+//! opens at the end of the episode, where every panel has something to show.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -31,9 +41,11 @@ use agent::record::{
     ChairShape, Collision, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, EventChecker,
     FloorMap, Outcome, Pose, RegionScore, RoomView, SinkError,
 };
+use rerun::blueprint::components::{PanelState, PlayState};
 use rerun::blueprint::{
-    BarChartView, Blueprint, BlueprintActivation, ContainerLike, Grid, Horizontal, Spatial2DView,
-    Spatial3DView, TextDocumentView, TextLogView, TimePanel, Vertical,
+    BarChartView, Blueprint, BlueprintActivation, BlueprintPanel, ContainerLike, Grid, Horizontal,
+    SelectionPanel, Spatial2DView, Spatial3DView, Tabs, TextDocumentView, TextLogView, TimePanel,
+    Vertical,
 };
 use rerun::{RecordingStream, RecordingStreamBuilder};
 use scenes::Floor;
@@ -57,6 +69,9 @@ pub struct RerunConfig {
     /// Height above the room's floor at which paths and footprints are drawn, metres.
     /// Default 0.02.
     pub line_lift_m: f64,
+    /// Most room views the layout shows: the set's rooms in the method's order (the top-scored
+    /// rooms when the set is empty), then the chosen room if it is not among them. Default 6.
+    pub max_candidate_views: usize,
 }
 
 impl Default for RerunConfig {
@@ -66,6 +81,7 @@ impl Default for RerunConfig {
             trajectory_min_step_m: 0.02,
             trajectory_period_s: 0.2,
             line_lift_m: 0.02,
+            max_candidate_views: 6,
         }
     }
 }
@@ -78,12 +94,24 @@ pub struct RerunSink {
     config: RerunConfig,
     checker: EventChecker,
     labels: BTreeMap<usize, String>,
+    /// Each region's footprint, metres (for outlining the set on the map).
+    footprints: BTreeMap<usize, Vec<[f64; 2]>>,
+    /// The map image's top-left corner (metres) and metres per pixel, when there is a map.
+    map_px: Option<([f64; 2], f64)>,
+    /// The chair's half length, metres (the heading arrow on the map).
+    chair_half_length_m: f64,
     floor_z: f64,
     trajectory: Vec<[f32; 3]>,
     trajectory_logged_s: Option<f64>,
     trajectory_dirty: bool,
     collisions: Vec<[f32; 3]>,
     view_regions: BTreeSet<usize>,
+    /// The latest scores, highest first (the candidates of an empty set).
+    ranked: Vec<usize>,
+    /// The latest set's regions, in the method's order.
+    set_regions: Vec<usize>,
+    /// The room the episode drove to.
+    chosen: Option<usize>,
     file: crate::atomic::TempFile,
 }
 
@@ -121,12 +149,18 @@ impl RerunSink {
             config,
             checker: EventChecker::new(SINK),
             labels: BTreeMap::new(),
+            footprints: BTreeMap::new(),
+            map_px: None,
+            chair_half_length_m: 0.5,
             floor_z: 0.0,
             trajectory: Vec::new(),
             trajectory_logged_s: None,
             trajectory_dirty: false,
             collisions: Vec::new(),
             view_regions: BTreeSet::new(),
+            ranked: Vec::new(),
+            set_regions: Vec::new(),
+            chosen: None,
             file,
         })
     }
@@ -160,12 +194,36 @@ impl RerunSink {
         (self.floor_z + self.config.line_lift_m) as f32
     }
 
+    /// World (x, y) metres to map pixels, when there is a map.
+    fn to_px(&self, x_m: f64, y_m: f64) -> Option<[f32; 2]> {
+        let ([x0, y0], mpp) = self.map_px?;
+        Some([((x_m - x0) / mpp) as f32, ((y0 - y_m) / mpp) as f32])
+    }
+
+    /// A path in map pixels; empty without a map.
+    fn path_px(&self, points_m: impl IntoIterator<Item = [f64; 2]>) -> Vec<[f32; 2]> {
+        points_m
+            .into_iter()
+            .filter_map(|[x, y]| self.to_px(x, y))
+            .collect()
+    }
+
+    /// Map pixels per metre (1 without a map, where nothing is drawn on it).
+    fn px_per_m(&self) -> f32 {
+        self.map_px.map_or(1.0, |(_, mpp)| (1.0 / mpp) as f32)
+    }
+
     fn floor(&mut self, floor: &Floor, map: Option<&FloorMap<'_>>) -> Result<(), SinkError> {
         self.log_static("world", &rerun::ViewCoordinates::RIGHT_HAND_Z_UP())?;
         self.labels = floor
             .regions
             .iter()
             .map(|r| (r.index, r.label.name().to_owned()))
+            .collect();
+        self.footprints = floor
+            .regions
+            .iter()
+            .map(|r| (r.index, r.footprint.clone()))
             .collect();
         self.floor_z = floor
             .regions
@@ -234,8 +292,25 @@ impl RerunSink {
         self.log_static("episode", &rerun::TextDocument::from_markdown(md))
     }
 
-    /// The map image as a textured quad lying on the floor, just below the footprints.
-    fn map(&self, map: &FloorMap<'_>) -> Result<(), SinkError> {
+    /// The map image as a textured quad lying on the floor, just below the footprints, and as
+    /// the background of the top-down map.
+    fn map(&mut self, map: &FloorMap<'_>) -> Result<(), SinkError> {
+        if !(map.metres_per_pixel.is_finite() && map.metres_per_pixel > 0.0) {
+            return Err(SinkError::InvalidEvent {
+                sink: SINK,
+                event: "floor",
+                reason: format!(
+                    "the floor map's metres per pixel must be positive, got {}",
+                    map.metres_per_pixel
+                ),
+            });
+        }
+        self.map_px = Some((map.origin_m, map.metres_per_pixel));
+        self.log_static(
+            "map/image",
+            &rerun::EncodedImage::from_file_contents(map.png.to_vec())
+                .with_media_type(rerun::MediaType::png()),
+        )?;
         let (rgba, w, h) = decode_rgba(map.png).map_err(|e| SinkError::InvalidEvent {
             sink: SINK,
             event: "floor",
@@ -254,12 +329,13 @@ impl RerunSink {
         self.log_static("world/floor/map", &mesh)
     }
 
-    fn chair(&self, shape: &ChairShape<'_>) -> Result<(), SinkError> {
+    fn chair(&mut self, shape: &ChairShape<'_>) -> Result<(), SinkError> {
         let (l, w, h) = (
             shape.length_m as f32,
             shape.width_m as f32,
             shape.height_m as f32,
         );
+        self.chair_half_length_m = shape.length_m / 2.0;
         let label = shape.description.unwrap_or("wheelchair");
         self.log_static(
             "world/chair/body",
@@ -291,7 +367,14 @@ impl RerunSink {
         Ok(())
     }
 
-    fn scores(&self, scores: &[RegionScore]) -> Result<(), SinkError> {
+    fn scores(&mut self, scores: &[RegionScore]) -> Result<(), SinkError> {
+        let mut ranked = scores.to_vec();
+        ranked.sort_by(|a, b| {
+            b.probability
+                .total_cmp(&a.probability)
+                .then(a.region.cmp(&b.region))
+        });
+        self.ranked = ranked.iter().map(|s| s.region).collect();
         let mut sorted = scores.to_vec();
         sorted.sort_by_key(|s| s.region);
         let values: Vec<f64> = sorted.iter().map(|s| s.probability).collect();
@@ -302,10 +385,11 @@ impl RerunSink {
         )
     }
 
-    fn set(&self, set: &ConformalSet<'_>) -> Result<(), SinkError> {
+    fn set(&mut self, set: &ConformalSet<'_>) -> Result<(), SinkError> {
+        self.set_regions = set.regions.to_vec();
         let rooms: Vec<String> = set.regions.iter().map(|&r| self.label(r)).collect();
         let mut md = format!(
-            "# Prediction set\n\n{} room(s), method `{}`, alpha = {}, q_hat = {:.4}\n\n",
+            "### Prediction set\n\n{} room(s), method `{}`, alpha = {}, q_hat = {:.4}\n\n",
             set.regions.len(),
             set.method,
             set.alpha,
@@ -315,6 +399,30 @@ impl RerunSink {
             let _ = writeln!(md, "- {r}");
         }
         self.log("decision/set", &rerun::TextDocument::from_markdown(md))?;
+        if self.map_px.is_some() {
+            let outlined: Vec<usize> = set
+                .regions
+                .iter()
+                .copied()
+                .filter(|r| self.footprints.get(r).is_some_and(|f| f.len() >= 2))
+                .collect();
+            let strips: Vec<Vec<[f32; 2]>> = outlined
+                .iter()
+                .map(|r| {
+                    let fp = &self.footprints[r];
+                    let mut s = self.path_px(fp.iter().copied());
+                    s.push(s[0]);
+                    s
+                })
+                .collect();
+            self.log(
+                "map/set",
+                &rerun::LineStrips2D::new(strips)
+                    .with_labels(outlined.iter().map(|&r| self.label(r)))
+                    .with_colors([rerun::Color::from_rgb(255, 215, 0)])
+                    .with_radii([rerun::Radius::new_ui_points(2.5)]),
+            )?;
+        }
         self.text(
             rerun::TextLogLevel::DEBUG,
             format!(
@@ -337,7 +445,16 @@ impl RerunSink {
             &rerun::LineStrips3D::new([strip])
                 .with_colors([rerun::Color::from_rgb(30, 144, 255)])
                 .with_radii([0.04_f32]),
-        )
+        )?;
+        if self.map_px.is_some() {
+            self.log(
+                "map/plan",
+                &rerun::LineStrips2D::new([self.path_px(path_m.iter().copied())])
+                    .with_colors([rerun::Color::from_rgb(30, 144, 255)])
+                    .with_radii([rerun::Radius::new_ui_points(2.0)]),
+            )?;
+        }
+        Ok(())
     }
 
     fn log_trajectory(&mut self) -> Result<(), SinkError> {
@@ -350,7 +467,21 @@ impl RerunSink {
             &rerun::LineStrips3D::new([self.trajectory.clone()])
                 .with_colors([rerun::Color::from_rgb(240, 60, 60)])
                 .with_radii([0.03_f32]),
-        )
+        )?;
+        if self.map_px.is_some() {
+            let px = self.path_px(
+                self.trajectory
+                    .iter()
+                    .map(|p| [f64::from(p[0]), f64::from(p[1])]),
+            );
+            self.log(
+                "map/trajectory",
+                &rerun::LineStrips2D::new([px])
+                    .with_colors([rerun::Color::from_rgb(240, 60, 60)])
+                    .with_radii([rerun::Radius::new_ui_points(2.0)]),
+            )?;
+        }
+        Ok(())
     }
 
     fn pose(&mut self, p: &Pose) -> Result<(), SinkError> {
@@ -364,6 +495,23 @@ impl RerunSink {
         )?;
         if let Some(v) = p.velocity {
             self.log("chair/speed_mps", &rerun::Scalars::new([v.linear_mps]))?;
+        }
+        if let Some(at) = self.to_px(p.x_m, p.y_m) {
+            let arrow = (self.chair_half_length_m * 1.5) as f32 * self.px_per_m();
+            // Map pixels grow downwards: a heading of +y points up the image.
+            let (dx, dy) = (p.yaw_rad.cos() as f32, -p.yaw_rad.sin() as f32);
+            self.log(
+                "map/chair",
+                &rerun::Points2D::new([at])
+                    .with_radii([rerun::Radius::new_ui_points(6.0)])
+                    .with_colors([rerun::Color::from_rgb(90, 90, 200)]),
+            )?;
+            self.log(
+                "map/chair/heading",
+                &rerun::Arrows2D::from_vectors([[dx * arrow, dy * arrow]])
+                    .with_origins([at])
+                    .with_colors([rerun::Color::from_rgb(250, 200, 30)]),
+            )?;
         }
         let point = [p.x_m as f32, p.y_m as f32, self.lift()];
         let far_enough = self.trajectory.last().is_none_or(|last| {
@@ -393,6 +541,19 @@ impl RerunSink {
                 .with_colors([rerun::Color::from_rgb(255, 0, 0)])
                 .with_radii([0.08_f32]),
         )?;
+        if self.map_px.is_some() {
+            let px = self.path_px(
+                self.collisions
+                    .iter()
+                    .map(|p| [f64::from(p[0]), f64::from(p[1])]),
+            );
+            self.log(
+                "map/collisions",
+                &rerun::Points2D::new(px)
+                    .with_colors([rerun::Color::from_rgb(255, 0, 0)])
+                    .with_radii([rerun::Radius::new_ui_points(5.0)]),
+            )?;
+        }
         self.text(
             rerun::TextLogLevel::WARN,
             format!("collision at ({x:.2}, {y:.2}, {z:.2}) m"),
@@ -400,9 +561,10 @@ impl RerunSink {
     }
 
     fn outcome(&mut self, o: &Outcome) -> Result<(), SinkError> {
+        self.chosen = o.chosen_region;
         let region = |r: Option<usize>| r.map_or_else(|| "none".to_owned(), |r| self.label(r));
         let md = format!(
-            "# Outcome\n\n| | |\n| --- | --- |\n| decision success | {} |\n| reached | {} |\n\
+            "### Outcome\n\n| | |\n| --- | --- |\n| decision success | {} |\n| reached | {} |\n\
              | reason | {} |\n| set size | {} |\n| questions | {} |\n| intended room | {} |\n\
              | chosen room | {} |\n| duration | {:.2} s |\n",
             o.decision_success,
@@ -430,19 +592,35 @@ impl RerunSink {
         )
     }
 
+    /// The rooms whose views the layout shows: the set's, or the best-scored three when the set is
+    /// empty, then the chosen room; only rooms with a view, at most `max_candidate_views`.
+    fn candidates(&self) -> Vec<usize> {
+        let mut rooms: Vec<usize> = if self.set_regions.is_empty() {
+            self.ranked.iter().copied().take(3).collect()
+        } else {
+            self.set_regions.clone()
+        };
+        rooms.extend(self.chosen);
+        let mut seen = BTreeSet::new();
+        rooms.retain(|r| self.view_regions.contains(r) && seen.insert(*r));
+        rooms.truncate(self.config.max_candidate_views);
+        rooms
+    }
+
     fn blueprint(&self) -> Blueprint {
         let views: Vec<ContainerLike> = self
-            .view_regions
-            .iter()
-            .map(|&r| {
+            .candidates()
+            .into_iter()
+            .map(|r| {
                 Spatial2DView::new(self.label(r))
                     .with_origin(format!("views/region_{r}"))
                     .into()
             })
             .collect();
+        let has_views = !views.is_empty();
         let mut right: Vec<ContainerLike> = Vec::new();
-        if !views.is_empty() {
-            right.push(Grid::new(views).with_name("Room views").into());
+        if has_views {
+            right.push(Grid::new(views).with_name("Candidate rooms").into());
         }
         right.push(
             BarChartView::new("Scores")
@@ -460,16 +638,45 @@ impl RerunSink {
             ])
             .into(),
         );
+        let scene = Spatial3DView::new("3D").with_origin("world");
+        let map: ContainerLike = if self.map_px.is_some() {
+            // The first tab is the one shown: the floor from above, with the 3D scene beside.
+            Tabs::new([
+                Spatial2DView::new("Map").with_origin("map").into(),
+                scene.into(),
+            ])
+            .into()
+        } else {
+            scene.into()
+        };
         let left = Vertical::new([
-            Spatial3DView::new("Map").with_origin("world").into(),
+            map,
             TextLogView::new("Dialogue").with_origin("dialogue").into(),
         ])
-        .with_row_shares([3.0, 1.0]);
+        .with_row_shares([3.0, 1.2]);
+        let shares: &[f32] = if has_views {
+            &[1.6, 1.0, 1.6]
+        } else {
+            &[1.0, 1.0]
+        };
         Blueprint::new(
-            Horizontal::new([left.into(), Vertical::new(right).into()])
-                .with_column_shares([3.0, 2.0]),
+            Horizontal::new([
+                left.into(),
+                Vertical::new(right).with_row_shares(shares.to_vec()).into(),
+            ])
+            .with_column_shares([3.0, 2.0]),
         )
-        .with_time_panel(TimePanel::new().with_timeline(TIMELINE))
+        // Following the latest data opens the viewer at the episode's end: the set, the scores,
+        // the outcome and the whole trajectory are all on screen.
+        .with_time_panel(
+            TimePanel::new()
+                .with_timeline(TIMELINE)
+                .with_play_state(PlayState::Following)
+                .with_state(PanelState::Collapsed),
+        )
+        // The episode's panels get the whole window; the viewer's own panels open on a click.
+        .with_blueprint_panel(BlueprintPanel::new().with_state(PanelState::Collapsed))
+        .with_selection_panel(SelectionPanel::new().with_state(PanelState::Collapsed))
     }
 }
 

@@ -622,3 +622,130 @@ fn a_killed_run_leaves_no_final_file() {
         .collect();
     assert!(names.iter().all(|p| is_partial_file(p)), "{names:?}");
 }
+
+#[test]
+fn mcap_schemas_match_the_descriptors_foxglove_publishes() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, mcap, _, _) = record_sample(dir.path());
+    let report = run_py("check_foxglove_schemas.py", &mcap);
+    assert_eq!(report["self_check"], true, "{report}");
+    let schemas: Vec<&str> = report["schemas"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    // Every protobuf schema the recorder can write is in the sample episode's file.
+    let mut expected: Vec<&str> = record::foxglove::SCHEMA_NAMES.to_vec();
+    expected.sort_unstable();
+    assert_eq!(schemas, expected, "{report}");
+    let types = report["types"].as_array().unwrap();
+    assert!(
+        types.iter().any(|t| t == "foxglove.SceneEntity")
+            && types.iter().any(|t| t == "google.protobuf.Timestamp"),
+        "{report}"
+    );
+    assert_eq!(
+        report["mismatches"].as_array().map(Vec::len),
+        Some(0),
+        "the MCAP schemas differ from foxglove-schemas-protobuf: {:#}",
+        report["mismatches"]
+    );
+}
+
+/// Fails with the way to install it when llvmpipe's Vulkan driver, on which the viewer renders
+/// without a display, is missing.
+fn assert_vulkan_driver() {
+    let icds = Path::new("/usr/share/vulkan/icd.d");
+    let lvp = std::fs::read_dir(icds).is_ok_and(|d| {
+        d.filter_map(Result::ok)
+            .any(|e| e.file_name().to_string_lossy().starts_with("lvp_icd"))
+    });
+    assert!(
+        lvp,
+        "no llvmpipe Vulkan driver in {}: install Debian's mesa-vulkan-drivers (scripts/setup.sh \
+         does, as root)",
+        icds.display()
+    );
+}
+
+/// The viewer's screenshot of `file`: width, height and RGBA pixels.
+fn viewer_screenshot(file: &Path, dir: &Path) -> (u32, u32, Vec<u8>) {
+    assert_vulkan_driver();
+    let _ = rerun(&["analytics", "disable"]);
+    let png_path = dir.join(format!(
+        "{}.png",
+        file.file_name().unwrap().to_string_lossy()
+    ));
+    let (ok, text) = rerun(&[
+        "--headless",
+        "--window-size",
+        "1280x800",
+        "--screenshot-to",
+        png_path.to_str().unwrap(),
+        file.to_str().unwrap(),
+    ]);
+    assert!(ok, "the viewer failed on {}:\n{text}", file.display());
+    let bytes = std::fs::read(&png_path)
+        .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{text}", png_path.display()));
+    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
+    decoder.set_transformations(png::Transformations::normalize_to_color8());
+    let mut reader = decoder.read_info().unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    buf.truncate(info.buffer_size());
+    let rgba = match info.color_type {
+        png::ColorType::Rgba => buf,
+        png::ColorType::Rgb => buf
+            .chunks_exact(3)
+            .flat_map(|p| [p[0], p[1], p[2], 255])
+            .collect(),
+        other => panic!("unexpected screenshot colour type {other:?}"),
+    };
+    (info.width, info.height, rgba)
+}
+
+/// What tells a rendered recording from an empty viewer: how many colours (at 4 bits a
+/// channel) each cover at least 0.01% of the picture. The viewer's own chrome is a few greys, a
+/// blue and anti-aliased text: 21 such colours with an empty recording, on llvmpipe. The sample
+/// episode adds its map, room views, paths and bars (29 for its MCAP file, which Rerun lays out
+/// itself; 73 for a real episode's MCAP file and 87 for its `.rrd`).
+fn colours(rgba: &[u8]) -> usize {
+    let mut bins = vec![0usize; 4096];
+    for p in rgba.chunks_exact(4) {
+        let bin =
+            (usize::from(p[0] >> 4) << 8) | (usize::from(p[1] >> 4) << 4) | usize::from(p[2] >> 4);
+        bins[bin] += 1;
+    }
+    let least = rgba.len() / 4 / 10_000;
+    bins.iter().filter(|&&n| n > least).count()
+}
+
+/// Most colours a screenshot of the viewer with nothing in it shows, with a margin.
+const EMPTY_VIEWER_COLOURS: usize = 24;
+
+#[test]
+fn the_viewer_renders_the_rrd_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (rrd, _, _, _) = record_sample(dir.path());
+    let (w, h, rgba) = viewer_screenshot(&rrd, dir.path());
+    assert!(w >= 1280 && h >= 800, "{w}x{h}");
+    let n = colours(&rgba);
+    assert!(
+        n > EMPTY_VIEWER_COLOURS,
+        "the screenshot shows no recording: {n} colours"
+    );
+}
+
+#[test]
+fn the_viewer_renders_the_mcap_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let (_, mcap, _, _) = record_sample(dir.path());
+    let (w, h, rgba) = viewer_screenshot(&mcap, dir.path());
+    assert!(w >= 1280 && h >= 800, "{w}x{h}");
+    let n = colours(&rgba);
+    assert!(
+        n > EMPTY_VIEWER_COLOURS,
+        "the screenshot shows no recording: {n} colours"
+    );
+}
