@@ -341,11 +341,38 @@ fn centroid(poly: &[[f64; 2]]) -> (f64, f64) {
     (sx / n, sy / n)
 }
 
+/// The key of a map's room labels: each distinct label that is a Matterport3D region code, with
+/// the room type's name, in alphabetical order of the codes (`z` before `Z`). Labels that are
+/// not codes explain themselves.
+fn label_key(rooms: &[MapRoom]) -> Vec<(String, &'static str)> {
+    let codes: std::collections::BTreeSet<&str> = rooms.iter().map(|r| r.label.as_str()).collect();
+    let mut key: Vec<(String, &'static str)> = codes
+        .into_iter()
+        .filter_map(|c| {
+            scenes::taxonomy::RegionLabel::from_code(c).map(|l| (c.to_owned(), l.name()))
+        })
+        .collect();
+    key.sort_by_key(|(c, _)| (c.to_lowercase(), c.chars().any(char::is_uppercase)));
+    key
+}
+
+/// Width of one entry of the label key, and height of one of its rows, pixels.
+const KEY_ENTRY_PX: (u32, u32) = (270, 22);
+
 /// Fig. 4: the floor map once per panel, side by side; the intended room is outlined in green,
-/// each panel's set is filled with its colour.
+/// each panel's set is filled with its colour. A key under the maps names the room codes.
 pub fn qualitative_figure(path: &Path, case: &QualitativeCase) -> Result<(), ExperimentError> {
     let panels = case.panels.len().max(1) as u32;
-    let size = (560 * panels, 620);
+    let key = label_key(&case.rooms);
+    let width = 560 * panels;
+    let key_columns = ((width - 24) / KEY_ENTRY_PX.0).max(1);
+    let key_rows = (key.len() as u32).div_ceil(key_columns);
+    let key_px = if key.is_empty() {
+        0
+    } else {
+        36 + key_rows * KEY_ENTRY_PX.1
+    };
+    let size = (width, 620 + key_px);
     let (mut lo, mut hi) = ([f64::MAX; 2], [f64::MIN; 2]);
     for p in case.rooms.iter().flat_map(|r| &r.polygon) {
         for k in 0..2 {
@@ -365,9 +392,29 @@ pub fn qualitative_figure(path: &Path, case: &QualitativeCase) -> Result<(), Exp
     let xr = (cx - side / 2.0)..(cx + side / 2.0);
     let yr = (cy - side / 2.0)..(cy + side / 2.0);
     render_png(path, size, |root| {
-        let (top, body) = root.split_vertically(50);
+        let (top, rest) = root.split_vertically(50);
         top.draw_text(&case.heading, &(FONT, 18).into_text_style(&top), (12, 14))
             .map_err(fig_err)?;
+        let (body, bottom) = rest.split_vertically(570);
+        if !key.is_empty() {
+            let bold = (FONT, 15)
+                .into_font()
+                .style(FontStyle::Bold)
+                .into_text_style(&bottom);
+            let plain = (FONT, 15).into_text_style(&bottom);
+            bottom
+                .draw_text("Room codes", &bold, (12, 8))
+                .map_err(fig_err)?;
+            for (i, (code, name)) in key.iter().enumerate() {
+                let i = i as u32;
+                let x = (12 + (i % key_columns) * KEY_ENTRY_PX.0) as i32;
+                let y = (32 + (i / key_columns) * KEY_ENTRY_PX.1) as i32;
+                bottom.draw_text(code, &bold, (x, y)).map_err(fig_err)?;
+                bottom
+                    .draw_text(name, &plain, (x + 22, y))
+                    .map_err(fig_err)?;
+            }
+        }
         let areas = body.split_evenly((1, panels as usize));
         for (area, panel) in areas.iter().zip(&case.panels) {
             let mut chart = ChartBuilder::on(area)
@@ -539,6 +586,11 @@ mod tests {
         };
         let p = dir.path().join("q.png");
         qualitative_figure(&p, &case).unwrap();
-        assert_eq!(png_size(&std::fs::read(&p).unwrap()), (1120, 620));
+        // The maps, and under them a key of one row for the two codes.
+        assert_eq!(png_size(&std::fs::read(&p).unwrap()), (1120, 620 + 36 + 22));
+        assert_eq!(
+            label_key(&case.rooms),
+            vec![("b".to_owned(), "bedroom"), ("k".to_owned(), "kitchen")]
+        );
     }
 }
