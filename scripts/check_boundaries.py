@@ -41,14 +41,15 @@ def read_rules(readme: pathlib.Path) -> dict:
 
 
 def main() -> int:
-    meta = json.loads(
-        subprocess.run(
-            ["cargo", "metadata", "--format-version", "1", "--locked"],
-            check=True,
-            capture_output=True,
-            text=True,
-        ).stdout
+    run = subprocess.run(
+        ["cargo", "metadata", "--format-version", "1", "--locked"],
+        capture_output=True,
+        text=True,
     )
+    if run.returncode != 0:
+        print(f"boundary: cargo metadata failed:\n{run.stderr}", file=sys.stderr)
+        return 2
+    meta = json.loads(run.stdout)
     packages = {p["id"]: p for p in meta["packages"]}
     members = set(meta["workspace_members"])
     member_names = {packages[m]["name"] for m in members}
