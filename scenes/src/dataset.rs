@@ -280,17 +280,8 @@ pub fn write_scan_with_files(
         });
     }
     std::fs::create_dir_all(root).map_err(|e| Error::io(root, e))?;
-    let tmp = tempfile::Builder::new()
-        .prefix(".tmp-scan-")
-        .tempdir_in(root)
-        .map_err(|e| Error::io(root, e))?;
-    // Temporary folders are private; the finished scan should be readable like any folder.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        std::fs::set_permissions(tmp.path(), std::fs::Permissions::from_mode(0o755))
-            .map_err(|e| Error::io(tmp.path(), e))?;
-    }
+    let target = root.join(id);
+    let tmp = atomicio::PendingDir::new(&target).map_err(crate::fsutil::atomic_error)?;
 
     let house_dir = tmp.path().join(HOUSE_DIR);
     let region_dir = tmp.path().join(REGION_DIR);
@@ -310,28 +301,7 @@ pub fn write_scan_with_files(
         let path = tmp.path().join(name);
         std::fs::write(&path, bytes).map_err(|e| Error::io(&path, e))?;
     }
-
-    let target = root.join(id);
-    let old = if target.exists() {
-        let old = root.join(format!(".old-{id}-{}", std::process::id()));
-        if old.exists() {
-            std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))?;
-        }
-        std::fs::rename(&target, &old).map_err(|e| Error::io(&target, e))?;
-        Some(old)
-    } else {
-        None
-    };
-    if let Err(e) = std::fs::rename(tmp.path(), &target) {
-        // Put the earlier scan back so that a failed write leaves the dataset as it was.
-        if let Some(old) = &old {
-            let _ = std::fs::rename(old, &target);
-        }
-        return Err(Error::io(&target, e));
-    }
-    let _ = tmp.keep();
-    if let Some(old) = old {
-        std::fs::remove_dir_all(&old).map_err(|e| Error::io(&old, e))?;
-    }
+    // Dropped on an error above, the temporary folder is removed and an earlier scan stays.
+    tmp.persist().map_err(crate::fsutil::atomic_error)?;
     Ok(target)
 }

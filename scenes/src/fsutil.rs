@@ -1,6 +1,5 @@
-//! Files written whole or not at all: into a temporary file beside the target, then renamed.
+//! Files written whole or not at all, through [`atomicio`], with its errors as the crate's.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::Error;
@@ -13,33 +12,14 @@ pub(crate) fn parent_dir(path: &Path) -> &Path {
     }
 }
 
+/// An atomic write's error as the crate's [`Error::Io`] on the path it names.
+pub(crate) fn atomic_error(e: atomicio::Error) -> Error {
+    let path = e.path().to_path_buf();
+    Error::io(path, e.into_io())
+}
+
 /// Writes `bytes` to `path` through a temporary file in the same folder, so that readers see
 /// either the old file or the whole new one.
 pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    write_atomic_with(path, |w| w.write_all(bytes))
-}
-
-/// Like [`write_atomic`], with the content produced by `fill` into a buffered writer.
-pub(crate) fn write_atomic_with(
-    path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<(), Error> {
-    let dir = parent_dir(path);
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(".tmp-");
-    // Temporary files are private by default; the finished file should be readable like any
-    // other file the user writes.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o644));
-    }
-    let tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
-    {
-        let mut w = std::io::BufWriter::new(tmp.as_file());
-        fill(&mut w).map_err(|e| Error::io(tmp.path(), e))?;
-        w.flush().map_err(|e| Error::io(tmp.path(), e))?;
-    }
-    tmp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
+    atomicio::write(path, bytes).map_err(atomic_error)
 }

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// A file could not be read or written.
-    #[error("{}: {source}", path.display())]
+    /// A file could not be read.
+    #[error("cannot read {}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
@@ -18,12 +18,13 @@ pub enum SimError {
     },
 
     /// A URDF file is not well-formed URDF XML.
-    #[error("{}: not a valid URDF file: {message}", path.display())]
+    #[error("{}: not a valid URDF file", path.display())]
     UrdfParse {
         /// The file.
         path: PathBuf,
-        /// The parser's message.
-        message: String,
+        /// The parser's error.
+        #[source]
+        source: rapier3d_urdf::urdf_rs::UrdfError,
     },
 
     /// A URDF file parses but does not describe a usable robot (a joint naming a missing link,
@@ -50,6 +51,18 @@ pub enum SimError {
         vertices: usize,
         /// Why the faces were dropped.
         reason: String,
+    },
+
+    /// rapier could not build the triangle mesh of a region's obstacles in the chair's band.
+    #[error("region {region}: rapier could not build the band triangle mesh of {faces} faces")]
+    TriMesh {
+        /// The region index.
+        region: usize,
+        /// How many band triangles the mesh had.
+        faces: usize,
+        /// rapier's error.
+        #[source]
+        source: rapier3d::parry::shape::TriMeshBuilderError,
     },
 
     /// A mesh was given for a region that the floor does not have.
@@ -94,15 +107,33 @@ pub enum SimError {
     WheelchairExists,
 
     /// A PNG could not be encoded.
-    #[error("encoding a {width} x {height} PNG: {message}")]
+    #[error("cannot encode a {width} x {height} PNG")]
     Png {
         /// The image width, pixels.
         width: u32,
         /// The image height, pixels.
         height: u32,
-        /// The encoder's message.
-        message: String,
+        /// The encoder's error.
+        #[source]
+        source: png::EncodingError,
     },
+
+    /// An image's pixel buffer does not hold three bytes for each of its pixels.
+    #[error("a {width} x {height} image holds {len} bytes of pixels, expected {expected}")]
+    PixelBuffer {
+        /// The image width, pixels.
+        width: u32,
+        /// The image height, pixels.
+        height: u32,
+        /// The bytes it holds.
+        len: usize,
+        /// The bytes it should hold, `width * height * 3`.
+        expected: usize,
+    },
+
+    /// A file could not be written whole (see [`atomicio`]).
+    #[error(transparent)]
+    Write(#[from] atomicio::Error),
 }
 
 impl SimError {

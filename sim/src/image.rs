@@ -1,6 +1,5 @@
 //! An 8-bit RGB image and its PNG encoding.
 
-use std::io::Write;
 use std::path::Path;
 
 use crate::error::SimError;
@@ -43,20 +42,18 @@ impl RgbImage {
     /// The image encoded as PNG (8-bit RGB, no interlacing, fixed compression settings, so the
     /// same pixels always give the same bytes).
     pub fn to_png(&self) -> Result<Vec<u8>, SimError> {
-        let err = |e: png::EncodingError| SimError::Png {
+        let err = |source| SimError::Png {
             width: self.width,
             height: self.height,
-            message: e.to_string(),
+            source,
         };
-        if self.pixels.len() != 3 * self.width as usize * self.height as usize {
-            return Err(SimError::Png {
+        let expected = 3 * self.width as usize * self.height as usize;
+        if self.pixels.len() != expected {
+            return Err(SimError::PixelBuffer {
                 width: self.width,
                 height: self.height,
-                message: format!(
-                    "{} bytes of pixels, expected {}",
-                    self.pixels.len(),
-                    3 * self.width as usize * self.height as usize
-                ),
+                len: self.pixels.len(),
+                expected,
             });
         }
         let mut out = Vec::new();
@@ -77,32 +74,8 @@ impl RgbImage {
     /// when complete, so that a reader never sees half a file.
     pub fn write_png(&self, path: &Path) -> Result<(), SimError> {
         let bytes = self.to_png()?;
-        write_atomic(path, &bytes)
+        Ok(atomicio::write(path, &bytes)?)
     }
-}
-
-/// Writes bytes to `path` through a temporary file in the same folder and a rename.
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SimError> {
-    let io = |source| SimError::Io {
-        path: path.to_path_buf(),
-        source,
-    };
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "image".into());
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    if result.is_err() {
-        // The temporary file is ours; leaving it would litter the folder.
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result.map_err(io)
 }
 
 #[cfg(test)]

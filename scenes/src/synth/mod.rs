@@ -213,7 +213,7 @@ pub enum SynthError {
         reason: String,
     },
     /// A file or folder could not be read or created.
-    #[error("{}: {source}", path.display())]
+    #[error("cannot read or create {}", path.display())]
     Io {
         /// The file or folder.
         path: PathBuf,
@@ -222,7 +222,7 @@ pub enum SynthError {
         source: std::io::Error,
     },
     /// The annotations sidecar could not be encoded or decoded.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: the annotations are not valid JSON of their format", path.display())]
     Json {
         /// The file.
         path: PathBuf,

@@ -35,9 +35,9 @@ pub(crate) fn read(path: &Path) -> Result<Robot, SimError> {
 
 /// Parses URDF text; `path` names it in errors.
 pub(crate) fn parse(text: &str, path: &Path) -> Result<Robot, SimError> {
-    urdf_rs::read_from_string(text).map_err(|e| SimError::UrdfParse {
+    urdf_rs::read_from_string(text).map_err(|source| SimError::UrdfParse {
         path: path.to_path_buf(),
-        message: e.to_string(),
+        source,
     })
 }
 
