@@ -7,7 +7,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use agent::nav::{DriveConfig, DriveFailure, DriveOutcome, Footprint, drive_to_room};
-use scenes::{Aabb, Floor, Level, Mpcat40, Portal, Region, RegionLabel, RegionMesh};
+use scenes::{Floor, Mpcat40, RegionLabel, RegionMesh, fixture};
 use sim::fixture::{append_box, append_quad};
 use sim::{GridConfig, OccupancyGrid, Pose2, SimWorld, WheelchairConfig, WorldConfig};
 
@@ -91,15 +91,12 @@ fn three_rooms_with(
                     GREY,
                     Mpcat40::Wall,
                 );
-                portals.push(Portal {
-                    index: portals.len(),
-                    regions: [k, k + 1],
-                    label: "door".into(),
-                    bbox: Aabb {
-                        min: [x - 0.5 * T, d0, 0.0],
-                        max: [x + 0.5 * T, d1, DOOR_H],
-                    },
-                });
+                portals.push(fixture::door(
+                    portals.len(),
+                    [k, k + 1],
+                    [x - 0.5 * T, d0, 0.0],
+                    [x + 0.5 * T, d1, DOOR_H],
+                ));
             } else {
                 wall(&mut m, x - 0.5 * T, -T, x + 0.5 * T, 4.0 + T);
             }
@@ -108,36 +105,15 @@ fn three_rooms_with(
             wall(&mut m, 6.0 - 0.5 * T, 0.0, 6.0 + 0.5 * T, 4.0);
         }
         meshes.insert(k, m);
-        regions.push(Region {
-            index: k,
-            level: 0,
-            label,
-            position: [0.5 * (lo[0] + hi[0]), 2.0, 1.25],
-            bbox: Aabb {
-                min: [lo[0], lo[1], 0.0],
-                max: [hi[0], hi[1], H],
-            },
-            height_m: H,
-            footprint: vec![lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]],
-            floor_z: 0.0,
-        });
+        regions.push(fixture::rect_region(k, label, lo, hi, H));
     }
-    let floor = Floor {
-        scan_id: "three_rooms".into(),
-        level: Level {
-            index: 0,
-            label: "-".into(),
-            position: [6.0, 2.0, 0.0],
-            bbox: Aabb {
-                min: [-T, -T, 0.0],
-                max: [12.0 + T, 4.0 + T, H],
-            },
-        },
+    let floor = fixture::floor(
+        "three_rooms",
+        fixture::level([-T, -T, 0.0], [12.0 + T, 4.0 + T, H]),
         regions,
         portals,
-        objects: Vec::new(),
-        region_dir: None,
-    };
+        Vec::new(),
+    );
     (floor, meshes)
 }
 

@@ -11,7 +11,7 @@ use agent::record::{
     Outcome, Pose, RegionScore, RoomView, SinkError, Speaker, Velocity,
 };
 use agent::scorer::RgbImage;
-use scenes::{Aabb, Floor, Level, Region, RegionLabel};
+use scenes::{Floor, Region, RegionLabel, fixture};
 
 /// The side of a map pixel, metres.
 pub const MAP_METRES_PER_PIXEL: f64 = 0.05;
@@ -53,21 +53,9 @@ pub struct SampleEpisode {
     pub outcome: Outcome,
 }
 
-fn region(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
-    let (y0, y1) = (0.0, 3.0);
-    Region {
-        index,
-        level: 0,
-        label,
-        position: [(x0 + x1) / 2.0, (y0 + y1) / 2.0, 0.0],
-        bbox: Aabb {
-            min: [x0, y0, 0.0],
-            max: [x1, y1, 2.6],
-        },
-        height_m: 2.6,
-        footprint: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
-        floor_z: 0.0,
-    }
+/// A room of the row: x from `x0` to `x1`, y from 0 to 3 m, 2.6 m high.
+fn room(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
+    fixture::rect_region(index, label, [x0, 0.0], [x1, 3.0], 2.6)
 }
 
 /// Encodes 8-bit RGB pixels as a PNG.
@@ -175,26 +163,17 @@ impl SampleEpisode {
     /// tests use 300 over 5 s). `poses` must be at least 2.
     pub fn new(poses: usize, duration_s: f64) -> SampleEpisode {
         let poses = poses.max(2);
-        let floor = Floor {
-            scan_id: "sample0000".into(),
-            level: Level {
-                index: 0,
-                label: "-".into(),
-                position: [5.0, 1.5, 0.0],
-                bbox: Aabb {
-                    min: [0.0, 0.0, 0.0],
-                    max: [10.0, 3.0, 2.6],
-                },
-            },
-            regions: vec![
-                region(0, RegionLabel::Kitchen, 0.0, 4.0),
-                region(1, RegionLabel::Hallway, 4.0, 6.0),
-                region(2, RegionLabel::Bedroom, 6.0, 10.0),
+        let floor = fixture::floor(
+            "sample0000",
+            fixture::level([0.0, 0.0, 0.0], [10.0, 3.0, 2.6]),
+            vec![
+                room(0, RegionLabel::Kitchen, 0.0, 4.0),
+                room(1, RegionLabel::Hallway, 4.0, 6.0),
+                room(2, RegionLabel::Bedroom, 6.0, 10.0),
             ],
-            portals: vec![],
-            objects: vec![],
-            region_dir: None,
-        };
+            vec![],
+            vec![],
+        );
         let origin = [-0.5, 3.5];
         let map = map_png(&floor, origin, 220, 80);
         let views = floor

@@ -91,24 +91,7 @@ impl Region {
     /// Whether the point (x, y) lies inside the footprint (even-odd rule; points exactly on an
     /// edge may fall either way). Always false without a footprint.
     pub fn contains_xy(&self, p: [f64; 2]) -> bool {
-        let poly = &self.footprint;
-        let n = poly.len();
-        if n < 3 {
-            return false;
-        }
-        let mut inside = false;
-        let mut j = n - 1;
-        for i in 0..n {
-            let (a, b) = (poly[i], poly[j]);
-            if (a[1] > p[1]) != (b[1] > p[1]) {
-                let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
-                if p[0] < x {
-                    inside = !inside;
-                }
-            }
-            j = i;
-        }
-        inside
+        crate::planar::point_in_polygon(p, &self.footprint)
     }
 
     /// The footprint's centroid (x, y), metres; the box centre without a usable footprint.
@@ -274,17 +257,8 @@ mod tests {
 
     fn rect(index: usize, level: usize, x0: f64, y0: f64, x1: f64, y1: f64) -> Region {
         Region {
-            index,
             level,
-            label: RegionLabel::Bedroom,
-            position: [0.5 * (x0 + x1), 0.5 * (y0 + y1), 0.0],
-            bbox: Aabb {
-                min: [x0, y0, 0.0],
-                max: [x1, y1, 2.5],
-            },
-            height_m: 2.5,
-            footprint: vec![[x0, y0], [x1, y0], [x1, y1], [x0, y1]],
-            floor_z: 0.0,
+            ..crate::fixture::rect_region(index, RegionLabel::Bedroom, [x0, y0], [x1, y1], 2.5)
         }
     }
 

@@ -6,11 +6,13 @@
 
 pub mod dataset;
 pub mod error;
+pub mod fixture;
 mod floor;
 mod fsutil;
 pub mod house;
 pub mod mesh;
 pub mod model;
+pub mod planar;
 pub mod ply;
 pub mod synth;
 pub mod taxonomy;
@@ -23,4 +25,5 @@ pub use mesh::{MeshFace, MeshVertex, RegionMesh};
 pub use model::{
     Aabb, Category, DoorGraph, Floor, House, Level, Object, OrientedBox, Portal, Region,
 };
+pub use planar::{point_in_polygon, squared_distance_transform};
 pub use taxonomy::{Mpcat40, RegionLabel};

@@ -1,12 +1,9 @@
 //! Small hand-built floors and meshes with known geometry, for tests, benches and examples that
-//! must not depend on a dataset on disk.
+//! must not depend on a dataset on disk: the meshes of [`scenes::fixture`]'s rooms.
 
 use std::collections::BTreeMap;
 
-use scenes::{
-    Aabb, Category, Floor, Level, MeshFace, MeshVertex, Mpcat40, Object, OrientedBox, Portal,
-    Region, RegionLabel, RegionMesh,
-};
+use scenes::{Floor, MeshFace, MeshVertex, Mpcat40, RegionLabel, RegionMesh, fixture};
 
 /// Appends a quad (four corners, counter-clockwise seen from the side its normal faces) as two
 /// triangles.
@@ -96,31 +93,6 @@ pub const CEILING_COLOR: [u8; 3] = [255, 255, 0];
 pub const WALL_THICKNESS_M: f64 = 0.1;
 /// The wall height of [`two_room_floor`], metres.
 pub const WALL_HEIGHT_M: f64 = 2.5;
-
-fn category(c: Mpcat40) -> Category {
-    Category {
-        index: c.index() as usize,
-        mapping_index: i64::from(c.index()),
-        name: c.name().to_string(),
-        mpcat40: c,
-    }
-}
-
-fn region(index: usize, label: RegionLabel, min: [f64; 2], max: [f64; 2]) -> Region {
-    Region {
-        index,
-        level: 0,
-        label,
-        position: [0.5 * (min[0] + max[0]), 0.5 * (min[1] + max[1]), 1.25],
-        bbox: Aabb {
-            min: [min[0], min[1], 0.0],
-            max: [max[0], max[1], WALL_HEIGHT_M],
-        },
-        height_m: WALL_HEIGHT_M,
-        footprint: vec![min, [max[0], min[1]], max, [min[0], max[1]]],
-        floor_z: 0.0,
-    }
-}
 
 /// Two rooms side by side on one level, with walls `WALL_THICKNESS_M` thick and
 /// `WALL_HEIGHT_M` high and a door of width `door_width_m` (2.1 m high) in the wall between them,
@@ -257,59 +229,29 @@ pub fn two_room_floor(door_width_m: f64) -> (Floor, BTreeMap<usize, RegionMesh>)
         Mpcat40::Table,
     );
 
-    let obb = |min: [f64; 3], max: [f64; 3]| OrientedBox {
-        center: [
-            0.5 * (min[0] + max[0]),
-            0.5 * (min[1] + max[1]),
-            0.5 * (min[2] + max[2]),
+    let floor = fixture::floor(
+        "fixture_two_rooms",
+        fixture::level([-t, -t, 0.0], [8.0 + t, 4.0 + t, h]),
+        vec![
+            fixture::rect_region(0, RegionLabel::Bedroom, [0.0, 0.0], [4.0 - 0.5 * t, 4.0], h),
+            fixture::rect_region(
+                1,
+                RegionLabel::LivingRoom,
+                [4.0 + 0.5 * t, 0.0],
+                [8.0, 4.0],
+                h,
+            ),
         ],
-        axis0: [1.0, 0.0, 0.0],
-        axis1: [0.0, 1.0, 0.0],
-        radii: [
-            0.5 * (max[0] - min[0]),
-            0.5 * (max[1] - min[1]),
-            0.5 * (max[2] - min[2]),
+        vec![fixture::door(
+            0,
+            [0, 1],
+            [wx[0], door[0], 0.0],
+            [wx[1], door[1], door_h],
+        )],
+        vec![
+            fixture::box_object(0, 0, Mpcat40::Bed, [0.5, 0.5, 0.0], [2.5, 2.0, 0.55]),
+            fixture::box_object(1, 1, Mpcat40::Table, [5.5, 1.5, 0.0], [6.5, 2.5, 0.75]),
         ],
-    };
-    let floor = Floor {
-        scan_id: "fixture_two_rooms".into(),
-        level: Level {
-            index: 0,
-            label: "-".into(),
-            position: [4.0, 2.0, 0.0],
-            bbox: Aabb {
-                min: [-t, -t, 0.0],
-                max: [8.0 + t, 4.0 + t, h],
-            },
-        },
-        regions: vec![
-            region(0, RegionLabel::Bedroom, [0.0, 0.0], [4.0 - 0.5 * t, 4.0]),
-            region(1, RegionLabel::LivingRoom, [4.0 + 0.5 * t, 0.0], [8.0, 4.0]),
-        ],
-        portals: vec![Portal {
-            index: 0,
-            regions: [0, 1],
-            label: "door".into(),
-            bbox: Aabb {
-                min: [wx[0], door[0], 0.0],
-                max: [wx[1], door[1], door_h],
-            },
-        }],
-        objects: vec![
-            Object {
-                index: 0,
-                region: 0,
-                category: Some(category(Mpcat40::Bed)),
-                obb: obb([0.5, 0.5, 0.0], [2.5, 2.0, 0.55]),
-            },
-            Object {
-                index: 1,
-                region: 1,
-                category: Some(category(Mpcat40::Table)),
-                obb: obb([5.5, 1.5, 0.0], [6.5, 2.5, 0.75]),
-            },
-        ],
-        region_dir: None,
-    };
+    );
     (floor, BTreeMap::from([(0, m0), (1, m1)]))
 }

@@ -290,24 +290,6 @@ impl Lerp for [f32; 3] {
     }
 }
 
-/// Whether a point lies inside a polygon (even-odd rule; points on an edge may go either way).
-pub(crate) fn point_in_polygon(p: [f64; 2], poly: &[[f64; 2]]) -> bool {
-    let mut inside = false;
-    let n = poly.len();
-    let mut j = n.wrapping_sub(1);
-    for i in 0..n {
-        let (a, b) = (poly[i], poly[j]);
-        if (a[1] > p[1]) != (b[1] > p[1]) {
-            let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-            if p[0] < x {
-                inside = !inside;
-            }
-        }
-        j = i;
-    }
-    inside
-}
-
 /// The floor height of the region a mesh belongs to (the level's ground where the region gives
 /// none), or the error naming a mesh without its region.
 pub(crate) fn mesh_floor_z(
@@ -690,14 +672,6 @@ mod tests {
         for (v, _) in &p {
             assert!((0.5..=2.0).contains(&v[2]), "{v:?}");
         }
-    }
-
-    #[test]
-    fn points_in_a_square() {
-        let sq = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
-        assert!(point_in_polygon([1.0, 1.0], &sq));
-        assert!(!point_in_polygon([3.0, 1.0], &sq));
-        assert!(!point_in_polygon([1.0, -0.1], &sq));
     }
 
     #[test]

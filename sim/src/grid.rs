@@ -127,9 +127,9 @@ impl OccupancyGrid {
                 *o |= !a;
             }
         }
-        grid.clearance_m = distance_transform(&grid.obstacle, width, height)
+        grid.clearance_m = scenes::squared_distance_transform(&grid.obstacle, width, height)
             .into_iter()
-            .map(|d2| (f64::from(d2).sqrt() * s) as f32)
+            .map(|d2| (d2.sqrt() * s) as f32)
             .collect();
         Ok(grid)
     }
@@ -322,108 +322,9 @@ fn x_extent_in_strip(t: &[[f64; 2]; 3], y_lo: f64, y_hi: f64) -> Option<(f64, f6
     (xmin <= xmax).then_some((xmin, xmax))
 }
 
-/// Squared Euclidean distances (in cells) from each cell to the nearest obstacle cell, by the
-/// separable exact transform of Felzenszwalb and Huttenlocher (2012).
-fn distance_transform(obstacle: &[bool], width: usize, height: usize) -> Vec<f32> {
-    const INF: f64 = 1e20;
-    let mut d: Vec<f64> = obstacle
-        .iter()
-        .map(|&o| if o { 0.0 } else { INF })
-        .collect();
-    let mut f = vec![0.0; width.max(height)];
-    let mut out = vec![0.0; width.max(height)];
-    let mut v = vec![0usize; width.max(height)];
-    let mut z = vec![0.0; width.max(height) + 1];
-    for x in 0..width {
-        for y in 0..height {
-            f[y] = d[y * width + x];
-        }
-        transform_1d(&f[..height], &mut out[..height], &mut v, &mut z);
-        for y in 0..height {
-            d[y * width + x] = out[y];
-        }
-    }
-    for y in 0..height {
-        f[..width].copy_from_slice(&d[y * width..(y + 1) * width]);
-        transform_1d(&f[..width], &mut out[..width], &mut v, &mut z);
-        d[y * width..(y + 1) * width].copy_from_slice(&out[..width]);
-    }
-    d.into_iter()
-        .map(|x| if x >= INF { f32::INFINITY } else { x as f32 })
-        .collect()
-}
-
-/// The 1D squared distance transform of a sampled function (lower envelope of parabolas).
-fn transform_1d(f: &[f64], out: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    if n == 0 {
-        return;
-    }
-    let mut k = 0usize;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    for q in 1..n {
-        let mut s;
-        loop {
-            let p = v[k];
-            s = ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64);
-            // z[0] is minus infinity, so this stops at k = 0 at the latest.
-            if s <= z[k] {
-                k -= 1;
-            } else {
-                break;
-            }
-        }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    k = 0;
-    for (q, o) in out.iter_mut().enumerate() {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        let d = q as f64 - p as f64;
-        *o = d * d + f[p];
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn the_distance_transform_matches_brute_force() {
-        let (w, h) = (13, 9);
-        let mut obstacle = vec![false; w * h];
-        for &(x, y) in &[(2, 3), (10, 1), (6, 8), (0, 0)] {
-            obstacle[y * w + x] = true;
-        }
-        let d = distance_transform(&obstacle, w, h);
-        for y in 0..h {
-            for x in 0..w {
-                let best = (0..h)
-                    .flat_map(|yy| (0..w).map(move |xx| (xx, yy)))
-                    .filter(|&(xx, yy)| obstacle[yy * w + xx])
-                    .map(|(xx, yy)| {
-                        let dx = x as f64 - xx as f64;
-                        let dy = y as f64 - yy as f64;
-                        dx * dx + dy * dy
-                    })
-                    .fold(f64::INFINITY, f64::min);
-                assert_eq!(f64::from(d[y * w + x]), best, "({x}, {y})");
-            }
-        }
-    }
-
-    #[test]
-    fn a_grid_without_obstacles_is_all_free() {
-        let d = distance_transform(&[false; 6], 3, 2);
-        assert!(d.iter().all(|v| v.is_infinite()));
-    }
 
     #[test]
     fn strip_extent_of_a_segment() {

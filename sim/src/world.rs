@@ -14,7 +14,7 @@ use rapier3d::prelude::*;
 use scenes::{Floor, RegionMesh};
 
 use crate::error::SimError;
-use crate::geometry::{StaticGeometry, WallBox, point_in_polygon};
+use crate::geometry::{StaticGeometry, WallBox};
 use crate::wheelchair::{DriveCommand, Pose2, Wheelchair, WheelchairConfig, WheelchairModel};
 
 /// How a floor becomes a physics world.
@@ -305,11 +305,10 @@ impl SimWorld {
             // the mesh cannot fail on them; a failure is reported rather than assumed away.
             let builder =
                 ColliderBuilder::trimesh_with_flags(vertices, indices, TriMeshFlags::empty())
-                    .map_err(|e| SimError::UnusableMesh {
+                    .map_err(|source| SimError::TriMesh {
                         region,
                         faces: tris.len(),
-                        vertices: 3 * tris.len(),
-                        reason: format!("rapier could not build its band triangle mesh: {e}"),
+                        source,
                     })?;
             physics.colliders.insert(
                 builder
@@ -480,7 +479,7 @@ impl SimWorld {
     pub fn region_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
         self.regions
             .iter()
-            .find(|(_, poly)| point_in_polygon([x_m, y_m], poly))
+            .find(|(_, poly)| scenes::point_in_polygon([x_m, y_m], poly))
             .map(|(i, _)| *i)
     }
 

@@ -85,16 +85,7 @@ impl Footprint {
 
     /// Whether the point lies inside (even-odd rule; points on the boundary may go either way).
     pub fn contains(&self, p: [f64; 2]) -> bool {
-        let mut inside = false;
-        for (a, b) in self.edges() {
-            if (a[1] > p[1]) != (b[1] > p[1]) {
-                let x = a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]);
-                if p[0] < x {
-                    inside = !inside;
-                }
-            }
-        }
-        inside
+        scenes::point_in_polygon(p, &self.vertices)
     }
 
     /// The distance from the point to the nearest edge, metres (inside or out).
