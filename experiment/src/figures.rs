@@ -43,20 +43,6 @@ fn fig_err(e: impl std::fmt::Display) -> ExperimentError {
     ExperimentError::Figure(e.to_string())
 }
 
-/// Encodes an RGB buffer as PNG bytes.
-pub fn encode_png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, ExperimentError> {
-    let mut out = Vec::new();
-    {
-        let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut writer = enc.write_header().map_err(fig_err)?;
-        writer.write_image_data(rgb).map_err(fig_err)?;
-        writer.finish().map_err(fig_err)?;
-    }
-    Ok(out)
-}
-
 /// Draws into an RGB buffer of `size` with `draw`, then writes the PNG atomically to `path`.
 fn render_png(
     path: &Path,
@@ -73,7 +59,14 @@ fn render_png(
         draw(&root)?;
         root.present().map_err(fig_err)?;
     }
-    write_atomic(path, &encode_png(&buf, size)?)
+    let png = sim::RgbImage {
+        width: size.0,
+        height: size.1,
+        pixels: buf,
+    }
+    .to_png()
+    .map_err(fig_err)?;
+    write_atomic(path, &png)
 }
 
 /// A fixed colour per method, so that a method looks the same in every figure.

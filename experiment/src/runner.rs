@@ -746,14 +746,12 @@ pub fn remove_partials(dir: &Path) -> Result<usize, ExperimentError> {
             let entry = entry.map_err(|e| ExperimentError::io(&folder, e))?;
             let path = entry.path();
             let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
-            let name = entry.file_name();
-            let name = name.to_string_lossy();
             if is_dir {
                 // The run folder's own sub-folders only: a dataset inside it is not ours.
                 if folder == dir {
                     folders.push(path);
                 }
-            } else if name.starts_with('.') && name.ends_with(".partial") {
+            } else if atomicio::is_partial(&path) {
                 std::fs::remove_file(&path).map_err(|e| ExperimentError::io(&path, e))?;
                 removed += 1;
             }

@@ -99,8 +99,7 @@ pub fn config(data: &[u8]) {
     };
     let base = experiment::ExperimentConfig::quick();
     for base in [experiment::ExperimentConfig::default(), base] {
-        let Ok(c) = experiment::ExperimentConfig::from_toml_over(&base, text, "fuzz.toml")
-        else {
+        let Ok(c) = experiment::ExperimentConfig::from_toml_over(&base, text, "fuzz.toml") else {
             continue;
         };
         c.validate().expect("an accepted configuration is valid");

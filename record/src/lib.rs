@@ -59,9 +59,7 @@ pub(crate) fn seconds_to_ns(t_s: f64) -> u64 {
 /// Whether `path` is the temporary file of a recording still being written (or left behind by a
 /// killed run): a hidden name ending in `.partial` next to the final one.
 pub fn is_partial_file(path: &Path) -> bool {
-    path.file_name()
-        .and_then(|n| n.to_str())
-        .is_some_and(|n| n.starts_with('.') && n.ends_with(".partial"))
+    atomicio::is_partial(path)
 }
 
 /// The colour a room label is drawn with, RGB: a fixed palette indexed by the label's code, so

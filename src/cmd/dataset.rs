@@ -8,12 +8,12 @@ use std::path::PathBuf;
 use agent::describe::{
     Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
 };
-use experiment::journal::write_atomic;
 use agent::retrieval::RetrievalMetrics;
 use agent::scorer::{FloorViews, Scorer, ScorerConfig, render_floor_views};
 use agent::split::{SplitConfig, split_floors};
 use anyhow::{Context, Result, bail};
 use clap::{Args, Subcommand};
+use experiment::journal::write_atomic;
 use scenes::{Dataset, Floor, FloorId};
 use serde::Serialize;
 use sim::ViewConfig;

@@ -5,14 +5,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
+use agent::scorer::{OnnxScorer, ScorerConfig};
+use anyhow::Result;
+use clap::Args;
+use episode_events::{EpisodeSink, SinkError};
 use experiment::lock::RunLock;
 use experiment::runner::{self, Progress, ProgressBar, RunEnv, RunOptions};
 use experiment::shard::{self, files};
 use experiment::{ExperimentConfig, ShardSpec};
-use episode_events::{EpisodeSink, SinkError};
-use agent::scorer::{OnnxScorer, ScorerConfig};
-use anyhow::Result;
-use clap::Args;
 
 use super::resolve;
 

@@ -2,10 +2,10 @@
 
 use std::path::PathBuf;
 
-use experiment::lock::RunLock;
-use experiment::shard::{self, MergeReport};
 use anyhow::Result;
 use clap::Args;
+use experiment::lock::RunLock;
+use experiment::shard::{self, MergeReport};
 
 /// Arguments of `swpc merge`.
 #[derive(Debug, Args)]
