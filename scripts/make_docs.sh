@@ -21,3 +21,7 @@ for region in 2 4 6; do
   "$swpc" render --scene "$scene" --level 0 --region "$region" --out "docs/view_region$region.png"
 done
 "$swpc" render --scene "$scene" --level 0 --map --out docs/floor_map.png
+
+# The Rerun viewer's own screenshot of the README's episode, on the experiment's calibration.
+scripts/setup.sh
+CALIBRATION=runs/experiment/calibration.json scripts/viewer_screenshot.sh docs/viewer_episode.png
