@@ -16,14 +16,14 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use scenes::{Dataset, FloorId};
 use serde::{Deserialize, Serialize};
-use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+use sim::{ViewConfig, WheelchairModel, WorldConfig};
 
 use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
 use agent::conformal::{Decision, Predictor};
 use agent::describe::Setting;
 use agent::episode::{
     DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule, failed_outcome,
-    grid_config, run_episode,
+    grid_config, load_wheelchair, run_episode,
 };
 use agent::instruct::{InstructionParser, RuleParser};
 use agent::scorer::Scorer;
@@ -448,16 +448,7 @@ pub fn run_shard(
         .collect();
     let ep_config = episode_config(config);
     let chair = if config.episodes.enabled {
-        Some(
-            WheelchairModel::from_file(&ep_config.urdf, &WheelchairConfig::default()).map_err(
-                |e| {
-                    ExperimentError::Config(format!(
-                        "the wheelchair {}: {e}",
-                        ep_config.urdf.display()
-                    ))
-                },
-            )?,
-        )
+        Some(load_wheelchair(&ep_config)?)
     } else {
         None
     };

@@ -2,13 +2,15 @@
 
 use std::path::PathBuf;
 
-use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
+use agent::episode::{
+    DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, load_wheelchair, run_episode,
+};
 use agent::instruct::RuleParser;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use experiment::results::CalibrationFile;
 use experiment::{ExperimentConfig, runner};
-use sim::{WheelchairConfig, WheelchairModel, WorldConfig};
+use sim::WorldConfig;
 
 use super::args::{MethodName, ModelArgs, SceneArgs, SettingName};
 use super::experiment::open_scorer;
@@ -97,8 +99,7 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     };
     let world = WorldConfig::default();
     let grid = scene.grid(&world, &grid_config())?;
-    let chair = WheelchairModel::from_file(&ep.urdf, &WheelchairConfig::default())
-        .with_context(|| format!("loading the wheelchair {}", ep.urdf.display()))?;
+    let chair = load_wheelchair(&ep)?;
     let ctx = DriveContext {
         grid: &grid,
         chair: &chair,

@@ -11,7 +11,9 @@ mod run;
 mod scene;
 
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
-pub use run::{DriveContext, EpisodeConfig, SetRule, failed_outcome, grid_config, run_episode};
+pub use run::{
+    DriveContext, EpisodeConfig, SetRule, failed_outcome, grid_config, load_wheelchair, run_episode,
+};
 pub use scene::FloorScene;
 
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).
@@ -24,6 +26,15 @@ pub enum EpisodeError {
         floor: String,
         /// What failed.
         message: String,
+    },
+    /// The wheelchair's URDF could not be loaded.
+    #[error("loading the wheelchair {}", path.display())]
+    Wheelchair {
+        /// The URDF file.
+        path: std::path::PathBuf,
+        /// The loader's error.
+        #[source]
+        source: sim::SimError,
     },
     /// The dialogue failed (the scorer or the set).
     #[error("dialogue")]

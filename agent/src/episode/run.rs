@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairModel, WorldConfig};
+use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
 use crate::conformal::{ConformalError, PredictionSet, Predictor};
 use crate::describe::{Describer, Setting, TemplateConfig, TemplateDescriber};
@@ -467,6 +467,20 @@ pub fn failed_outcome(
         rule.predictor.method().name(),
         e.chain_text(),
     )
+}
+
+/// The wheelchair of `config.urdf`, loaded once and shared by every episode of a run.
+///
+/// # Errors
+///
+/// [`EpisodeError::Wheelchair`] naming the file.
+pub fn load_wheelchair(config: &EpisodeConfig) -> Result<WheelchairModel, EpisodeError> {
+    WheelchairModel::from_file(&config.urdf, &WheelchairConfig::default()).map_err(|source| {
+        EpisodeError::Wheelchair {
+            path: config.urdf.clone(),
+            source,
+        }
+    })
 }
 
 /// The grid configuration episodes use.

@@ -101,13 +101,23 @@ pub enum ScorerError {
         /// What is wrong.
         message: String,
     },
-    /// A floor's meshes could not be read or drawn.
-    #[error("floor {floor}: {message}")]
-    Scene {
+    /// A floor's region mesh could not be read.
+    #[error("floor {floor}: reading its region meshes")]
+    Mesh {
         /// The floor ("scan/level0").
         floor: String,
-        /// What went wrong.
-        message: String,
+        /// The reader's error.
+        #[source]
+        source: scenes::Error,
+    },
+    /// A floor's rooms could not be drawn.
+    #[error("floor {floor}: drawing its room views")]
+    Render {
+        /// The floor ("scan/level0").
+        floor: String,
+        /// The renderer's error.
+        #[source]
+        source: sim::SimError,
     },
     /// A floor with no rooms was scored.
     #[error("floor {key} has no rooms to score")]

@@ -13,16 +13,18 @@ pub fn render_floor_views(floor: &Floor, config: &ViewConfig) -> Result<FloorVie
     let key = format!("{}/level{}", floor.scan_id, floor.level.index);
     let mut meshes = BTreeMap::new();
     for r in &floor.regions {
-        let mesh = floor.region_mesh(r.index).map_err(|e| ScorerError::Scene {
-            floor: key.clone(),
-            message: e.to_string(),
-        })?;
+        let mesh = floor
+            .region_mesh(r.index)
+            .map_err(|source| ScorerError::Mesh {
+                floor: key.clone(),
+                source,
+            })?;
         meshes.insert(r.index, mesh);
     }
     let views =
-        sim::render_region_views(floor, &meshes, config).map_err(|e| ScorerError::Scene {
+        sim::render_region_views(floor, &meshes, config).map_err(|source| ScorerError::Render {
             floor: key.clone(),
-            message: e.to_string(),
+            source,
         })?;
     Ok(FloorViews {
         key,
