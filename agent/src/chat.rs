@@ -342,25 +342,15 @@ impl ChatClient for OpenAiChatClient {
     }
 }
 
+/// The request side of the scripted loopback servers that the client's tests (and the
+/// instruction parser's) answer with.
 #[cfg(test)]
-mod tests {
-    use super::*;
-    use std::io::{BufRead, BufReader, Read, Write};
-    use std::net::{TcpListener, TcpStream};
+pub(crate) mod test_http {
+    use std::io::{BufRead, BufReader, Read};
+    use std::net::TcpStream;
 
-    /// What the scripted server does with one connection, after reading its request.
-    enum Script {
-        /// Answers with this status and body.
-        Answer(u16, String),
-        /// Sends the start of a response, then nothing for this long.
-        Stall(Duration),
-        /// Sends bytes that are not HTTP.
-        Garbage,
-        /// Sends a body of this many bytes.
-        Huge(usize),
-    }
-
-    fn read_request(stream: &TcpStream) -> String {
+    /// Reads one HTTP request from `stream`: its request line (trimmed) and its body.
+    pub(crate) fn read_request(stream: &TcpStream) -> (String, String) {
         let mut reader = BufReader::new(stream.try_clone().expect("clone"));
         let mut len = 0usize;
         let mut request_line = String::new();
@@ -377,7 +367,33 @@ mod tests {
         }
         let mut buf = vec![0u8; len];
         reader.read_exact(&mut buf).expect("body");
-        String::from_utf8_lossy(&buf).into_owned()
+        (
+            request_line.trim().to_owned(),
+            String::from_utf8_lossy(&buf).into_owned(),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+    use std::net::{TcpListener, TcpStream};
+
+    /// What the scripted server does with one connection, after reading its request.
+    enum Script {
+        /// Answers with this status and body.
+        Answer(u16, String),
+        /// Sends the start of a response, then nothing for this long.
+        Stall(Duration),
+        /// Sends bytes that are not HTTP.
+        Garbage,
+        /// Sends a body of this many bytes.
+        Huge(usize),
+    }
+
+    fn read_request(stream: &TcpStream) -> String {
+        test_http::read_request(stream).1
     }
 
     /// A server on the loopback address that plays one script per connection and hands back

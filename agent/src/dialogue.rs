@@ -137,7 +137,7 @@ pub enum DialogueError {
         description: String,
         /// The scorer's error.
         #[source]
-        source: ScorerError,
+        source: Box<ScorerError>,
     },
     /// The prediction set could not be formed.
     #[error("forming the prediction set")]
@@ -305,7 +305,7 @@ fn score_round(
         .score(&description)
         .map_err(|source| DialogueError::Score {
             description: description.clone(),
-            source,
+            source: Box::new(source),
         })?;
     let set = model.predict(&probs)?;
     let set = set

@@ -63,40 +63,10 @@ pub enum LlmError {
     /// The configuration cannot be used.
     #[error("LLM configuration: {0}")]
     Config(String),
-    /// The server did not answer within the timeout.
-    #[error("{url}: no answer within {timeout_secs} s")]
-    Timeout {
-        /// The endpoint.
-        url: String,
-        /// The limit.
-        timeout_secs: f64,
-    },
-    /// The connection or transfer failed.
-    #[error("{url}: {message}")]
-    Transport {
-        /// The endpoint.
-        url: String,
-        /// What failed.
-        message: String,
-    },
-    /// The server answered with an HTTP error status.
-    #[error("{url}: HTTP status {status}: {body}")]
-    Status {
-        /// The endpoint.
-        url: String,
-        /// The status code.
-        status: u16,
-        /// The start of the response body.
-        body: String,
-    },
-    /// The response is not a chat completion.
-    #[error("{url}: not a chat completion: {reason}")]
-    BadResponse {
-        /// The endpoint.
-        url: String,
-        /// What is wrong with it.
-        reason: String,
-    },
+    /// The chat-completions call failed: the connection, a time limit, an HTTP status, the
+    /// size of the answer or its form.
+    #[error(transparent)]
+    Chat(#[from] ChatError),
     /// The model's answer does not have the required form.
     #[error("malformed answer ({reason}): {answer:?}")]
     MalformedAnswer {
@@ -109,25 +79,6 @@ pub enum LlmError {
 
 pub use crate::chat::{ChatClient, ChatMessage, ContentPart, Role, request_body, response_text};
 use crate::chat::{ChatError, ChatOptions, OpenAiChatClient};
-
-impl From<ChatError> for LlmError {
-    fn from(e: ChatError) -> Self {
-        match e {
-            ChatError::Config(m) => LlmError::Config(m),
-            ChatError::Timeout { url, timeout_s, .. } => LlmError::Timeout {
-                url,
-                timeout_secs: timeout_s,
-            },
-            ChatError::Transport { url, message } => LlmError::Transport { url, message },
-            ChatError::Status { url, status, body } => LlmError::Status { url, status, body },
-            ChatError::TooLarge { url, limit_bytes } => LlmError::Transport {
-                url,
-                message: format!("the response is larger than the {limit_bytes}-byte limit"),
-            },
-            ChatError::BadResponse { url, reason } => LlmError::BadResponse { url, reason },
-        }
-    }
-}
 
 /// The client of `config`, or `None` when no base URL is configured.
 fn open_client(config: &LlmConfig) -> Result<Option<OpenAiChatClient>, LlmError> {

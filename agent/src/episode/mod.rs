@@ -34,7 +34,7 @@ pub enum EpisodeError {
         path: std::path::PathBuf,
         /// The loader's error.
         #[source]
-        source: sim::SimError,
+        source: Box<sim::SimError>,
     },
     /// The dialogue failed (the scorer or the set).
     #[error("dialogue")]

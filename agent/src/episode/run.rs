@@ -478,7 +478,7 @@ pub fn load_wheelchair(config: &EpisodeConfig) -> Result<WheelchairModel, Episod
     WheelchairModel::from_file(&config.urdf, &WheelchairConfig::default()).map_err(|source| {
         EpisodeError::Wheelchair {
             path: config.urdf.clone(),
-            source,
+            source: Box::new(source),
         }
     })
 }

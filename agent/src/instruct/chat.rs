@@ -102,7 +102,7 @@ impl InstructionParser for ChatParser {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::io::{BufRead, BufReader, Read, Write};
+    use std::io::Write;
     use std::net::TcpListener;
 
     /// A scripted server: answers each connection with the next canned (status, body) and
@@ -114,27 +114,8 @@ mod tests {
             let mut seen = Vec::new();
             for (status, body) in answers {
                 let (stream, _) = listener.accept().expect("accept");
-                let mut reader = BufReader::new(stream.try_clone().expect("clone"));
-                let mut len = 0usize;
-                let mut request_line = String::new();
-                reader.read_line(&mut request_line).expect("request line");
-                loop {
-                    let mut line = String::new();
-                    reader.read_line(&mut line).expect("header");
-                    if line.trim().is_empty() {
-                        break;
-                    }
-                    if let Some(v) = line.to_ascii_lowercase().strip_prefix("content-length:") {
-                        len = v.trim().parse().expect("length");
-                    }
-                }
-                let mut buf = vec![0u8; len];
-                reader.read_exact(&mut buf).expect("body");
-                seen.push(format!(
-                    "{}{}",
-                    request_line.trim(),
-                    String::from_utf8_lossy(&buf)
-                ));
+                let (request_line, request_body) = crate::chat::test_http::read_request(&stream);
+                seen.push(format!("{request_line}{request_body}"));
                 let mut stream = stream;
                 write!(
                     stream,

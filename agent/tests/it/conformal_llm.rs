@@ -10,6 +10,7 @@ use std::thread::{self, JoinHandle};
 use std::time::Duration;
 
 use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmError, LlmOutcome};
+use agent::chat::ChatError;
 use agent::conformal::Decision;
 use base64::Engine;
 use serde_json::{Value, json};
@@ -256,7 +257,10 @@ fn a_slow_server_times_out() {
         delay: Duration::from_millis(1500),
     }]);
     let err = baselines(&url, 0.3).prompt_set("x", &rooms()).unwrap_err();
-    assert!(matches!(err, LlmError::Timeout { .. }), "{err}");
+    assert!(
+        matches!(err, LlmError::Chat(ChatError::Timeout { .. })),
+        "{err}"
+    );
     assert!(err.to_string().contains("0.3 s"), "{err}");
     server.join().unwrap();
 }
@@ -278,7 +282,7 @@ fn server_errors_and_bad_bodies_are_reported() {
     let b = baselines(&url, 10.0);
     let err = b.prompt_set("x", &rooms()).unwrap_err();
     match &err {
-        LlmError::Status { status, body, .. } => {
+        LlmError::Chat(ChatError::Status { status, body, .. }) => {
             assert_eq!(*status, 500);
             assert!(body.contains("model failed to load"));
         }
@@ -286,7 +290,7 @@ fn server_errors_and_bad_bodies_are_reported() {
     }
     assert!(matches!(
         b.prompt_set("x", &rooms()),
-        Err(LlmError::BadResponse { .. })
+        Err(LlmError::Chat(ChatError::BadResponse { .. }))
     ));
     server.join().unwrap();
 }
@@ -297,5 +301,8 @@ fn a_closed_port_is_a_transport_error() {
     let url = format!("http://{}", listener.local_addr().unwrap());
     drop(listener);
     let err = baselines(&url, 5.0).prompt_set("x", &rooms()).unwrap_err();
-    assert!(matches!(err, LlmError::Transport { .. }), "{err}");
+    assert!(
+        matches!(err, LlmError::Chat(ChatError::Transport { .. })),
+        "{err}"
+    );
 }
