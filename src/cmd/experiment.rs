@@ -234,6 +234,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             base.join(format!("shard-{}-of-{}", shard.index, shard.count))
         }
     });
+    super::check_out_folder(&out)?;
     let started = Instant::now();
     // One process per run folder: a second one would interleave its records with ours.
     let lock = RunLock::acquire(&out)?;

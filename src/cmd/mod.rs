@@ -30,6 +30,29 @@ pub fn resolve(path: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
+/// Refuses an output folder (`--out`) that cannot be made because a file stands where one of
+/// its folders would go, before any work starts.
+pub fn check_out_folder(out: &Path) -> Result<()> {
+    let mut at = Some(out);
+    while let Some(p) = at {
+        if p.as_os_str().is_empty() {
+            break;
+        }
+        if p.exists() {
+            if !p.is_dir() {
+                anyhow::bail!(
+                    "--out {}: {} is a file, not a folder",
+                    out.display(),
+                    p.display()
+                );
+            }
+            break;
+        }
+        at = p.parent();
+    }
+    Ok(())
+}
+
 /// Opens the scorer of the model manifest `manifest` on the backend `SWPC_ORT_BACKEND` names:
 /// the one way every command opens its model.
 pub fn open_scorer(manifest: &Path, config: ScorerConfig) -> Result<OnnxScorer> {

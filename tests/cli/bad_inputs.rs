@@ -638,7 +638,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "experiment: --out whose parent is a file",
             &["experiment", "--quick", "--out", &format!("{blocker}/run")],
-            &["blocker"],
+            &["--out", "blocker is a file, not a folder"],
         ),
         case(
             "experiment: --resume on a folder of another configuration",
