@@ -679,8 +679,13 @@ impl RerunSink {
     }
 }
 
-/// Decodes a PNG into 8-bit RGBA pixels, whatever its colour type and depth.
-fn decode_rgba(png_bytes: &[u8]) -> Result<(Vec<u8>, u32, u32), png::DecodingError> {
+/// Decodes a PNG into 8-bit RGBA pixels, whatever its colour type and depth: the pixels, the
+/// width and the height.
+///
+/// # Errors
+///
+/// The decoder's error for bytes that are not a PNG it can read.
+pub fn decode_rgba(png_bytes: &[u8]) -> Result<(Vec<u8>, u32, u32), png::DecodingError> {
     let mut decoder = png::Decoder::new(std::io::Cursor::new(png_bytes));
     decoder.set_transformations(png::Transformations::normalize_to_color8());
     let mut reader = decoder.read_info()?;

@@ -688,21 +688,9 @@ fn viewer_screenshot(file: &Path, dir: &Path) -> (u32, u32, Vec<u8>) {
     assert!(ok, "the viewer failed on {}:\n{text}", file.display());
     let bytes = std::fs::read(&png_path)
         .unwrap_or_else(|e| panic!("no screenshot at {}: {e}\n{text}", png_path.display()));
-    let mut decoder = png::Decoder::new(std::io::Cursor::new(bytes));
-    decoder.set_transformations(png::Transformations::normalize_to_color8());
-    let mut reader = decoder.read_info().unwrap();
-    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
-    let info = reader.next_frame(&mut buf).unwrap();
-    buf.truncate(info.buffer_size());
-    let rgba = match info.color_type {
-        png::ColorType::Rgba => buf,
-        png::ColorType::Rgb => buf
-            .chunks_exact(3)
-            .flat_map(|p| [p[0], p[1], p[2], 255])
-            .collect(),
-        other => panic!("unexpected screenshot colour type {other:?}"),
-    };
-    (info.width, info.height, rgba)
+    let (rgba, width, height) = record::rerun_sink::decode_rgba(&bytes)
+        .unwrap_or_else(|e| panic!("the screenshot {} is not a PNG: {e}", png_path.display()));
+    (width, height, rgba)
 }
 
 /// What tells a rendered recording from an empty viewer: how many colours (at 4 bits a

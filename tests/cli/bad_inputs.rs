@@ -15,21 +15,7 @@ fn scene() -> &'static Path {
     SCENE.get_or_init(|| {
         let root = Path::new(env!("CARGO_TARGET_TMPDIR")).join("bad-inputs-scene");
         let _ = std::fs::remove_dir_all(&root);
-        let out = crate::util::swpc(&[
-            "scenes",
-            "generate",
-            "--out",
-            root.to_str().unwrap(),
-            "--houses",
-            "1",
-            "--seed",
-            "6",
-        ]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        crate::util::generate_house(&root, 6);
         std::fs::read_dir(&root)
             .unwrap()
             .map(|e| e.unwrap().path())

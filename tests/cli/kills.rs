@@ -283,17 +283,7 @@ fn closed_pipe(args: &[&str]) -> std::process::Output {
 fn a_closed_stdout_ends_quietly() {
     let tmp = tempfile::tempdir().unwrap();
     let root = tmp.path().join("scenes");
-    let out = swpc(&[
-        "scenes",
-        "generate",
-        "--out",
-        root.to_str().unwrap(),
-        "--houses",
-        "1",
-        "--seed",
-        "6",
-    ]);
-    assert!(out.status.success());
+    crate::util::generate_house(&root, 6);
     let scan = std::fs::read_dir(&root)
         .unwrap()
         .map(|e| e.unwrap().path())

@@ -10,6 +10,27 @@ pub fn swpc(args: &[&str]) -> Output {
         .expect("the swpc binary runs")
 }
 
+/// Generates one synthetic house of `seed` into `root` with `swpc scenes generate`, asserting
+/// that it succeeds.
+pub fn generate_house(root: &std::path::Path, seed: u64) {
+    let seed = seed.to_string();
+    let out = swpc(&[
+        "scenes",
+        "generate",
+        "--out",
+        root.to_str().expect("a UTF-8 path"),
+        "--houses",
+        "1",
+        "--seed",
+        &seed,
+    ]);
+    assert!(
+        out.status.success(),
+        "generating a house failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 #[test]
 fn help_lists_subcommands() {
     let out = swpc(&["--help"]);
