@@ -28,7 +28,7 @@ use agent::episode::{
 use agent::instruct::{InstructionParser, RuleParser};
 use agent::scorer::Scorer;
 use agent::split::{SplitPart, split_floors};
-use agent::user::{SimulatedUser, User, stable_hash};
+use agent::user::{User, stable_hash};
 use episode_events::{EpisodeSink, NullSink, SinkError};
 
 use crate::ExperimentError;
@@ -226,14 +226,7 @@ fn score_floor(
     let mut rows = Vec::new();
     for room in 0..scene.rooms() {
         for &setting in &config.settings {
-            let mut user = SimulatedUser::seeded(
-                &scene.facts,
-                room,
-                setting,
-                &config.user,
-                config.seed,
-                &scene.id,
-            );
+            let mut user = scene.person(room, setting, &config.user, config.seed);
             let instruction = user.instruction();
             let description = parser
                 .room_description(&instruction)

@@ -14,7 +14,7 @@ use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialog
 use crate::instruct::InstructionParser;
 use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
 use crate::scorer::{Scorer, ScorerError};
-use crate::user::{SimulatedUser, UserConfig, stable_hash};
+use crate::user::{UserConfig, stable_hash};
 use episode_events::{
     ChairShape, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap, Outcome, Pose,
     RegionScore, RoomView,
@@ -161,14 +161,7 @@ pub fn run_episode(
     if recording {
         record_static(scene, sink)?;
     }
-    let mut user = SimulatedUser::seeded(
-        &scene.facts,
-        room,
-        setting,
-        &config.user,
-        config.seed,
-        &scene.id,
-    );
+    let mut user = scene.person(room, setting, &config.user, config.seed);
     let mut model = AgentModel {
         scene,
         scorer,

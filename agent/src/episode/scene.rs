@@ -35,6 +35,19 @@ pub struct FloorScene {
 }
 
 impl FloorScene {
+    /// The simulated person who means room `room` (a position on the floor) and speaks at
+    /// `setting`, seeded by [`crate::user::user_seed`] from `seed` and this floor: the same person
+    /// for the instruction a run scores and for the episode it drives.
+    pub fn person(
+        &self,
+        room: usize,
+        setting: crate::describe::Setting,
+        config: &crate::user::UserConfig,
+        seed: u64,
+    ) -> crate::user::SimulatedUser<'_> {
+        crate::user::SimulatedUser::seeded(&self.facts, room, setting, config, seed, &self.id)
+    }
+
     /// The floor as its recorders draw it: each room's outline and label.
     pub fn floor_plan(&self) -> episode_events::FloorPlan {
         episode_events::FloorPlan {
