@@ -368,6 +368,30 @@ impl PendingDir {
     }
 }
 
+/// Removes the temporaries (files and folders) that a killed process left directly in `dir`,
+/// and returns how many. A folder that does not exist holds none. Call it only where no other
+/// process is writing into `dir`: their temporaries look the same.
+///
+/// # Errors
+///
+/// [`Error::Io`] when `dir` cannot be read or a temporary cannot be removed.
+pub fn remove_partials(dir: &Path) -> Result<usize, Error> {
+    let entries = match fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(0),
+        Err(e) => return Err(io_error("read", dir)(e)),
+    };
+    let mut removed = 0;
+    for entry in entries {
+        let path = entry.map_err(io_error("read", dir))?.path();
+        if is_partial(&path) {
+            remove_any(&path).map_err(io_error("remove", &path))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
+}
+
 /// Removes a file or a folder with everything in it.
 fn remove_any(path: &Path) -> io::Result<()> {
     if fs::symlink_metadata(path)?.is_dir() {
@@ -406,6 +430,26 @@ mod tests {
             .collect();
         v.sort();
         v
+    }
+
+    #[test]
+    fn remove_partials_removes_left_temporaries_only() {
+        let dir = tempfile::tempdir().unwrap();
+        let keep = dir.path().join("scan");
+        fs::create_dir(&keep).unwrap();
+        fs::write(dir.path().join("a.txt"), b"kept").unwrap();
+        fs::write(dir.path().join(".hidden"), b"kept").unwrap();
+        // What a killed writer leaves: a file and a filled folder.
+        let file = PendingFile::new(&dir.path().join("b.txt")).unwrap();
+        fs::write(file.path(), b"half").unwrap();
+        std::mem::forget(file);
+        let folder = PendingDir::new(&dir.path().join("scan2")).unwrap();
+        fs::write(folder.path().join("x"), b"half").unwrap();
+        std::mem::forget(folder);
+        assert_eq!(names(dir.path()).len(), 5);
+        assert_eq!(remove_partials(dir.path()).unwrap(), 2);
+        assert_eq!(names(dir.path()), [".hidden", "a.txt", "scan"]);
+        assert_eq!(remove_partials(&dir.path().join("missing")).unwrap(), 0);
     }
 
     #[test]

@@ -715,30 +715,23 @@ impl EpisodeStep<'_> {
     }
 }
 
-/// Removes the temporary `*.partial` files of [`crate::journal::write_atomic`] that a killed
-/// run left in `dir` and its sub-folders (figures, recordings); returns how many.
+/// Removes the temporaries (`*.partial`) of [`crate::journal::write_atomic`] that a killed
+/// run left in `dir` and its own sub-folders (figures, recordings); returns how many.
 pub fn remove_partials(dir: &Path) -> Result<usize, ExperimentError> {
-    let mut removed = 0;
-    let mut folders = vec![dir.to_path_buf()];
-    while let Some(folder) = folders.pop() {
-        let entries = match std::fs::read_dir(&folder) {
-            Ok(e) => e,
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => continue,
-            Err(e) => return Err(ExperimentError::io(&folder, e)),
-        };
-        for entry in entries {
-            let entry = entry.map_err(|e| ExperimentError::io(&folder, e))?;
-            let path = entry.path();
-            let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
-            if is_dir {
-                // The run folder's own sub-folders only: a dataset inside it is not ours.
-                if folder == dir {
-                    folders.push(path);
-                }
-            } else if atomicio::is_partial(&path) {
-                std::fs::remove_file(&path).map_err(|e| ExperimentError::io(&path, e))?;
-                removed += 1;
-            }
+    let atomic = |e: atomicio::Error| {
+        let path = e.path().to_path_buf();
+        ExperimentError::io(&path, e.into_io())
+    };
+    let mut removed = atomicio::remove_partials(dir).map_err(atomic)?;
+    let entries = match std::fs::read_dir(dir) {
+        Ok(e) => e,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(removed),
+        Err(e) => return Err(ExperimentError::io(dir, e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| ExperimentError::io(dir, e))?;
+        if entry.file_type().is_ok_and(|t| t.is_dir()) {
+            removed += atomicio::remove_partials(&entry.path()).map_err(atomic)?;
         }
     }
     Ok(removed)

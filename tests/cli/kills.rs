@@ -264,7 +264,11 @@ fn a_killed_generation_reruns_to_the_same_dataset() {
         );
     }
     run_ok(generate_command(&out));
-    assert_eq!(tree(&out), want, "the rerun gives the same dataset");
+    let got = tree(&out);
+    // The names first, so that a left temporary is reported by name, not as bytes.
+    let names = |t: &[(String, Vec<u8>)]| t.iter().map(|(n, _)| n.clone()).collect::<Vec<_>>();
+    assert_eq!(names(&got), names(&want), "the rerun gives the same files");
+    assert!(got == want, "the rerun gives the same bytes");
 }
 
 /// Runs `args` with stdout a pipe whose reading end is closed at once.

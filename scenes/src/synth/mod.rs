@@ -560,7 +560,9 @@ fn add_level(
 
 /// Generates `houses` houses with `seed` in parallel and writes them under `out` in the
 /// Matterport3D layout, with each scan's annotations sidecar. The files are the same whatever
-/// the number of threads. Returns what was made, in index order.
+/// the number of threads. The unfinished scans that a killed run left in `out` (hidden
+/// `*.partial` folders) are removed first, so `out` must not be shared with another
+/// generation running at the same time. Returns what was made, in index order.
 ///
 /// # Errors
 ///
@@ -577,6 +579,12 @@ pub fn generate_dataset(
     std::fs::create_dir_all(out).map_err(|source| SynthError::Io {
         path: out.to_path_buf(),
         source,
+    })?;
+    // A killed generation leaves its unfinished scans under hidden temporary names; a rerun
+    // clears them, so that it gives the same dataset as an uninterrupted run.
+    atomicio::remove_partials(out).map_err(|e| SynthError::Io {
+        path: e.path().to_path_buf(),
+        source: e.into_io(),
     })?;
     let summaries: Vec<Result<HouseSummary, SynthError>> = (0..houses)
         .into_par_iter()
