@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Regenerates every file under docs/ from the code as it stands: the experiment on the bundled
 # defaults (summary and figures), three room views and the map of the first generated floor, and
-# the recorded episode shown in the README. Run it whenever results change:
+# the recorded episode shown in the README; and the bundled model's calibration
+# (models/roomclip/calibration.json, the experiment's pooled calibration on the model's
+# calibration floors, which `swpc episode` uses by default). Run it whenever results change:
 #
 #     scripts/make_docs.sh
 set -euo pipefail
@@ -15,6 +17,17 @@ for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alph
   cp "runs/experiment/$fig.png" "docs/$fig.png"
 done
 cp runs/experiment/summary.txt docs/experiment_summary.txt
+# The calibration the agent uses (every setting pooled), without the per-setting diagnostic.
+python3 - <<'PY'
+import json, os
+c = json.load(open("runs/experiment/calibration.json"))
+c.pop("per_setting", None)
+tmp = "models/roomclip/.calibration.json.partial"
+with open(tmp, "w") as f:
+    json.dump(c, f, separators=(",", ":"))
+    f.write("\n")
+os.replace(tmp, "models/roomclip/calibration.json")
+PY
 
 # A living room, a bedroom and a bathroom of the first floor, and its map.
 for region in 2 4 6; do
@@ -22,6 +35,6 @@ for region in 2 4 6; do
 done
 "$swpc" render --scene "$scene" --level 0 --map --out docs/floor_map.png
 
-# The Rerun viewer's own screenshot of the README's episode, on the experiment's calibration.
+# The Rerun viewer's own screenshot of the README's episode, on the bundled calibration.
 scripts/setup.sh
-CALIBRATION=runs/experiment/calibration.json scripts/viewer_screenshot.sh docs/viewer_episode.png
+CALIBRATION=models/roomclip/calibration.json scripts/viewer_screenshot.sh docs/viewer_episode.png

@@ -4,10 +4,9 @@
 #
 #   cargo build --release && scripts/setup.sh && scripts/viewer_screenshot.sh [OUT.png]
 #
-# Steps: `swpc experiment` (generates runs/data on its first run and writes the calibration
-# into runs/viewer/experiment), the README's episode recorded to runs/viewer/ep.rrd and
-# ep.mcap, then `rerun --headless --screenshot-to`. SWPC names another binary; CALIBRATION
-# an existing calibration.json (skips the experiment).
+# Steps: the first generated house (when runs/data lacks it), the README's episode recorded to
+# runs/viewer/ep.rrd and ep.mcap with the bundled model's calibration, then `rerun --headless
+# --screenshot-to`. SWPC names another binary; CALIBRATION another calibration.json.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 out=${1:-docs/viewer_episode.png}
@@ -27,10 +26,9 @@ if [ ! -f /usr/share/vulkan/icd.d/lvp_icd.x86_64.json ] && [ ! -f /usr/share/vul
   exit 1
 fi
 mkdir -p "$work"
-calibration=${CALIBRATION:-}
-if [ -z "$calibration" ]; then
-  "$swpc" experiment --out "$work/experiment" >"$work/experiment.log"
-  calibration=$work/experiment/calibration.json
+calibration=${CALIBRATION:-models/roomclip/calibration.json}
+if [ ! -d runs/data/synth-s0-h0000 ]; then
+  "$swpc" scenes generate --houses 1 --seed 0 --out runs/data >"$work/generate.log"
 fi
 "$swpc" episode --scene runs/data/synth-s0-h0000 --level 0 --target 4 --setting brief --seed 1 \
   --calibration "$calibration" --rrd "$work/ep.rrd" --mcap "$work/ep.mcap" >"$work/episode.json"

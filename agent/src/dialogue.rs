@@ -20,7 +20,7 @@ use crate::baselines::llm::parse_room_letter;
 use crate::conformal::{ConformalError, Decision, PredictionSet};
 use crate::instruct::InstructionParser;
 use crate::scorer::ScorerError;
-use crate::user::{Answer, CandidateRoom, Question, User};
+use crate::user::{Answer, Choice, Question, User};
 use episode_events::Speaker;
 
 /// How the agent runs the dialogue.
@@ -84,6 +84,10 @@ pub struct Round {
     pub probs: Vec<f64>,
     /// The set, rooms most likely first, after removing rooms already ruled out.
     pub set: Vec<usize>,
+    /// Whether the set carries the conformal guarantee: only the instruction's first set does.
+    /// A re-score after the person added detail (and ruled rooms out) follows a failure, so it
+    /// is not exchangeable with the calibration pairs; no guarantee is claimed for it.
+    pub calibrated: bool,
 }
 
 /// How the dialogue ended.
@@ -109,6 +113,8 @@ pub struct DialogueOutcome {
     pub chosen: Option<usize>,
     /// Questions asked.
     pub questions: usize,
+    /// Options read out, over every question that offered rooms.
+    pub options_read: usize,
     /// How it ended.
     pub end: DialogueEnd,
     /// Every turn.
@@ -152,6 +158,24 @@ pub trait DialogueModel {
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
     /// The short description the agent shows for a room (position on the floor).
     fn describe_room(&self, room: usize) -> String;
+}
+
+/// A room the agent offers when it asks: its position on the floor stays with the agent; the
+/// person hears only the letter and the words ([`Choice`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Candidate {
+    room: usize,
+    choice: Choice,
+}
+
+/// The candidates for `rooms` (positions on the floor), lettered in order, each worded by the
+/// agent.
+fn candidates(rooms: &[usize], model: &dyn DialogueModel) -> Vec<Candidate> {
+    Choice::lettered(rooms.iter().map(|&r| model.describe_room(r)))
+        .into_iter()
+        .zip(rooms)
+        .map(|(choice, &room)| Candidate { room, choice })
+        .collect()
 }
 
 fn question_text(question: &Question) -> String {
@@ -206,14 +230,17 @@ pub fn run_dialogue(
     let mut rounds = Vec::new();
     let mut excluded: Vec<usize> = Vec::new();
     let mut questions = 0;
+    let mut options_read = 0;
     let mut request = instruction.clone();
     loop {
-        let round = score_round(&request, parser, model, &excluded)?;
+        let mut round = score_round(&request, parser, model, &excluded)?;
+        round.calibrated = rounds.is_empty() && round.description.is_some();
         let decision = PredictionSet::new(round.set.clone(), round.probs.len().max(1))
             .map(|s| s.decision())
             .unwrap_or(Decision::AskOpen);
         let probs = round.probs.clone();
         rounds.push(round);
+        let mut offered: Vec<Candidate> = Vec::new();
         let question = match decision {
             Decision::Single(room) => {
                 return Ok(DialogueOutcome {
@@ -221,18 +248,20 @@ pub fn run_dialogue(
                     rounds,
                     chosen: Some(room),
                     questions,
+                    options_read,
                     end: DialogueEnd::Decided,
                     transcript,
                 });
             }
             Decision::Ask(rooms) => {
-                Question::Choose(CandidateRoom::lettered(&rooms, |r| model.describe_room(r)))
+                offered = candidates(&rooms, model);
+                Question::Choose(offered.iter().map(|c| c.choice.clone()).collect())
             }
             Decision::AskOpen => Question::Open,
         };
         if questions >= config.max_questions {
             let chosen = match &question {
-                Question::Choose(c) => c.first().map(|c| c.room),
+                Question::Choose(_) => offered.first().map(|c| c.room),
                 Question::Open => top_remaining(&probs, &excluded),
             };
             if let Some(room) = chosen {
@@ -246,22 +275,21 @@ pub fn run_dialogue(
                 rounds,
                 chosen,
                 questions,
+                options_read,
                 end: DialogueEnd::GaveUp,
                 transcript,
             });
         }
         questions += 1;
+        options_read += offered.len();
         transcript.say(Speaker::Agent, question_text(&question));
         let answer = user.answer(&question);
         transcript.say(Speaker::User, answer.text());
         match answer {
             Answer::Pick { letter, .. } => {
-                let picked = match &question {
-                    Question::Choose(c) => parse_room_letter(&letter)
-                        .and_then(|i| c.get(i))
-                        .map(|c| c.room),
-                    Question::Open => None,
-                };
+                let picked = parse_room_letter(&letter)
+                    .and_then(|i| offered.get(i))
+                    .map(|c| c.room);
                 if let Some(room) = picked {
                     transcript.say(
                         Speaker::Agent,
@@ -272,6 +300,7 @@ pub fn run_dialogue(
                         rounds,
                         chosen: Some(room),
                         questions,
+                        options_read,
                         end: DialogueEnd::Picked,
                         transcript,
                     });
@@ -279,9 +308,7 @@ pub fn run_dialogue(
                 // A letter that names no candidate: ask again from the same request.
             }
             Answer::MoreDetail { request: r, .. } => {
-                if let Question::Choose(c) = &question {
-                    excluded.extend(c.iter().map(|c| c.room));
-                }
+                excluded.extend(offered.iter().map(|c| c.room));
                 request = r;
             }
         }
@@ -299,6 +326,7 @@ fn score_round(
             description: None,
             probs: Vec::new(),
             set: Vec::new(),
+            calibrated: false,
         });
     };
     let probs = model
@@ -318,6 +346,7 @@ fn score_round(
         description: Some(description),
         probs,
         set,
+        calibrated: false,
     })
 }
 

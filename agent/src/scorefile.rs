@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::conformal::{ConformalError, PredictionSet, validate_probs};
+use crate::conformal::{ConformalError, validate_probs};
 
 /// Why a score file cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -159,37 +159,6 @@ pub fn read(path: &Path) -> Result<ScoreRows, ScoreFileError> {
         source,
     })?;
     parse(&bytes, path)
-}
-
-/// How a method's sets look on a file of rows.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SetSummary {
-    /// Rows.
-    pub n: usize,
-    /// Mean set size.
-    pub avg_set_size: f64,
-    /// Mean set size over the floor's room count.
-    pub avg_normalized_set_size: f64,
-    /// Share of sets that lead to a question (more than one room, or none).
-    pub help_rate: f64,
-    /// Share of empty sets.
-    pub empty_rate: f64,
-}
-
-impl SetSummary {
-    /// The summary of `sets` (zeros for no sets).
-    pub fn of(sets: &[PredictionSet]) -> SetSummary {
-        let n = sets.len();
-        let d = n.max(1) as f64;
-        SetSummary {
-            n,
-            avg_set_size: sets.iter().map(PredictionSet::len).sum::<usize>() as f64 / d,
-            avg_normalized_set_size: sets.iter().map(PredictionSet::normalized_size).sum::<f64>()
-                / d,
-            help_rate: sets.iter().filter(|s| s.decision().needs_help()).count() as f64 / d,
-            empty_rate: sets.iter().filter(|s| s.is_empty()).count() as f64 / d,
-        }
-    }
 }
 
 #[cfg(test)]

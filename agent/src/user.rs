@@ -6,14 +6,20 @@
 //! go through exactly this process, so their instructions are exchangeable, which is what the
 //! conformal guarantee needs.
 //!
-//! Answers come from the ground truth: shown candidate rooms (letters with short descriptions),
-//! the user names the intended one, or says it is not among them and asks again with more
-//! detail; asked an open question, it adds detail. Each added detail raises the level one step
-//! (ambiguous, then brief, then detailed). With [`UserConfig::error_rate`] above 0 the user
-//! sometimes answers wrongly (names another candidate, or names one when the room is not listed).
+//! Answers come from what the agent says, never from which room of the floor an option is: the
+//! agent reads out lettered options, each in its own words ([`Choice`]), and the person keeps
+//! the options whose every word is true of the room they mean ([`RoomKnowledge::fits`]). One
+//! such option is named; of several that the words cannot tell apart, a seeded random one (as a
+//! person who cannot tell them apart would guess); with none, the person says it is not among
+//! them and asks again with more detail. Asked an open question, the person adds detail. Each
+//! added detail raises the level one step (ambiguous, then brief, then detailed). With
+//! [`UserConfig::error_rate`] above 0 the person sometimes answers wrongly (names an option
+//! that does not fit, or names one when none fits).
 //!
 //! Every draw comes from a `ChaCha8Rng` seeded by [`user_seed`] from (seed, floor, room,
 //! setting), so an episode's words do not depend on which thread runs it or in which order.
+
+use std::collections::BTreeSet;
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -80,27 +86,25 @@ fn splitmix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// A room the agent shows the user when it asks.
+/// One option the agent reads out when it asks: a letter and the agent's words for the room.
+/// The person hears nothing else (not which room of the floor it is).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct CandidateRoom {
-    /// The room's position on the floor (index into the floor's rooms).
-    pub room: usize,
-    /// The letter it is shown with ("A", "B", ...).
+pub struct Choice {
+    /// The letter it is read out with ("A", "B", ...).
     pub letter: String,
-    /// A short description of it, as the agent sees it.
+    /// The agent's short description of the room.
     pub description: String,
 }
 
-impl CandidateRoom {
-    /// Candidates for `rooms` (positions on the floor), lettered in order.
-    pub fn lettered(rooms: &[usize], describe: impl Fn(usize) -> String) -> Vec<CandidateRoom> {
-        rooms
-            .iter()
+impl Choice {
+    /// Options for `descriptions`, lettered in order.
+    pub fn lettered(descriptions: impl IntoIterator<Item = String>) -> Vec<Choice> {
+        descriptions
+            .into_iter()
             .enumerate()
-            .map(|(i, &room)| CandidateRoom {
-                room,
+            .map(|(i, description)| Choice {
                 letter: room_letter(i),
-                description: describe(room),
+                description,
             })
             .collect()
     }
@@ -109,10 +113,152 @@ impl CandidateRoom {
 /// A question of the agent.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Question {
-    /// "Which of these rooms do you mean?", with the candidates.
-    Choose(Vec<CandidateRoom>),
+    /// "Which of these rooms do you mean?", with the options as the agent words them.
+    Choose(Vec<Choice>),
     /// "Which room do you mean? Tell me more." (the set was empty).
     Open,
+}
+
+/// What the person who means one room knows of it, in words: the nouns for its type, each
+/// object's name with its attributes (colour, material, size), its floor's colour and material,
+/// and its size word.
+#[derive(Debug, Clone, PartialEq, Eq, Default)]
+pub struct RoomKnowledge {
+    /// The nouns for the room's type, as word lists ("living room").
+    nouns: Vec<Vec<String>>,
+    /// Each object: its name's words and its attribute words.
+    objects: Vec<(Vec<String>, BTreeSet<String>)>,
+    /// The floor's colour and material words.
+    floor: BTreeSet<String>,
+    /// The room's size word, if any.
+    size: BTreeSet<String>,
+    /// Every word above.
+    all: BTreeSet<String>,
+}
+
+/// Words that say nothing about a room ("the", "with", ...).
+const FILLER: &[&str] = &[
+    "a", "an", "the", "with", "that", "has", "have", "in", "it", "and", "of", "is", "one",
+];
+
+/// The lower-case words of `text` (letters, digits and hyphens), filler words dropped.
+fn content_words(text: &str) -> impl Iterator<Item = String> + '_ {
+    text.split(|c: char| !(c.is_alphanumeric() || c == '-'))
+        .filter(|w| !w.is_empty())
+        .map(str::to_lowercase)
+        .filter(|w| !FILLER.contains(&w.as_str()))
+}
+
+fn words(text: &str) -> Vec<String> {
+    content_words(text).collect()
+}
+
+/// Whether `tokens` starts with `phrase` (a non-empty word list).
+fn starts_with(tokens: &[String], phrase: &[String]) -> bool {
+    !phrase.is_empty() && tokens.len() >= phrase.len() && tokens[..phrase.len()] == *phrase
+}
+
+impl RoomKnowledge {
+    /// What the person who means `facts` knows of it.
+    pub fn of(facts: &RoomFacts) -> RoomKnowledge {
+        let attributes = |a: &crate::describe::ObjectAttributes| -> BTreeSet<String> {
+            [&a.colour, &a.material, &a.size]
+                .into_iter()
+                .flatten()
+                .flat_map(|w| words(w))
+                .collect()
+        };
+        let mut k = RoomKnowledge {
+            nouns: crate::describe::room_nouns(facts.label)
+                .iter()
+                .map(|n| words(n))
+                .collect(),
+            objects: facts
+                .objects
+                .iter()
+                .map(|o| (words(&o.name), attributes(&o.attributes)))
+                .collect(),
+            floor: attributes(&facts.floor),
+            size: facts
+                .size_word()
+                .map(words)
+                .unwrap_or_default()
+                .into_iter()
+                .collect(),
+            all: BTreeSet::new(),
+        };
+        // Longest names first, so that "coffee table" is read before "table".
+        k.nouns.sort_by_key(|n| std::cmp::Reverse(n.len()));
+        k.objects.sort_by_key(|o| std::cmp::Reverse(o.0.len()));
+        let mut all: BTreeSet<String> = k.nouns.iter().flatten().cloned().collect();
+        for (name, attrs) in &k.objects {
+            all.extend(name.iter().cloned());
+            all.extend(attrs.iter().cloned());
+        }
+        all.extend(k.floor.iter().cloned());
+        all.extend(k.size.iter().cloned());
+        all.insert("floors".into());
+        k.all = all;
+        k
+    }
+
+    /// Whether what `description` says is true of the room, so that the agent could be
+    /// speaking of it: every word is one the person knows of the room, and the words before an
+    /// object's name are attributes of such an object of the room ("the white bed" does not fit
+    /// a room whose bed is blue and whose chair is white), those before a room noun its size,
+    /// those before "floors" its floor's.
+    pub fn fits(&self, description: &str) -> bool {
+        let tokens = words(description);
+        let mut pending: Vec<&String> = Vec::new();
+        let mut i = 0;
+        while i < tokens.len() {
+            let rest = &tokens[i..];
+            let named: Vec<&(Vec<String>, BTreeSet<String>)> = {
+                let longest = self
+                    .objects
+                    .iter()
+                    .find(|(name, _)| starts_with(rest, name))
+                    .map(|(name, _)| name.len());
+                self.objects
+                    .iter()
+                    .filter(|(name, _)| Some(name.len()) == longest && starts_with(rest, name))
+                    .collect()
+            };
+            if let Some((name, _)) = named.first() {
+                if !named
+                    .iter()
+                    .any(|(_, attrs)| pending.iter().all(|w| attrs.contains(*w)))
+                {
+                    return false;
+                }
+                pending.clear();
+                i += name.len();
+                continue;
+            }
+            if let Some(noun) = self.nouns.iter().find(|n| starts_with(rest, n)) {
+                if !pending.iter().all(|w| self.size.contains(*w)) {
+                    return false;
+                }
+                pending.clear();
+                i += noun.len();
+                continue;
+            }
+            if tokens[i] == "floors" {
+                if !pending.iter().all(|w| self.floor.contains(*w)) {
+                    return false;
+                }
+                pending.clear();
+                i += 1;
+                continue;
+            }
+            if !self.all.contains(&tokens[i]) {
+                return false;
+            }
+            pending.push(&tokens[i]);
+            i += 1;
+        }
+        true
+    }
 }
 
 /// What the user means by an answer, with the words said.
@@ -159,6 +305,7 @@ pub trait User {
 pub struct SimulatedUser<'a> {
     facts: &'a [RoomFacts],
     intended: usize,
+    knows: RoomKnowledge,
     setting: Setting,
     level: Setting,
     describer: TemplateDescriber,
@@ -195,9 +342,14 @@ impl<'a> SimulatedUser<'a> {
         config: &UserConfig,
         rng: ChaCha8Rng,
     ) -> SimulatedUser<'a> {
+        let knows = facts
+            .get(intended)
+            .map(RoomKnowledge::of)
+            .unwrap_or_default();
         SimulatedUser {
             facts,
             intended,
+            knows,
             setting,
             level: setting,
             describer: TemplateDescriber::new(config.describe.clone()),
@@ -265,43 +417,31 @@ impl User for SimulatedUser<'_> {
         self.request(self.level)
     }
 
-    /// Answers a question truthfully, except with probability `error_rate`.
+    /// Answers a question from the options' words, truthfully except with probability
+    /// `error_rate`.
     fn answer(&mut self, question: &Question) -> Answer {
         let wrong = self.error_rate > 0.0 && self.rng.random_bool(self.error_rate);
         match question {
             Question::Open => self.more_detail(OPEN_OPENERS),
-            Question::Choose(candidates) => {
-                let listed = candidates.iter().find(|c| c.room == self.intended);
-                match (listed, wrong) {
-                    (Some(c), false) => {
+            Question::Choose(options) => {
+                let (fit, misfit): (Vec<&Choice>, Vec<&Choice>) = options
+                    .iter()
+                    .partition(|c| self.knows.fits(&c.description));
+                // The options to name: those that fit (a guess among them when the words cannot
+                // tell them apart), or, answering wrongly, those that do not.
+                let pool = match (fit.is_empty(), wrong) {
+                    (false, false) => fit,
+                    (false, true) if !misfit.is_empty() => misfit,
+                    (false, true) => fit,
+                    (true, true) => misfit,
+                    (true, false) => Vec::new(),
+                };
+                match pool.choose(&mut self.rng) {
+                    Some(c) => {
                         let letter = c.letter.clone();
                         self.pick(&letter)
                     }
-                    (Some(_), true) => {
-                        let others: Vec<&CandidateRoom> = candidates
-                            .iter()
-                            .filter(|c| c.room != self.intended)
-                            .collect();
-                        match others.choose(&mut self.rng) {
-                            Some(c) => {
-                                let letter = c.letter.clone();
-                                self.pick(&letter)
-                            }
-                            // The only candidate is the intended room: no wrong pick exists.
-                            None => {
-                                let letter = candidates[0].letter.clone();
-                                self.pick(&letter)
-                            }
-                        }
-                    }
-                    (None, true) if !candidates.is_empty() => {
-                        let letter = candidates
-                            .choose(&mut self.rng)
-                            .map(|c| c.letter.clone())
-                            .unwrap_or_default();
-                        self.pick(&letter)
-                    }
-                    (None, _) => self.more_detail(NOT_LISTED),
+                    None => self.more_detail(NOT_LISTED),
                 }
             }
         }
@@ -374,27 +514,63 @@ mod tests {
         assert!(inst.contains("fridge"), "{inst}");
     }
 
+    /// The agent's words for the rooms of [`facts`].
+    const WORDS: [&str; 3] = [
+        "the bedroom with the white bed",
+        "the bedroom with the blue bed",
+        "the kitchen with a silver fridge",
+    ];
+
+    fn options(rooms: &[usize]) -> Question {
+        Question::Choose(Choice::lettered(
+            rooms.iter().map(|&r| WORDS[r].to_string()),
+        ))
+    }
+
+    fn user(intended: usize, config: &UserConfig, seed: u64) -> SimulatedUser<'static> {
+        let f: &'static [RoomFacts] = Box::leak(facts().into_boxed_slice());
+        SimulatedUser::seeded(f, intended, Setting::Ambiguous, config, seed, &floor())
+    }
+
     #[test]
-    fn truthful_answers() {
+    fn knowledge_fits_the_words_true_of_the_room() {
         let f = facts();
-        let mut u = SimulatedUser::seeded(
-            &f,
-            1,
-            Setting::Ambiguous,
-            &UserConfig::default(),
-            0,
-            &floor(),
+        let k = RoomKnowledge::of(&f[1]);
+        assert!(k.fits("the bedroom with the blue bed"));
+        assert!(k.fits("A bedroom that has a brown desk in it."));
+        assert!(k.fits("a bedroom"), "a vaguer description still fits");
+        assert!(
+            !k.fits("the bedroom with the white bed"),
+            "a colour it lacks"
         );
-        let cands = CandidateRoom::lettered(&[0, 1], |r| format!("room {r}"));
-        match u.answer(&Question::Choose(cands)) {
+        assert!(!k.fits("the kitchen with a bed"), "another room type");
+        assert!(
+            !k.fits("the bedroom with a green armchair"),
+            "an object it lacks"
+        );
+        assert!(
+            !k.fits("the bedroom with the brown bed"),
+            "a colour of another object"
+        );
+        assert!(k.fits("the blue bed and the brown desk"));
+    }
+
+    #[test]
+    fn truthful_answers_name_the_option_whose_words_fit() {
+        let mut u = user(1, &UserConfig::default(), 0);
+        match u.answer(&options(&[0, 1])) {
             Answer::Pick { letter, text } => {
                 assert_eq!(letter, "B");
                 assert!(text.contains('B'), "{text}");
             }
             other => panic!("{other:?}"),
         }
-        let cands = CandidateRoom::lettered(&[0, 2], |r| format!("room {r}"));
-        match u.answer(&Question::Choose(cands)) {
+        // The same words in the other order: the letter follows the words.
+        match u.answer(&options(&[1, 0])) {
+            Answer::Pick { letter, .. } => assert_eq!(letter, "A"),
+            other => panic!("{other:?}"),
+        }
+        match u.answer(&options(&[0, 2])) {
             Answer::MoreDetail { request, .. } => {
                 // One level up from ambiguous: the type and one object.
                 assert!(
@@ -411,24 +587,37 @@ mod tests {
     }
 
     #[test]
+    fn options_the_words_cannot_tell_apart_get_a_seeded_guess() {
+        let same = || {
+            Question::Choose(Choice::lettered(
+                ["the bedroom with a bed", "a bedroom with a bed"].map(String::from),
+            ))
+        };
+        let mut letters = std::collections::BTreeSet::new();
+        for seed in 0..20 {
+            let pick = |seed| match user(0, &UserConfig::default(), seed).answer(&same()) {
+                Answer::Pick { letter, .. } => letter,
+                other => panic!("{other:?}"),
+            };
+            assert_eq!(pick(seed), pick(seed), "seeded");
+            letters.insert(pick(seed));
+        }
+        assert_eq!(letters.len(), 2, "either option: {letters:?}");
+    }
+
+    #[test]
     fn error_rate_one_always_misleads() {
-        let f = facts();
         let config = UserConfig {
             error_rate: 1.0,
             ..UserConfig::default()
         };
         for seed in 0..20 {
-            let mut u = SimulatedUser::seeded(&f, 1, Setting::Brief, &config, seed, &floor());
-            let cands = CandidateRoom::lettered(&[0, 1, 2], |r| format!("room {r}"));
-            match u.answer(&Question::Choose(cands)) {
+            let mut u = user(1, &config, seed);
+            match u.answer(&options(&[0, 1, 2])) {
                 Answer::Pick { letter, .. } => assert_ne!(letter, "B"),
                 other => panic!("{other:?}"),
             }
-            let cands = CandidateRoom::lettered(&[0, 2], |r| format!("room {r}"));
-            assert!(matches!(
-                u.answer(&Question::Choose(cands)),
-                Answer::Pick { .. }
-            ));
+            assert!(matches!(u.answer(&options(&[0, 2])), Answer::Pick { .. }));
         }
     }
 }

@@ -18,8 +18,8 @@
 //! ([`conformal_rank`], which absorbs the floating error of the product, so alpha = 0.1 with
 //! n = 9 gives k = 9). Two ends are explicit rather than interpolated:
 //! - k > n (alpha < 1/(n + 1)): q_hat = +inf, every room is in every set;
-//! - k = 0 (alpha = 1): q_hat = -inf, every LAC or APS set is empty (LAC + 1 still names the top
-//!   room).
+//! - k = 0 (alpha = 1): q_hat = -inf, every LAC or APS set is empty (LAC + 1 and never-empty
+//!   LAC still name the top room).
 //!
 //! For exchangeable calibration and test pairs the set contains the intended room with
 //! probability at least 1 - alpha, and at most 1 - alpha + 1/(n + 1) when scores have no ties
@@ -40,6 +40,8 @@
 //! not turn it into a guess of the top room (that would silently become the No Help baseline):
 //! [`Decision::AskOpen`] tells it to ask an open question. A set of one room is
 //! [`Decision::Single`] (drive there), a larger one [`Decision::Ask`] (ask which of these).
+//! Asking anything is help, so the metrics count an empty set as help without success
+//! ([`SetMetrics`]); [`Method::LacNonEmpty`] is LAC with the top room in place of an empty set.
 //!
 //! # Example
 //!
@@ -78,7 +80,7 @@ mod sweep;
 pub use calibrate::{Quantile, SortedScores, conformal_rank, quantile, quantile_in_place};
 pub use methods::{Calibration, Method, Predictor, nonconformity_scores};
 pub use metrics::{
-    CoverageSpread, GroupCoverage, SetMetrics, SizeBucket, SplitConfig, StratumCoverage,
+    CoverageSpread, GroupCoverage, SetMetrics, SetSizes, SizeBucket, SplitConfig, StratumCoverage,
     coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
 pub use mondrian::{MondrianCalibration, MondrianConfig, MondrianPredictor};

@@ -1,4 +1,5 @@
-//! The score functions (LAC, LAC + 1, APS, RAPS), calibration and set prediction.
+//! The score functions (LAC, LAC + 1, never-empty LAC, APS, RAPS), calibration and set
+//! prediction.
 
 use rand::Rng;
 
@@ -15,10 +16,14 @@ pub enum Method {
     /// Least ambiguous set (the paper's score): s = 1 - p(label); the set is every room with
     /// 1 - p <= q_hat.
     Lac,
-    /// The paper's formula as written, k = sup{k' : s(k') <= q_hat} + 1: the LAC set plus the
-    /// next room in rank order, so always at least the top room (calibrated with LAC scores; a
-    /// named variant, never the default, and more conservative than LAC).
+    /// The paper's rule as written, k = sup{k' : s(k') <= q_hat} + 1: the LAC set plus the
+    /// next room in rank order, so always at least the top room (calibrated with LAC scores;
+    /// more conservative than LAC). The headline method, because it is the paper's.
     LacPlus1,
+    /// LAC that never returns an empty set: the LAC set, or the most likely room when no room
+    /// passes (calibrated with LAC scores). It shows what the empty-set convention alone does
+    /// to LAC's curves; its coverage is at least LAC's.
+    LacNonEmpty,
     /// Adaptive prediction sets (Romano, Sesia and Candes 2020).
     ///
     /// Non-randomised: s = M_r + m_r for the label at rank r; a room is in the set when the mass
@@ -45,11 +50,12 @@ pub enum Method {
 }
 
 impl Method {
-    /// The name used on the command line: `lac`, `lac-plus1`, `aps`, `raps`.
+    /// The name used on the command line: `lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`.
     pub fn name(&self) -> &'static str {
         match self {
             Method::Lac => "lac",
             Method::LacPlus1 => "lac-plus1",
+            Method::LacNonEmpty => "lac-nonempty",
             Method::Aps { .. } => "aps",
             Method::Raps { .. } => "raps",
         }
@@ -58,7 +64,7 @@ impl Method {
     /// Whether calibration and prediction draw from the RNG.
     pub fn is_randomized(&self) -> bool {
         match self {
-            Method::Lac | Method::LacPlus1 => false,
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => false,
             Method::Aps { randomized } | Method::Raps { randomized, .. } => *randomized,
         }
     }
@@ -84,7 +90,17 @@ impl Method {
     }
 
     fn is_lac(&self) -> bool {
-        matches!(self, Method::Lac | Method::LacPlus1)
+        matches!(self, Method::Lac | Method::LacPlus1 | Method::LacNonEmpty)
+    }
+
+    /// The size of the set this method forms from the LAC-style prefix of `prefix` rooms out of
+    /// `k` (the rooms that pass q_hat): one more for LAC + 1, at least one for never-empty LAC.
+    pub(crate) fn adjust_size(&self, prefix: usize, k: usize) -> usize {
+        match self {
+            Method::LacPlus1 => (prefix + 1).min(k),
+            Method::LacNonEmpty => prefix.max(1).min(k),
+            _ => prefix,
+        }
     }
 }
 
@@ -356,13 +372,16 @@ impl Predictor {
         let q = self.quantile.qhat;
         let k = probs.len();
         let rooms = match self.method {
-            Method::Lac | Method::LacPlus1 => {
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => {
                 // A scan and a sort of the members only: sets are usually much smaller than K.
                 let mut rooms: Vec<usize> = (0..k).filter(|&j| 1.0 - probs[j] <= q).collect();
                 rooms.sort_unstable_by(|&a, &b| probs[b].total_cmp(&probs[a]).then(a.cmp(&b)));
-                if self.method == Method::LacPlus1
-                    && let Some(next) = most_likely_outside(probs, &rooms)
-                {
+                let grow = match self.method {
+                    Method::LacPlus1 => true,
+                    Method::LacNonEmpty => rooms.is_empty(),
+                    _ => false,
+                };
+                if grow && let Some(next) = most_likely_outside(probs, &rooms) {
                     rooms.push(next);
                 }
                 rooms
@@ -454,6 +473,21 @@ mod tests {
             .predict(&p, &mut rng())
             .unwrap();
         assert_eq!(set.rooms(), &[1]);
+    }
+
+    #[test]
+    fn never_empty_lac_is_lac_or_the_top_room() {
+        let p = [0.1, 0.5, 0.3, 0.1];
+        let set = predictor(Method::LacNonEmpty, 0.75)
+            .predict(&p, &mut rng())
+            .unwrap();
+        assert_eq!(set.rooms(), &[1, 2], "a non-empty LAC set is kept");
+        for q in [0.4, f64::NEG_INFINITY] {
+            let set = predictor(Method::LacNonEmpty, q)
+                .predict(&p, &mut rng())
+                .unwrap();
+            assert_eq!(set.rooms(), &[1], "no room passes: the most likely one");
+        }
     }
 
     #[test]

@@ -1,15 +1,15 @@
 //! The paper's metrics (success, help rate, set sizes) and diagnostics beyond it: coverage by
 //! room type, coverage by set size, and the spread of coverage over calibration draws.
 //!
-//! Definitions, per description:
+//! Definitions, per description (one accounting for the curves, the episodes, the summary and
+//! `swpc conformal`):
 //! - *success*: the intended room is in the set (the person picks it when the set has several
 //!   rooms); for a single answer, it is the intended room. For sets this is coverage, the
 //!   quantity of the guarantee. An empty set names no room, so it is never a success.
-//! - *help* (the paper's help rate): the set has more than one room, so the agent asks which.
-//!   An empty set is counted apart, as the *empty rate*: in an episode the agent asks an open
-//!   question there (it never guesses), but as in the paper it is neither help nor success in
-//!   these rates, so that help falls and success with it as alpha grows (the curves of Fig. 3).
-//!   The embodied episodes count every question, open ones included, in `asked_help`.
+//! - *help*: the agent asks the person anything, that is whenever the set does not hold exactly
+//!   one room. A set of several rooms leads to "which of these?"; an empty set to an open
+//!   question, which is help too. The empty sets are also reported on their own, as the
+//!   *empty rate*.
 //! - *set size* and *normalized set size* (size / K, since K differs from floor to floor).
 
 use std::collections::BTreeMap;
@@ -30,9 +30,10 @@ pub struct SetMetrics {
     /// Share of descriptions whose set (or single answer) holds the intended room; equal to
     /// coverage.
     pub success_rate: f64,
-    /// Share of descriptions whose set has more than one room (the paper's help rate).
+    /// Share of descriptions on which the agent asks: the set is empty or has more than one
+    /// room.
     pub help_rate: f64,
-    /// Share of empty sets (neither help nor success here; an open question in an episode).
+    /// Share of empty sets (help without success: the agent asks an open question).
     pub empty_rate: f64,
     /// Mean number of rooms in the set.
     pub avg_set_size: f64,
@@ -77,6 +78,43 @@ impl SetMetrics {
     pub fn coverage(&self) -> f64 {
         self.success_rate
     }
+
+    /// The rates that need no label.
+    pub fn sizes(&self) -> SetSizes {
+        SetSizes {
+            n: self.n,
+            help_rate: self.help_rate,
+            empty_rate: self.empty_rate,
+            avg_set_size: self.avg_set_size,
+            avg_normalized_set_size: self.avg_normalized_set_size,
+        }
+    }
+}
+
+/// The rates of [`SetMetrics`] that need no intended room, for unlabelled sets.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SetSizes {
+    /// Number of sets.
+    pub n: usize,
+    /// Share of sets on which the agent asks (empty, or more than one room).
+    pub help_rate: f64,
+    /// Share of empty sets.
+    pub empty_rate: f64,
+    /// Mean number of rooms in the set.
+    pub avg_set_size: f64,
+    /// Mean of set size / number of rooms of the floor.
+    pub avg_normalized_set_size: f64,
+}
+
+impl SetSizes {
+    /// The rates of `sets`, by the same accounting as [`SetMetrics::from_sets`].
+    pub fn of(sets: &[PredictionSet]) -> Result<Self, ConformalError> {
+        let mut acc = Accumulator::default();
+        for set in sets {
+            acc.add(set.len(), set.num_rooms(), false);
+        }
+        acc.finish("test").map(|m| m.sizes())
+    }
 }
 
 /// Running sums behind [`SetMetrics`].
@@ -95,16 +133,17 @@ impl Accumulator {
     pub(crate) fn add(&mut self, size: usize, num_rooms: usize, success: bool) {
         self.n += 1;
         self.successes += usize::from(success);
-        self.helps += usize::from(size > 1);
+        // Anything but a single room makes the agent ask: "which of these?" or an open question.
+        self.helps += usize::from(size != 1);
         self.empties += usize::from(size == 0);
         self.size_sum += size;
         self.normalized_sum += size as f64 / num_rooms as f64;
     }
 
     fn add_decision(&mut self, d: &Decision, num_rooms: usize, label: usize) {
+        // An open question names no candidate: an empty set, so help without success. A
+        // question over all rooms is help with a full set.
         self.add(d.num_candidates(), num_rooms, d.reaches(label));
-        // An open question names no candidate: counted as empty, not as help. A question over
-        // all rooms is help with a full set.
     }
 
     pub(crate) fn finish(self, what: &'static str) -> Result<SetMetrics, ConformalError> {
@@ -387,13 +426,17 @@ mod tests {
         assert_eq!(m.n, 4);
         // Successes: the first two.
         assert_eq!(m.success_rate, 0.5);
-        // Help: the pair only; the empty set is counted apart.
-        assert_eq!(m.help_rate, 0.25);
+        // Help: the pair and the empty set (an open question); the empty set is also counted
+        // on its own.
+        assert_eq!(m.help_rate, 0.5);
         assert_eq!(m.empty_rate, 0.25);
         assert_eq!(m.avg_set_size, 1.0);
         let norm = (0.25 + 0.5 + 0.0 + 0.5) / 4.0;
         assert!((m.avg_normalized_set_size - norm).abs() < 1e-12);
         assert!(SetMetrics::from_sets(&[], &[]).is_err());
+        // The unlabelled rates are the same numbers.
+        assert_eq!(SetSizes::of(&sets).unwrap(), m.sizes());
+        assert!(SetSizes::of(&[]).is_err());
     }
 
     #[test]
@@ -406,7 +449,8 @@ mod tests {
         ];
         let m = SetMetrics::from_decisions(&decisions, &[1, 1, 2, 0], &[3, 3, 3, 3]).unwrap();
         assert_eq!(m.success_rate, 0.5);
-        assert_eq!(m.help_rate, 0.25);
+        // The question over three rooms and the open question.
+        assert_eq!(m.help_rate, 0.5);
         assert_eq!(m.empty_rate, 0.25);
         assert_eq!(m.avg_set_size, 1.25);
     }

@@ -149,9 +149,12 @@ impl<G: Ord> MondrianPredictor<G> {
                 first_out = Some(room);
             }
         }
-        if self.method == Method::LacPlus1
-            && let Some(next) = first_out
-        {
+        let grow = match self.method {
+            Method::LacPlus1 => true,
+            Method::LacNonEmpty => rooms.is_empty(),
+            _ => false,
+        };
+        if grow && let Some(next) = first_out {
             rooms.push(next);
         }
         Ok(PredictionSet::from_trusted(rooms, probs.len()))

@@ -9,7 +9,7 @@
 use rand::Rng;
 
 use crate::calibrate::Quantile;
-use crate::methods::{Calibration, Method, RankedRow, draw_u};
+use crate::methods::{Calibration, RankedRow, draw_u};
 use crate::metrics::{Accumulator, SetMetrics};
 use crate::{ConformalError, check_alpha, check_lengths, validate_pair};
 
@@ -76,7 +76,6 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
             Ok((row, rank))
         })
         .collect::<Result<Vec<_>, ConformalError>>()?;
-    let plus_one = method == Method::LacPlus1;
     alphas
         .iter()
         .map(|&alpha| {
@@ -84,10 +83,7 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
             let mut acc = Accumulator::default();
             for (row, rank) in &rows {
                 let k = row.len();
-                let mut size = row.prefix_len(quantile.qhat);
-                if plus_one {
-                    size = (size + 1).min(k);
-                }
+                let size = method.adjust_size(row.prefix_len(quantile.qhat), k);
                 acc.add(size, k, *rank < size);
             }
             Ok(SweepPoint {
@@ -102,6 +98,7 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::methods::Method;
     use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
 
@@ -140,6 +137,7 @@ mod tests {
         for method in [
             Method::Lac,
             Method::LacPlus1,
+            Method::LacNonEmpty,
             Method::Aps { randomized: false },
             Method::Aps { randomized: true },
             Method::Raps {
@@ -170,6 +168,7 @@ mod tests {
                     "{method:?}"
                 );
                 assert_eq!(point.metrics.help_rate, direct.help_rate, "{method:?}");
+                assert_eq!(point.metrics.empty_rate, direct.empty_rate, "{method:?}");
                 assert_eq!(
                     point.metrics.avg_set_size, direct.avg_set_size,
                     "{method:?}"

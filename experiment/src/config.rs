@@ -65,7 +65,8 @@ impl Default for ModelConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ConformalConfig {
-    /// The methods, by name: `lac`, `lac-plus1`, `aps`, `raps`. Default all four.
+    /// The methods, by name: `lac-plus1` (the paper's rule, the headline), `lac`, `lac-nonempty`,
+    /// `aps`, `raps`. Default all five.
     pub methods: Vec<String>,
     /// Step of the alpha grid from 0 to 1. Default 0.01.
     pub alpha_step: f64,
@@ -87,7 +88,7 @@ pub struct ConformalConfig {
 impl Default for ConformalConfig {
     fn default() -> Self {
         ConformalConfig {
-            methods: ["lac", "lac-plus1", "aps", "raps"]
+            methods: ["lac-plus1", "lac", "lac-nonempty", "aps", "raps"]
                 .map(String::from)
                 .to_vec(),
             alpha_step: 0.01,
@@ -111,6 +112,7 @@ impl ConformalConfig {
         match name {
             "lac" => Ok(Method::Lac),
             "lac-plus1" => Ok(Method::LacPlus1),
+            "lac-nonempty" => Ok(Method::LacNonEmpty),
             "aps" => Ok(Method::Aps { randomized }),
             "raps" => Ok(Method::Raps {
                 lambda: self.raps_lambda,
@@ -118,7 +120,8 @@ impl ConformalConfig {
                 randomized,
             }),
             other => Err(ExperimentError::Config(format!(
-                "conformal.methods: unknown method {other:?} (expected lac, lac-plus1, aps or raps)"
+                "conformal.methods: unknown method {other:?} (expected lac-plus1, lac, lac-nonempty, \
+                 aps or raps)"
             ))),
         }
     }
@@ -158,7 +161,7 @@ pub struct EpisodesConfig {
     pub enabled: bool,
     /// The error rate of the episodes' conformal sets. Default 0.1.
     pub alpha: f64,
-    /// The conformal method of the episodes. Default `lac`.
+    /// The conformal method of the episodes. Default `lac-plus1`, the paper's rule.
     pub method: String,
     /// Episodes per test floor, drawn without replacement from its (room, setting) pairs by a
     /// seeded shuffle; 0 runs every pair. Default 4.
@@ -177,7 +180,7 @@ impl Default for EpisodesConfig {
         EpisodesConfig {
             enabled: true,
             alpha: 0.1,
-            method: "lac".into(),
+            method: "lac-plus1".into(),
             per_floor: 4,
             max_sim_time_s: 180.0,
             record: 0,
@@ -231,12 +234,16 @@ impl Default for ExperimentConfig {
 }
 
 impl ExperimentConfig {
-    /// The small run of `--quick`: a few houses, a few test and calibration floors, a coarser
-    /// alpha grid and one episode per test floor.
+    /// The small run of `--quick`: a few houses of generator seed 1 (none of them the bundled
+    /// model's training floors), a few test and calibration floors and one episode per test
+    /// floor.
     pub fn quick() -> ExperimentConfig {
         let mut c = ExperimentConfig::default();
         c.data.dir = PathBuf::from("runs/data-quick");
         c.data.houses = 8;
+        // Houses of another generator seed: floors the bundled model never saw (its training
+        // floors are of seed 0, which a split of 8 houses would mix into calibration and test).
+        c.data.seed = 1;
         c.split.test_floors = 5;
         c.split.calibration_floors = 5;
         c.episodes.per_floor = 1;

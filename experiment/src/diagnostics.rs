@@ -1,9 +1,12 @@
-//! Coverage diagnostics of the episodes' method: its fixed-split coverage against seeded random
-//! re-splits of the floors and of the pairs, and coverage by room type and by set size. They
-//! show that the fixed split's coverage is one draw of many.
+//! Coverage diagnostics: every conformal method's fixed-split coverage against seeded random
+//! re-splits of the floors and of the pairs (the agent's calibration, every setting pooled), and,
+//! for the episodes' method, coverage per setting, by room type and by set size, and with a
+//! calibration of each setting alone (which the agent cannot use). They show that the fixed
+//! split's coverage is one draw of many.
 
 use std::collections::BTreeMap;
 
+use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -19,38 +22,170 @@ use crate::config::ExperimentConfig;
 use crate::journal::FloorRecord;
 use crate::results::*;
 
-/// Coverage diagnostics of one conformal method at one alpha: how far the fixed split's
-/// coverage is from its mean over random re-splits (pairs are clustered by floor, so the fixed
-/// split is one draw of many), and where the sets cover (by room type, by set size).
+/// Coverage diagnostics at one alpha: how far the fixed split's coverage is from its mean over
+/// random re-splits (pairs are clustered by floor, so the fixed split is one draw of many), and
+/// where the sets of the episodes' method cover (per setting, by room type, by set size).
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Diagnostics {
-    /// The method (`episodes.method`).
+    /// The episodes' method (`episodes.method`), which `settings` describes.
     pub method: String,
     /// The error rate (the results' `alpha`).
     pub alpha: f64,
     /// Re-splits of each kind asked for (`conformal.resplits`; 0: none were run).
     pub resplits: usize,
-    /// Per setting, by name.
+    /// Per conformal method, by name: its coverage with the agent's calibration (every
+    /// setting's pairs pooled) on every setting's test pairs.
+    pub coverage: BTreeMap<String, MethodCoverage>,
+    /// The episodes' method per setting, by name.
     pub settings: BTreeMap<String, SettingDiagnostics>,
+    /// The episodes' method and LAC with Mondrian calibration by floor size, against the
+    /// marginal calibration, on the fixed split (every setting pooled); by method name.
+    #[serde(default)]
+    pub by_floor_size: BTreeMap<String, FloorSizeCoverage>,
 }
 
-/// The diagnostics of one setting.
+/// Coverage on the fixed split with one q_hat per floor-size group (Mondrian), against the
+/// marginal q_hat: whether calibrating by floor size closes the gap that larger test floors
+/// open.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SettingDiagnostics {
-    /// Calibration pairs of the fixed split.
+pub struct FloorSizeCoverage {
+    /// Coverage with the marginal (pooled) calibration.
+    pub marginal_coverage: f64,
+    /// Coverage with a q_hat per floor-size group.
+    pub mondrian_coverage: f64,
+    /// Per group (`<= 30 rooms`, `31-45 rooms`, `> 45 rooms`).
+    pub groups: BTreeMap<String, FloorSizeGroup>,
+}
+
+/// One floor-size group of [`FloorSizeCoverage`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorSizeGroup {
+    /// Calibration pairs in the group.
     pub calibration_pairs: usize,
-    /// Test pairs of the fixed split.
+    /// Test pairs in the group.
     pub test_pairs: usize,
-    /// Coverage on the fixed split's test floors (as in the per-method results).
+    /// Their coverage with the marginal calibration.
+    pub marginal_coverage: f64,
+    /// Their coverage with the group's own q_hat.
+    pub mondrian_coverage: f64,
+}
+
+/// Every row of `floors` with its floor-size group.
+fn group_rows(floors: &[FloorRows]) -> (Vec<&[f64]>, Vec<usize>, Vec<&'static str>) {
+    let mut probs = Vec::new();
+    let mut labels = Vec::new();
+    let mut groups = Vec::new();
+    for f in floors {
+        for (p, &l) in f.probs.iter().zip(&f.labels) {
+            probs.push(p.as_slice());
+            labels.push(l);
+            groups.push(size_group(p.len()));
+        }
+    }
+    (probs, labels, groups)
+}
+
+/// The floor-size group of a floor of `k` rooms.
+fn size_group(k: usize) -> &'static str {
+    match k {
+        0..=30 => "<= 30 rooms",
+        31..=45 => "31-45 rooms",
+        _ => "> 45 rooms",
+    }
+}
+
+/// [`FloorSizeCoverage`] of `method` at `alpha` on pooled calibration and test floors.
+fn floor_size_coverage(
+    method: Method,
+    alpha: f64,
+    cal: &[FloorRows],
+    test: &[FloorRows],
+    seed: u64,
+) -> Result<FloorSizeCoverage, ConformalError> {
+    use agent::conformal::{MondrianCalibration, MondrianConfig};
+    let (cp, cl, cg) = group_rows(cal);
+    let (tp, tl, tg) = group_rows(test);
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let marginal = Calibration::fit(method, &cp, &cl, &mut rng)?.predictor(alpha)?;
+    let mondrian =
+        MondrianCalibration::fit(method, &cp, &cl, &cg, MondrianConfig::default(), &mut rng)?
+            .predictor(alpha)?;
+    let mut sums: BTreeMap<&str, (usize, usize, usize, usize)> = BTreeMap::new();
+    for g in &cg {
+        sums.entry(g).or_default().0 += 1;
+    }
+    let (mut hit_m, mut hit_g) = (0usize, 0usize);
+    for ((p, &l), g) in tp.iter().zip(&tl).zip(&tg) {
+        let a = marginal.predict(p, &mut rng)?.contains(l);
+        let b = mondrian
+            .predict(p, &vec![*g; p.len()], &mut rng)?
+            .contains(l);
+        let e = sums.entry(g).or_default();
+        e.1 += 1;
+        e.2 += usize::from(a);
+        e.3 += usize::from(b);
+        hit_m += usize::from(a);
+        hit_g += usize::from(b);
+    }
+    let n = tl.len().max(1) as f64;
+    let share = |x: usize, of: usize| {
+        if of == 0 {
+            f64::NAN
+        } else {
+            x as f64 / of as f64
+        }
+    };
+    Ok(FloorSizeCoverage {
+        marginal_coverage: hit_m as f64 / n,
+        mondrian_coverage: hit_g as f64 / n,
+        groups: sums
+            .into_iter()
+            .map(|(g, (nc, nt, a, b))| {
+                (
+                    g.to_string(),
+                    FloorSizeGroup {
+                        calibration_pairs: nc,
+                        test_pairs: nt,
+                        marginal_coverage: share(a, nt),
+                        mondrian_coverage: share(b, nt),
+                    },
+                )
+            })
+            .collect(),
+    })
+}
+
+/// One method's coverage over every setting's pairs, with the pooled calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodCoverage {
+    /// Calibration pairs of the fixed split, every setting.
+    pub calibration_pairs: usize,
+    /// Test pairs of the fixed split, every setting.
+    pub test_pairs: usize,
+    /// Coverage on the fixed split's test floors (the mean over the settings of the
+    /// per-method results).
     pub fixed_coverage: f64,
-    /// Coverage over random re-splits of the pooled calibration and test floors into halves
-    /// of the real split's floor counts; absent when re-splits are disabled.
+    /// Coverage over random re-splits of the calibration and test floors into parts of the
+    /// real split's floor counts; absent when re-splits are disabled.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub floor_resplits: Option<FloorResplits>,
-    /// Coverage over random re-splits of the pooled pairs (calibration pairs as many as in the
-    /// real split), ignoring floors; absent when re-splits are disabled.
+    /// Coverage over random re-splits of the pairs (calibration pairs as many as in the real
+    /// split), ignoring floors; absent when re-splits are disabled.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub pair_resplits: Option<PairResplits>,
+}
+
+/// The diagnostics of the episodes' method in one setting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SettingDiagnostics {
+    /// Test pairs of the fixed split in this setting.
+    pub test_pairs: usize,
+    /// Coverage on this setting's test pairs with the agent's (pooled) calibration, as in the
+    /// per-method results.
+    pub fixed_coverage: f64,
+    /// Diagnostic only: the coverage with a calibration on this setting's pairs alone, which
+    /// the agent cannot choose (it is not told the setting).
+    pub own_calibration_coverage: f64,
     /// Coverage on the fixed split's test pairs by the intended room's type code.
     pub by_room_type: BTreeMap<String, GroupStat>,
     /// Coverage on the fixed split's test pairs by set size (sizes 0, 1, 2, 3, 4-5, 6-10, 11+).
@@ -134,9 +269,14 @@ struct FloorRows {
     types: Vec<String>,
 }
 
-fn floor_rows(rec: &FloorRecord, setting: Setting) -> FloorRows {
+/// One floor's rows of `setting`, or of every setting (in record order) for `None`.
+fn floor_rows(rec: &FloorRecord, setting: Option<Setting>) -> FloorRows {
     let mut out = FloorRows::default();
-    for row in rec.rows.iter().filter(|r| r.setting == setting) {
+    for row in rec
+        .rows
+        .iter()
+        .filter(|r| setting.is_none_or(|s| r.setting == s))
+    {
         out.probs.push(row.probs_f64());
         out.labels.push(row.room);
         out.types.push(
@@ -231,10 +371,11 @@ fn floor_resplits(
     }))
 }
 
-/// The coverage diagnostics of the episodes' method at `alpha`, per setting: the fixed split
-/// (the sets of the per-method results, drawn from the same seeded RNG), re-splits of the
-/// floors and of the pairs, and coverage by room type and by set size. A pure function of the
-/// sorted records, the calibration and the seed.
+/// The coverage diagnostics at `alpha`: every conformal method's coverage with the pooled
+/// calibration against re-splits of the floors and of the pairs (methods in parallel, each from
+/// its own seeded RNG), and the episodes' method per setting (the sets of the per-method
+/// results, drawn from the same seeded RNG). A pure function of the sorted records, the
+/// calibration and the seed.
 pub(crate) fn diagnostics(
     config: &ExperimentConfig,
     calibration: &CalibrationFile,
@@ -242,31 +383,85 @@ pub(crate) fn diagnostics(
     test: &[&FloorRecord],
     alpha: f64,
 ) -> Result<Diagnostics, ExperimentError> {
+    use rayon::prelude::*;
+
+    let repeats = config.conformal.resplits;
+    // Calibration floors, then test floors, each in key order, every setting's rows.
+    let n_cal_floors = cal.len();
+    let pooled: Vec<FloorRows> = cal
+        .iter()
+        .chain(test)
+        .map(|r| floor_rows(r, None))
+        .collect();
+    let (cal_floors, _) = pooled.split_at(n_cal_floors);
+    let (cal_probs, _) = flatten(cal_floors);
+    let n_cal_pairs = cal_probs.len();
+    let methods = config.conformal.parsed_methods()?;
+    let coverage = methods
+        .par_iter()
+        .map(
+            |&method| -> Result<(String, MethodCoverage), ExperimentError> {
+                let name = method.name();
+                let mut fixed = Vec::new();
+                let mut test_pairs = 0;
+                let predictor = calibration.calibration(method)?.predictor(alpha)?;
+                for &setting in &config.settings {
+                    let rows: Vec<FloorRows> =
+                        test.iter().map(|r| floor_rows(r, Some(setting))).collect();
+                    let (probs, labels) = flatten(&rows);
+                    let mut rng = rng_for(config.seed, "sweep", name, setting);
+                    let sets = predictor.predict_all(&probs, &mut rng)?;
+                    fixed.push(SetMetrics::from_sets(&sets, &labels)?.coverage());
+                    test_pairs += labels.len();
+                }
+                let fixed_coverage = fixed.iter().sum::<f64>() / fixed.len().max(1) as f64;
+                let mut rng = ChaCha8Rng::seed_from_u64(seed_for_group(
+                    config.seed,
+                    "floor-resplits",
+                    name,
+                    POOLED,
+                ));
+                let floor_resplits =
+                    floor_resplits(method, alpha, &pooled, n_cal_floors, repeats, &mut rng)?;
+                let pair_resplits = pair_resplits(config, method, alpha, &pooled, n_cal_pairs)?;
+                Ok((
+                    name.to_string(),
+                    MethodCoverage {
+                        calibration_pairs: n_cal_pairs,
+                        test_pairs,
+                        fixed_coverage,
+                        floor_resplits,
+                        pair_resplits,
+                    },
+                ))
+            },
+        )
+        .collect::<Result<BTreeMap<_, _>, _>>()?;
+
     let method = config.conformal.method(&config.episodes.method)?;
     let name = method.name();
-    let repeats = config.conformal.resplits;
+    let predictor = calibration.calibration(method)?.predictor(alpha)?;
     let mut settings = BTreeMap::new();
     for &setting in &config.settings {
-        // Calibration floors, then test floors, each in key order.
-        let n_cal_floors = cal.len();
-        let pooled: Vec<FloorRows> = cal
-            .iter()
-            .chain(test)
-            .map(|r| floor_rows(r, setting))
-            .collect();
-        let (cal_floors, test_floors) = pooled.split_at(n_cal_floors);
-        let (cal_probs, _) = flatten(cal_floors);
-        let (test_probs, test_labels) = flatten(test_floors);
+        let test_floors: Vec<FloorRows> =
+            test.iter().map(|r| floor_rows(r, Some(setting))).collect();
+        let (test_probs, test_labels) = flatten(&test_floors);
         let test_types: Vec<&str> = test_floors
             .iter()
             .flat_map(|f| f.types.iter().map(String::as_str))
             .collect();
         // The fixed split: the same sets as the per-method results (one draw per test row, in
         // order, from the sweep's RNG).
-        let predictor = calibration.calibration(setting, method)?.predictor(alpha)?;
         let mut rng = rng_for(config.seed, "sweep", name, setting);
         let sets = predictor.predict_all(&test_probs, &mut rng)?;
         let fixed = SetMetrics::from_sets(&sets, &test_labels)?;
+        // What a calibration on this setting alone would give (not the agent's).
+        let own = calibration
+            .setting_calibration(setting, method)?
+            .predictor(alpha)?;
+        let mut rng = rng_for(config.seed, "sweep", name, setting);
+        let own_sets = own.predict_all(&test_probs, &mut rng)?;
+        let own_coverage = SetMetrics::from_sets(&own_sets, &test_labels)?.coverage();
         let by_room_type = coverage_by_group(&sets, &test_labels, &test_types)?
             .into_iter()
             .map(|(t, g)| {
@@ -290,58 +485,73 @@ pub(crate) fn diagnostics(
                     coverage: s.coverage,
                 })
                 .collect();
-        // Re-splits of the floors.
-        let mut rng = rng_for(config.seed, "floor-resplits", name, setting);
-        let floor_resplits =
-            floor_resplits(method, alpha, &pooled, n_cal_floors, repeats, &mut rng)?;
-        // Re-splits of the pairs, as many calibration pairs as the fixed split has.
-        let pair_resplits = if repeats == 0 || cal_probs.is_empty() || test_probs.is_empty() {
-            None
-        } else {
-            let (probs, labels) = flatten(&pooled);
-            let split = coverage_over_splits(
-                method,
-                &probs,
-                &labels,
-                SplitConfig {
-                    n_calib: cal_probs.len(),
-                    repeats,
-                    alpha,
-                    seed: seed_for(config.seed, "pair-resplits", name, setting),
-                },
-            )?;
-            Some(PairResplits {
-                repeats: split.repeats,
-                n_calib: split.n_calib,
-                n_test: split.n_test,
-                mean: split.mean,
-                variance: split.variance,
-                sd: split.variance.sqrt(),
-                min: split.min,
-                max: split.max,
-                expected_variance: split.expected_variance,
-                expected_sd: split.expected_variance.sqrt(),
-            })
-        };
         settings.insert(
             setting.name().to_string(),
             SettingDiagnostics {
-                calibration_pairs: cal_probs.len(),
                 test_pairs: test_probs.len(),
                 fixed_coverage: fixed.coverage(),
-                floor_resplits,
-                pair_resplits,
+                own_calibration_coverage: own_coverage,
                 by_room_type,
                 by_set_size,
             },
+        );
+    }
+    let (cal_floors, test_floors) = pooled.split_at(n_cal_floors);
+    let mut by_floor_size = BTreeMap::new();
+    for m in [method, Method::Lac] {
+        let seed = seed_for_group(config.seed, "floor-size", m.name(), POOLED);
+        by_floor_size.insert(
+            m.name().to_string(),
+            floor_size_coverage(m, alpha, cal_floors, test_floors, seed)?,
         );
     }
     Ok(Diagnostics {
         method: name.to_string(),
         alpha,
         resplits: repeats,
+        coverage,
         settings,
+        by_floor_size,
     })
+}
+
+/// Coverage over re-splits of the pooled pairs, `n_cal` calibration pairs each (`None` when
+/// re-splits are disabled or a part would be empty).
+fn pair_resplits(
+    config: &ExperimentConfig,
+    method: Method,
+    alpha: f64,
+    pooled: &[FloorRows],
+    n_cal: usize,
+) -> Result<Option<PairResplits>, ExperimentError> {
+    let (probs, labels) = flatten(pooled);
+    let repeats = config.conformal.resplits;
+    if repeats == 0 || n_cal == 0 || n_cal >= probs.len() {
+        return Ok(None);
+    }
+    let split = coverage_over_splits(
+        method,
+        &probs,
+        &labels,
+        SplitConfig {
+            n_calib: n_cal,
+            repeats,
+            alpha,
+            seed: seed_for_group(config.seed, "pair-resplits", method.name(), POOLED),
+        },
+    )?;
+    Ok(Some(PairResplits {
+        repeats: split.repeats,
+        n_calib: split.n_calib,
+        n_test: split.n_test,
+        mean: split.mean,
+        variance: split.variance,
+        sd: split.variance.sqrt(),
+        min: split.min,
+        max: split.max,
+        expected_variance: split.expected_variance,
+        expected_sd: split.expected_variance.sqrt(),
+    }))
 }
 
 #[cfg(test)]

@@ -74,6 +74,7 @@ fn colour(method: &str) -> RGBColor {
     match method {
         "lac" => RGBColor(31, 119, 180),
         "lac-plus1" => RGBColor(23, 190, 207),
+        "lac-nonempty" => RGBColor(188, 189, 34),
         "aps" => RGBColor(44, 160, 44),
         "raps" => RGBColor(148, 103, 189),
         SIMPLE_SET => RGBColor(255, 127, 14),
@@ -89,7 +90,8 @@ fn colour(method: &str) -> RGBColor {
 fn display_name(method: &str) -> String {
     match method {
         "lac" => "CP (LAC)".into(),
-        "lac-plus1" => "CP (LAC+1, paper)".into(),
+        "lac-plus1" => "CP (paper's rule, LAC+1)".into(),
+        "lac-nonempty" => "CP (LAC, never empty)".into(),
         "aps" => "CP (APS)".into(),
         "raps" => "CP (RAPS)".into(),
         SIMPLE_SET => "Simple Set".into(),
@@ -102,7 +104,10 @@ fn display_name(method: &str) -> String {
 }
 
 fn swept(method: &str) -> bool {
-    matches!(method, "lac" | "lac-plus1" | "aps" | "raps" | SIMPLE_SET)
+    matches!(
+        method,
+        "lac" | "lac-plus1" | "lac-nonempty" | "aps" | "raps" | SIMPLE_SET
+    )
 }
 
 /// Methods with rows in the `average` setting, in first-appearance order.
@@ -166,7 +171,8 @@ fn line_key(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<
     move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(width))
 }
 
-/// Draws one success-against-x chart.
+/// Draws one success-against-x chart; with `bound`, the line success = No Help's success + x
+/// (dashed), which no method whose question ends in the right room can cross.
 fn success_chart(
     path: &Path,
     title: &str,
@@ -174,10 +180,30 @@ fn success_chart(
     x_of: fn(&CurveRow) -> f64,
     points_for: &[&str],
     curves: &[CurveRow],
+    bound: bool,
 ) -> Result<(), ExperimentError> {
     let methods = methods_of(curves);
+    let no_help = curves
+        .iter()
+        .find(|r| r.setting == AVERAGE && r.method == NO_HELP)
+        .map(|r| r.success);
     render_png(path, FIGURE_PX, |root| {
         let mut chart = unit_chart(root, title, x_desc, "Success rate")?;
+        if let (true, Some(s0)) = (bound, no_help) {
+            // Dashes: short segments along (h, s0 + h) up to success 1.
+            let grey = RGBColor(110, 110, 110);
+            let end = (1.0 - s0).max(0.0);
+            let dashes = (0..50).map(move |i| {
+                let a = end * f64::from(i) / 50.0;
+                let b = a + 0.6 * end / 50.0;
+                PathElement::new(vec![(a, s0 + a), (b, s0 + b)], grey.stroke_width(2))
+            });
+            chart
+                .draw_series(dashes)
+                .map_err(fig_err)?
+                .label("bound: No Help + help rate")
+                .legend(line_key(grey, 2));
+        }
         for m in &methods {
             let rows: Vec<&CurveRow> = curves
                 .iter()
@@ -213,7 +239,13 @@ fn success_chart(
                     .legend(move |(x, y)| Circle::new((x + 10, y), 6, c.filled()));
             }
         }
-        draw_legend(&mut chart, SeriesLabelPosition::LowerRight)
+        // Above the bound, the upper left of Fig. 3b is empty by construction.
+        let corner = if bound {
+            SeriesLabelPosition::UpperLeft
+        } else {
+            SeriesLabelPosition::LowerRight
+        };
+        draw_legend(&mut chart, corner)
     })
 }
 
@@ -227,10 +259,12 @@ pub fn fig3a(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         |r| r.normalized_set_size,
         &[TOP_K, PROMPT_SET],
         curves,
+        false,
     )
 }
 
-/// Fig. 3b: success against help rate (average over the settings).
+/// Fig. 3b: success against help rate (average over the settings), with the bound
+/// success <= No Help's success + help rate.
 pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
     success_chart(
         path,
@@ -239,6 +273,7 @@ pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         |r| r.help_rate,
         &[NO_HELP, TOP_K, PROMPT_SET, BINARY_SET],
         curves,
+        true,
     )
 }
 
@@ -478,6 +513,7 @@ mod tests {
             avg_set_size: n * 20.0,
             normalized_set_size: n,
             coverage: s,
+            empty_rate: 0.0,
         }
     }
 

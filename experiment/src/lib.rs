@@ -106,6 +106,32 @@ pub enum ExperimentError {
     /// A figure could not be drawn.
     #[error("figure: {0}")]
     Figure(String),
+    /// Calibration or test floors include floors the model was trained on.
+    #[error(
+        "model {model} was trained on {} of the {part} floors ({}{}): calibration and test \
+         floors must be floors it never saw; generate another dataset (data.seed) or run a \
+         model trained without them",
+        floors.len(),
+        floors.iter().take(3).cloned().collect::<Vec<_>>().join(", "),
+        if floors.len() > 3 { ", ..." } else { "" }
+    )]
+    TrainingFloors {
+        /// The model's name.
+        model: String,
+        /// `calibration` or `test`.
+        part: &'static str,
+        /// The floors of that part the model was trained on.
+        floors: Vec<String>,
+    },
+    /// The model's list of training floors could not be read.
+    #[error("reading the training floors of model {model}")]
+    Provenance {
+        /// The model's name.
+        model: String,
+        /// The cause.
+        #[source]
+        source: Box<agent::scorer::ScorerError>,
+    },
 }
 
 impl ExperimentError {

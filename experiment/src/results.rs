@@ -29,7 +29,8 @@ use crate::journal::{FloorRecord, LlmAnswer};
 
 use crate::diagnostics::diagnostics;
 pub use crate::diagnostics::{
-    Diagnostics, FloorResplits, GroupStat, PairResplits, SettingDiagnostics, SizeStat,
+    Diagnostics, FloorResplits, FloorSizeCoverage, FloorSizeGroup, GroupStat, MethodCoverage,
+    PairResplits, SettingDiagnostics, SizeStat,
 };
 pub use crate::summary::{is_navigation_failure, summarize_episodes, summary_table};
 
@@ -67,6 +68,8 @@ pub struct CurveRow {
     pub normalized_set_size: f64,
     /// Coverage (share of sets holding the intended room).
     pub coverage: f64,
+    /// Share of empty sets (counted in the help rate: the agent asks an open question).
+    pub empty_rate: f64,
 }
 
 impl CurveRow {
@@ -80,6 +83,7 @@ impl CurveRow {
             avg_set_size: m.avg_set_size,
             normalized_set_size: m.avg_normalized_set_size,
             coverage: m.coverage(),
+            empty_rate: m.empty_rate,
         }
     }
 }
@@ -110,6 +114,12 @@ pub struct MethodResult {
     pub normalized_set_size: f64,
     /// Coverage.
     pub coverage: f64,
+    /// Share of empty sets (counted in the help rate).
+    pub empty_rate: f64,
+    /// The LLM baselines: calls that failed, each counted as help without success (an open
+    /// question names no room).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_calls: Option<usize>,
 }
 
 impl MethodResult {
@@ -125,6 +135,8 @@ impl MethodResult {
             avg_set_size: row.avg_set_size,
             normalized_set_size: row.normalized_set_size,
             coverage: row.coverage,
+            empty_rate: row.empty_rate,
+            failed_calls: None,
         }
     }
 
@@ -140,6 +152,8 @@ impl MethodResult {
             avg_set_size: f64::NAN,
             normalized_set_size: f64::NAN,
             coverage: f64::NAN,
+            empty_rate: f64::NAN,
+            failed_calls: None,
         }
     }
 }
@@ -149,11 +163,12 @@ impl MethodResult {
 pub struct Comparisons {
     /// No Help's success.
     pub no_help_success: f64,
-    /// Per conformal method: the best success with normalized set size at most 0.13 (the
-    /// paper's Prompt Set size, where it reports CP at 53%).
+    /// Per conformal method, Simple Set and No Help: the best success with normalized set size
+    /// at most 0.13 (the paper's Prompt Set size, where it reports CP at 53%).
     pub success_at_normalized_size_0_13: BTreeMap<String, f64>,
-    /// Per conformal method: the best success with help rate at most 0.15 (the paper's Prompt
-    /// Set help rate, where it reports CP at 31%).
+    /// Per conformal method, Simple Set and No Help: the best success with help rate at most
+    /// 0.15 (the paper's Prompt Set help rate, where it reports CP at 31%). No method whose
+    /// question ends in the right room can exceed No Help's success + 0.15.
     pub success_at_help_rate_0_15: BTreeMap<String, f64>,
     /// Per conformal method: the best success with the help rate of Simple Set at the chosen
     /// alpha, and Simple Set's own success there (a calibrated against an uncalibrated set).
@@ -190,6 +205,20 @@ pub struct EpisodeSummary {
     pub navigation_success: f64,
     /// Share whose chair reached the intended room.
     pub task_success: f64,
+    /// Share whose chair reached the intended room without a collision.
+    pub collision_free_task_success: f64,
+    /// Share of episodes whose first set held the intended room.
+    pub first_set_coverage: f64,
+    /// Recognition among the episodes whose first set held the intended room (`null`: none).
+    pub recognition_when_covered: Option<f64>,
+    /// Recognition among the episodes whose first set missed it (`null`: none).
+    pub recognition_when_missed: Option<f64>,
+    /// Mean options read out per question, an open question reading none (`null`: no
+    /// question).
+    pub mean_options_per_question: Option<f64>,
+    /// Share of episodes with a set formed after the first (a re-score once the person added
+    /// detail): those sets are uncalibrated, and no guarantee is claimed for them.
+    pub rescored_share: f64,
     /// Share in which the agent asked.
     pub help_rate: f64,
     /// Mean questions per episode.
@@ -233,25 +262,46 @@ pub struct Results {
     pub diagnostics: Diagnostics,
 }
 
-/// The calibration scores of every method and setting (`calibration.json`), enough to form
-/// sets at any alpha later (`swpc episode`).
+/// The calibration scores of every method (`calibration.json`), enough to form sets at any
+/// alpha later (`swpc episode`).
+///
+/// The agent does not hear the description setting (detailed, brief, ambiguous: a label of the
+/// benchmark), so its calibration pools the calibration pairs of every setting. The
+/// calibrations of the settings one by one are kept as a diagnostic only.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CalibrationFile {
     /// The configuration fingerprint.
     pub config_fingerprint: String,
-    /// Per setting, per method name, the non-conformity scores, ascending.
-    pub scores: BTreeMap<Setting, BTreeMap<String, Vec<f64>>>,
+    /// Per method name, the non-conformity scores of the calibration pairs of every setting,
+    /// ascending: the calibration the agent uses.
+    pub pooled: BTreeMap<String, Vec<f64>>,
+    /// Diagnostic only: per setting, per method name, the scores of that setting's pairs
+    /// (absent from the calibration shipped beside a model).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub per_setting: BTreeMap<Setting, BTreeMap<String, Vec<f64>>>,
 }
 
 impl CalibrationFile {
-    /// The calibration of `method` in `setting`.
-    pub fn calibration(
+    /// The calibration of `method` the agent uses: every setting's pairs pooled.
+    pub fn calibration(&self, method: Method) -> Result<Calibration, ExperimentError> {
+        let scores = self.pooled.get(method.name()).ok_or_else(|| {
+            ExperimentError::Config(format!(
+                "the calibration file has no {} scores",
+                method.name()
+            ))
+        })?;
+        Ok(Calibration::from_scores(method, scores.clone())?)
+    }
+
+    /// Diagnostic only: the calibration of `method` on the pairs of one setting, which the
+    /// agent cannot choose (it does not know the setting).
+    pub fn setting_calibration(
         &self,
         setting: Setting,
         method: Method,
     ) -> Result<Calibration, ExperimentError> {
         let scores = self
-            .scores
+            .per_setting
             .get(&setting)
             .and_then(|m| m.get(method.name()))
             .ok_or_else(|| {
@@ -288,17 +338,26 @@ fn rows_of(records: &[&FloorRecord], setting: Setting) -> SettingRows {
 }
 
 pub(crate) fn seed_for(seed: u64, what: &str, method: &str, setting: Setting) -> u64 {
+    seed_for_group(seed, what, method, setting.name())
+}
+
+/// The seed of `what` for `method` in a group of rows named `group` (a setting's name, or
+/// [`POOLED`]).
+pub(crate) fn seed_for_group(seed: u64, what: &str, method: &str, group: &str) -> u64 {
     stable_hash(&[
         &seed.to_le_bytes(),
         what.as_bytes(),
         method.as_bytes(),
-        setting.name().as_bytes(),
+        group.as_bytes(),
     ])
 }
 
 pub(crate) fn rng_for(seed: u64, what: &str, method: &str, setting: Setting) -> ChaCha8Rng {
     ChaCha8Rng::seed_from_u64(seed_for(seed, what, method, setting))
 }
+
+/// The name of the group of every setting's rows together, in seeds.
+pub const POOLED: &str = "pooled";
 
 /// Sorted, deduplicated, error-free records of one part.
 fn usable(records: &[FloorRecord], part: SplitPart) -> Vec<&FloorRecord> {
@@ -311,18 +370,20 @@ fn usable(records: &[FloorRecord], part: SplitPart) -> Vec<&FloorRecord> {
     v
 }
 
-/// Fits every configured method on the calibration floors of every setting.
+/// Fits every configured method on the calibration floors: on every setting's pairs pooled
+/// (the agent's calibration), and on each setting's alone (a diagnostic).
 pub fn calibrate(
     config: &ExperimentConfig,
     records: &[FloorRecord],
 ) -> Result<CalibrationFile, ExperimentError> {
     let cal = usable(records, SplitPart::Calibration);
-    let mut scores = BTreeMap::new();
     let mut methods = config.conformal.parsed_methods()?;
     let episode_method = config.conformal.method(&config.episodes.method)?;
     if !methods.contains(&episode_method) {
         methods.push(episode_method);
     }
+    let mut per_setting = BTreeMap::new();
+    let mut all = SettingRows::default();
     for &setting in &config.settings {
         let rows = rows_of(&cal, setting);
         if rows.probs.is_empty() {
@@ -337,11 +398,21 @@ pub fn calibrate(
             let c = Calibration::fit(*method, &rows.probs, &rows.labels, &mut rng)?;
             per_method.insert(method.name().to_string(), c.scores().to_vec());
         }
-        scores.insert(setting, per_method);
+        per_setting.insert(setting, per_method);
+        all.probs.extend(rows.probs);
+        all.labels.extend(rows.labels);
+    }
+    let mut pooled = BTreeMap::new();
+    for method in &methods {
+        let seed = seed_for_group(config.seed, "calibrate", method.name(), POOLED);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let c = Calibration::fit(*method, &all.probs, &all.labels, &mut rng)?;
+        pooled.insert(method.name().to_string(), c.scores().to_vec());
     }
     Ok(CalibrationFile {
         config_fingerprint: config.fingerprint(),
-        scores,
+        pooled,
+        per_setting,
     })
 }
 
@@ -399,10 +470,15 @@ pub fn evaluate(
         let n = rows.probs.len();
         data.test_instructions.insert(name.into(), n);
         let ks: Vec<usize> = rows.probs.iter().map(Vec::len).collect();
+        let cal_pairs: usize = cal
+            .iter()
+            .map(|r| r.rows.iter().filter(|x| x.setting == setting).count())
+            .sum();
+        data.calibration_pairs.insert(name.into(), cal_pairs);
         let mut per_method = BTreeMap::new();
         for method in &methods {
-            let c = calibration.calibration(setting, *method)?;
-            data.calibration_pairs.insert(name.into(), c.n());
+            // The agent's calibration (every setting pooled) on this setting's instructions.
+            let c = calibration.calibration(*method)?;
             let mut rng = rng_for(config.seed, "sweep", method.name(), setting);
             let points = sweep(&c, &rows.probs, &rows.labels, &alphas, &mut rng)?;
             for p in &points {
@@ -464,7 +540,17 @@ pub fn evaluate(
                 Some(d) => {
                     let m = SetMetrics::from_decisions(&d, &rows.labels, &ks)?;
                     let row = CurveRow::new(method, name, None, &m);
-                    per_method.insert(method.into(), MethodResult::ok(&row, n, None));
+                    let failed = answers
+                        .iter()
+                        .filter(|a| matches!(a, Some(LlmAnswer::Failed(_))))
+                        .count();
+                    per_method.insert(
+                        method.into(),
+                        MethodResult {
+                            failed_calls: Some(failed),
+                            ..MethodResult::ok(&row, n, None)
+                        },
+                    );
                     curves.push(row);
                 }
                 None => {
@@ -530,6 +616,7 @@ fn average_curves(curves: &[CurveRow], settings: usize) -> Vec<CurveRow> {
                 avg_set_size: mean(|r| r.avg_set_size),
                 normalized_set_size: mean(|r| r.normalized_set_size),
                 coverage: mean(|r| r.coverage),
+                empty_rate: mean(|r| r.empty_rate),
             }
         })
         .collect()
@@ -563,6 +650,8 @@ fn average_results(
                 avg_set_size: mean(|r| r.avg_set_size),
                 normalized_set_size: mean(|r| r.normalized_set_size),
                 coverage: mean(|r| r.coverage),
+                empty_rate: mean(|r| r.empty_rate),
+                failed_calls: all.iter().map(|r| r.failed_calls).sum::<Option<usize>>(),
             },
         );
     }
@@ -595,8 +684,11 @@ fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Compariso
         success_at_help_rate_0_15: BTreeMap::new(),
         success_at_simple_set_help_rate: BTreeMap::new(),
     };
-    for m in methods {
-        let name = m.name();
+    let names = methods
+        .iter()
+        .map(Method::name)
+        .chain([SIMPLE_SET, NO_HELP]);
+    for name in names {
         c.success_at_normalized_size_0_13.insert(
             name.into(),
             best_success(curves, name, |r| r.normalized_set_size <= 0.13),
@@ -605,7 +697,10 @@ fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Compariso
             name.into(),
             best_success(curves, name, |r| r.help_rate <= 0.15),
         );
-        if let Some((h, _)) = simple_help {
+        if let Some((h, _)) = simple_help
+            && name != SIMPLE_SET
+            && name != NO_HELP
+        {
             c.success_at_simple_set_help_rate.insert(
                 name.into(),
                 best_success(curves, name, |r| r.help_rate <= h),

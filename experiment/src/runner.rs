@@ -20,7 +20,7 @@ use sim::{ViewConfig, WheelchairModel, WorldConfig};
 
 use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
 use agent::conformal::{Decision, Predictor};
-use agent::describe::Setting;
+
 use agent::episode::{
     DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule, failed_outcome,
     grid_config, load_wheelchair, run_episode,
@@ -366,20 +366,16 @@ pub fn episode_keys(config: &ExperimentConfig, record: &FloorRecord) -> Vec<Epis
     pairs
 }
 
-/// The predictors of the episodes, one per setting.
-fn episode_predictors(
+/// The predictor of the episodes: the pooled calibration, whatever the setting of the
+/// instruction (the agent does not hear the setting).
+fn episode_predictor(
     config: &ExperimentConfig,
     calibration: &CalibrationFile,
-) -> Result<Vec<(Setting, Predictor)>, ExperimentError> {
+) -> Result<Predictor, ExperimentError> {
     let method = config.conformal.method(&config.episodes.method)?;
-    config
-        .settings
-        .iter()
-        .map(|&s| {
-            let c = calibration.calibration(s, method)?;
-            Ok((s, c.predictor(config.episodes.alpha)?))
-        })
-        .collect()
+    Ok(calibration
+        .calibration(method)?
+        .predictor(config.episodes.alpha)?)
 }
 
 /// Runs the shard `options.shard` of the experiment into `options.out`.
@@ -420,7 +416,7 @@ pub fn run_shard(
         records.push(rec);
     }
     let calibration = calibrate(config, &records)?;
-    let predictors = episode_predictors(config, &calibration)?;
+    let predictor = episode_predictor(config, &calibration)?;
 
     // 2. This shard's test floors, scored, with their episodes.
     let episodes_path = out.join(files::EPISODES);
@@ -449,7 +445,7 @@ pub fn run_shard(
         config,
         env,
         out,
-        predictors: &predictors,
+        predictor: &predictor,
         ep_config: &ep_config,
         world: &WorldConfig::default(),
         recorded: split
@@ -567,6 +563,7 @@ fn open_run_folder(
             source: Box::new(source),
         })?;
     let split = split_floors(&floors, &config.split);
+    check_held_out(&split, env.scorer)?;
     let manifest = RunManifest {
         config_fingerprint: fingerprint,
         config: config.to_toml(),
@@ -648,7 +645,8 @@ struct EpisodeStep<'a> {
     config: &'a ExperimentConfig,
     env: &'a RunEnv<'a>,
     out: &'a Path,
-    predictors: &'a [(Setting, Predictor)],
+    /// One predictor for every episode: the agent is not told the setting.
+    predictor: &'a Predictor,
     ep_config: &'a EpisodeConfig,
     world: &'a WorldConfig,
     /// The floors whose first episode is recorded.
@@ -669,11 +667,8 @@ impl EpisodeStep<'_> {
         let grid = scene.grid(self.world, &grid_config());
         let mut ran = 0;
         for (i, k) in keys.iter().enumerate() {
-            let Some((_, predictor)) = self.predictors.iter().find(|(s, _)| *s == k.setting) else {
-                continue;
-            };
             let rule = SetRule {
-                predictor,
+                predictor: self.predictor,
                 alpha: self.config.episodes.alpha,
             };
             let outcome = match &grid {
@@ -713,6 +708,39 @@ impl EpisodeStep<'_> {
         }
         Ok(ran)
     }
+}
+
+/// Refuses a split whose calibration or test floors include a training floor of the model
+/// (read from its manifest's provenance; a model without one is not checked).
+pub fn check_held_out(
+    split: &agent::split::Split,
+    scorer: &dyn Scorer,
+) -> Result<(), ExperimentError> {
+    let Some(provenance) = scorer.provenance() else {
+        return Ok(());
+    };
+    let model = scorer.name().to_string();
+    let trained = provenance
+        .read_training_floors()
+        .map_err(|e| ExperimentError::Provenance {
+            model: model.clone(),
+            source: Box::new(e),
+        })?;
+    for (part, floors) in [("calibration", &split.calibration), ("test", &split.test)] {
+        let seen: Vec<String> = floors
+            .iter()
+            .filter(|f| trained.contains(f))
+            .map(|f| f.to_string())
+            .collect();
+        if !seen.is_empty() {
+            return Err(ExperimentError::TrainingFloors {
+                model,
+                part,
+                floors: seen,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// Removes the temporaries (`*.partial`) of [`crate::journal::write_atomic`] that a killed

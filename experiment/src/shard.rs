@@ -277,13 +277,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     let path = out.join(files::SUMMARY);
     write_atomic(&path, summary.as_bytes())?;
     written.push(path);
-    let n_cal = results
-        .data
-        .calibration_pairs
-        .values()
-        .copied()
-        .min()
-        .unwrap_or(0);
+    // The agent's calibration pools every setting's pairs.
+    let n_cal: usize = results.data.calibration_pairs.values().sum();
     type Draw<'a> = Box<dyn Fn(&Path) -> Result<(), ExperimentError> + 'a>;
     let figs: [(&str, Draw<'_>); 3] = [
         (files::FIG3A, Box::new(|p| figures::fig3a(p, &curves))),
@@ -337,7 +332,7 @@ fn qualitative_case(
         .unwrap_or(Setting::Ambiguous);
     let method = config.conformal.method(&config.episodes.method)?;
     let predictor = calibration
-        .calibration(setting, method)?
+        .calibration(method)?
         .predictor(config.episodes.alpha)?;
     let alpha = config.episodes.alpha;
     let mut fallback = None;

@@ -19,11 +19,28 @@ fn summary_of(eps: &[&EpisodeOutcome]) -> EpisodeSummary {
             .entry(e.failure_reason.name().to_string())
             .or_insert(0) += 1;
     }
+    let recognition_among = |covered: bool| {
+        let part: Vec<&&EpisodeOutcome> = eps
+            .iter()
+            .filter(|e| e.first_set_covered == covered)
+            .collect();
+        (!part.is_empty()).then(|| {
+            part.iter().filter(|e| e.recognition_success).count() as f64 / part.len() as f64
+        })
+    };
+    let options: usize = eps.iter().map(|e| e.options_read).sum();
+    let questions: usize = eps.iter().map(|e| e.questions).sum();
     EpisodeSummary {
         n,
         recognition_success: share(|e| e.recognition_success),
         navigation_success: share(|e| e.navigation_success),
         task_success: share(|e| e.task_success),
+        collision_free_task_success: share(|e| e.task_success && e.collisions == 0),
+        first_set_coverage: share(|e| e.first_set_covered),
+        recognition_when_covered: recognition_among(true),
+        recognition_when_missed: recognition_among(false),
+        mean_options_per_question: (questions > 0).then(|| options as f64 / questions as f64),
+        rescored_share: share(|e| e.uncalibrated_sets > 0),
         help_rate: share(|e| e.asked_help),
         mean_questions: mean(|e| e.questions as f64),
         mean_set_size: mean(|e| e.set_size as f64),
@@ -82,71 +99,183 @@ fn num(x: f64) -> String {
     }
 }
 
-/// The summary's lines on the diagnostics: the fixed split's coverage against its mean over
-/// re-splits of the floors and of the pairs, per setting (nothing when there are none).
+/// How a method is named in the summary's tables.
+fn label(method: &str) -> &str {
+    match method {
+        "lac-plus1" => "paper's rule",
+        "lac" => "LAC",
+        "lac-nonempty" => "LAC never empty",
+        "aps" => "APS",
+        "raps" => "RAPS",
+        SIMPLE_SET => "Simple Set",
+        NO_HELP => "No Help",
+        TOP_K => "top-k",
+        PROMPT_SET => "Prompt Set",
+        BINARY_SET => "Binary Set",
+        other => other,
+    }
+}
+
+/// The order of the methods in the tables: the paper's rule first, then the other conformal
+/// methods, then the baselines.
+fn rank(method: &str) -> usize {
+    [
+        "lac-plus1",
+        "lac",
+        "lac-nonempty",
+        "aps",
+        "raps",
+        SIMPLE_SET,
+        NO_HELP,
+        TOP_K,
+        PROMPT_SET,
+        BINARY_SET,
+    ]
+    .iter()
+    .position(|m| *m == method)
+    .unwrap_or(usize::MAX)
+}
+
+fn ordered<V>(map: &BTreeMap<String, V>) -> Vec<(&String, &V)> {
+    let mut v: Vec<(&String, &V)> = map.iter().collect();
+    v.sort_by_key(|(k, _)| (rank(k), (*k).clone()));
+    v
+}
+
+/// The table beside the paper: per method, success at its operating points, coverage at alpha
+/// on the fixed split and over floor re-splits, and the empty rate; then the bound.
+fn beside_the_paper(r: &Results) -> String {
+    let c = &r.comparisons;
+    let mut s = String::new();
+    s.push_str(&format!(
+        "\nBeside the paper (average over settings; coverage and empty sets at alpha {}):\n",
+        r.alpha
+    ));
+    s.push_str(
+        "method            success at    success at     coverage   coverage over     empty\n\
+         \x20                 help <= 15%   norm <= 0.13   (fixed)    floor re-splits   sets\n",
+    );
+    let avg = r.settings.get(AVERAGE);
+    let mut names: Vec<&String> = c.success_at_help_rate_0_15.keys().collect();
+    names.sort_by_key(|k| (rank(k), (*k).clone()));
+    for name in names {
+        let at_help = c.success_at_help_rate_0_15.get(name).copied();
+        let at_size = c.success_at_normalized_size_0_13.get(name).copied();
+        let result = avg.and_then(|a| a.get(name));
+        let cov = r.diagnostics.coverage.get(name);
+        let fixed = cov
+            .map(|x| x.fixed_coverage)
+            .or(result.map(|x| x.coverage))
+            .unwrap_or(f64::NAN);
+        let resplit = cov
+            .and_then(|x| x.floor_resplits.as_ref())
+            .map(|f| format!("{} +- {}", pct(f.mean).trim(), pct(f.sd).trim()))
+            .unwrap_or_else(|| "-".into());
+        let empty = result.map_or(f64::NAN, |x| x.empty_rate);
+        s.push_str(&format!(
+            "{:<16}  {}        {}         {}     {:<16}  {}\n",
+            label(name),
+            pct(at_help.unwrap_or(f64::NAN)),
+            pct(at_size.unwrap_or(f64::NAN)),
+            pct(fixed),
+            resplit,
+            pct(empty)
+        ));
+    }
+    s.push_str(
+        "paper (its Fig. 3): No Help ~12%; CP 31% at 15% help, 53% at normalized size 0.13.\n",
+    );
+    let bound = c.no_help_success + 0.15;
+    s.push_str(&format!(
+        "Bound: a question at best turns one failure into a success, so at help rate h no method \
+         exceeds No Help's success + h: here {} + 15% = {}. The paper's own figures break it: \
+         31% at 15% help is above its 12% + 15% = 27%.\n",
+        pct(c.no_help_success).trim(),
+        pct(bound).trim()
+    ));
+    s
+}
+
+/// The summary's lines on the episodes' method per setting: coverage with the agent's pooled
+/// calibration, and (a diagnostic) with a calibration of each setting alone.
 fn diagnostics_lines(d: &Diagnostics) -> String {
     let mut s = String::new();
     if d.settings.is_empty() {
         return s;
     }
-    let floors = d
+    s.push_str(&format!(
+        "\nCoverage of {} at alpha {} per setting, with the agent's calibration (every setting \
+         pooled); in brackets, a diagnostic the agent cannot use: calibrated on that setting \
+         alone:\n",
+        label(&d.method),
+        d.alpha
+    ));
+    let parts: Vec<String> = d
         .settings
-        .values()
-        .find_map(|x| x.floor_resplits.as_ref())
-        .map(|f| f.calibration_floors + f.test_floors);
-    match floors {
-        Some(n) => s.push_str(&format!(
-            "\nCoverage of {} at alpha {}: the fixed split is one draw; {} random re-splits of the \
-             {n} floors (and of their pairs):\n",
-            d.method, d.alpha, d.resplits
-        )),
-        None => s.push_str(&format!(
-            "\nCoverage of {} at alpha {} on the fixed split (re-splits disabled):\n",
-            d.method, d.alpha
-        )),
+        .iter()
+        .map(|(name, x)| {
+            format!(
+                "{name} {} ({})",
+                pct(x.fixed_coverage).trim(),
+                pct(x.own_calibration_coverage).trim()
+            )
+        })
+        .collect();
+    s.push_str(&format!("  {}\n", parts.join(", ")));
+    if let Some(f) = d
+        .coverage
+        .get(&d.method)
+        .and_then(|c| c.floor_resplits.as_ref())
+    {
+        s.push_str(&format!(
+            "  over {} re-splits of the {} floors: mean {}, sd {}, {} to {}\n",
+            f.repeats,
+            f.calibration_floors + f.test_floors,
+            pct(f.mean).trim(),
+            pct(f.sd).trim(),
+            pct(f.min).trim(),
+            pct(f.max).trim()
+        ));
     }
-    let join = |f: &dyn Fn(&SettingDiagnostics) -> Option<String>| -> Option<String> {
-        let parts: Vec<String> = d
-            .settings
+    for (m, f) in ordered(&d.by_floor_size) {
+        let groups: Vec<String> = f
+            .groups
             .iter()
-            .filter_map(|(name, x)| f(x).map(|v| format!("{name} {v}")))
+            .map(|(g, x)| {
+                format!(
+                    "{g} {} -> {}",
+                    pct(x.marginal_coverage).trim(),
+                    pct(x.mondrian_coverage).trim()
+                )
+            })
             .collect();
-        (!parts.is_empty()).then(|| parts.join(", "))
-    };
-    if let Some(line) = join(&|x| Some(pct(x.fixed_coverage).trim().to_string())) {
-        s.push_str(&format!("  fixed split:     {line}\n"));
+        s.push_str(&format!(
+            "  {} calibrated by floor size (Mondrian) on the fixed split: {} -> {} ({})\n",
+            label(m),
+            pct(f.marginal_coverage).trim(),
+            pct(f.mondrian_coverage).trim(),
+            groups.join(", ")
+        ));
     }
-    if let Some(line) = join(&|x| {
-        x.floor_resplits.as_ref().map(|f| {
-            format!(
-                "{} (sd {}, {} to {})",
-                pct(f.mean).trim(),
-                pct(f.sd).trim(),
-                pct(f.min).trim(),
-                pct(f.max).trim()
-            )
-        })
-    }) {
-        s.push_str(&format!("  floor re-splits: {line}\n"));
-    }
-    if let Some(line) = join(&|x| {
-        x.pair_resplits.as_ref().map(|p| {
-            format!(
-                "{} (sd {}, theory {})",
-                pct(p.mean).trim(),
-                pct(p.sd).trim(),
-                pct(p.expected_sd).trim()
-            )
-        })
-    }) {
-        s.push_str(&format!("  pair re-splits:  {line}\n"));
+    if let Some(p) = d
+        .coverage
+        .get(&d.method)
+        .and_then(|c| c.pair_resplits.as_ref())
+    {
+        s.push_str(&format!(
+            "  over {} re-splits of the pairs, ignoring floors: mean {}, sd {} (theory {})\n",
+            p.repeats,
+            pct(p.mean).trim(),
+            pct(p.sd).trim(),
+            pct(p.expected_sd).trim()
+        ));
     }
     s
 }
 
 /// The table `swpc experiment` prints: every method at the chosen alpha (average over the
-/// settings), the paper's operating points, the episodes' method's coverage on the fixed split
-/// against re-splits, and the embodied episodes.
+/// settings), the table beside the paper with the bound, the episodes' method's coverage per
+/// setting and over re-splits, and the embodied episodes.
 pub fn summary_table(r: &Results) -> String {
     let mut s = String::new();
     s.push_str(&format!(
@@ -157,38 +286,59 @@ pub fn summary_table(r: &Results) -> String {
         r.data.calibration_rooms,
         r.model
     ));
+    s.push_str(
+        "The agent is not told the setting: one calibration pools every setting's pairs. Help is \
+         any question, so an\nempty set (the agent asks an open question) is help without \
+         success.\n",
+    );
     s.push_str(&format!(
         "\nAverage over settings, alpha = {} for methods that have one:\n",
         r.alpha
     ));
-    s.push_str("method        success  help    set size  norm size  coverage\n");
+    s.push_str("method            success  help    empty   set size  norm size  coverage\n");
     if let Some(avg) = r.settings.get(AVERAGE) {
-        for (name, m) in avg {
+        for (name, m) in ordered(avg) {
             if m.status != "ok" {
                 s.push_str(&format!(
-                    "{name:<12}  not run: {}\n",
+                    "{:<16}  not run: {}\n",
+                    label(name),
                     m.reason.as_deref().unwrap_or("")
                 ));
                 continue;
             }
             s.push_str(&format!(
-                "{name:<12}  {}  {}  {}    {}     {}\n",
+                "{:<16}  {}   {}  {}  {}    {}     {}\n",
+                label(name),
                 pct(m.success),
                 pct(m.help_rate),
+                pct(m.empty_rate),
                 num(m.avg_set_size),
                 num(m.normalized_set_size),
                 pct(m.coverage)
             ));
         }
     }
+    if let Some(avg) = r.settings.get(AVERAGE) {
+        for (name, m) in ordered(avg) {
+            if let Some(failed) = m.failed_calls {
+                s.push_str(&format!(
+                    "{}: {failed} of {} calls failed; a failed call counts as help without \
+                     success.\n",
+                    label(name),
+                    m.n
+                ));
+            }
+        }
+    }
     s.push_str("\nPer setting (success / help):\n");
     for (setting, methods) in r.settings.iter().filter(|(k, _)| k.as_str() != AVERAGE) {
-        let parts: Vec<String> = methods
-            .iter()
+        let parts: Vec<String> = ordered(methods)
+            .into_iter()
             .filter(|(_, m)| m.status == "ok")
             .map(|(name, m)| {
                 format!(
-                    "{name} {} / {}",
+                    "{} {} / {}",
+                    label(name),
                     pct(m.success).trim(),
                     pct(m.help_rate).trim()
                 )
@@ -196,33 +346,18 @@ pub fn summary_table(r: &Results) -> String {
             .collect();
         s.push_str(&format!("  {setting:<10} {}\n", parts.join(", ")));
     }
-    let c = &r.comparisons;
-    s.push_str("\nThe paper's operating points (paper: No Help ~12%; CP 53% at normalized size 0.13, 31% at 15% help):\n");
-    s.push_str(&format!(
-        "  No Help success: {}\n",
-        pct(c.no_help_success).trim()
-    ));
-    for (m, v) in &c.success_at_normalized_size_0_13 {
-        let h = c
-            .success_at_help_rate_0_15
-            .get(m)
-            .copied()
-            .unwrap_or(f64::NAN);
-        s.push_str(&format!(
-            "  {m:<10} success at normalized size <= 0.13: {}; at help rate <= 15%: {}\n",
-            pct(*v).trim(),
-            pct(h).trim()
-        ));
-    }
+    s.push_str(&beside_the_paper(r));
     s.push_str(&diagnostics_lines(&r.diagnostics));
     if let Some(ep) = r.episodes.get(AVERAGE) {
         s.push_str(&format!(
-            "\nEmbodied episodes ({}): recognition {}, navigation {}, task {}, help {}, \
-             questions {:.2}, SPL {:.3}, path {:.1} m, collisions {:.2}, sim time {:.1} s\n",
+            "\nEmbodied episodes ({}): recognition {}, navigation {}, task {} ({} without a \
+             collision), help {}, questions {:.2}, SPL {:.3}, path {:.1} m, collisions {:.2}, \
+             sim time {:.1} s\n",
             ep.n,
             pct(ep.recognition_success).trim(),
             pct(ep.navigation_success).trim(),
             pct(ep.task_success).trim(),
+            pct(ep.collision_free_task_success).trim(),
             pct(ep.help_rate).trim(),
             ep.mean_questions,
             ep.spl,
@@ -236,6 +371,19 @@ pub fn summary_table(r: &Results) -> String {
             .map(|(k, v)| format!("{k} {v}"))
             .collect();
         s.push_str(&format!("  outcomes: {}\n", reasons.join(", ")));
+        let opt = |x: Option<f64>| x.map_or("-".to_string(), |v| pct(v).trim().to_string());
+        s.push_str(&format!(
+            "  the first set held the intended room in {}; recognition then {}, otherwise {}; \
+             {} options read out per question (an open question reads none; the person answers \
+             from the agent's words only); {} re-scored after the person added detail, those \
+             later sets uncalibrated (the guarantee covers the first set only)\n",
+            pct(ep.first_set_coverage).trim(),
+            opt(ep.recognition_when_covered),
+            opt(ep.recognition_when_missed),
+            ep.mean_options_per_question
+                .map_or("-".to_string(), |v| format!("{v:.2}")),
+            pct(ep.rescored_share).trim()
+        ));
     }
     if !r.data.failed_floors.is_empty() {
         s.push_str(&format!(

@@ -211,28 +211,45 @@ fn curves_have_every_method_and_coverage_holds() {
         report.summary
     );
 
-    // Coverage of LAC at alpha 0.1 and 0.2 within [1 - alpha, 1 - alpha + 1/(n+1)], with a
-    // tolerance of three standard deviations for the finite test and calibration samples.
-    let n_cal = report.results.data.calibration_pairs["brief"] as f64;
-    let n_test = report.results.data.test_instructions["brief"] as f64;
+    // The agent's calibration pools the settings, so the guarantee is on every setting's
+    // instructions together (the `average` rows: equally many per setting): coverage of LAC at
+    // alpha 0.1 and 0.2 within [1 - alpha, 1 - alpha + 1/(n+1)], with a tolerance of three
+    // standard deviations for the finite test and calibration samples.
+    let n_cal = report
+        .results
+        .data
+        .calibration_pairs
+        .values()
+        .sum::<usize>() as f64;
+    let n_test = report
+        .results
+        .data
+        .test_instructions
+        .values()
+        .sum::<usize>() as f64;
     for alpha in [0.1, 0.2] {
-        for s in ["detailed", "brief", "ambiguous"] {
-            let r = rows
-                .iter()
+        let at = |s: &str| {
+            rows.iter()
                 .find(|r| r.method == "lac" && r.setting == s && r.alpha == Some(alpha))
-                .unwrap();
-            let tol = 3.0 * (alpha * (1.0 - alpha) * (1.0 / n_test + 1.0 / n_cal)).sqrt();
-            assert!(
-                r.coverage >= 1.0 - alpha - tol,
-                "{s} {alpha}: {}",
-                r.coverage
-            );
-            assert!(
-                r.coverage <= 1.0 - alpha + 1.0 / (n_cal + 1.0) + tol,
-                "{s} {alpha}: {}",
-                r.coverage
-            );
-        }
+                .unwrap()
+                .coverage
+        };
+        let tol = 3.0 * (alpha * (1.0 - alpha) * (1.0 / n_test + 1.0 / n_cal)).sqrt();
+        let avg = at("average");
+        assert!(avg >= 1.0 - alpha - tol, "{alpha}: {avg}");
+        assert!(
+            avg <= 1.0 - alpha + 1.0 / (n_cal + 1.0) + tol,
+            "{alpha}: {avg}"
+        );
+        // Per setting it holds on none in particular: the easier the wording, the higher the
+        // coverage of one shared threshold (these rows make detailed the easiest).
+        assert!(
+            at("detailed") >= at("brief") && at("brief") >= at("ambiguous"),
+            "{alpha}: {} {} {}",
+            at("detailed"),
+            at("brief"),
+            at("ambiguous")
+        );
     }
     // No Help never asks; CP buys success with help (on these rows LAC's sets, empty ones
     // counted as help, need help for about 60% of the descriptions at alpha 0.1).
@@ -256,47 +273,61 @@ fn diagnostics_resplit_coverage_is_near_the_target() {
     let report = merge(std::slice::from_ref(&dir), &dir).unwrap();
     let r = &report.results;
     let d = &r.diagnostics;
-    assert_eq!(d.method, "lac");
+    assert_eq!(
+        d.method, "lac-plus1",
+        "the paper's rule is the episodes' method"
+    );
     assert_eq!(d.alpha, r.alpha);
     assert_eq!(d.resplits, 200);
     let target = 1.0 - r.alpha;
-    for s in ["detailed", "brief", "ambiguous"] {
+    let cal_pairs: usize = r.data.calibration_pairs.values().sum();
+    let test_pairs: usize = r.data.test_instructions.values().sum();
+    // Every conformal method, with the agent's calibration (every setting pooled).
+    for m in ["lac-plus1", "lac", "lac-nonempty", "aps", "raps"] {
         let x = d
-            .settings
-            .get(s)
-            .unwrap_or_else(|| panic!("no diagnostics for {s}"));
-        assert_eq!(x.calibration_pairs, r.data.calibration_pairs[s]);
-        assert_eq!(x.test_pairs, r.data.test_instructions[s]);
-        // The fixed split's coverage is the per-method result's.
-        assert_eq!(x.fixed_coverage, r.settings[s]["lac"].coverage);
+            .coverage
+            .get(m)
+            .unwrap_or_else(|| panic!("no coverage diagnostics for {m}"));
+        assert_eq!((x.calibration_pairs, x.test_pairs), (cal_pairs, test_pairs));
+        // The fixed split's coverage is the per-method result's, averaged over the settings.
+        let avg = r.settings["average"][m].coverage;
+        assert!(
+            (x.fixed_coverage - avg).abs() < 1e-12,
+            "{m}: {x:?} vs {avg}"
+        );
 
-        // The floors are exchangeable, so the mean over re-splits of the pooled floors is near
-        // 1 - alpha (at most 1/(n + 1) above it, plus the Monte Carlo error of the mean and
-        // a margin for the clustering of pairs by floor).
+        // The floors are exchangeable, so the mean over re-splits of the pooled floors is at
+        // least near 1 - alpha (plus the Monte Carlo error of the mean and a margin for the
+        // clustering of pairs by floor); LAC, with no ties, is also at most 1/(n + 1) above.
         let f = x.floor_resplits.as_ref().unwrap();
         assert_eq!(f.repeats, 200);
         assert_eq!((f.calibration_floors, f.test_floors), (12, 12));
         let n_cal = x.calibration_pairs as f64;
         let tol = 0.02 + 3.0 * f.sd / (f.repeats as f64).sqrt();
-        assert!(
-            f.mean >= target - tol && f.mean <= target + 1.0 / (n_cal + 1.0) + tol,
-            "{s}: floor re-splits {f:?}"
-        );
+        assert!(f.mean >= target - tol, "{m}: floor re-splits {f:?}");
         assert!(f.min <= f.mean && f.mean <= f.max && f.sd > 0.0, "{f:?}");
-
         let p = x.pair_resplits.as_ref().unwrap();
         assert_eq!(p.repeats, 200);
-        assert_eq!(p.n_calib, x.calibration_pairs);
-        assert_eq!(p.n_test, x.test_pairs);
-        let tol = 0.02 + 3.0 * p.sd / (p.repeats as f64).sqrt();
-        assert!(
-            p.mean >= target - tol && p.mean <= target + 1.0 / (n_cal + 1.0) + tol,
-            "{s}: pair re-splits {p:?}"
-        );
-        // The observed spread has the size theory predicts (a loose factor).
-        let ratio = p.variance / p.expected_variance;
-        assert!(ratio > 0.3 && ratio < 3.0, "{s}: {p:?}");
-
+        assert_eq!((p.n_calib, p.n_test), (cal_pairs, test_pairs));
+        let ptol = 0.02 + 3.0 * p.sd / (p.repeats as f64).sqrt();
+        assert!(p.mean >= target - ptol, "{m}: pair re-splits {p:?}");
+        if m == "lac" {
+            assert!(f.mean <= target + 1.0 / (n_cal + 1.0) + tol, "{f:?}");
+            assert!(p.mean <= target + 1.0 / (n_cal + 1.0) + ptol, "{p:?}");
+            // The observed spread has the size theory predicts (a loose factor).
+            let ratio = p.variance / p.expected_variance;
+            assert!(ratio > 0.3 && ratio < 3.0, "{p:?}");
+        }
+    }
+    for s in ["detailed", "brief", "ambiguous"] {
+        let x = d
+            .settings
+            .get(s)
+            .unwrap_or_else(|| panic!("no diagnostics for {s}"));
+        assert_eq!(x.test_pairs, r.data.test_instructions[s]);
+        // The fixed split's coverage is the per-method result's.
+        assert_eq!(x.fixed_coverage, r.settings[s]["lac-plus1"].coverage);
+        assert!(x.own_calibration_coverage > 0.5, "{x:?}");
         // Every room type of the test floors, and every test pair in one size bucket.
         let types: Vec<&str> = x.by_room_type.keys().map(String::as_str).collect();
         assert_eq!(types, ROOM_TYPES);
@@ -311,7 +342,8 @@ fn diagnostics_resplit_coverage_is_near_the_target() {
         );
     }
     assert!(
-        report.summary.contains("floor re-splits:") && report.summary.contains("pair re-splits:"),
+        report.summary.contains("re-splits of the 24 floors")
+            && report.summary.contains("re-splits of the pairs"),
         "{}",
         report.summary
     );
@@ -323,13 +355,54 @@ fn diagnostics_resplit_coverage_is_near_the_target() {
     let calibration = experiment::results::calibrate(&c, &records).unwrap();
     let (off, _) =
         experiment::results::evaluate(&c, &calibration, &records, &[], "synthetic").unwrap();
-    for (s, x) in &off.diagnostics.settings {
+    for (m, x) in &off.diagnostics.coverage {
         assert!(
             x.floor_resplits.is_none() && x.pair_resplits.is_none(),
-            "{s}"
+            "{m}"
         );
+    }
+    for (s, x) in &off.diagnostics.settings {
         assert_eq!(x.by_room_type, d.settings[s].by_room_type);
     }
     let json = serde_json::to_string(&off).unwrap();
     assert!(!json.contains("floor_resplits"), "{json}");
+}
+
+#[test]
+fn the_agent_is_not_handed_the_setting() {
+    // The setting is the benchmark's label of an instruction. Relabelling every calibration
+    // instruction (detailed -> brief -> ambiguous -> detailed) must leave the agent's
+    // calibration, and so every episode's sets, exactly as they were.
+    let (cal, test) = batch();
+    let c = config();
+    let records: Vec<FloorRecord> = cal.iter().chain(&test).cloned().collect();
+    let rotated: Vec<FloorRecord> = records
+        .iter()
+        .cloned()
+        .map(|mut r| {
+            if r.part == SplitPart::Calibration {
+                for row in &mut r.rows {
+                    row.setting = match row.setting {
+                        Setting::Detailed => Setting::Brief,
+                        Setting::Brief => Setting::Ambiguous,
+                        Setting::Ambiguous => Setting::Detailed,
+                    };
+                }
+            }
+            r
+        })
+        .collect();
+    let a = experiment::results::calibrate(&c, &records).unwrap();
+    let b = experiment::results::calibrate(&c, &rotated).unwrap();
+    assert_eq!(
+        a.pooled, b.pooled,
+        "the agent's calibration ignores the label"
+    );
+    assert_ne!(a.per_setting, b.per_setting, "the diagnostic does not");
+    let (ra, _) = experiment::results::evaluate(&c, &a, &records, &[], "synthetic").unwrap();
+    let (rb, _) = experiment::results::evaluate(&c, &b, &rotated, &[], "synthetic").unwrap();
+    assert_eq!(
+        ra.settings["average"]["lac-plus1"],
+        rb.settings["average"]["lac-plus1"]
+    );
 }

@@ -86,7 +86,7 @@ pub fn scorefile(data: &[u8]) {
             let sets = p
                 .predict_all(&rows.probs, &mut rng)
                 .expect("valid rows predict");
-            let _ = agent::scorefile::SetSummary::of(&sets);
+            let _ = agent::conformal::SetSizes::of(&sets);
         }
     }
 }

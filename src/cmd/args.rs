@@ -80,9 +80,12 @@ impl From<SettingName> for Setting {
 pub enum MethodName {
     /// Least ambiguous sets: every room with 1 - p <= q_hat (the paper's score).
     Lac,
-    /// The paper's formula as written: the LAC set plus the next most likely room.
+    /// The paper's rule as written: the LAC set plus the next most likely room (never empty).
     #[value(name = "lac-plus1")]
     LacPlus1,
+    /// LAC with the most likely room in place of an empty set.
+    #[value(name = "lac-nonempty")]
+    LacNonEmpty,
     /// Adaptive prediction sets.
     Aps,
     /// Regularised adaptive prediction sets.
@@ -90,11 +93,12 @@ pub enum MethodName {
 }
 
 impl MethodName {
-    /// The library's name of the method (`lac`, `lac-plus1`, `aps`, `raps`).
+    /// The library's name of the method (`lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`).
     pub fn name(self) -> &'static str {
         match self {
             MethodName::Lac => "lac",
             MethodName::LacPlus1 => "lac-plus1",
+            MethodName::LacNonEmpty => "lac-nonempty",
             MethodName::Aps => "aps",
             MethodName::Raps => "raps",
         }
@@ -105,6 +109,7 @@ impl MethodName {
         match self {
             MethodName::Lac => Method::Lac,
             MethodName::LacPlus1 => Method::LacPlus1,
+            MethodName::LacNonEmpty => Method::LacNonEmpty,
             MethodName::Aps => Method::Aps { randomized },
             MethodName::Raps => Method::Raps {
                 lambda,

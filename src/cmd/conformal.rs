@@ -11,15 +11,15 @@
 //! "avg_set_size", "avg_normalized_set_size", "help_rate", "empty_rate"}`, `sets` in test-file
 //! order, each most likely room first. `qhat` is always a finite number that gives the same
 //! sets: an infinite q_hat (k > n, every room in every set) is written as 1.0 for `lac` and
-//! `lac-plus1` (their scores 1 - p never exceed 1) and as the largest finite double for `aps` and
+//! `lac-plus1` and `lac-nonempty` (their scores 1 - p never exceed 1) and as the largest finite double for `aps` and
 //! `raps`; q_hat = -inf (k = 0, alpha = 1) is written as -1.0 (no score is below it). `k` tells
 //! the two ends apart: 0 or n + 1.
 
 use std::io::Write;
 use std::path::PathBuf;
 
-use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics};
-use agent::scorefile::{self, SetSummary};
+use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics, SetSizes};
+use agent::scorefile;
 use anyhow::{Context, Result, bail};
 use clap::Args;
 use rand_chacha::ChaCha8Rng;
@@ -64,7 +64,11 @@ fn method_of(args: &ConformalArgs) -> Result<Method> {
     if args.method != MethodName::Raps && (args.lambda.is_some() || args.k_reg.is_some()) {
         bail!("--lambda and --k-reg apply to --method raps only");
     }
-    if matches!(args.method, MethodName::Lac | MethodName::LacPlus1) && args.randomized {
+    if matches!(
+        args.method,
+        MethodName::Lac | MethodName::LacPlus1 | MethodName::LacNonEmpty
+    ) && args.randomized
+    {
         bail!("--randomized applies to --method aps and raps only");
     }
     let method = args.method.method(
@@ -98,7 +102,7 @@ struct Output<'a> {
 fn finite_qhat(method: &Method, qhat: f64) -> f64 {
     if qhat == f64::INFINITY {
         match method {
-            Method::Lac | Method::LacPlus1 => 1.0,
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => 1.0,
             Method::Aps { .. } | Method::Raps { .. } => f64::MAX,
         }
     } else if qhat == f64::NEG_INFINITY {
@@ -136,17 +140,21 @@ pub fn run(args: ConformalArgs) -> Result<()> {
         .predict_all(&test.probs, &mut rng)
         .with_context(|| format!("predicting {}", args.test.display()))?;
 
-    let coverage = match &test_labels {
-        None => None,
-        Some(labels) => Some(SetMetrics::from_sets(&sets, labels)?.coverage()),
+    // The conformal core's one accounting, as in the experiment's curves.
+    let (coverage, sizes) = match &test_labels {
+        None => (None, SetSizes::of(&sets)?),
+        Some(labels) => {
+            let m = SetMetrics::from_sets(&sets, labels)?;
+            (Some(m.coverage()), m.sizes())
+        }
     };
-    let SetSummary {
+    let SetSizes {
         avg_set_size,
         avg_normalized_set_size,
         help_rate,
         empty_rate,
         ..
-    } = SetSummary::of(&sets);
+    } = sizes;
     let q = predictor.quantile();
 
     let stdout = std::io::stdout();

@@ -28,6 +28,9 @@ pub enum DatasetCommand {
     /// Score each room's descriptions against its floor's rooms and print top-1 and top-3
     /// accuracy per setting beside chance.
     Eval(EvalArgs),
+    /// Print the floors of one part of the split, `<scan id> <level>` a line (the format of a
+    /// model's list of training floors, `provenance.training_floors` in its manifest).
+    Floors(SplitArgs),
 }
 
 /// Which floors, and how they are split and described.
@@ -303,5 +306,16 @@ pub fn run(cmd: DatasetCommand) -> Result<()> {
     match cmd {
         DatasetCommand::Export(a) => export(&a),
         DatasetCommand::Eval(a) => eval(&a),
+        DatasetCommand::Floors(a) => floors(&a),
     }
+}
+
+/// `swpc dataset floors`: the part's floors, one a line.
+fn floors(args: &SplitArgs) -> Result<()> {
+    let (_, ids) = part_floors(args)?;
+    let text: String = ids
+        .iter()
+        .map(|f| format!("{} {}\n", f.scan_id, f.level))
+        .collect();
+    super::println(text.trim_end())
 }

@@ -24,7 +24,8 @@ pub struct EpisodeArgs {
     /// The intended room's region index.
     #[arg(long)]
     pub target: usize,
-    /// The instruction's level of detail.
+    /// The level of detail of the simulated person's instruction (the agent is not told it: its
+    /// calibration pools every setting).
     #[arg(long, value_enum, default_value_t = SettingName::Ambiguous)]
     pub setting: SettingName,
     /// The seed of the simulated user.
@@ -33,12 +34,15 @@ pub struct EpisodeArgs {
     /// The error rate of the conformal set, in [0, 1].
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true, value_parser = super::args::alpha)]
     pub alpha: f64,
-    /// The conformal method (with the experiment's RAPS parameters).
-    #[arg(long, value_enum, default_value_t = MethodName::Lac)]
+    /// The conformal method (with the experiment's RAPS parameters); the paper's rule by
+    /// default.
+    #[arg(long, value_enum, default_value_t = MethodName::LacPlus1)]
     pub method: MethodName,
-    /// The calibration scores (`calibration.json` of `swpc experiment`).
-    #[arg(long, default_value = "runs/experiment/calibration.json")]
-    pub calibration: PathBuf,
+    /// The calibration scores (`calibration.json` of `swpc experiment`). Default: the
+    /// `calibration.json` beside the model's manifest (the bundled model ships one, computed by
+    /// `swpc experiment` on its calibration floors).
+    #[arg(long)]
+    pub calibration: Option<PathBuf>,
     #[command(flatten)]
     pub model: ModelArgs,
     /// Decide and talk only; do not drive.
@@ -77,17 +81,25 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
             args.target
         );
     }
-    let text = std::fs::read_to_string(&args.calibration).with_context(|| {
+    let calibration_path = args.calibration.clone().unwrap_or_else(|| {
+        let manifest = args.model.manifest();
+        manifest
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join("calibration.json")
+    });
+    let text = std::fs::read_to_string(&calibration_path).with_context(|| {
         format!(
-            "reading the calibration {} (run `swpc experiment` first, or pass --calibration)",
-            args.calibration.display()
+            "reading the calibration {} (run `swpc experiment` and pass --calibration \
+             runs/experiment/calibration.json)",
+            calibration_path.display()
         )
     })?;
     let calibration: CalibrationFile = serde_json::from_str(&text)
-        .with_context(|| format!("parsing the calibration {}", args.calibration.display()))?;
+        .with_context(|| format!("parsing the calibration {}", calibration_path.display()))?;
     let predictor = calibration
-        .calibration(setting, method)
-        .with_context(|| format!("--calibration {}", args.calibration.display()))?
+        .calibration(method)
+        .with_context(|| format!("--calibration {}", calibration_path.display()))?
         .predictor(args.alpha)?;
     let scorer = open_scorer(&config)?;
     let ep = EpisodeConfig {

@@ -183,12 +183,12 @@ fn the_chair_drives_through_two_doors() {
     let tmp = tempfile::tempdir().unwrap();
     let scan = three_rooms(tmp.path());
     // Calibration scores of 1 give q_hat = 1: every room is in the set, so the agent always
-    // asks and the truthful user names the bedroom; what is tested is the drive.
+    // asks and the person names the bedroom from the agent's words; what is tested is the drive.
     let calibration = tmp.path().join("calibration.json");
     std::fs::write(
         &calibration,
         format!(
-            "{{\"config_fingerprint\": \"test\", \"scores\": {{\"brief\": {{\"lac\": [{}]}}}}}}",
+            "{{\"config_fingerprint\": \"test\", \"pooled\": {{\"lac-plus1\": [{}]}}}}",
             vec!["1.0"; 20].join(", ")
         ),
     )
@@ -250,4 +250,34 @@ fn the_chair_drives_through_two_doors() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("region 9 is not on"));
+}
+
+#[test]
+fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("scenes");
+    crate::util::generate_house(&root, 5);
+    let scan = root.join("synth-s5-h0000");
+    // No --calibration and no earlier `swpc experiment`: the calibration beside the bundled
+    // model's manifest is used.
+    let out = swpc(&[
+        "episode",
+        "--scene",
+        scan.to_str().unwrap(),
+        "--target",
+        "1",
+        "--no-drive",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
+    assert_eq!(o["method"], "lac-plus1", "the paper's rule by default");
+    assert!(
+        o["set_size"].as_u64().unwrap() >= 1,
+        "never empty: {stdout}"
+    );
 }

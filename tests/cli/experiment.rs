@@ -51,12 +51,15 @@ fn curves(dir: &Path) -> Vec<Row> {
     let mut lines = text.lines();
     assert_eq!(
         lines.next(),
-        Some("method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage")
+        Some(
+            "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,\
+             empty_rate"
+        )
     );
     lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 8, "{l}");
+            assert_eq!(f.len(), 9, "{l}");
             Row {
                 method: f[0].into(),
                 setting: f[1].into(),
@@ -82,7 +85,10 @@ fn quick_experiment_end_to_end() {
     let a = tmp.path().join("a");
     let run = experiment(&a, "2", &["--record", "1"]);
     let stdout = String::from_utf8_lossy(&run.stdout);
-    assert!(stdout.contains("No Help success"), "{stdout}");
+    assert!(
+        stdout.contains("Beside the paper") && stdout.contains("Bound:"),
+        "{stdout}"
+    );
     for f in [
         "results.json",
         "curves.csv",
@@ -258,4 +264,77 @@ fn print_config_round_trips_and_bad_flags_fail() {
     ]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("run.json"));
+}
+
+/// The bundled model's files, copied to `dir` with a `[provenance]` that names `floors` as its
+/// training floors; returns the copy's manifest.
+fn model_trained_on(dir: &Path, floors: &str) -> PathBuf {
+    use sha2::{Digest, Sha256};
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip");
+    std::fs::create_dir_all(dir).unwrap();
+    for f in ["image.onnx", "text.onnx", "tokenizer.json"] {
+        std::fs::copy(src.join(f), dir.join(f)).unwrap();
+    }
+    std::fs::write(dir.join("training_floors.txt"), floors).unwrap();
+    let digest: String = Sha256::digest(floors.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let manifest = std::fs::read_to_string(src.join("model.toml")).unwrap();
+    let head = manifest.split("[provenance]").next().unwrap();
+    let text = format!(
+        "{head}[provenance]\ngenerator_seed = 1\nhouses = 8\nsplit_seed = 0\ntest_floors = 5\n\
+         calibration_floors = 5\ntraining_floors = \"training_floors.txt\"\n\
+         training_floors_sha256 = \"{digest}\"\n"
+    );
+    let path = dir.join("model.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_model_is_never_calibrated_or_tested_on_its_training_floors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = tmp.path().join("data");
+    // Every floor the quick run's houses can have.
+    let all: String = (0..8)
+        .flat_map(|h| (0..4).map(move |l| format!("synth-s1-h{h:04} {l}\n")))
+        .collect();
+    let model = model_trained_on(&tmp.path().join("model"), &all);
+    let run = |model: &Path| {
+        Command::new(env!("CARGO_BIN_EXE_swpc"))
+            .args(["experiment", "--quick", "--data"])
+            .arg(&data)
+            .arg("--out")
+            .arg(tmp.path().join("out"))
+            .arg("--model")
+            .arg(model)
+            .output()
+            .unwrap()
+    };
+    let out = run(&model);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("was trained on") && err.contains("floors it never saw"),
+        "{err}"
+    );
+    assert!(
+        !tmp.path().join("out/floors.jsonl").exists(),
+        "refused before any work"
+    );
+
+    // A changed list is caught by its digest.
+    std::fs::write(
+        tmp.path().join("model/training_floors.txt"),
+        "synth-s1-h0000 0\n",
+    )
+    .unwrap();
+    let out = run(&model);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("SHA-256") && err.contains("training_floors.txt"),
+        "{err}"
+    );
 }

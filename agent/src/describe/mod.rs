@@ -21,7 +21,7 @@ mod vocabulary;
 pub use facts::{
     AnnotationError, Annotations, ObjectAttributes, ObjectFacts, RoomFacts, floor_facts,
 };
-pub use vocabulary::{room_noun, vague_phrase};
+pub use vocabulary::{room_noun, room_nouns, vague_phrase};
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};

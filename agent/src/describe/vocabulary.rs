@@ -4,8 +4,9 @@ use rand::seq::IndexedRandom;
 use rand_chacha::ChaCha8Rng;
 use scenes::RegionLabel;
 
-/// The nouns people use for a room type; the first is the usual one.
-fn nouns(label: RegionLabel) -> &'static [&'static str] {
+/// The nouns people use for a room type; the first is the usual one (repeats weight the
+/// choice of [`room_noun`]).
+pub fn room_nouns(label: RegionLabel) -> &'static [&'static str] {
     use RegionLabel::*;
     match label {
         Bathroom => &["bathroom", "bathroom", "washroom"],
@@ -44,7 +45,7 @@ fn nouns(label: RegionLabel) -> &'static [&'static str] {
 
 /// A noun for a room type, chosen by `rng` among the ones people use ("bedroom", "study").
 pub fn room_noun(label: RegionLabel, rng: &mut ChaCha8Rng) -> &'static str {
-    nouns(label).choose(rng).copied().unwrap_or("room")
+    room_nouns(label).choose(rng).copied().unwrap_or("room")
 }
 
 /// A vague phrase for a room type ("somewhere to sleep"), or `None` for types without one.

@@ -109,14 +109,22 @@ pub struct EpisodeOutcome {
     pub dialogue_end: Option<DialogueEnd>,
     /// Size of the first prediction set.
     pub set_size: usize,
+    /// Whether the first prediction set held the intended room.
+    pub first_set_covered: bool,
+    /// Options the agent read out, over all its questions.
+    pub options_read: usize,
+    /// Sets formed after the first, by re-scoring once the person added detail: they carry no
+    /// conformal guarantee (only the first set does), and are reported as uncalibrated.
+    pub uncalibrated_sets: usize,
     /// Rooms on the floor.
     pub rooms_on_floor: usize,
     /// Length of the path the chair drove, metres.
     pub path_length_m: f64,
-    /// Length of the shortest path from the start into the intended room, metres (0 when
-    /// there is none).
-    pub shortest_path_m: f64,
-    /// Success weighted by path length: task success times shortest / max(driven, shortest).
+    /// Length of the shortest path from the start to the arrival depth inside the intended
+    /// room, metres (`null` when the reference plan failed or the episode did not drive).
+    pub shortest_path_m: Option<f64>,
+    /// Success weighted by path length: task success times shortest / max(driven, shortest);
+    /// 0 when there is no reference path.
     pub spl: f64,
     /// Collisions counted by the simulation.
     pub collisions: u64,
@@ -162,9 +170,12 @@ impl EpisodeOutcome {
             questions: 0,
             dialogue_end: None,
             set_size: 0,
+            first_set_covered: false,
+            options_read: 0,
+            uncalibrated_sets: 0,
             rooms_on_floor: 0,
             path_length_m: 0.0,
-            shortest_path_m: 0.0,
+            shortest_path_m: None,
             spl: 0.0,
             collisions: 0,
             sim_time_s: 0.0,
@@ -176,16 +187,17 @@ impl EpisodeOutcome {
 }
 
 /// Success weighted by path length (Anderson et al. 2018): `success * l / max(p, l)` with l the
-/// shortest path and p the path driven; 0 without success or when l is not positive.
-pub fn spl(success: bool, shortest_m: f64, driven_m: f64) -> f64 {
-    if !success || shortest_m.is_nan() || shortest_m <= 0.0 {
-        return if success && shortest_m <= 0.0 {
-            1.0
-        } else {
-            0.0
-        };
+/// shortest path and p the path driven; 1 for a success that needed no driving (l = 0, the
+/// start inside the room), 0 without success or without a reference path (`None`: a failed
+/// reference plan is not a path of length 0).
+pub fn spl(success: bool, shortest_m: Option<f64>, driven_m: f64) -> f64 {
+    match shortest_m {
+        Some(l) if success && l.is_finite() && l >= 0.0 => {
+            let p = driven_m.max(l);
+            if p > 0.0 { l / p } else { 1.0 }
+        }
+        _ => 0.0,
     }
-    shortest_m / driven_m.max(shortest_m)
 }
 
 #[cfg(test)]
@@ -194,11 +206,14 @@ mod tests {
 
     #[test]
     fn spl_cases() {
-        assert_eq!(spl(false, 5.0, 5.0), 0.0);
-        assert_eq!(spl(true, 5.0, 10.0), 0.5);
-        assert_eq!(spl(true, 5.0, 4.0), 1.0);
+        assert_eq!(spl(false, Some(5.0), 5.0), 0.0);
+        assert_eq!(spl(true, Some(5.0), 10.0), 0.5);
+        assert_eq!(spl(true, Some(5.0), 4.0), 1.0);
         // Starting inside the room: nothing to drive.
-        assert_eq!(spl(true, 0.0, 0.0), 1.0);
+        assert_eq!(spl(true, Some(0.0), 0.0), 1.0);
+        // A failed reference plan gives no SPL of 1.
+        assert_eq!(spl(true, None, 0.0), 0.0);
+        assert_eq!(spl(true, None, 7.0), 0.0);
     }
 
     #[test]

@@ -201,9 +201,12 @@ pub fn run_episode(
         questions: dialogue.questions,
         dialogue_end: Some(dialogue.end),
         set_size: dialogue.first_set().len(),
+        first_set_covered: dialogue.first_set().contains(&room),
+        options_read: dialogue.options_read,
+        uncalibrated_sets: dialogue.rounds.iter().filter(|r| !r.calibrated).count(),
         rooms_on_floor: scene.rooms(),
         path_length_m: 0.0,
-        shortest_path_m: 0.0,
+        shortest_path_m: None,
         spl: 0.0,
         collisions: 0,
         sim_time_s: 0.0,
@@ -282,12 +285,13 @@ fn drive_episode(
         time_limit_s: config.max_sim_time_s,
         ..DriveConfig::default()
     };
-    // The reference for SPL is the intended room, whichever room the agent chose.
+    // The reference for SPL is the intended room, whichever room the agent chose, and it ends
+    // where the arrival test declares success (the arrival depth, as the drive's own
+    // reference); a failed reference plan leaves it unknown.
     let intended = footprint_of(target)?;
-    out.shortest_path_m = RoomGoal::new(grid, intended, drive_cfg.room_margin_m)
+    out.shortest_path_m = RoomGoal::new(grid, intended, drive_cfg.arrive_depth_m)
         .ok()
-        .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok())
-        .unwrap_or(0.0);
+        .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok());
     let Some(chosen) = chosen_region else {
         out.failure_reason = FailureReason::WrongRoom;
         return Ok(());

@@ -26,9 +26,12 @@
 //! pad_id = 0
 //! ```
 
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
+
+use scenes::FloorId;
 
 use super::ScorerError;
 
@@ -111,6 +114,89 @@ pub struct Manifest {
     /// Free-form notes (training data, source checkpoint); ignored by the scorer.
     #[serde(default)]
     pub notes: Option<String>,
+    /// What the model was trained on, when it was trained on floors of this project's
+    /// generator (absent for a model trained elsewhere, such as a public CLIP).
+    #[serde(default)]
+    pub provenance: Option<Provenance>,
+}
+
+/// What a model was trained on: the generated dataset, its split, and the list of training
+/// floors (a file beside the manifest, `<scan id> <level>` per line, with its SHA-256).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Provenance {
+    /// The seed of `swpc scenes generate`.
+    pub generator_seed: u64,
+    /// The houses generated.
+    pub houses: usize,
+    /// The seed of the floor split.
+    pub split_seed: u64,
+    /// Test floors of the split.
+    pub test_floors: usize,
+    /// Calibration floors of the split.
+    pub calibration_floors: usize,
+    /// The list of training floors (resolved against the manifest's folder).
+    pub training_floors: PathBuf,
+    /// The SHA-256 of that file, lower-case hex.
+    pub training_floors_sha256: String,
+}
+
+impl Provenance {
+    /// The training floors, read from their list and checked against its digest.
+    ///
+    /// # Errors
+    ///
+    /// [`ScorerError::Io`] when the list cannot be read, [`ScorerError::Manifest`] when its
+    /// digest differs or a line is not `<scan id> <level>`.
+    pub fn read_training_floors(&self) -> Result<BTreeSet<FloorId>, ScorerError> {
+        use sha2::{Digest, Sha256};
+        let path = &self.training_floors;
+        let bytes = std::fs::read(path).map_err(|source| ScorerError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        let digest: String = Sha256::digest(&bytes)
+            .iter()
+            .map(|b| format!("{b:02x}"))
+            .collect();
+        let bad = |message: String| ScorerError::Manifest {
+            path: path.clone(),
+            message,
+        };
+        if digest != self.training_floors_sha256.to_ascii_lowercase() {
+            return Err(bad(format!(
+                "SHA-256 {digest}, but the manifest says {} (the list was changed)",
+                self.training_floors_sha256
+            )));
+        }
+        let text = String::from_utf8_lossy(&bytes);
+        let mut floors = BTreeSet::new();
+        for (i, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let mut parts = line.split_whitespace();
+            let floor = match (
+                parts.next(),
+                parts.next().map(str::parse::<usize>),
+                parts.next(),
+            ) {
+                (Some(scan), Some(Ok(level)), None) => FloorId {
+                    scan_id: scan.to_string(),
+                    level,
+                },
+                _ => {
+                    return Err(bad(format!(
+                        "line {}: expected `<scan id> <level>`, got {line:?}",
+                        i + 1
+                    )));
+                }
+            };
+            floors.insert(floor);
+        }
+        Ok(floors)
+    }
 }
 
 impl Manifest {
@@ -125,6 +211,9 @@ impl Manifest {
         m.image.onnx = dir.join(&m.image.onnx);
         m.text.onnx = dir.join(&m.text.onnx);
         m.text.tokenizer = dir.join(&m.text.tokenizer);
+        if let Some(p) = &mut m.provenance {
+            p.training_floors = dir.join(&p.training_floors);
+        }
         Ok(m)
     }
 

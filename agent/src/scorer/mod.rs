@@ -19,7 +19,7 @@ mod views;
 
 use std::path::PathBuf;
 
-pub use manifest::{ImageSpec, Manifest, Resample, TextSpec};
+pub use manifest::{ImageSpec, Manifest, Provenance, Resample, TextSpec};
 pub use onnx::{OnnxScorer, ScorerConfig};
 pub use preprocess::preprocess_into;
 pub use runtime::{BackendChoice, BackendInfo, current_backend};
@@ -135,6 +135,12 @@ pub trait Scorer {
     /// For each text, the probabilities over `floor.rooms` (in that order; each row sums to 1).
     fn score_batch(&self, floor: &FloorViews, texts: &[&str])
     -> Result<Vec<Vec<f32>>, ScorerError>;
+
+    /// What the model was trained on, when its manifest says (`None`: not known, or not
+    /// trained on this project's floors).
+    fn provenance(&self) -> Option<&Provenance> {
+        None
+    }
 
     /// The probabilities over `floor.rooms` for one text.
     fn probabilities(&self, floor: &FloorViews, text: &str) -> Result<Vec<f32>, ScorerError> {

@@ -358,6 +358,10 @@ impl Scorer for OnnxScorer {
         &self.manifest.name
     }
 
+    fn provenance(&self) -> Option<&super::Provenance> {
+        self.manifest.provenance.as_ref()
+    }
+
     fn score_batch(
         &self,
         floor: &FloorViews,
