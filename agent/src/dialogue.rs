@@ -158,7 +158,15 @@ pub trait DialogueModel {
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
     /// The short description the agent shows for a room (position on the floor).
     fn describe_room(&self, room: usize) -> String;
+    /// Shows the person the floor map with the offered rooms lettered (`(letter, room)` pairs)
+    /// and returns what the agent says about it; `None` when the agent has no map to show.
+    fn show_options(&mut self, _options: &[(String, usize)]) -> Option<String> {
+        None
+    }
 }
+
+/// How many times a person may ask for the map before answering one question.
+const MAP_REQUESTS_PER_QUESTION: usize = 3;
 
 /// A room the agent offers when it asks: its position on the floor stays with the agent; the
 /// person hears only the letter and the words ([`Choice`]).
@@ -283,8 +291,25 @@ pub fn run_dialogue(
         questions += 1;
         options_read += offered.len();
         transcript.say(Speaker::Agent, question_text(&question));
-        let answer = user.answer(&question);
-        transcript.say(Speaker::User, answer.text());
+        let mut map_requests = 0;
+        let answer = loop {
+            let answer = user.answer(&question);
+            transcript.say(Speaker::User, answer.text());
+            if !matches!(answer, Answer::ShowMap { .. })
+                || map_requests == MAP_REQUESTS_PER_QUESTION
+            {
+                break answer;
+            }
+            map_requests += 1;
+            let options: Vec<(String, usize)> = offered
+                .iter()
+                .map(|c| (c.choice.letter.clone(), c.room))
+                .collect();
+            let said = model
+                .show_options(&options)
+                .unwrap_or_else(|| "I have no map to show, sorry.".to_string());
+            transcript.say(Speaker::Agent, said);
+        };
         match answer {
             Answer::Pick { letter, .. } => {
                 let picked = parse_room_letter(&letter)
@@ -311,6 +336,8 @@ pub fn run_dialogue(
                 excluded.extend(offered.iter().map(|c| c.room));
                 request = r;
             }
+            // Too many requests for the map: ask again from the same request.
+            Answer::ShowMap { .. } => {}
         }
     }
 }

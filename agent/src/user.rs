@@ -279,13 +279,21 @@ pub enum Answer {
         /// The words said ("None of those. Take me to ...").
         text: String,
     },
+    /// The person asks to see the options on the floor map before answering (a person at the
+    /// keyboard; the simulated person never asks).
+    ShowMap {
+        /// The words said ("map").
+        text: String,
+    },
 }
 
 impl Answer {
     /// The words said.
     pub fn text(&self) -> &str {
         match self {
-            Answer::Pick { text, .. } | Answer::MoreDetail { text, .. } => text,
+            Answer::Pick { text, .. }
+            | Answer::MoreDetail { text, .. }
+            | Answer::ShowMap { text } => text,
         }
     }
 }

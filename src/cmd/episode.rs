@@ -3,7 +3,8 @@
 use std::path::PathBuf;
 
 use agent::episode::{
-    DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, load_wheelchair, run_episode,
+    DriveContext, EpisodeConfig, FloorScene, Person, SetRule, grid_config, load_wheelchair,
+    run_episode, run_episode_with,
 };
 use agent::instruct::RuleParser;
 use anyhow::{Context, Result, bail};
@@ -15,6 +16,17 @@ use sim::WorldConfig;
 use super::args::{MethodName, ModelArgs, SceneArgs, SettingName};
 use super::experiment::open_scorer;
 use super::resolve;
+use super::terminal::{LetteredMap, TerminalUser};
+
+/// Who answers the agent (`--user`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum UserKind {
+    /// The simulated person, who means `--target` and answers from the agent's words.
+    Simulated,
+    /// A person at the keyboard: the instruction and the answers are typed on standard input,
+    /// the agent's questions appear on standard error; `map` shows the options on the floor map.
+    Terminal,
+}
 
 /// Arguments of `swpc episode`.
 #[derive(Debug, Args)]
@@ -62,6 +74,14 @@ pub struct EpisodeArgs {
     /// Write an MCAP recording here.
     #[arg(long)]
     pub mcap: Option<PathBuf>,
+    /// Who answers the agent's questions. With `terminal`, `--target` is the room the person
+    /// at the keyboard means (the outcome's success is measured against it; the agent never
+    /// sees it) and `--setting` is not used.
+    #[arg(long, value_enum, default_value_t = UserKind::Simulated)]
+    pub user: UserKind,
+    /// Where the lettered floor maps go when the person at the keyboard types `map`.
+    #[arg(long, default_value = "runs/episode-maps")]
+    pub map_dir: PathBuf,
 }
 
 /// Runs `swpc episode`.
@@ -122,17 +142,39 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         predictor: &predictor,
         alpha: args.alpha,
     };
-    let outcome = run_episode(
-        &scene,
-        args.target,
-        setting,
-        &scorer,
-        &RuleParser,
-        rule,
-        Some(&ctx),
-        &ep,
-        sink.as_mut(),
-    )?;
+    let outcome = match args.user {
+        UserKind::Simulated => run_episode(
+            &scene,
+            args.target,
+            setting,
+            &scorer,
+            &RuleParser,
+            rule,
+            Some(&ctx),
+            &ep,
+            sink.as_mut(),
+        )?,
+        UserKind::Terminal => {
+            let mut user = TerminalUser::new(std::io::stdin().lock(), std::io::stderr());
+            let map = LetteredMap::new(args.map_dir.clone());
+            let person = Person {
+                user: &mut user,
+                map: Some(&map),
+            };
+            run_episode_with(
+                &scene,
+                args.target,
+                setting,
+                person,
+                &scorer,
+                &RuleParser,
+                rule,
+                Some(&ctx),
+                &ep,
+                sink.as_mut(),
+            )?
+        }
+    };
     sink.finish()?;
     super::println(&serde_json::to_string_pretty(&outcome)?)
 }

@@ -10,6 +10,7 @@ pub mod render;
 pub mod replay;
 pub mod scenes;
 pub mod score;
+pub mod terminal;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

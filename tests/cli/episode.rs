@@ -281,3 +281,68 @@ fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
         "never empty: {stdout}"
     );
 }
+
+/// Runs `swpc episode --user terminal` on the three-room floor (every room in the set), with
+/// `typed` on standard input; returns the outcome and what the person saw.
+fn at_the_keyboard(tmp: &Path, typed: &str) -> (serde_json::Value, String) {
+    use std::io::Write;
+    let scan = three_rooms(tmp);
+    let calibration = tmp.join("calibration.json");
+    std::fs::write(
+        &calibration,
+        format!(
+            "{{\"config_fingerprint\": \"test\", \"pooled\": {{\"lac-plus1\": [{}]}}}}",
+            vec!["1.0"; 20].join(", ")
+        ),
+    )
+    .unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swpc"))
+        .args(["episode", "--user", "terminal", "--no-drive", "--target", "2"])
+        .arg("--scene")
+        .arg(&scan)
+        .arg("--calibration")
+        .arg(&calibration)
+        .arg("--map-dir")
+        .arg(tmp.join("maps"))
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(typed.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout).into_owned();
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{stdout}\n{stderr}");
+    let outcome = serde_json::from_str(&stdout).expect("JSON outcome");
+    (outcome, stderr)
+}
+
+#[test]
+fn a_person_at_the_keyboard_answers_and_sees_the_lettered_map() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, seen) = at_the_keyboard(tmp.path(), "Take me to the bedroom, please.\nmap\nA\n");
+    // The options worded as the agent says them, then the map on request, then the pick.
+    assert!(seen.contains("Where would you like to go?"), "{seen}");
+    assert!(seen.contains("Which one do you mean?") && seen.contains("  A: "), "{seen}");
+    let map = tmp.path().join("maps/options-1.png");
+    assert!(seen.contains(&map.display().to_string()), "{seen}");
+    let png = std::fs::read(&map).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert_eq!(o["questions"], 1, "{o}");
+    assert_eq!(o["dialogue_end"], "picked", "{o}");
+    assert!(o["chosen"].as_u64().is_some(), "{o}");
+    // The map request is in the transcript, as the person said it.
+    let turns = o["transcript"].as_array().unwrap();
+    assert!(turns.iter().any(|t| t["text"] == "map"), "{o}");
+
+    // A person who types nothing: the agent asks, hears nothing, and gives up without a panic.
+    let tmp = tempfile::tempdir().unwrap();
+    let (o, _) = at_the_keyboard(tmp.path(), "");
+    assert_eq!(o["dialogue_end"], "gave_up", "{o}");
+}

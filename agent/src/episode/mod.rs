@@ -12,7 +12,8 @@ mod scene;
 
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use run::{
-    DriveContext, EpisodeConfig, SetRule, failed_outcome, grid_config, load_wheelchair, run_episode,
+    DriveContext, EpisodeConfig, OptionsMap, Person, SetRule, failed_outcome, grid_config,
+    load_wheelchair, run_episode, run_episode_with,
 };
 pub use scene::FloorScene;
 

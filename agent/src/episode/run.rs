@@ -14,7 +14,7 @@ use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialog
 use crate::instruct::InstructionParser;
 use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
 use crate::scorer::{Scorer, ScorerError};
-use crate::user::{UserConfig, stable_hash};
+use crate::user::{User, UserConfig, stable_hash};
 use episode_events::{
     ChairShape, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap, Outcome, Pose,
     RegionScore, RoomView,
@@ -84,6 +84,14 @@ pub struct SetRule<'a> {
     pub alpha: f64,
 }
 
+/// Draws the floor map with the offered rooms lettered, for a person who asks to see it (a
+/// person at the keyboard; the simulated person never asks).
+pub trait OptionsMap {
+    /// Draws `scene` with `options` (`(letter, room position)`) marked, and returns what the
+    /// agent says about it (where the picture is), or why it could not draw it.
+    fn show(&self, scene: &FloorScene, options: &[(String, usize)]) -> Result<String, String>;
+}
+
 /// The dialogue's view of the scorer, the predictor and the agent's room descriptions.
 struct AgentModel<'a> {
     scene: &'a FloorScene,
@@ -91,6 +99,7 @@ struct AgentModel<'a> {
     predictor: &'a Predictor,
     rng: ChaCha8Rng,
     describer: TemplateDescriber,
+    map: Option<&'a dyn OptionsMap>,
 }
 
 impl DialogueModel for AgentModel<'_> {
@@ -117,6 +126,14 @@ impl DialogueModel for AgentModel<'_> {
             ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
         self.describer
             .describe(&self.scene.facts, room, Setting::Brief, &mut rng)
+    }
+
+    fn show_options(&mut self, options: &[(String, usize)]) -> Option<String> {
+        let map = self.map?;
+        Some(
+            map.show(self.scene, options)
+                .unwrap_or_else(|e| format!("I could not draw the map: {e}")),
+        )
     }
 }
 
@@ -150,18 +167,61 @@ pub fn run_episode(
     config: &EpisodeConfig,
     sink: &mut dyn EpisodeSink,
 ) -> Result<EpisodeOutcome, EpisodeError> {
-    let key = key_of(scene, target, setting);
-    let room = scene
+    let room = position(scene, target)?;
+    let mut user = scene.person(room, setting, &config.user, config.seed);
+    let person = Person {
+        user: &mut user,
+        map: None,
+    };
+    run_episode_with(
+        scene, target, setting, person, scorer, parser, rule, drive, config, sink,
+    )
+}
+
+/// The person of an episode and what the agent can show them.
+pub struct Person<'a> {
+    /// Who gives the instruction and answers (the simulated person, or one at the keyboard).
+    pub user: &'a mut dyn User,
+    /// The lettered map the agent shows on request, if it can draw one.
+    pub map: Option<&'a dyn OptionsMap>,
+}
+
+fn position(scene: &FloorScene, target: usize) -> Result<usize, EpisodeError> {
+    scene
         .position_of(target)
         .ok_or_else(|| EpisodeError::Floor {
             floor: scene.id.to_string(),
             message: format!("region {target} is not a room of this floor"),
-        })?;
+        })
+}
+
+/// [`run_episode`] with a given person: `target` is the room they mean, which only the
+/// benchmark's figures use (whether the task succeeded, SPL); the agent learns it only from
+/// what `person.user` says.
+///
+/// # Errors
+///
+/// As [`run_episode`].
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode_with(
+    scene: &FloorScene,
+    target: usize,
+    setting: Setting,
+    person: Person<'_>,
+    scorer: &dyn Scorer,
+    parser: &dyn InstructionParser,
+    rule: SetRule<'_>,
+    drive: Option<&DriveContext<'_>>,
+    config: &EpisodeConfig,
+    sink: &mut dyn EpisodeSink,
+) -> Result<EpisodeOutcome, EpisodeError> {
+    let key = key_of(scene, target, setting);
+    let room = position(scene, target)?;
     let recording = sink.is_recording();
     if recording {
         record_static(scene, sink)?;
     }
-    let mut user = scene.person(room, setting, &config.user, config.seed);
+    let user = person.user;
     let mut model = AgentModel {
         scene,
         scorer,
@@ -172,8 +232,9 @@ pub fn run_episode(
             &config.seed.to_le_bytes(),
         ])),
         describer: TemplateDescriber::new(TemplateConfig::default()),
+        map: person.map,
     };
-    let dialogue = run_dialogue(&mut user, parser, &mut model, &config.dialogue)?;
+    let dialogue = run_dialogue(user, parser, &mut model, &config.dialogue)?;
     let t_decided = if recording {
         record_decision(scene, &dialogue, rule, config.turn_time_s, sink)?
     } else {
