@@ -297,7 +297,14 @@ fn at_the_keyboard(tmp: &Path, typed: &str) -> (serde_json::Value, String) {
     )
     .unwrap();
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swpc"))
-        .args(["episode", "--user", "terminal", "--no-drive", "--target", "2"])
+        .args([
+            "episode",
+            "--user",
+            "terminal",
+            "--no-drive",
+            "--target",
+            "2",
+        ])
         .arg("--scene")
         .arg(&scan)
         .arg("--calibration")
@@ -329,7 +336,10 @@ fn a_person_at_the_keyboard_answers_and_sees_the_lettered_map() {
     let (o, seen) = at_the_keyboard(tmp.path(), "Take me to the bedroom, please.\nmap\nA\n");
     // The options worded as the agent says them, then the map on request, then the pick.
     assert!(seen.contains("Where would you like to go?"), "{seen}");
-    assert!(seen.contains("Which one do you mean?") && seen.contains("  A: "), "{seen}");
+    assert!(
+        seen.contains("Which one do you mean?") && seen.contains("  A: "),
+        "{seen}"
+    );
     let map = tmp.path().join("maps/options-1.png");
     assert!(seen.contains(&map.display().to_string()), "{seen}");
     let png = std::fs::read(&map).unwrap();
