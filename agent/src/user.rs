@@ -213,26 +213,24 @@ impl RoomKnowledge {
         let mut i = 0;
         while i < tokens.len() {
             let rest = &tokens[i..];
-            let named: Vec<&(Vec<String>, BTreeSet<String>)> = {
-                let longest = self
+            // The longest object name read here: the words before it must describe one object
+            // of that name.
+            let longest = self
+                .objects
+                .iter()
+                .find(|(name, _)| starts_with(rest, name))
+                .map(|(name, _)| name.len());
+            if let Some(len) = longest {
+                let described = self
                     .objects
                     .iter()
-                    .find(|(name, _)| starts_with(rest, name))
-                    .map(|(name, _)| name.len());
-                self.objects
-                    .iter()
-                    .filter(|(name, _)| Some(name.len()) == longest && starts_with(rest, name))
-                    .collect()
-            };
-            if let Some((name, _)) = named.first() {
-                if !named
-                    .iter()
-                    .any(|(_, attrs)| pending.iter().all(|w| attrs.contains(*w)))
-                {
+                    .filter(|(name, _)| name.len() == len && starts_with(rest, name))
+                    .any(|(_, attrs)| pending.iter().all(|w| attrs.contains(*w)));
+                if !described {
                     return false;
                 }
                 pending.clear();
-                i += name.len();
+                i += len;
                 continue;
             }
             if let Some(noun) = self.nouns.iter().find(|n| starts_with(rest, n)) {

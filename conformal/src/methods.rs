@@ -93,13 +93,22 @@ impl Method {
         matches!(self, Method::Lac | Method::LacPlus1 | Method::LacNonEmpty)
     }
 
-    /// The size of the set this method forms from the LAC-style prefix of `prefix` rooms out of
-    /// `k` (the rooms that pass q_hat): one more for LAC + 1, at least one for never-empty LAC.
-    pub(crate) fn adjust_size(&self, prefix: usize, k: usize) -> usize {
+    /// Whether the set rule adds the most likely room left out to a set of `len` rooms that
+    /// pass q_hat: always for LAC + 1, to an empty set for never-empty LAC.
+    pub(crate) fn adds_next_room(&self, len: usize) -> bool {
         match self {
-            Method::LacPlus1 => (prefix + 1).min(k),
-            Method::LacNonEmpty => prefix.max(1).min(k),
-            _ => prefix,
+            Method::LacPlus1 => true,
+            Method::LacNonEmpty => len == 0,
+            _ => false,
+        }
+    }
+
+    /// The size of the set this method forms when `prefix` of the `k` rooms pass q_hat.
+    pub(crate) fn adjust_size(&self, prefix: usize, k: usize) -> usize {
+        if self.adds_next_room(prefix) {
+            (prefix + 1).min(k)
+        } else {
+            prefix
         }
     }
 }
@@ -376,12 +385,9 @@ impl Predictor {
                 // A scan and a sort of the members only: sets are usually much smaller than K.
                 let mut rooms: Vec<usize> = (0..k).filter(|&j| 1.0 - probs[j] <= q).collect();
                 rooms.sort_unstable_by(|&a, &b| probs[b].total_cmp(&probs[a]).then(a.cmp(&b)));
-                let grow = match self.method {
-                    Method::LacPlus1 => true,
-                    Method::LacNonEmpty => rooms.is_empty(),
-                    _ => false,
-                };
-                if grow && let Some(next) = most_likely_outside(probs, &rooms) {
+                if self.method.adds_next_room(rooms.len())
+                    && let Some(next) = most_likely_outside(probs, &rooms)
+                {
                     rooms.push(next);
                 }
                 rooms

@@ -149,12 +149,9 @@ impl<G: Ord> MondrianPredictor<G> {
                 first_out = Some(room);
             }
         }
-        let grow = match self.method {
-            Method::LacPlus1 => true,
-            Method::LacNonEmpty => rooms.is_empty(),
-            _ => false,
-        };
-        if grow && let Some(next) = first_out {
+        if self.method.adds_next_room(rooms.len())
+            && let Some(next) = first_out
+        {
             rooms.push(next);
         }
         Ok(PredictionSet::from_trusted(rooms, probs.len()))

@@ -94,9 +94,11 @@ fn size_group(k: usize) -> &'static str {
     }
 }
 
-/// [`FloorSizeCoverage`] of `method` at `alpha` on pooled calibration and test floors.
+/// [`FloorSizeCoverage`] of `method` at `alpha` on pooled calibration and test floors, against
+/// the agent's calibration `pooled` (of the same pairs).
 fn floor_size_coverage(
     method: Method,
+    pooled: &Calibration,
     alpha: f64,
     cal: &[FloorRows],
     test: &[FloorRows],
@@ -106,7 +108,7 @@ fn floor_size_coverage(
     let (cp, cl, cg) = group_rows(cal);
     let (tp, tl, tg) = group_rows(test);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let marginal = Calibration::fit(method, &cp, &cl, &mut rng)?.predictor(alpha)?;
+    let marginal = pooled.predictor(alpha)?;
     let mondrian =
         MondrianCalibration::fit(method, &cp, &cl, &cg, MondrianConfig::default(), &mut rng)?
             .predictor(alpha)?;
@@ -381,6 +383,7 @@ pub(crate) fn diagnostics(
     calibration: &CalibrationFile,
     cal: &[&FloorRecord],
     test: &[&FloorRecord],
+    average: &BTreeMap<String, MethodResult>,
     alpha: f64,
 ) -> Result<Diagnostics, ExperimentError> {
     use rayon::prelude::*;
@@ -402,19 +405,11 @@ pub(crate) fn diagnostics(
         .map(
             |&method| -> Result<(String, MethodCoverage), ExperimentError> {
                 let name = method.name();
-                let mut fixed = Vec::new();
-                let mut test_pairs = 0;
-                let predictor = calibration.calibration(method)?.predictor(alpha)?;
-                for &setting in &config.settings {
-                    let rows: Vec<FloorRows> =
-                        test.iter().map(|r| floor_rows(r, Some(setting))).collect();
-                    let (probs, labels) = flatten(&rows);
-                    let mut rng = rng_for(config.seed, "sweep", name, setting);
-                    let sets = predictor.predict_all(&probs, &mut rng)?;
-                    fixed.push(SetMetrics::from_sets(&sets, &labels)?.coverage());
-                    test_pairs += labels.len();
-                }
-                let fixed_coverage = fixed.iter().sum::<f64>() / fixed.len().max(1) as f64;
+                // The fixed split's figures are the per-method results' (average over the
+                // settings, with the same pooled calibration and the same draws).
+                let fixed = average.get(name).ok_or_else(|| {
+                    ExperimentError::Mismatch(format!("no average result for {name}"))
+                })?;
                 let mut rng = ChaCha8Rng::seed_from_u64(seed_for_group(
                     config.seed,
                     "floor-resplits",
@@ -428,8 +423,8 @@ pub(crate) fn diagnostics(
                     name.to_string(),
                     MethodCoverage {
                         calibration_pairs: n_cal_pairs,
-                        test_pairs,
-                        fixed_coverage,
+                        test_pairs: fixed.n,
+                        fixed_coverage: fixed.coverage,
                         floor_resplits,
                         pair_resplits,
                     },
@@ -498,11 +493,15 @@ pub(crate) fn diagnostics(
     }
     let (cal_floors, test_floors) = pooled.split_at(n_cal_floors);
     let mut by_floor_size = BTreeMap::new();
+    // The episodes' method, and LAC when the run calibrated it.
     for m in [method, Method::Lac] {
+        let Ok(pooled) = calibration.calibration(m) else {
+            continue;
+        };
         let seed = seed_for_group(config.seed, "floor-size", m.name(), POOLED);
         by_floor_size.insert(
             m.name().to_string(),
-            floor_size_coverage(m, alpha, cal_floors, test_floors, seed)?,
+            floor_size_coverage(m, &pooled, alpha, cal_floors, test_floors, seed)?,
         );
     }
     Ok(Diagnostics {

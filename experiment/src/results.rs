@@ -569,7 +569,7 @@ pub fn evaluate(
     curves.extend(averaged);
     settings.insert(AVERAGE.into(), average_results(&settings));
     let comparisons = comparisons(&curves, &methods, alpha);
-    let diagnostics = diagnostics(config, calibration, &cal, &test, alpha)?;
+    let diagnostics = diagnostics(config, calibration, &cal, &test, &settings[AVERAGE], alpha)?;
     let results = Results {
         config_fingerprint: config.fingerprint(),
         seed: config.seed,

@@ -163,10 +163,7 @@ fn beside_the_paper(r: &Results) -> String {
         let at_size = c.success_at_normalized_size_0_13.get(name).copied();
         let result = avg.and_then(|a| a.get(name));
         let cov = r.diagnostics.coverage.get(name);
-        let fixed = cov
-            .map(|x| x.fixed_coverage)
-            .or(result.map(|x| x.coverage))
-            .unwrap_or(f64::NAN);
+        let fixed = result.map_or(f64::NAN, |x| x.coverage);
         let resplit = cov
             .and_then(|x| x.floor_resplits.as_ref())
             .map(|f| format!("{} +- {}", pct(f.mean).trim(), pct(f.sd).trim()))

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use agent::episode::{
     DriveContext, EpisodeConfig, FloorScene, Person, SetRule, grid_config, load_wheelchair,
-    run_episode, run_episode_with,
+    run_episode_with,
 };
 use agent::instruct::RuleParser;
 use anyhow::{Context, Result, bail};
@@ -93,14 +93,14 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     // The scene first: a wrong --scene, --level or --target is named before anything else.
     let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;
     let scene = FloorScene::load(&dataset, &id, &runner::view_config(&config))?;
-    if scene.position_of(args.target).is_none() {
+    let Some(room) = scene.position_of(args.target) else {
         let regions: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
         bail!(
             "--target {}: region {} is not on {id} (its regions: {regions:?})",
             args.target,
             args.target
         );
-    }
+    };
     let calibration_path = args.calibration.clone().unwrap_or_else(|| {
         let manifest = args.model.manifest();
         manifest
@@ -142,39 +142,39 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         predictor: &predictor,
         alpha: args.alpha,
     };
-    let outcome = match args.user {
-        UserKind::Simulated => run_episode(
-            &scene,
-            args.target,
-            setting,
-            &scorer,
-            &RuleParser,
-            rule,
-            Some(&ctx),
-            &ep,
-            sink.as_mut(),
-        )?,
+    // The person: the simulated one, who means `--target`, or one at the keyboard.
+    let mut simulated;
+    let mut typing;
+    let map;
+    let person = match args.user {
+        UserKind::Simulated => {
+            simulated = scene.person(room, setting, &ep.user, ep.seed);
+            Person {
+                user: &mut simulated,
+                map: None,
+            }
+        }
         UserKind::Terminal => {
-            let mut user = TerminalUser::new(std::io::stdin().lock(), std::io::stderr());
-            let map = LetteredMap::new(args.map_dir.clone());
-            let person = Person {
-                user: &mut user,
+            typing = TerminalUser::new(std::io::stdin().lock(), std::io::stderr());
+            map = LetteredMap::new(args.map_dir.clone());
+            Person {
+                user: &mut typing,
                 map: Some(&map),
-            };
-            run_episode_with(
-                &scene,
-                args.target,
-                setting,
-                person,
-                &scorer,
-                &RuleParser,
-                rule,
-                Some(&ctx),
-                &ep,
-                sink.as_mut(),
-            )?
+            }
         }
     };
+    let outcome = run_episode_with(
+        &scene,
+        args.target,
+        setting,
+        person,
+        &scorer,
+        &RuleParser,
+        rule,
+        Some(&ctx),
+        &ep,
+        sink.as_mut(),
+    )?;
     sink.finish()?;
     super::println(&serde_json::to_string_pretty(&outcome)?)
 }

@@ -178,21 +178,28 @@ fn three_rooms(root: &Path) -> std::path::PathBuf {
     scenes::dataset::write_scan(root, &house, &meshes).expect("the scan is written")
 }
 
-#[test]
-fn the_chair_drives_through_two_doors() {
-    let tmp = tempfile::tempdir().unwrap();
-    let scan = three_rooms(tmp.path());
-    // Calibration scores of 1 give q_hat = 1: every room is in the set, so the agent always
-    // asks and the person names the bedroom from the agent's words; what is tested is the drive.
-    let calibration = tmp.path().join("calibration.json");
+/// A `calibration.json` in `dir` whose scores of 1 give q_hat = 1 for the paper's rule: every
+/// room is in every set.
+fn every_room_calibration(dir: &Path) -> std::path::PathBuf {
+    let path = dir.join("calibration.json");
     std::fs::write(
-        &calibration,
+        &path,
         format!(
             "{{\"config_fingerprint\": \"test\", \"pooled\": {{\"lac-plus1\": [{}]}}}}",
             vec!["1.0"; 20].join(", ")
         ),
     )
     .unwrap();
+    path
+}
+
+#[test]
+fn the_chair_drives_through_two_doors() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scan = three_rooms(tmp.path());
+    // Every room in the set, so the agent always asks and the person names the bedroom from
+    // the agent's words; what is tested is the drive.
+    let calibration = every_room_calibration(tmp.path());
     let mcap = tmp.path().join("episode.mcap");
     let out = swpc(&[
         "episode",
@@ -287,15 +294,7 @@ fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
 fn at_the_keyboard(tmp: &Path, typed: &str) -> (serde_json::Value, String) {
     use std::io::Write;
     let scan = three_rooms(tmp);
-    let calibration = tmp.join("calibration.json");
-    std::fs::write(
-        &calibration,
-        format!(
-            "{{\"config_fingerprint\": \"test\", \"pooled\": {{\"lac-plus1\": [{}]}}}}",
-            vec!["1.0"; 20].join(", ")
-        ),
-    )
-    .unwrap();
+    let calibration = every_room_calibration(tmp);
     let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swpc"))
         .args([
             "episode",
