@@ -403,7 +403,7 @@ mod tests {
                 .map(|f| {
                     let mut s = 0.0;
                     let noun = f.label.name().to_lowercase();
-                    if words.iter().any(|w| noun.contains(w)) {
+                    if noun.split_whitespace().any(|n| words.contains(&n)) {
                         s += 2.0;
                     }
                     for o in &f.objects {

@@ -170,8 +170,8 @@ impl RoomKnowledge {
         };
         let mut k = RoomKnowledge {
             nouns: crate::describe::room_nouns(facts.label)
-                .iter()
-                .map(|n| words(n))
+                .into_iter()
+                .map(words)
                 .collect(),
             objects: facts
                 .objects
@@ -392,10 +392,7 @@ impl<'a> SimulatedUser<'a> {
 
     /// One level more detailed than the last one spoken (detailed stays detailed).
     fn raise_level(&mut self) -> Setting {
-        self.level = match self.level {
-            Setting::Ambiguous => Setting::Brief,
-            Setting::Brief | Setting::Detailed => Setting::Detailed,
-        };
+        self.level = self.level.more_detailed();
         self.level
     }
 

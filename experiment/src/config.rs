@@ -196,7 +196,9 @@ pub struct ExperimentConfig {
     /// The experiment's seed: instructions, randomised methods and episode samples derive from
     /// it. Default 0.
     pub seed: u64,
-    /// The settings to run, by name (`detailed`, `brief`, `ambiguous`). Default all three.
+    /// The settings to run, by name: the paper's `detailed`, `brief` and `ambiguous` (the
+    /// default), and `floor-aware` (detailed, with the objects that set the room apart on its
+    /// floor).
     pub settings: Vec<Setting>,
     /// The dataset.
     pub data: DataConfig,
@@ -382,6 +384,7 @@ fn overlay(base: &mut toml::Table, top: toml::Table) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use agent::describe::Wording;
 
     #[test]
     fn defaults_round_trip_through_toml() {
@@ -426,6 +429,16 @@ mod tests {
         assert_eq!(c.split.calibration_floors, 43);
         assert_eq!(c.user.describe.size_prob, 0.25);
         assert_eq!(c.user.describe.vague_phrase_prob, 0.3);
+        assert_eq!(c.user.describe.wording, Wording::Evaluation);
+        let c = ExperimentConfig::from_toml(
+            "settings = [\"floor-aware\", \"brief\"]\n[user.describe]\nwording = \"training\"\n",
+            "x.toml",
+        )
+        .expect("the fourth setting and the training wording are valid");
+        assert_eq!(c.settings, [Setting::FloorAware, Setting::Brief]);
+        assert_eq!(c.user.describe.wording, Wording::Training);
+        let err = ExperimentConfig::from_toml("settings = [\"floor\"]\n", "x.toml").unwrap_err();
+        assert!(err.to_string().contains("floor-aware"), "{err}");
         let err = ExperimentConfig::from_toml("[split]\ntest_flors = 7\n", "x.toml").unwrap_err();
         assert!(err.to_string().contains("test_flors"), "{err}");
         let err = ExperimentConfig::from_toml("[split]\nseed = \"a\"\n", "x.toml").unwrap_err();

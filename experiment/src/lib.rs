@@ -123,6 +123,19 @@ pub enum ExperimentError {
         /// The floors of that part the model was trained on.
         floors: Vec<String>,
     },
+    /// The experiment's people would speak the wording the model was trained on.
+    #[error(
+        "model {model} was trained on descriptions in the {} wording, which the experiment's \
+         people would speak: set [user.describe] wording to the other family, so that the \
+         model is measured on wording it never saw",
+        wording.name()
+    )]
+    TrainingWording {
+        /// The model's name.
+        model: String,
+        /// The family of its training texts.
+        wording: agent::describe::Wording,
+    },
     /// The model's list of training floors could not be read.
     #[error("reading the training floors of model {model}")]
     Provenance {

@@ -563,7 +563,7 @@ fn open_run_folder(
             source: Box::new(source),
         })?;
     let split = split_floors(&floors, &config.split);
-    check_held_out(&split, env.scorer)?;
+    check_held_out(&split, env.scorer, config.user.describe.wording)?;
     let manifest = RunManifest {
         config_fingerprint: fingerprint,
         config: config.to_toml(),
@@ -710,16 +710,21 @@ impl EpisodeStep<'_> {
     }
 }
 
-/// Refuses a split whose calibration or test floors include a training floor of the model
-/// (read from its manifest's provenance; a model without one is not checked).
+/// Refuses a split whose calibration or test floors include a training floor of the model, and
+/// people who would speak the wording family of its training texts (both read from its
+/// manifest's provenance; a model without one is not checked).
 pub fn check_held_out(
     split: &agent::split::Split,
     scorer: &dyn Scorer,
+    wording: agent::describe::Wording,
 ) -> Result<(), ExperimentError> {
     let Some(provenance) = scorer.provenance() else {
         return Ok(());
     };
     let model = scorer.name().to_string();
+    if provenance.wording == Some(wording) {
+        return Err(ExperimentError::TrainingWording { model, wording });
+    }
     let trained = provenance
         .read_training_floors()
         .map_err(|e| ExperimentError::Provenance {

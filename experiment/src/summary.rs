@@ -61,7 +61,7 @@ pub fn summarize_episodes(episodes: &[EpisodeOutcome]) -> BTreeMap<String, Episo
     if sorted.is_empty() {
         return out;
     }
-    for setting in Setting::ALL {
+    for setting in Setting::EVERY {
         let eps: Vec<&EpisodeOutcome> = sorted
             .iter()
             .copied()

@@ -27,7 +27,7 @@ fn floor(scan: &str, part: SplitPart, k: usize, rng: &mut ChaCha8Rng) -> FloorRe
     for room in 0..k {
         for setting in Setting::ALL {
             let boost = match setting {
-                Setting::Detailed => 3.0,
+                Setting::Detailed | Setting::FloorAware => 3.0,
                 Setting::Brief => 2.0,
                 Setting::Ambiguous => 1.0,
             };
@@ -386,6 +386,7 @@ fn the_agent_is_not_handed_the_setting() {
                         Setting::Detailed => Setting::Brief,
                         Setting::Brief => Setting::Ambiguous,
                         Setting::Ambiguous => Setting::Detailed,
+                        Setting::FloorAware => Setting::FloorAware,
                     };
                 }
             }

@@ -2,9 +2,13 @@
 """Trains the bundled room-CLIP model: a small CLIP-style dual encoder on top-down room views and
 room descriptions of synthetic floors, and exports it to ONNX with CLIP's interface.
 
-Input: folders written by `swpc dataset export` (PNG views and `pairs.jsonl`), one for training
-floors and one for held-out floors. Output: `image.onnx`, `text.onnx`, `tokenizer.json`,
-`model.toml` and `metrics.json` in `--out`.
+Input: a folder written by `swpc dataset export --split train --wording both` (PNG views and
+`pairs.jsonl`) of the training floors. A seeded choice of `--val-floors` of them is held out for
+validation (never the test or calibration floors, which the export does not hold); the model is
+trained on the other floors' texts of the training wording family only, and validated on the
+held-out floors in both families, so the gap between the two is the model's overfit to its own
+templates. Output: `image.onnx`, `text.onnx`, `tokenizer.json`, `model.toml` and `metrics.json`
+in `--out`.
 
 Training is contrastive (symmetric InfoNCE, as in CLIP) with a learned temperature. Batches are
 whole floors, so every batch holds in-floor hard negatives: the scorer ranks the rooms of one
@@ -36,6 +40,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from tokenizer import train_tokenizer  # noqa: E402
 
 SETTINGS = ("detailed", "brief", "ambiguous")
+WORDINGS = ("training", "evaluation")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -43,15 +48,17 @@ SETTINGS = ("detailed", "brief", "ambiguous")
 
 
 def load_split(folder: Path, image_size: int):
-    """Rooms of a dataset export: images as uint8 [N, 3, S, S], and per room its texts."""
+    """Rooms of a dataset export: images as uint8 [N, 3, S, S], and per room its texts by
+    wording family and setting."""
     rows = [json.loads(line) for line in (folder / "pairs.jsonl").read_text().splitlines() if line]
     rooms = {}
     for r in rows:
         key = (r["scan_id"], r["level"], r["region"])
         room = rooms.setdefault(
-            key, {"image": r["image"], "label": r["label"], "texts": defaultdict(list)}
+            key, {"image": r["image"], "label": r["label"],
+                  "texts": {w: defaultdict(list) for w in WORDINGS}}
         )
-        room["texts"][r["setting"]].append(r["text"])
+        room["texts"][r.get("wording", "training")][r["setting"]].append(r["text"])
     keys = sorted(rooms)
     images = np.zeros((len(keys), 3, image_size, image_size), dtype=np.uint8)
     for i, k in enumerate(keys):
@@ -66,9 +73,32 @@ def load_split(folder: Path, image_size: int):
         "keys": keys,
         "images": torch.from_numpy(images),
         "labels": [rooms[k]["label"] for k in keys],
-        "texts": [dict(rooms[k]["texts"]) for k in keys],
+        "texts": [{w: dict(ts) for w, ts in rooms[k]["texts"].items()} for k in keys],
         "floors": [floors[f] for f in sorted(floors)],
+        "floor_ids": sorted(floors),
     }
+
+
+def hold_out(split, n_val: int, seed: int):
+    """Splits an export's floors into (training, validation), `n_val` floors chosen by `seed`."""
+    order = list(range(len(split["floors"])))
+    random.Random(seed).shuffle(order)
+    val = set(order[:n_val])
+
+    def part(keep):
+        rooms = [i for f, fl in enumerate(split["floors"]) if keep(f) for i in fl]
+        index = {r: j for j, r in enumerate(rooms)}
+        floors = [[index[i] for i in fl] for f, fl in enumerate(split["floors"]) if keep(f)]
+        return {
+            "keys": [split["keys"][i] for i in rooms],
+            "images": split["images"][rooms],
+            "labels": [split["labels"][i] for i in rooms],
+            "texts": [split["texts"][i] for i in rooms],
+            "floors": floors,
+            "floor_ids": [split["floor_ids"][f] for f in range(len(split["floors"])) if keep(f)],
+        }
+
+    return part(lambda f: f not in val), part(lambda f: f in val)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -267,10 +297,11 @@ def embed_texts(model, encoder, texts, bs=256):
 
 
 @torch.no_grad()
-def evaluate(model, encoder, split, seed=0):
-    """Per setting: top-1, top-3 and room-type accuracy of the intended room among the rooms of
-    its floor, and chance (1/K averaged over the queries). One text per room and setting (the
-    first the export wrote), scored against every room of the room's floor."""
+def evaluate(model, encoder, split, wording="training"):
+    """Per setting, texts of one wording family: top-1, top-3 and room-type accuracy of the
+    intended room among the rooms of its floor, and chance (1/K averaged over the queries). One
+    text per room and setting (the first the export wrote), scored against every room of the
+    room's floor."""
     model.eval()
     img = embed_images(model, split["images"])
     scale = float(model.logit_scale.exp().clamp(max=100.0))
@@ -280,10 +311,10 @@ def evaluate(model, encoder, split, seed=0):
         chance = 0.0
         nll = 0.0
         for floor in split["floors"]:
-            q = [i for i in floor if split["texts"][i].get(s)]
+            q = [i for i in floor if split["texts"][i][wording].get(s)]
             if not q:
                 continue
-            texts = [split["texts"][i][s][0] for i in q]
+            texts = [split["texts"][i][wording][s][0] for i in q]
             t = embed_texts(model, encoder, texts)
             logits = scale * t @ img[floor].t()
             logp = logits.log_softmax(dim=1)
@@ -386,8 +417,10 @@ pad_id = 0
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--train", type=Path, required=True, help="export folder of training floors")
-    ap.add_argument("--val", type=Path, required=True, help="export folder of held-out floors")
+    ap.add_argument("--train", type=Path, required=True,
+                    help="export folder of the training floors (swpc dataset export --split train --wording both)")
+    ap.add_argument("--val-floors", type=int, default=12,
+                    help="training floors held out for validation")
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--epochs", type=int, default=40)
     ap.add_argument("--minutes", type=float, default=0, help="stop after this long (0: no limit)")
@@ -408,13 +441,17 @@ def main():
     image_size = 224
 
     t0 = time.time()
-    train = load_split(args.train, image_size)
-    val = load_split(args.val, image_size)
+    exported = load_split(args.train, image_size)
+    train, val = hold_out(exported, args.val_floors, args.seed)
+    del exported
     print(f"loaded {len(train['keys'])} training rooms on {len(train['floors'])} floors, "
-          f"{len(val['keys'])} held-out rooms on {len(val['floors'])} floors in {time.time() - t0:.0f} s",
-          flush=True)
+          f"{len(val['keys'])} validation rooms on {len(val['floors'])} training floors held out "
+          f"in {time.time() - t0:.0f} s", flush=True)
+    if not any(ts for room in val["texts"] for ts in room["evaluation"].values()):
+        sys.exit(f"{args.train}: no texts of the evaluation wording (export with --wording both)")
 
-    corpus = [t for room in train["texts"] for ts in room.values() for t in ts]
+    # Only the training family is trained on; the tokenizer learns only its words.
+    corpus = [t for room in train["texts"] for ts in room["training"].values() for t in ts]
     tokenizer = train_tokenizer(corpus, args.vocab, args.out / "tokenizer.json")
     encoder = Encoder(tokenizer, args.context)
     lengths = sorted(len(tokenizer.encode(t).ids) for t in corpus)
@@ -446,7 +483,7 @@ def main():
         losses = []
         for batch in floor_batches(train["floors"], args.rooms_per_batch, rng):
             imgs = normalise(augment(train["images"][batch], rng))
-            texts = [pick_text(train["texts"][i], rng, weights) for i in batch]
+            texts = [pick_text(train["texts"][i]["training"], rng, weights) for i in batch]
             ids, mask = encoder(texts)
             loss = contrastive_loss(model.image(imgs), model.text(ids, mask), texts, model.logit_scale)
             elapsed = time.time() - start
@@ -465,14 +502,14 @@ def main():
         line = {"epoch": epoch + 1, "loss": float(np.mean(losses)), "minutes": elapsed / 60,
                 "logit_scale": float(model.logit_scale.exp())}
         if args.eval_every and (epoch + 1) % args.eval_every == 0:
-            line["val"] = evaluate(model, encoder, val)
+            line["val"] = {w: evaluate(model, encoder, val, w) for w in WORDINGS}
         history.append(line)
         print(json.dumps(line), flush=True)
         if stop:
             break
 
     train_minutes = (time.time() - start) / 60
-    final = evaluate(model, encoder, val)
+    final = {w: evaluate(model, encoder, val, w) for w in WORDINGS}
     scale = float(model.logit_scale.exp().clamp(max=100.0))
     export(model, args.out, args.context, image_size)
     write_manifest(args.out, scale, args.context, image_size,
@@ -481,18 +518,18 @@ def main():
     metrics = {
         "train_rooms": len(train["keys"]),
         "train_floors": len(train["floors"]),
-        "heldout_rooms": len(val["keys"]),
-        "heldout_floors": len(val["floors"]),
+        "validation_rooms": len(val["keys"]),
+        "validation_floors": [f"{s} {l}" for s, l in val["floor_ids"]],
         "parameters": params,
         "epochs": len(history),
         "train_minutes": train_minutes,
         "threads": args.threads,
         "logit_scale": scale,
-        "heldout": final,
+        "validation": final,
         "history": history,
     }
     (args.out / "metrics.json").write_text(json.dumps(metrics, indent=1))
-    print(json.dumps({"heldout": final}, indent=1))
+    print(json.dumps({"validation": final}, indent=1))
 
 
 if __name__ == "__main__":

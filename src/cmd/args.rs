@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use agent::conformal::Method;
-use agent::describe::Setting;
+use agent::describe::{Setting, Wording};
 use agent::split::SplitPart;
 use clap::{Args, ValueEnum};
 
@@ -63,6 +63,10 @@ pub enum SettingName {
     Brief,
     /// A room type or a vague phrase.
     Ambiguous,
+    /// Not one of the paper's settings: detailed, with the objects that set the room apart on
+    /// its floor.
+    #[value(name = "floor-aware")]
+    FloorAware,
 }
 
 impl From<SettingName> for Setting {
@@ -71,6 +75,29 @@ impl From<SettingName> for Setting {
             SettingName::Detailed => Setting::Detailed,
             SettingName::Brief => Setting::Brief,
             SettingName::Ambiguous => Setting::Ambiguous,
+            SettingName::FloorAware => Setting::FloorAware,
+        }
+    }
+}
+
+/// The family of description templates (`--wording`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum WordingName {
+    /// The wording of the bundled model's training texts.
+    Training,
+    /// The wording the experiment's people speak, held out from training.
+    Evaluation,
+    /// Both families.
+    Both,
+}
+
+impl WordingName {
+    /// The families it names.
+    pub fn families(self) -> &'static [Wording] {
+        match self {
+            WordingName::Training => &[Wording::Training],
+            WordingName::Evaluation => &[Wording::Evaluation],
+            WordingName::Both => &Wording::ALL,
         }
     }
 }

@@ -6,7 +6,7 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use agent::describe::{
-    Annotations, Describer, RoomFacts, Setting, TemplateDescriber, floor_facts, room_rng,
+    Annotations, Describer, RoomFacts, Setting, TemplateDescriber, Wording, floor_facts, room_rng,
 };
 use agent::retrieval::RetrievalMetrics;
 use agent::scorer::{FloorViews, Scorer, ScorerConfig, render_floor_views};
@@ -18,7 +18,7 @@ use scenes::{Dataset, Floor, FloorId};
 use serde::Serialize;
 use sim::ViewConfig;
 
-use super::args::{ModelArgs, OutputArgs, SplitName};
+use super::args::{ModelArgs, OutputArgs, SplitName, WordingName};
 
 /// Subcommands of `swpc dataset`.
 #[derive(Debug, Subcommand)]
@@ -26,7 +26,7 @@ pub enum DatasetCommand {
     /// Write the room views (PNG) and descriptions (`pairs.jsonl`) of one split's floors.
     Export(ExportArgs),
     /// Score each room's descriptions against its floor's rooms and print top-1 and top-3
-    /// accuracy per setting beside chance.
+    /// accuracy per wording family and setting beside chance.
     Eval(EvalArgs),
     /// Print the floors of one part of the split, `<scan id> <level>` a line (the format of a
     /// model's list of training floors, `provenance.training_floors` in its manifest).
@@ -67,9 +67,13 @@ pub struct ExportArgs {
     /// The output folder: `images/*.png` and `pairs.jsonl`.
     #[arg(long)]
     pub out: PathBuf,
-    /// Descriptions written per room and setting (differently worded).
+    /// Descriptions written per room, setting and wording family (differently worded).
     #[arg(long, default_value_t = 3)]
     pub texts_per_setting: usize,
+    /// The family of templates the descriptions are worded in: `training` for a model's
+    /// training texts (the experiment's people speak the `evaluation` family).
+    #[arg(long, value_enum, default_value = "training")]
+    pub wording: WordingName,
 }
 
 /// Arguments of `swpc dataset eval`.
@@ -93,6 +97,7 @@ struct Pair<'a> {
     region: usize,
     label: &'a str,
     setting: &'a str,
+    wording: &'a str,
 }
 
 /// A floor with what describing and scoring it needs.
@@ -141,10 +146,17 @@ fn load(dataset: &Dataset, id: &FloorId) -> Result<LoadedFloor> {
     Ok(LoadedFloor { floor, facts })
 }
 
-/// The descriptions of one room at one setting: `n` differently worded texts, the first being
-/// the one `eval` uses.
-fn texts(seed: u64, f: &LoadedFloor, room: usize, setting: Setting, n: usize) -> Vec<String> {
-    let describer = TemplateDescriber::default();
+/// The descriptions of one room at one setting in one family: `n` differently worded texts, the
+/// first being the one `eval` uses.
+fn texts(
+    seed: u64,
+    f: &LoadedFloor,
+    room: usize,
+    setting: Setting,
+    wording: Wording,
+    n: usize,
+) -> Vec<String> {
+    let describer = TemplateDescriber::with_wording(wording);
     let region = f.facts[room].region;
     let mut rng = room_rng(seed, &f.floor.scan_id, f.floor.level.index, region, setting);
     let mut out: Vec<String> = Vec::new();
@@ -186,24 +198,28 @@ fn export(args: &ExportArgs) -> Result<()> {
             let png = views.rooms[v].image.to_png()?;
             write_atomic(&args.out.join(&name), &png)?;
             rooms += 1;
-            for setting in Setting::ALL {
-                for text in texts(
-                    args.split.seed,
-                    &f,
-                    room,
-                    setting,
-                    args.texts_per_setting.max(1),
-                ) {
-                    let pair = Pair {
-                        image: &name,
-                        text: &text,
-                        scan_id: &id.scan_id,
-                        level: id.level,
-                        region: facts.region,
-                        label: facts.label.name(),
-                        setting: setting.name(),
-                    };
-                    lines.push(serde_json::to_string(&pair)?);
+            for &wording in args.wording.families() {
+                for setting in Setting::ALL {
+                    for text in texts(
+                        args.split.seed,
+                        &f,
+                        room,
+                        setting,
+                        wording,
+                        args.texts_per_setting.max(1),
+                    ) {
+                        let pair = Pair {
+                            image: &name,
+                            text: &text,
+                            scan_id: &id.scan_id,
+                            level: id.level,
+                            region: facts.region,
+                            label: facts.label.name(),
+                            setting: setting.name(),
+                            wording: wording.name(),
+                        };
+                        lines.push(serde_json::to_string(&pair)?);
+                    }
                 }
             }
         }
@@ -228,7 +244,7 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let model = args.model.manifest();
     let scorer = super::open_scorer(&model, ScorerConfig::default())?;
     let view_config = ViewConfig::default();
-    let mut sums: BTreeMap<Setting, RetrievalMetrics> = BTreeMap::new();
+    let mut sums: BTreeMap<(Wording, Setting), RetrievalMetrics> = BTreeMap::new();
     let mut rooms_total = 0usize;
     for id in &ids {
         let f = load(&dataset, id)?;
@@ -237,21 +253,23 @@ fn eval(args: &EvalArgs) -> Result<()> {
         let regions: Vec<usize> = views.rooms.iter().map(|r| r.region).collect();
         let label_of: BTreeMap<usize, scenes::RegionLabel> =
             f.facts.iter().map(|r| (r.region, r.label)).collect();
-        for setting in Setting::ALL {
-            let mut queries = Vec::new();
-            for (room, facts) in f.facts.iter().enumerate() {
-                if let Some(t) = texts(args.split.seed, &f, room, setting, 1)
-                    .into_iter()
-                    .next()
-                {
-                    queries.push((facts.region, t));
+        for wording in Wording::ALL {
+            for setting in Setting::EVERY {
+                let mut queries = Vec::new();
+                for (room, facts) in f.facts.iter().enumerate() {
+                    if let Some(t) = texts(args.split.seed, &f, room, setting, wording, 1)
+                        .into_iter()
+                        .next()
+                    {
+                        queries.push((facts.region, t));
+                    }
                 }
-            }
-            let refs: Vec<&str> = queries.iter().map(|(_, t)| t.as_str()).collect();
-            let probs = scorer.score_batch(&views, &refs)?;
-            let m = sums.entry(setting).or_default();
-            for ((region, _), p) in queries.iter().zip(&probs) {
-                m.add(p, &regions, *region, |r| label_of.get(&r));
+                let refs: Vec<&str> = queries.iter().map(|(_, t)| t.as_str()).collect();
+                let probs = scorer.score_batch(&views, &refs)?;
+                let m = sums.entry((wording, setting)).or_default();
+                for ((region, _), p) in queries.iter().zip(&probs) {
+                    m.add(p, &regions, *region, |r| label_of.get(&r));
+                }
             }
         }
     }
@@ -259,16 +277,18 @@ fn eval(args: &EvalArgs) -> Result<()> {
         m.finish();
     }
     let split = args.split.split.part().name();
-    let by_name: BTreeMap<&str, &RetrievalMetrics> =
-        sums.iter().map(|(s, m)| (s.name(), m)).collect();
     if args.output.json {
+        let mut by_wording: BTreeMap<&str, BTreeMap<&str, &RetrievalMetrics>> = BTreeMap::new();
+        for ((w, s), m) in &sums {
+            by_wording.entry(w.name()).or_default().insert(s.name(), m);
+        }
         let v = serde_json::json!({
             "model": scorer.manifest().name,
             "backend": scorer.backend().to_string(),
             "split": split,
             "floors": ids.len(),
             "rooms": rooms_total,
-            "settings": by_name,
+            "wordings": by_wording,
         });
         super::println(&serde_json::to_string_pretty(&v)?)
     } else {
@@ -281,21 +301,20 @@ fn eval(args: &EvalArgs) -> Result<()> {
             rooms_total
         );
         text.push_str(&format!(
-            "{:10} {:>8} {:>7} {:>7} {:>9} {:>8}\n",
-            "setting", "queries", "top-1", "top-3", "room type", "chance"
+            "{:11} {:12} {:>8} {:>7} {:>7} {:>9} {:>8}\n",
+            "wording", "setting", "queries", "top-1", "top-3", "room type", "chance"
         ));
-        for s in Setting::ALL {
-            if let Some(m) = sums.get(&s) {
-                text.push_str(&format!(
-                    "{:10} {:>8} {:>7.3} {:>7.3} {:>9.3} {:>8.3}\n",
-                    s.name(),
-                    m.queries,
-                    m.top1,
-                    m.top3,
-                    m.room_type,
-                    m.chance
-                ));
-            }
+        for ((w, s), m) in &sums {
+            text.push_str(&format!(
+                "{:11} {:12} {:>8} {:>7.3} {:>7.3} {:>9.3} {:>8.3}\n",
+                w.name(),
+                s.name(),
+                m.queries,
+                m.top1,
+                m.top3,
+                m.room_type,
+                m.chance
+            ));
         }
         super::print(&text)
     }

@@ -269,6 +269,11 @@ fn print_config_round_trips_and_bad_flags_fail() {
 /// The bundled model's files, copied to `dir` with a `[provenance]` that names `floors` as its
 /// training floors; returns the copy's manifest.
 fn model_trained_on(dir: &Path, floors: &str) -> PathBuf {
+    model_trained_on_with(dir, floors, "training")
+}
+
+/// As [`model_trained_on`], with its training texts in the `wording` family.
+fn model_trained_on_with(dir: &Path, floors: &str, wording: &str) -> PathBuf {
     use sha2::{Digest, Sha256};
     let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip");
     std::fs::create_dir_all(dir).unwrap();
@@ -285,7 +290,7 @@ fn model_trained_on(dir: &Path, floors: &str) -> PathBuf {
     let text = format!(
         "{head}[provenance]\ngenerator_seed = 1\nhouses = 8\nsplit_seed = 0\ntest_floors = 5\n\
          calibration_floors = 5\ntraining_floors = \"training_floors.txt\"\n\
-         training_floors_sha256 = \"{digest}\"\n"
+         training_floors_sha256 = \"{digest}\"\nwording = \"{wording}\"\n"
     );
     let path = dir.join("model.toml");
     std::fs::write(&path, text).unwrap();
@@ -337,4 +342,31 @@ fn a_model_is_never_calibrated_or_tested_on_its_training_floors() {
         err.contains("SHA-256") && err.contains("training_floors.txt"),
         "{err}"
     );
+}
+
+#[test]
+fn a_model_is_never_tested_on_the_wording_it_was_trained_on() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Trained on other floors, but on the wording the experiment's people speak by default.
+    let model = model_trained_on_with(
+        &tmp.path().join("model"),
+        "synth-s9-h0000 0\n",
+        "evaluation",
+    );
+    let out = Command::new(env!("CARGO_BIN_EXE_swpc"))
+        .args(["experiment", "--quick", "--data"])
+        .arg(tmp.path().join("data"))
+        .arg("--out")
+        .arg(tmp.path().join("out"))
+        .arg("--model")
+        .arg(&model)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("trained on descriptions in the evaluation wording"),
+        "{err}"
+    );
+    assert!(!tmp.path().join("out/floors.jsonl").exists());
 }

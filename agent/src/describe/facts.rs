@@ -19,12 +19,15 @@ pub struct ObjectAttributes {
 }
 
 /// One object of a room, as a description names it.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ObjectFacts {
     /// What it is, in words ("armchair", "chest of drawers").
     pub name: String,
     /// Its attributes (all `None` on real Matterport3D).
     pub attributes: ObjectAttributes,
+    /// How much of a top-down view it covers, square metres: its box's extent along its first
+    /// two axes, which are horizontal in Matterport3D and the generator.
+    pub footprint_m2: f64,
 }
 
 /// Everything a description may say about one room.
@@ -231,6 +234,7 @@ pub fn floor_facts(
                     Some(ObjectFacts {
                         name: name.replace('_', " "),
                         attributes,
+                        footprint_m2: 4.0 * o.obb.radii[0] * o.obb.radii[1],
                     })
                 })
                 .collect();

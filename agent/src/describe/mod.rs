@@ -1,19 +1,29 @@
 //! Room descriptions from annotations: the stand-in for the paper's multimodal LLM that describes
 //! each room (it used LLaVA on the top-down views).
 //!
-//! A description is made from what the floor's annotations say about a room: its type, its
-//! objects (with colour, material and size where a sidecar `synth_annotations.json` gives them;
-//! real Matterport3D has only categories), its size, and its neighbours through doors. Three
-//! levels of detail match the user settings of the experiment:
+//! A description is made from what the annotations say about one room, as a captioning model
+//! that sees that room's view would describe it: its type, its objects (with colour, material
+//! and size where a sidecar `synth_annotations.json` gives them; real Matterport3D has only
+//! categories), its size, and its neighbours through doors. The objects named are the room's
+//! most visible ones (a draw weighted by how much of the top-down view an object covers), chosen
+//! without looking at the other rooms of the floor. Three levels of detail match the paper's
+//! user settings:
 //!
-//! - [`Setting::Detailed`]: the type, two to four distinctive objects with attributes, and a
-//!   neighbour ("a large bedroom with a green fabric armchair and a wooden bed, next to the
-//!   bathroom");
+//! - [`Setting::Detailed`]: the type, two to four objects with attributes, and a neighbour ("a
+//!   large bedroom with a green fabric armchair and a wooden bed, next to the bathroom");
 //! - [`Setting::Brief`]: the type and one object ("the kitchen with the fridge");
 //! - [`Setting::Ambiguous`]: the type only, or a vague phrase ("somewhere to sleep").
 //!
-//! Wording varies, chosen by the seeded RNG the caller passes, so the same room gets many
-//! phrasings across a dataset and the same seed always gives the same text.
+//! A fourth, [`Setting::FloorAware`], is not one of the paper's: it is the detailed form with the
+//! objects that set the room apart from the rest of its floor, as a person who knows the whole
+//! floor would choose them. The agent's own captions of its options ([`caption`]) are chosen the
+//! same way, since the agent sees the whole floor.
+//!
+//! Wording comes in two families with no template shared ([`Wording`]): the bundled model was
+//! trained on texts of the training family, and the experiment's people speak the evaluation
+//! family, so the experiment measures the model on wording it never saw. Choices are drawn from
+//! the seeded RNG the caller passes, so the same room gets many phrasings across a dataset and
+//! the same seed always gives the same text.
 
 mod facts;
 mod vocabulary;
@@ -28,34 +38,81 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// The level of detail of a description or instruction (the paper's three settings).
+/// The level of detail of a description or instruction (the paper's three settings, and one
+/// of ours).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "kebab-case")]
 pub enum Setting {
-    /// Type, two to four distinctive objects with attributes, and a neighbour.
+    /// Type, two to four of the room's objects with attributes, and a neighbour.
     Detailed,
     /// Type and one object.
     Brief,
     /// Type only, or a vague phrase.
     Ambiguous,
+    /// Not one of the paper's settings: the detailed form with the objects that set the room
+    /// apart on its floor (a person who knows the whole floor).
+    FloorAware,
 }
 
 impl Setting {
-    /// The three settings, from most to least detailed.
+    /// The paper's three settings, from most to least detailed: the experiment's default.
     pub const ALL: [Setting; 3] = [Setting::Detailed, Setting::Brief, Setting::Ambiguous];
 
-    /// The lowercase name used on the command line and in files.
+    /// Every setting, the paper's three and [`Setting::FloorAware`].
+    pub const EVERY: [Setting; 4] = [
+        Setting::Detailed,
+        Setting::Brief,
+        Setting::Ambiguous,
+        Setting::FloorAware,
+    ];
+
+    /// The name used on the command line and in files.
     pub fn name(self) -> &'static str {
         match self {
             Setting::Detailed => "detailed",
             Setting::Brief => "brief",
             Setting::Ambiguous => "ambiguous",
+            Setting::FloorAware => "floor-aware",
         }
     }
 
     /// Parses a name as written by [`Setting::name`].
     pub fn from_name(name: &str) -> Option<Setting> {
-        Setting::ALL.into_iter().find(|s| s.name() == name)
+        Setting::EVERY.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The next more detailed setting, as a person adds detail when asked (ambiguous, then
+    /// brief, then detailed; detailed and floor-aware stay as they are).
+    pub fn more_detailed(self) -> Setting {
+        match self {
+            Setting::Ambiguous => Setting::Brief,
+            Setting::Brief | Setting::Detailed => Setting::Detailed,
+            Setting::FloorAware => Setting::FloorAware,
+        }
+    }
+}
+
+/// A family of templates and vocabulary. The two share no template, no vague phrase and no
+/// room noun but each type's usual one ("bedroom").
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Wording {
+    /// The wording of the bundled model's training texts (`swpc dataset export`'s default).
+    Training,
+    /// The wording the experiment's people speak (the default of [`TemplateConfig`]).
+    Evaluation,
+}
+
+impl Wording {
+    /// Both families.
+    pub const ALL: [Wording; 2] = [Wording::Training, Wording::Evaluation];
+
+    /// The lowercase name used on the command line and in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            Wording::Training => "training",
+            Wording::Evaluation => "evaluation",
+        }
     }
 }
 
@@ -75,6 +132,9 @@ pub trait Describer {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct TemplateConfig {
+    /// The family of templates and vocabulary. Default `evaluation`, the wording the bundled
+    /// model was not trained on.
+    pub wording: Wording,
     /// Probability that an ambiguous description is a vague phrase instead of the bare room
     /// type. Default 0.3.
     pub vague_phrase_prob: f64,
@@ -91,6 +151,7 @@ pub struct TemplateConfig {
 impl Default for TemplateConfig {
     fn default() -> Self {
         TemplateConfig {
+            wording: Wording::Evaluation,
             vague_phrase_prob: 0.3,
             size_prob: 0.5,
             max_detailed_objects: 4,
@@ -111,6 +172,14 @@ impl TemplateDescriber {
     pub fn new(config: TemplateConfig) -> TemplateDescriber {
         TemplateDescriber { config }
     }
+
+    /// A describer with the default configuration in the `wording` family.
+    pub fn with_wording(wording: Wording) -> TemplateDescriber {
+        TemplateDescriber::new(TemplateConfig {
+            wording,
+            ..TemplateConfig::default()
+        })
+    }
 }
 
 impl Describer for TemplateDescriber {
@@ -124,11 +193,78 @@ impl Describer for TemplateDescriber {
         let Some(facts) = floor.get(room) else {
             return "a room".to_string();
         };
+        let w = self.config.wording;
         match setting {
             Setting::Ambiguous => ambiguous(facts, &self.config, rng),
-            Setting::Brief => brief(floor, room, rng),
-            Setting::Detailed => detailed(floor, room, &self.config, rng),
+            Setting::Brief => {
+                let objects = salient_objects(facts, rng);
+                brief(facts, &objects, brief_templates(w), w, rng)
+            }
+            Setting::Detailed => {
+                let objects = salient_objects(facts, rng);
+                detailed(facts, &objects, &self.config, rng)
+            }
+            Setting::FloorAware => {
+                let objects = distinctive_objects(floor, room);
+                detailed(facts, &objects, &self.config, rng)
+            }
         }
+    }
+}
+
+/// The agent's own short caption of `floor[room]` when it reads out its options ("the bedroom
+/// with the green armchair"): the type and the object that best sets the room apart on its
+/// floor, which the agent can choose because it sees the whole floor. Always in the agent's
+/// four fixed templates, whose only words besides the room's are "the", "a", "with", "that",
+/// "has", "in" and "it".
+pub fn caption(floor: &[RoomFacts], room: usize, rng: &mut ChaCha8Rng) -> String {
+    let Some(facts) = floor.get(room) else {
+        return "a room".to_string();
+    };
+    let objects = distinctive_objects(floor, room);
+    brief(facts, &objects, CAPTION_TEMPLATES, Wording::Training, rng)
+}
+
+const CAPTION_TEMPLATES: &[&str] = &[
+    "the {room} with the {obj}",
+    "the {room} that has the {obj}",
+    "{a_room} with {a_obj}",
+    "the {room} with {a_obj} in it",
+];
+
+fn brief_templates(wording: Wording) -> &'static [&'static str] {
+    match wording {
+        Wording::Training => &[
+            "the {room} with the {obj}",
+            "the {room} that has the {obj}",
+            "{a_room} with {a_obj}",
+        ],
+        Wording::Evaluation => &[
+            "the {room} with {a_obj} in it",
+            "the {room} where the {obj} is",
+            "{a_room} containing {a_obj}",
+            "the {room}, the one with the {obj}",
+        ],
+    }
+}
+
+/// The words that join a detailed description's room to its objects.
+fn joiners(wording: Wording) -> &'static [&'static str] {
+    match wording {
+        Wording::Training => &[" with ", " containing "],
+        Wording::Evaluation => &[" that has ", " featuring ", " where there is "],
+    }
+}
+
+/// The phrases that place a room beside a neighbour; `{n}` is the neighbour's noun.
+fn links(wording: Wording) -> &'static [&'static str] {
+    match wording {
+        Wording::Training => &[
+            ", next to the {n}",
+            ", connected to the {n}",
+            " near the {n}",
+        ],
+        Wording::Evaluation => &[", beside the {n}", ", off the {n}", ", by the {n}"],
     }
 }
 
@@ -165,14 +301,45 @@ fn indefinite(word: &str) -> &'static str {
 
 fn ambiguous(facts: &RoomFacts, config: &TemplateConfig, rng: &mut ChaCha8Rng) -> String {
     if rng.random_bool(config.vague_phrase_prob)
-        && let Some(phrase) = vague_phrase(facts.label, rng)
+        && let Some(phrase) = vague_phrase(facts.label, config.wording, rng)
     {
         return phrase.to_string();
     }
-    let noun = room_noun(facts.label, rng);
+    let noun = room_noun(facts.label, config.wording, rng);
     let art = article(rng);
     let art = if art == "a" { indefinite(noun) } else { art };
     format!("{art} {noun}")
+}
+
+/// The room's objects, one per name (the largest of that name), in the order a captioner that
+/// sees only this room would mention them: drawn one after another without replacement, each
+/// with a weight of the top-down area it covers (at least 0.05 m2), so large furniture comes
+/// first more often than a lamp.
+fn salient_objects<'a>(facts: &'a RoomFacts, rng: &mut ChaCha8Rng) -> Vec<&'a ObjectFacts> {
+    let mut by_name: Vec<&ObjectFacts> = Vec::new();
+    for o in &facts.objects {
+        match by_name.iter_mut().find(|p| p.name == o.name) {
+            Some(p) if o.footprint_m2 > p.footprint_m2 => *p = o,
+            Some(_) => {}
+            None => by_name.push(o),
+        }
+    }
+    let mut out = Vec::with_capacity(by_name.len());
+    while !by_name.is_empty() {
+        let weights: Vec<f64> = by_name.iter().map(|o| o.footprint_m2.max(0.05)).collect();
+        let total: f64 = weights.iter().sum();
+        let mut x = rng.random_range(0.0..total);
+        let mut pick = by_name.len() - 1;
+        for (i, w) in weights.iter().enumerate() {
+            if x < *w {
+                pick = i;
+                break;
+            }
+            x -= w;
+        }
+        out.push(by_name.remove(pick));
+    }
+    out
 }
 
 /// Objects of a room ordered from most to least distinctive on its floor: an object whose
@@ -247,22 +414,21 @@ fn object_phrase(o: &ObjectFacts, max_attributes: usize, rng: &mut ChaCha8Rng) -
     words.join(" ")
 }
 
-fn brief(floor: &[RoomFacts], room: usize, rng: &mut ChaCha8Rng) -> String {
-    let facts = &floor[room];
-    let noun = room_noun(facts.label, rng);
-    let objects = distinctive_objects(floor, room);
+/// The type and the first of `objects` in one of `templates`.
+fn brief(
+    facts: &RoomFacts,
+    objects: &[&ObjectFacts],
+    templates: &[&str],
+    wording: Wording,
+    rng: &mut ChaCha8Rng,
+) -> String {
+    let noun = room_noun(facts.label, wording, rng);
     let Some(first) = objects.first() else {
         let art = article(rng);
         let art = if art == "a" { indefinite(noun) } else { art };
         return format!("{art} {noun}");
     };
     let obj = object_phrase(first, 1, rng);
-    let templates: &[&str] = &[
-        "the {room} with the {obj}",
-        "the {room} that has the {obj}",
-        "{a_room} with {a_obj}",
-        "the {room} with {a_obj} in it",
-    ];
     fill(templates, noun, &obj, rng)
 }
 
@@ -285,35 +451,37 @@ fn list(items: &[String]) -> String {
     }
 }
 
+/// The type with its size, two to four of `objects`, perhaps the floor finish, and a neighbour.
 fn detailed(
-    floor: &[RoomFacts],
-    room: usize,
+    facts: &RoomFacts,
+    objects: &[&ObjectFacts],
     config: &TemplateConfig,
     rng: &mut ChaCha8Rng,
 ) -> String {
-    let facts = &floor[room];
-    let noun = room_noun(facts.label, rng);
-    let objects = distinctive_objects(floor, room);
+    let wording = config.wording;
+    let noun = room_noun(facts.label, wording, rng);
     let max = config.max_detailed_objects.max(2);
     let n = if objects.len() <= 2 {
         objects.len()
     } else {
         rng.random_range(2..=max.min(objects.len()))
     };
-    let phrases: Vec<String> = objects[..n]
+    let mut phrases: Vec<String> = objects[..n]
         .iter()
         .map(|o| {
             let p = object_phrase(o, 2, rng);
             format!("{} {p}", indefinite(&p))
         })
         .collect();
-    let mut phrases = phrases;
     if let Some(colour) = &facts.floor.colour
         && rng.random_bool(config.floor_prob)
     {
         let material = facts.floor.material.as_deref().unwrap_or("");
-        let floor = format!("{colour} {material} floors").replace("  ", " ");
-        phrases.push(floor);
+        let finish = match wording {
+            Wording::Training => "floors",
+            Wording::Evaluation => "flooring",
+        };
+        phrases.push(format!("{colour} {material} {finish}").replace("  ", " "));
     }
     let size = if rng.random_bool(config.size_prob) {
         facts.size_word()
@@ -334,24 +502,15 @@ fn detailed(
     let mut text = if phrases.is_empty() {
         head
     } else {
-        let joiner = [" with ", " that has ", " containing "]
-            .choose(rng)
-            .copied()
-            .unwrap_or(" with ");
+        let joiner = joiners(wording).choose(rng).copied().unwrap_or(" with ");
         format!("{head}{joiner}{}", list(&phrases))
     };
     if let Some(&neighbour) = facts.neighbours.choose(rng) {
-        let nn = room_noun(neighbour, rng);
-        let link = [
-            ", next to the {n}",
-            ", beside the {n}",
-            ", connected to the {n}",
-            ", off the {n}",
-            " near the {n}",
-        ]
-        .choose(rng)
-        .copied()
-        .unwrap_or(", next to the {n}");
+        let nn = room_noun(neighbour, wording, rng);
+        let link = links(wording)
+            .choose(rng)
+            .copied()
+            .unwrap_or(", next to the {n}");
         text.push_str(&link.replace("{n}", nn));
     }
     text
@@ -384,6 +543,7 @@ pub(crate) mod fixtures {
                         material: None,
                         size: None,
                     },
+                    footprint_m2: 1.0,
                 })
                 .collect(),
             neighbours: neighbours.to_vec(),
@@ -396,6 +556,7 @@ pub(crate) mod fixtures {
 mod tests {
     use super::*;
     use scenes::RegionLabel;
+    use std::collections::{BTreeMap, BTreeSet};
 
     fn obj(name: &str, colour: &str) -> ObjectFacts {
         ObjectFacts {
@@ -405,6 +566,7 @@ mod tests {
                 material: Some("wooden".to_string()),
                 size: Some("large".to_string()),
             },
+            footprint_m2: 1.0,
         }
     }
 
@@ -454,11 +616,102 @@ mod tests {
                 det.split_whitespace().count() > bri.split_whitespace().count(),
                 "{det} / {bri}"
             );
-            assert!(det.contains("armchair") || det.contains("lamp"), "{det}");
             assert!(!amb.contains("armchair") && !amb.contains("bed "), "{amb}");
-            // The distinctive object comes first: the white bed is shared with room 1.
-            assert!(bri.contains("armchair") || bri.contains("lamp"), "{bri}");
+            // The floor-aware form names the objects no other room has first: the white bed
+            // is shared with room 1, so its first object is the armchair or the lamp.
+            let aware = d.describe(&f, 0, Setting::FloorAware, &mut rng);
+            let first = aware
+                .split(|c: char| !c.is_alphanumeric())
+                .find(|w| ["bed", "armchair", "lamp"].contains(w));
+            assert!(matches!(first, Some("armchair" | "lamp")), "{aware}");
         }
+    }
+
+    #[test]
+    fn the_paper_settings_describe_a_room_from_that_room_alone() {
+        // The same room on another floor, with other neighbours of the same kind: the texts of
+        // the paper's three settings are the same, the floor-aware one is not always.
+        let d = TemplateDescriber::default();
+        let f = floor();
+        let alone = vec![f[0].clone()];
+        let mut differs = false;
+        for seed in 0..40 {
+            for s in Setting::ALL {
+                let a = d.describe(&f, 0, s, &mut ChaCha8Rng::seed_from_u64(seed));
+                let b = d.describe(&alone, 0, s, &mut ChaCha8Rng::seed_from_u64(seed));
+                assert_eq!(a, b, "{s:?}");
+            }
+            let a = d.describe(
+                &f,
+                0,
+                Setting::FloorAware,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            );
+            let b = d.describe(
+                &alone,
+                0,
+                Setting::FloorAware,
+                &mut ChaCha8Rng::seed_from_u64(seed),
+            );
+            differs |= a != b;
+        }
+        assert!(differs);
+    }
+
+    #[test]
+    fn larger_objects_are_named_first_more_often() {
+        let mut room = floor()[0].clone();
+        room.objects[0].footprint_m2 = 4.0; // the bed
+        room.objects[2].footprint_m2 = 0.1; // the lamp
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let mut firsts = BTreeMap::new();
+        for _ in 0..2000 {
+            let o = salient_objects(&room, &mut rng);
+            assert_eq!(o.len(), 3);
+            *firsts.entry(o[0].name.clone()).or_insert(0) += 1;
+        }
+        // Weights 4, 1 and 0.1: the bed first about 78% of the time, the lamp about 2%.
+        assert!(firsts["bed"] > 1400 && firsts["bed"] < 1700, "{firsts:?}");
+        assert!(firsts["lamp"] < 100, "{firsts:?}");
+    }
+
+    #[test]
+    fn the_two_wordings_share_no_template() {
+        for (t, e) in [
+            (
+                brief_templates(Wording::Training),
+                brief_templates(Wording::Evaluation),
+            ),
+            (joiners(Wording::Training), joiners(Wording::Evaluation)),
+            (links(Wording::Training), links(Wording::Evaluation)),
+        ] {
+            for x in t {
+                assert!(!e.contains(x), "{x:?} is in both families");
+            }
+        }
+        // And the texts differ: the evaluation family's detailed texts of a room are never one
+        // of the training family's.
+        let f = floor();
+        let texts = |w: Wording| -> BTreeSet<String> {
+            let d = TemplateDescriber::with_wording(w);
+            (0..200)
+                .map(|i| d.describe(&f, 0, Setting::Detailed, &mut ChaCha8Rng::seed_from_u64(i)))
+                .collect()
+        };
+        let (t, e) = (texts(Wording::Training), texts(Wording::Evaluation));
+        assert!(t.len() > 50 && e.len() > 50);
+        assert_eq!(t.intersection(&e).count(), 0);
+    }
+
+    #[test]
+    fn settings_round_trip_their_names() {
+        for s in Setting::EVERY {
+            assert_eq!(Setting::from_name(s.name()), Some(s));
+            let json = serde_json::to_string(&s).unwrap();
+            assert_eq!(json, format!("\"{}\"", s.name()));
+        }
+        assert_eq!(Setting::Ambiguous.more_detailed(), Setting::Brief);
+        assert_eq!(Setting::FloorAware.more_detailed(), Setting::FloorAware);
     }
 
     #[test]
@@ -484,7 +737,7 @@ mod tests {
         let f = floor();
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let t = d.describe(&f, 2, Setting::Brief, &mut rng);
-        assert!(t.contains("bath") || t.contains("washroom"), "{t}");
+        assert!(t.contains("bath") || t.contains("shower"), "{t}");
         assert_eq!(d.describe(&f, 9, Setting::Brief, &mut rng), "a room");
         assert_eq!(Setting::from_name("brief"), Some(Setting::Brief));
         assert_eq!(indefinite("armchair"), "an");

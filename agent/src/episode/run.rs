@@ -9,7 +9,7 @@ use serde::{Deserialize, Serialize};
 use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
 use crate::conformal::{ConformalError, PredictionSet, Predictor};
-use crate::describe::{Describer, Setting, TemplateConfig, TemplateDescriber};
+use crate::describe::Setting;
 use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
 use crate::instruct::InstructionParser;
 use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
@@ -98,7 +98,6 @@ struct AgentModel<'a> {
     scorer: &'a dyn Scorer,
     predictor: &'a Predictor,
     rng: ChaCha8Rng,
-    describer: TemplateDescriber,
     map: Option<&'a dyn OptionsMap>,
 }
 
@@ -124,8 +123,7 @@ impl DialogueModel for AgentModel<'_> {
         let region = self.scene.floor.regions.get(room).map_or(room, |r| r.index);
         let mut rng =
             ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
-        self.describer
-            .describe(&self.scene.facts, room, Setting::Brief, &mut rng)
+        crate::describe::caption(&self.scene.facts, room, &mut rng)
     }
 
     fn show_options(&mut self, options: &[(String, usize)]) -> Option<String> {
@@ -231,7 +229,6 @@ pub fn run_episode_with(
             key.file_stem().as_bytes(),
             &config.seed.to_le_bytes(),
         ])),
-        describer: TemplateDescriber::new(TemplateConfig::default()),
         map: person.map,
     };
     let dialogue = run_dialogue(user, parser, &mut model, &config.dialogue)?;
