@@ -4,7 +4,9 @@
 use rand::Rng;
 
 use crate::calibrate::{Quantile, SortedScores};
-use crate::{ConformalError, PredictionSet, check_lengths, validate_pair, validate_probs};
+use crate::{
+    ConformalError, PredictionSet, check_alpha, check_lengths, validate_pair, validate_probs,
+};
 
 /// How non-conformity is scored and how a set is formed from q_hat.
 ///
@@ -47,10 +49,30 @@ pub enum Method {
         /// As for [`Method::Aps`].
         randomized: bool,
     },
+    /// Calibrates when to ask rather than which rooms to list: conformal risk control
+    /// (Angelopoulos, Bates, Fisch, Lei and Schuster 2022) of the unassisted error. The agent
+    /// acts alone on the top room when its probability exceeds a threshold t calibrated at
+    /// alpha, and otherwise asks, offering the paper's rule's set (LAC + 1) calibrated at
+    /// `offer_alpha`, with at least two rooms. Sweeping alpha moves only when it asks; the sets
+    /// it offers keep their coverage.
+    ///
+    /// The loss of a calibration pair at t is 1 when the agent would act on a wrong room
+    /// without asking (its top room is not the intended one and its probability is above t).
+    /// The loss never increases with t, and t is the smallest threshold whose bound
+    /// (n / (n + 1)) R_n(t) + 1 / (n + 1) is at most alpha. With the score s_i = p_top when the
+    /// top room is wrong and 0 when it is right, R_n(t) = #{s_i > t} / n, and that t is exactly
+    /// q_hat of the scores s_i, the k-th smallest with k = ceil((n + 1)(1 - alpha)): so the
+    /// unassisted error on an exchangeable test pair is at most alpha. q_hat = +inf (alpha
+    /// below 1 / (n + 1)) asks always; -inf (alpha = 1) never asks.
+    AskWhenUnsure {
+        /// The error rate of the offered sets (in [0, 1]; 0.1 by default in the experiment).
+        offer_alpha: f64,
+    },
 }
 
 impl Method {
-    /// The name used on the command line: `lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`.
+    /// The name used on the command line: `lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`,
+    /// `ask-when-unsure`.
     pub fn name(&self) -> &'static str {
         match self {
             Method::Lac => "lac",
@@ -58,19 +80,26 @@ impl Method {
             Method::LacNonEmpty => "lac-nonempty",
             Method::Aps { .. } => "aps",
             Method::Raps { .. } => "raps",
+            Method::AskWhenUnsure { .. } => "ask-when-unsure",
         }
     }
 
     /// Whether calibration and prediction draw from the RNG.
     pub fn is_randomized(&self) -> bool {
         match self {
-            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => false,
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty | Method::AskWhenUnsure { .. } => {
+                false
+            }
             Method::Aps { randomized } | Method::Raps { randomized, .. } => *randomized,
         }
     }
 
-    /// Checks the parameters (RAPS lambda finite and non-negative).
+    /// Checks the parameters (RAPS lambda finite and non-negative, the offered sets' alpha in
+    /// [0, 1]).
     pub fn validate(&self) -> Result<(), ConformalError> {
+        if let Method::AskWhenUnsure { offer_alpha } = self {
+            check_alpha(*offer_alpha)?;
+        }
         if let Method::Raps { lambda, .. } = self
             && !(lambda.is_finite() && *lambda >= 0.0)
         {
@@ -89,15 +118,26 @@ impl Method {
         }
     }
 
+    /// Whether rooms are ranked with LAC's statistic 1 - p (for [`Method::AskWhenUnsure`],
+    /// that of the set it offers).
     fn is_lac(&self) -> bool {
-        matches!(self, Method::Lac | Method::LacPlus1 | Method::LacNonEmpty)
+        matches!(
+            self,
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty | Method::AskWhenUnsure { .. }
+        )
+    }
+
+    /// Whether calibration also holds the LAC scores of the sets offered when the agent asks.
+    pub fn offers_a_set(&self) -> bool {
+        matches!(self, Method::AskWhenUnsure { .. })
     }
 
     /// Whether the set rule adds the most likely room left out to a set of `len` rooms that
-    /// pass q_hat: always for LAC + 1, to an empty set for never-empty LAC.
+    /// pass q_hat: always for LAC + 1 (and the set [`Method::AskWhenUnsure`] offers), to an
+    /// empty set for never-empty LAC.
     pub(crate) fn adds_next_room(&self, len: usize) -> bool {
         match self {
-            Method::LacPlus1 => true,
+            Method::LacPlus1 | Method::AskWhenUnsure { .. } => true,
             Method::LacNonEmpty => len == 0,
             _ => false,
         }
@@ -224,8 +264,13 @@ pub(crate) fn draw_u<G: Rng + ?Sized>(method: &Method, rng: &mut G) -> f64 {
     }
 }
 
-/// The non-conformity score of a validated pair.
+/// The non-conformity score of a validated pair (for [`Method::AskWhenUnsure`], its risk score:
+/// the top room's probability when the top room is wrong, else 0).
 pub(crate) fn score_of(method: &Method, probs: &[f64], label: usize, u: f64) -> f64 {
+    if let Method::AskWhenUnsure { .. } = method {
+        let top = rank_order(probs)[0];
+        return if top == label { 0.0 } else { probs[top] };
+    }
     if method.is_lac() {
         return 1.0 - probs[label];
     }
@@ -269,6 +314,8 @@ pub fn nonconformity_scores<P: AsRef<[f64]>, G: Rng + ?Sized>(
 pub struct Calibration {
     method: Method,
     scores: SortedScores,
+    /// [`Method::AskWhenUnsure`] only: the LAC scores of the same pairs, for the offered sets.
+    offer: Option<SortedScores>,
 }
 
 impl Calibration {
@@ -281,19 +328,73 @@ impl Calibration {
         rng: &mut G,
     ) -> Result<Self, ConformalError> {
         let scores = nonconformity_scores(&method, probs, labels, rng)?;
+        let offer = if method.offers_a_set() {
+            let lac = nonconformity_scores(&Method::LacPlus1, probs, labels, rng)?;
+            Some(SortedScores::new(lac)?)
+        } else {
+            None
+        };
         Ok(Self {
             method,
             scores: SortedScores::new(scores)?,
+            offer,
         })
     }
 
-    /// Calibration from scores computed elsewhere with `method`'s score function.
+    /// Calibration from scores computed elsewhere with `method`'s score function. A method
+    /// that offers a set ([`Method::AskWhenUnsure`]) needs [`Calibration::with_offer`].
     pub fn from_scores(method: Method, scores: Vec<f64>) -> Result<Self, ConformalError> {
         method.validate()?;
+        if method.offers_a_set() {
+            return Err(ConformalError::InvalidParameter {
+                name: "calibration",
+                reason: format!(
+                    "{} also needs the LAC scores of the sets it offers (Calibration::with_offer)",
+                    method.name()
+                ),
+            });
+        }
         Ok(Self {
             method,
             scores: SortedScores::new(scores)?,
+            offer: None,
         })
+    }
+
+    /// Calibration of a method that offers a set when it asks, from its own scores and the LAC
+    /// scores of the same pairs.
+    pub fn with_offer(
+        method: Method,
+        scores: Vec<f64>,
+        offer_scores: Vec<f64>,
+    ) -> Result<Self, ConformalError> {
+        method.validate()?;
+        if !method.offers_a_set() {
+            return Err(ConformalError::InvalidParameter {
+                name: "calibration",
+                reason: format!("{} offers no set of its own", method.name()),
+            });
+        }
+        check_lengths("offer scores", scores.len(), offer_scores.len())?;
+        Ok(Self {
+            method,
+            scores: SortedScores::new(scores)?,
+            offer: Some(SortedScores::new(offer_scores)?),
+        })
+    }
+
+    /// The LAC scores of the offered sets, ascending ([`Method::AskWhenUnsure`] only).
+    pub fn offer_scores(&self) -> Option<&[f64]> {
+        self.offer.as_ref().map(SortedScores::as_slice)
+    }
+
+    /// q_hat of the offered sets, at the method's `offer_alpha` ([`Method::AskWhenUnsure`]
+    /// only).
+    pub(crate) fn offer_quantile(&self) -> Result<Option<Quantile>, ConformalError> {
+        match (self.method, &self.offer) {
+            (Method::AskWhenUnsure { offer_alpha }, Some(o)) => o.quantile(offer_alpha).map(Some),
+            _ => Ok(None),
+        }
     }
 
     /// The method.
@@ -321,6 +422,7 @@ impl Calibration {
         Ok(Predictor {
             method: self.method,
             quantile: self.quantile(alpha)?,
+            offer: self.offer_quantile()?,
         })
     }
 }
@@ -330,13 +432,46 @@ impl Calibration {
 pub struct Predictor {
     method: Method,
     quantile: Quantile,
+    /// [`Method::AskWhenUnsure`] only: q_hat of the offered sets.
+    offer: Option<Quantile>,
 }
 
 impl Predictor {
-    /// A predictor from a method and a quantile of scores of that method.
+    /// A predictor from a method and a quantile of scores of that method (for
+    /// [`Method::AskWhenUnsure`], [`Predictor::asking`]).
     pub fn new(method: Method, quantile: Quantile) -> Result<Self, ConformalError> {
         method.validate()?;
-        Ok(Self { method, quantile })
+        if method.offers_a_set() {
+            return Err(ConformalError::InvalidParameter {
+                name: "predictor",
+                reason: format!(
+                    "{} also needs the quantile of the sets it offers (Predictor::asking)",
+                    method.name()
+                ),
+            });
+        }
+        Ok(Self {
+            method,
+            quantile,
+            offer: None,
+        })
+    }
+
+    /// The predictor of [`Method::AskWhenUnsure`]: act alone when the top room's probability
+    /// exceeds `threshold.qhat`, else offer the LAC + 1 set of `offer.qhat`.
+    pub fn asking(threshold: Quantile, offer: Quantile) -> Self {
+        Self {
+            method: Method::AskWhenUnsure {
+                offer_alpha: offer.alpha,
+            },
+            quantile: threshold,
+            offer: Some(offer),
+        }
+    }
+
+    /// The quantile of the offered sets ([`Method::AskWhenUnsure`] only).
+    pub fn offer_quantile(&self) -> Option<Quantile> {
+        self.offer
     }
 
     /// The method.
@@ -400,9 +535,29 @@ impl Predictor {
                 order.truncate(len);
                 order
             }
+            Method::AskWhenUnsure { .. } => {
+                let ranked = RankedRow::new(&self.method, probs, 0.0);
+                let offer = self.offer.map_or(f64::INFINITY, |o| o.qhat);
+                let len = ask_size(probs[ranked.order[0]], q, &ranked, offer);
+                let mut order = ranked.order;
+                order.truncate(len);
+                order
+            }
         };
         Ok(PredictionSet::from_trusted(rooms, k))
     }
+}
+
+/// The size of [`Method::AskWhenUnsure`]'s set of a ranked row whose top room has probability
+/// `top`: 1 when `top` exceeds the threshold `t`, else the LAC + 1 set of `offer` with at least
+/// two rooms (one on a floor of one room).
+pub(crate) fn ask_size(top: f64, t: f64, ranked: &RankedRow, offer: f64) -> usize {
+    let k = ranked.len();
+    if top > t {
+        return 1;
+    }
+    let lac_plus1 = (ranked.prefix_len(offer) + 1).min(k);
+    lac_plus1.max(2.min(k))
 }
 
 /// The most likely room not in `members` (ties: lower index), or `None` when all are members.

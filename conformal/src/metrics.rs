@@ -11,6 +11,8 @@
 //!   question, which is help too. The empty sets are also reported on their own, as the
 //!   *empty rate*.
 //! - *set size* and *normalized set size* (size / K, since K differs from floor to floor).
+//! - *unassisted error*: the agent acts alone (a set of one room) on the wrong room, the loss
+//!   that [`Method::AskWhenUnsure`] controls.
 
 use std::collections::BTreeMap;
 
@@ -35,6 +37,9 @@ pub struct SetMetrics {
     pub help_rate: f64,
     /// Share of empty sets (help without success: the agent asks an open question).
     pub empty_rate: f64,
+    /// Share of descriptions on which the agent acts alone on the wrong room (a set of one
+    /// room that is not the intended one).
+    pub unassisted_error_rate: f64,
     /// Mean number of rooms in the set.
     pub avg_set_size: f64,
     /// Mean of set size / number of rooms of the floor.
@@ -124,6 +129,7 @@ pub(crate) struct Accumulator {
     successes: usize,
     helps: usize,
     empties: usize,
+    wrong_alone: usize,
     size_sum: usize,
     normalized_sum: f64,
 }
@@ -136,6 +142,7 @@ impl Accumulator {
         // Anything but a single room makes the agent ask: "which of these?" or an open question.
         self.helps += usize::from(size != 1);
         self.empties += usize::from(size == 0);
+        self.wrong_alone += usize::from(size == 1 && !success);
         self.size_sum += size;
         self.normalized_sum += size as f64 / num_rooms as f64;
     }
@@ -156,6 +163,7 @@ impl Accumulator {
             success_rate: self.successes as f64 / n,
             help_rate: self.helps as f64 / n,
             empty_rate: self.empties as f64 / n,
+            unassisted_error_rate: self.wrong_alone as f64 / n,
             avg_set_size: self.size_sum as f64 / n,
             avg_normalized_set_size: self.normalized_sum / n,
         })

@@ -55,6 +55,15 @@ impl<G: Ord + Clone> MondrianCalibration<G> {
         rng: &mut R,
     ) -> Result<Self, ConformalError> {
         check_lengths("calibration groups", probs.len(), groups.len())?;
+        if method.offers_a_set() {
+            return Err(ConformalError::InvalidParameter {
+                name: "method",
+                reason: format!(
+                    "{} decides when to ask, not which rooms to keep: it has no per-group sets",
+                    method.name()
+                ),
+            });
+        }
         let scores = nonconformity_scores(&method, probs, labels, rng)?;
         let mut by_group: BTreeMap<G, Vec<f64>> = BTreeMap::new();
         for (score, group) in scores.iter().zip(groups) {

@@ -9,7 +9,7 @@
 use rand::Rng;
 
 use crate::calibrate::Quantile;
-use crate::methods::{Calibration, RankedRow, draw_u};
+use crate::methods::{Calibration, Method, RankedRow, ask_size, draw_u};
 use crate::metrics::{Accumulator, SetMetrics};
 use crate::{ConformalError, check_alpha, check_lengths, validate_pair};
 
@@ -80,10 +80,17 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
         .iter()
         .map(|&alpha| {
             let quantile = calibration.quantile(alpha)?;
+            let offer = calibration.offer_quantile()?;
             let mut acc = Accumulator::default();
-            for (row, rank) in &rows {
+            for (i, (row, rank)) in rows.iter().enumerate() {
                 let k = row.len();
-                let size = method.adjust_size(row.prefix_len(quantile.qhat), k);
+                let size = match (method, offer) {
+                    (Method::AskWhenUnsure { .. }, Some(o)) => {
+                        let top = test_probs[i].as_ref()[row.order[0]];
+                        ask_size(top, quantile.qhat, row, o.qhat)
+                    }
+                    _ => method.adjust_size(row.prefix_len(quantile.qhat), k),
+                };
                 acc.add(size, k, *rank < size);
             }
             Ok(SweepPoint {
@@ -150,6 +157,7 @@ mod tests {
                 k_reg: 2,
                 randomized: true,
             },
+            Method::AskWhenUnsure { offer_alpha: 0.2 },
         ] {
             let cal =
                 Calibration::fit(method, &cp, &cl, &mut ChaCha8Rng::seed_from_u64(5)).unwrap();
@@ -170,6 +178,10 @@ mod tests {
                 assert_eq!(point.metrics.help_rate, direct.help_rate, "{method:?}");
                 assert_eq!(point.metrics.empty_rate, direct.empty_rate, "{method:?}");
                 assert_eq!(
+                    point.metrics.unassisted_error_rate, direct.unassisted_error_rate,
+                    "{method:?}"
+                );
+                assert_eq!(
                     point.metrics.avg_set_size, direct.avg_set_size,
                     "{method:?}"
                 );
@@ -182,8 +194,14 @@ mod tests {
             for w in points.windows(2) {
                 assert!(w[1].metrics.avg_set_size <= w[0].metrics.avg_set_size);
             }
-            // alpha = 0 is the full set (k = n + 1) with perfect success.
-            assert_eq!(points[0].metrics.success_rate, 1.0);
+            if let Method::AskWhenUnsure { .. } = method {
+                // alpha = 0 always asks; alpha = 1 never does (and acts on the top room).
+                assert_eq!(points[0].metrics.help_rate, 1.0);
+                assert_eq!(points.last().map(|p| p.metrics.help_rate), Some(0.0));
+            } else {
+                // alpha = 0 is the full set (k = n + 1) with perfect success.
+                assert_eq!(points[0].metrics.success_rate, 1.0);
+            }
         }
     }
 }

@@ -213,3 +213,139 @@ fn leave_one_out_covers_exactly_k_times() {
         }
     }
 }
+
+/// The mean over random splits of the unassisted error (the agent acts alone on a wrong room)
+/// of [`Method::AskWhenUnsure`] at `case.alpha`, with its standard error, and the mean help
+/// rate.
+fn split_unassisted_error(probs: &[Vec<f64>], labels: &[usize], case: &Case) -> (f64, f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(case.seed ^ 0xa5c);
+    let mut idx: Vec<usize> = (0..probs.len()).collect();
+    let (mut errors, mut helps) = (Vec::with_capacity(SPLITS), 0.0);
+    for _ in 0..SPLITS {
+        idx.shuffle(&mut rng);
+        let (cal, test) = idx.split_at(case.n);
+        let cp: Vec<&[f64]> = cal.iter().map(|&i| probs[i].as_slice()).collect();
+        let cl: Vec<usize> = cal.iter().map(|&i| labels[i]).collect();
+        let pred = Calibration::fit(
+            Method::AskWhenUnsure { offer_alpha: 0.1 },
+            &cp,
+            &cl,
+            &mut rng,
+        )
+        .unwrap()
+        .predictor(case.alpha)
+        .unwrap();
+        let (mut wrong, mut asked) = (0usize, 0usize);
+        for &i in test {
+            let set = pred.predict(&probs[i], &mut rng).unwrap();
+            match set.rooms() {
+                [room] => wrong += usize::from(*room != labels[i]),
+                rooms => {
+                    asked += 1;
+                    // When it asks, it offers at least two rooms (the floors have two or more).
+                    assert!(rooms.len() >= 2, "{rooms:?}");
+                }
+            }
+        }
+        errors.push(wrong as f64 / test.len() as f64);
+        helps += asked as f64 / test.len() as f64;
+    }
+    let r = errors.len() as f64;
+    let mean = errors.iter().sum::<f64>() / r;
+    let var = errors.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (r - 1.0);
+    (mean, (var / r).sqrt(), helps / r)
+}
+
+/// Conformal risk control: over exchangeable splits the unassisted error of
+/// [`Method::AskWhenUnsure`] stays at most alpha (its bound), on scorers of every sharpness; and
+/// it does not buy that by always asking when the scorer is good enough not to need it.
+#[test]
+fn ask_when_unsure_keeps_the_unassisted_error_under_alpha() {
+    let config = Config {
+        cases: 12,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    runner
+        .run(&cases(), |case| {
+            let mut rng = ChaCha8Rng::seed_from_u64(case.seed);
+            let (probs, labels): (Vec<_>, Vec<_>) = (0..case.n + TEST_PAIRS)
+                .map(|_| draw_pair(&mut rng, case.k_max, case.sharpness))
+                .unzip();
+            let (mean, se, help) = split_unassisted_error(&probs, &labels, &case);
+            let tol = 5.0 * se + 1e-9;
+            prop_assert!(
+                mean <= case.alpha + tol,
+                "{case:?}: mean unassisted error {mean} above alpha (tol {tol}), help {help}"
+            );
+            // The error of never asking, the No Help baseline: when it is already within
+            // alpha, the threshold lets the agent act on most instructions.
+            let no_help = probs
+                .iter()
+                .zip(&labels)
+                .filter(|(p, l)| {
+                    let top = (0..p.len())
+                        .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+                        .unwrap();
+                    top != **l
+                })
+                .count() as f64
+                / probs.len() as f64;
+            if no_help < case.alpha * 0.5 {
+                prop_assert!(
+                    help < 0.5,
+                    "{case:?}: help {help} with No Help error {no_help}"
+                );
+            }
+            Ok(())
+        })
+        .unwrap();
+}
+
+/// The threshold of [`Method::AskWhenUnsure`] is, by brute force over every candidate, the
+/// smallest t whose risk bound (n / (n + 1)) R_n(t) + 1 / (n + 1) is at most alpha, where
+/// R_n(t) is the share of calibration pairs whose top room is wrong with probability above t.
+#[test]
+fn ask_when_unsure_threshold_is_the_smallest_with_a_bound_under_alpha() {
+    let mut rng = ChaCha8Rng::seed_from_u64(3);
+    let (probs, labels): (Vec<_>, Vec<_>) = (0..80).map(|_| draw_pair(&mut rng, 6, 2.0)).unzip();
+    let n = probs.len() as f64;
+    let cal = Calibration::fit(
+        Method::AskWhenUnsure { offer_alpha: 0.1 },
+        &probs,
+        &labels,
+        &mut rng,
+    )
+    .unwrap();
+    let top = |p: &[f64]| {
+        (0..p.len())
+            .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+            .unwrap()
+    };
+    let bound = |t: f64| {
+        let losses = probs
+            .iter()
+            .zip(&labels)
+            .filter(|(p, l)| {
+                let j = top(p);
+                j != **l && p[j] > t
+            })
+            .count() as f64;
+        (n / (n + 1.0)) * (losses / n) + 1.0 / (n + 1.0)
+    };
+    // Candidates: every top probability and 0 (the loss only changes there).
+    let mut candidates: Vec<f64> = probs.iter().map(|p| p[top(p)]).collect();
+    candidates.push(0.0);
+    candidates.sort_by(f64::total_cmp);
+    for step in 1..20 {
+        let alpha = step as f64 / 20.0;
+        let t = cal.quantile(alpha).unwrap().qhat;
+        let smallest = candidates.iter().copied().find(|&c| bound(c) <= alpha);
+        match smallest {
+            Some(c) => assert_eq!(t, c, "alpha {alpha}"),
+            None => assert_eq!(t, f64::INFINITY, "alpha {alpha}"),
+        }
+    }
+}

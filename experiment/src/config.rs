@@ -77,6 +77,9 @@ pub struct ConformalConfig {
     pub raps_lambda: f64,
     /// RAPS rooms without penalty. Default 2.
     pub raps_k_reg: usize,
+    /// `ask-when-unsure`: the error rate of the paper's rule's sets it offers when it asks
+    /// (alpha itself sets when it asks). Default 0.1.
+    pub ask_offer_alpha: f64,
     /// Random re-splits behind the coverage diagnostics of `results.json`: the calibration and
     /// test floors pooled and split again into halves of the real split's floor counts, and
     /// the pooled pairs split again at the pair level, this many times each (seeded from
@@ -88,13 +91,21 @@ pub struct ConformalConfig {
 impl Default for ConformalConfig {
     fn default() -> Self {
         ConformalConfig {
-            methods: ["lac-plus1", "lac", "lac-nonempty", "aps", "raps"]
-                .map(String::from)
-                .to_vec(),
+            methods: [
+                "lac-plus1",
+                "lac",
+                "lac-nonempty",
+                "aps",
+                "raps",
+                "ask-when-unsure",
+            ]
+            .map(String::from)
+            .to_vec(),
             alpha_step: 0.01,
             randomized: false,
             raps_lambda: 0.01,
             raps_k_reg: 2,
+            ask_offer_alpha: 0.1,
             resplits: 200,
         }
     }
@@ -113,6 +124,9 @@ impl ConformalConfig {
             "lac" => Ok(Method::Lac),
             "lac-plus1" => Ok(Method::LacPlus1),
             "lac-nonempty" => Ok(Method::LacNonEmpty),
+            "ask-when-unsure" => Ok(Method::AskWhenUnsure {
+                offer_alpha: self.ask_offer_alpha,
+            }),
             "aps" => Ok(Method::Aps { randomized }),
             "raps" => Ok(Method::Raps {
                 lambda: self.raps_lambda,
@@ -121,7 +135,7 @@ impl ConformalConfig {
             }),
             other => Err(ExperimentError::Config(format!(
                 "conformal.methods: unknown method {other:?} (expected lac-plus1, lac, lac-nonempty, \
-                 aps or raps)"
+                 aps, raps or ask-when-unsure)"
             ))),
         }
     }
@@ -326,9 +340,13 @@ impl ExperimentConfig {
             return bad("settings: at least one setting is needed".into());
         }
         for method in self.conformal.parsed_methods()? {
+            let field = match method {
+                Method::AskWhenUnsure { .. } => "conformal.ask_offer_alpha",
+                _ => "conformal.raps_lambda",
+            };
             method
                 .validate()
-                .map_err(|e| ExperimentError::Config(format!("conformal.raps_lambda: {e}")))?;
+                .map_err(|e| ExperimentError::Config(format!("{field}: {e}")))?;
         }
         self.conformal
             .method(&self.episodes.method)

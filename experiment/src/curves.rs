@@ -1,11 +1,12 @@
 //! `curves.csv`: one row per method, setting and alpha.
 //!
 //! The header is exactly [`HEADER`]. Methods are `lac-plus1`, `lac`, `lac-nonempty`, `aps`,
-//! `raps` (swept over alpha), `simple-set` (swept over its threshold 1 - alpha), and `no-help`,
+//! `raps`, `ask-when-unsure` (swept over alpha), `simple-set` (swept over its threshold 1 - alpha), and `no-help`,
 //! `top-k`, `prompt-set`, `binary-set` with an empty alpha (one operating point each; the LLM
 //! baselines only when they ran). The setting `average` is the mean over the settings run.
 //! `help_rate` counts every question, so an empty set (an open question) is help; `empty_rate`
-//! is the share of empty sets. Numbers are written in Rust's shortest round-trip form, so the
+//! is the share of empty sets; `unassisted_error` the share of instructions on which the agent
+//! acts alone on a wrong room (the loss `ask-when-unsure` controls). Numbers are written in Rust's shortest round-trip form, so the
 //! file is byte-identical for equal results.
 
 use std::path::Path;
@@ -15,8 +16,8 @@ use crate::journal::write_atomic;
 use crate::results::CurveRow;
 
 /// The header line of `curves.csv` (without its newline).
-pub const HEADER: &str =
-    "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate";
+pub const HEADER: &str = "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate,\
+     unassisted_error";
 
 /// The CSV text of `rows` (header included).
 pub fn to_csv(rows: &[CurveRow]) -> String {
@@ -26,7 +27,7 @@ pub fn to_csv(rows: &[CurveRow]) -> String {
     for r in rows {
         let alpha = r.alpha.map(|a| a.to_string()).unwrap_or_default();
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{}\n",
             r.method,
             r.setting,
             alpha,
@@ -35,7 +36,8 @@ pub fn to_csv(rows: &[CurveRow]) -> String {
             r.avg_set_size,
             r.normalized_set_size,
             r.coverage,
-            r.empty_rate
+            r.empty_rate,
+            r.unassisted_error
         ));
     }
     out
@@ -60,8 +62,8 @@ pub fn parse_csv(text: &str) -> Result<Vec<CurveRow>, ExperimentError> {
     let mut rows = Vec::new();
     for (i, line) in lines.enumerate() {
         let f: Vec<&str> = line.split(',').collect();
-        if f.len() != 9 {
-            return Err(bad(i + 2, format!("{} fields, expected 9", f.len())));
+        if f.len() != 10 {
+            return Err(bad(i + 2, format!("{} fields, expected 10", f.len())));
         }
         let num = |s: &str| {
             s.parse::<f64>()
@@ -81,6 +83,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<CurveRow>, ExperimentError> {
             normalized_set_size: num(f[6])?,
             coverage: num(f[7])?,
             empty_rate: num(f[8])?,
+            unassisted_error: num(f[9])?,
         });
     }
     Ok(rows)
@@ -103,6 +106,7 @@ mod tests {
                 normalized_set_size: 0.1,
                 coverage: 0.93,
                 empty_rate: 0.0,
+                unassisted_error: 0.07,
             },
             CurveRow {
                 method: "no-help".into(),
@@ -114,15 +118,16 @@ mod tests {
                 normalized_set_size: 0.05,
                 coverage: 1.0 / 3.0,
                 empty_rate: 0.0,
+                unassisted_error: 2.0 / 3.0,
             },
         ];
         let text = to_csv(&rows);
         assert!(text.starts_with(
             "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,\
-             empty_rate\n"
+             empty_rate,unassisted_error\n"
         ));
         assert!(
-            text.contains("lac,brief,0.07,0.93,0.5,2.25,0.1,0.93,0\n"),
+            text.contains("lac,brief,0.07,0.93,0.5,2.25,0.1,0.93,0,0.07\n"),
             "{text}"
         );
         assert!(text.contains("no-help,average,,"), "{text}");

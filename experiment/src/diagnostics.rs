@@ -211,6 +211,11 @@ pub struct FloorResplits {
     pub min: f64,
     /// Largest coverage.
     pub max: f64,
+    /// Mean unassisted error: the share of test pairs on which the agent acts alone on a wrong
+    /// room (the loss `ask-when-unsure` keeps under alpha).
+    pub unassisted_error_mean: f64,
+    /// Largest unassisted error of a re-split.
+    pub unassisted_error_max: f64,
 }
 
 /// Coverage over re-splits of the pairs (`conformal::coverage_over_splits`).
@@ -334,6 +339,7 @@ fn floor_resplits(
     }
     let mut idx: Vec<usize> = (0..floors.len()).collect();
     let mut per_split = Vec::with_capacity(repeats);
+    let mut errors = Vec::with_capacity(repeats);
     for _ in 0..repeats {
         idx.shuffle(rng);
         let (cal, test) = idx.split_at(n_cal);
@@ -350,18 +356,22 @@ fn floor_resplits(
             continue;
         }
         let predictor = Calibration::fit(method, &cal_probs, &cal_labels, rng)?.predictor(alpha)?;
-        let mut covered = 0usize;
+        let (mut covered, mut wrong_alone) = (0usize, 0usize);
         for &f in test {
             for (p, &label) in floors[f].probs.iter().zip(&floors[f].labels) {
-                covered += usize::from(predictor.predict(p, rng)?.contains(label));
+                let set = predictor.predict(p, rng)?;
+                covered += usize::from(set.contains(label));
+                wrong_alone += usize::from(set.len() == 1 && !set.contains(label));
             }
         }
         per_split.push(covered as f64 / n_test as f64);
+        errors.push(wrong_alone as f64 / n_test as f64);
     }
     if per_split.is_empty() {
         return Ok(None);
     }
     let (mean, sd, min, max) = spread(&per_split);
+    let (unassisted_error_mean, _, _, unassisted_error_max) = spread(&errors);
     Ok(Some(FloorResplits {
         repeats: per_split.len(),
         calibration_floors: n_cal,
@@ -370,6 +380,8 @@ fn floor_resplits(
         sd,
         min,
         max,
+        unassisted_error_mean,
+        unassisted_error_max,
     }))
 }
 
@@ -495,6 +507,10 @@ pub(crate) fn diagnostics(
     let mut by_floor_size = BTreeMap::new();
     // The episodes' method, and LAC when the run calibrated it.
     for m in [method, Method::Lac] {
+        // A method that decides when to ask has no per-group sets to calibrate.
+        if m.offers_a_set() {
+            continue;
+        }
         let Ok(pooled) = calibration.calibration(m) else {
             continue;
         };

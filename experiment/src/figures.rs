@@ -69,6 +69,9 @@ fn render_png(
     write_atomic(path, &png)
 }
 
+/// The name of the risk-control method, whose coverage figure line is 1 - unassisted error.
+const ASK_WHEN_UNSURE: &str = "ask-when-unsure";
+
 /// A fixed colour per method, so that a method looks the same in every figure.
 fn colour(method: &str) -> RGBColor {
     match method {
@@ -77,6 +80,7 @@ fn colour(method: &str) -> RGBColor {
         "lac-nonempty" => RGBColor(188, 189, 34),
         "aps" => RGBColor(44, 160, 44),
         "raps" => RGBColor(148, 103, 189),
+        ASK_WHEN_UNSURE => RGBColor(0, 0, 128),
         SIMPLE_SET => RGBColor(255, 127, 14),
         NO_HELP => RGBColor(214, 39, 40),
         TOP_K => RGBColor(140, 86, 75),
@@ -94,6 +98,7 @@ fn display_name(method: &str) -> String {
         "lac-nonempty" => "CP (LAC, never empty)".into(),
         "aps" => "CP (APS)".into(),
         "raps" => "CP (RAPS)".into(),
+        ASK_WHEN_UNSURE => "Risk control (ask when unsure)".into(),
         SIMPLE_SET => "Simple Set".into(),
         NO_HELP => "No Help".into(),
         TOP_K => "Top-k".into(),
@@ -106,7 +111,7 @@ fn display_name(method: &str) -> String {
 fn swept(method: &str) -> bool {
     matches!(
         method,
-        "lac" | "lac-plus1" | "lac-nonempty" | "aps" | "raps" | SIMPLE_SET
+        "lac" | "lac-plus1" | "lac-nonempty" | "aps" | "raps" | ASK_WHEN_UNSURE | SIMPLE_SET
     )
 }
 
@@ -278,7 +283,9 @@ pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
 }
 
 /// Coverage against 1 - alpha for the conformal methods (average over the settings), with the
-/// band of the guarantee for `n` calibration pairs.
+/// band of the guarantee for `n` calibration pairs. For `ask-when-unsure`, whose guarantee is on
+/// the unassisted error rather than on coverage, the line is 1 - its unassisted error, which
+/// the guarantee keeps at or above 1 - alpha.
 pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(), ExperimentError> {
     let methods: Vec<String> = methods_of(curves)
         .into_iter()
@@ -311,17 +318,30 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             .label(format!("1 - alpha + 1/(n+1), n = {n}"))
             .legend(line_key(light, 2));
         for m in &methods {
+            let risk = m == ASK_WHEN_UNSURE;
             let mut pts: Vec<(f64, f64)> = curves
                 .iter()
                 .filter(|r| r.setting == AVERAGE && &r.method == m)
-                .filter_map(|r| r.alpha.map(|a| (1.0 - a, r.coverage)))
+                .filter_map(|r| {
+                    let y = if risk {
+                        1.0 - r.unassisted_error
+                    } else {
+                        r.coverage
+                    };
+                    r.alpha.map(|a| (1.0 - a, y))
+                })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let c = colour(m);
+            let name = if risk {
+                format!("{}: 1 - unassisted error", display_name(m))
+            } else {
+                display_name(m)
+            };
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(3)))
                 .map_err(fig_err)?
-                .label(display_name(m))
+                .label(name)
                 .legend(line_key(c, 3));
         }
         draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)
@@ -514,6 +534,7 @@ mod tests {
             normalized_set_size: n,
             coverage: s,
             empty_rate: 0.0,
+            unassisted_error: 0.0,
         }
     }
 

@@ -70,6 +70,8 @@ pub struct CurveRow {
     pub coverage: f64,
     /// Share of empty sets (counted in the help rate: the agent asks an open question).
     pub empty_rate: f64,
+    /// Share of instructions on which the agent acts alone on a wrong room.
+    pub unassisted_error: f64,
 }
 
 impl CurveRow {
@@ -84,6 +86,7 @@ impl CurveRow {
             normalized_set_size: m.avg_normalized_set_size,
             coverage: m.coverage(),
             empty_rate: m.empty_rate,
+            unassisted_error: m.unassisted_error_rate,
         }
     }
 }
@@ -116,6 +119,9 @@ pub struct MethodResult {
     pub coverage: f64,
     /// Share of empty sets (counted in the help rate).
     pub empty_rate: f64,
+    /// Share of instructions on which the agent acts alone on a wrong room (the loss
+    /// `ask-when-unsure` keeps under alpha).
+    pub unassisted_error: f64,
     /// The LLM baselines: calls that failed, each counted as help without success (an open
     /// question names no room).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -136,6 +142,7 @@ impl MethodResult {
             normalized_set_size: row.normalized_set_size,
             coverage: row.coverage,
             empty_rate: row.empty_rate,
+            unassisted_error: row.unassisted_error,
             failed_calls: None,
         }
     }
@@ -153,6 +160,7 @@ impl MethodResult {
             normalized_set_size: f64::NAN,
             coverage: f64::NAN,
             empty_rate: f64::NAN,
+            unassisted_error: f64::NAN,
             failed_calls: None,
         }
     }
@@ -273,7 +281,8 @@ pub struct CalibrationFile {
     /// The configuration fingerprint.
     pub config_fingerprint: String,
     /// Per method name, the non-conformity scores of the calibration pairs of every setting,
-    /// ascending: the calibration the agent uses.
+    /// ascending: the calibration the agent uses. A method that offers a set when it asks
+    /// (`ask-when-unsure`) also has the LAC scores of those sets under `<name>.offer`.
     pub pooled: BTreeMap<String, Vec<f64>>,
     /// Diagnostic only: per setting, per method name, the scores of that setting's pairs
     /// (absent from the calibration shipped beside a model).
@@ -281,16 +290,43 @@ pub struct CalibrationFile {
     pub per_setting: BTreeMap<Setting, BTreeMap<String, Vec<f64>>>,
 }
 
+/// The key of the LAC scores of the sets a method offers when it asks, beside its own scores
+/// ([`Method::offers_a_set`]).
+fn offer_key(method: Method) -> String {
+    format!("{}.offer", method.name())
+}
+
+/// Puts the scores of `c` (and of its offered sets) into `map` under its method's name.
+fn insert_scores(map: &mut BTreeMap<String, Vec<f64>>, c: &Calibration) {
+    map.insert(c.method().name().to_string(), c.scores().to_vec());
+    if let Some(offer) = c.offer_scores() {
+        map.insert(offer_key(c.method()), offer.to_vec());
+    }
+}
+
+/// The calibration of `method` from the scores of `map`; `what` names them in the error.
+fn calibration_of(
+    map: Option<&BTreeMap<String, Vec<f64>>>,
+    method: Method,
+    what: &str,
+) -> Result<Calibration, ExperimentError> {
+    let get = |key: &str| {
+        map.and_then(|m| m.get(key)).cloned().ok_or_else(|| {
+            ExperimentError::Config(format!("the calibration file has no {key} scores{what}"))
+        })
+    };
+    let scores = get(method.name())?;
+    Ok(if method.offers_a_set() {
+        Calibration::with_offer(method, scores, get(&offer_key(method))?)?
+    } else {
+        Calibration::from_scores(method, scores)?
+    })
+}
+
 impl CalibrationFile {
     /// The calibration of `method` the agent uses: every setting's pairs pooled.
     pub fn calibration(&self, method: Method) -> Result<Calibration, ExperimentError> {
-        let scores = self.pooled.get(method.name()).ok_or_else(|| {
-            ExperimentError::Config(format!(
-                "the calibration file has no {} scores",
-                method.name()
-            ))
-        })?;
-        Ok(Calibration::from_scores(method, scores.clone())?)
+        calibration_of(Some(&self.pooled), method, "")
     }
 
     /// Diagnostic only: the calibration of `method` on the pairs of one setting, which the
@@ -300,18 +336,11 @@ impl CalibrationFile {
         setting: Setting,
         method: Method,
     ) -> Result<Calibration, ExperimentError> {
-        let scores = self
-            .per_setting
-            .get(&setting)
-            .and_then(|m| m.get(method.name()))
-            .ok_or_else(|| {
-                ExperimentError::Config(format!(
-                    "the calibration file has no {} scores for the {} setting",
-                    method.name(),
-                    setting.name()
-                ))
-            })?;
-        Ok(Calibration::from_scores(method, scores.clone())?)
+        calibration_of(
+            self.per_setting.get(&setting),
+            method,
+            &format!(" for the {} setting", setting.name()),
+        )
     }
 }
 
@@ -396,7 +425,7 @@ pub fn calibrate(
         for method in &methods {
             let mut rng = rng_for(config.seed, "calibrate", method.name(), setting);
             let c = Calibration::fit(*method, &rows.probs, &rows.labels, &mut rng)?;
-            per_method.insert(method.name().to_string(), c.scores().to_vec());
+            insert_scores(&mut per_method, &c);
         }
         per_setting.insert(setting, per_method);
         all.probs.extend(rows.probs);
@@ -407,7 +436,7 @@ pub fn calibrate(
         let seed = seed_for_group(config.seed, "calibrate", method.name(), POOLED);
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
         let c = Calibration::fit(*method, &all.probs, &all.labels, &mut rng)?;
-        pooled.insert(method.name().to_string(), c.scores().to_vec());
+        insert_scores(&mut pooled, &c);
     }
     Ok(CalibrationFile {
         config_fingerprint: config.fingerprint(),
@@ -617,6 +646,7 @@ fn average_curves(curves: &[CurveRow], settings: usize) -> Vec<CurveRow> {
                 normalized_set_size: mean(|r| r.normalized_set_size),
                 coverage: mean(|r| r.coverage),
                 empty_rate: mean(|r| r.empty_rate),
+                unassisted_error: mean(|r| r.unassisted_error),
             }
         })
         .collect()
@@ -651,6 +681,7 @@ fn average_results(
                 normalized_set_size: mean(|r| r.normalized_set_size),
                 coverage: mean(|r| r.coverage),
                 empty_rate: mean(|r| r.empty_rate),
+                unassisted_error: mean(|r| r.unassisted_error),
                 failed_calls: all.iter().map(|r| r.failed_calls).sum::<Option<usize>>(),
             },
         );

@@ -107,6 +107,7 @@ fn label(method: &str) -> &str {
         "lac-nonempty" => "LAC never empty",
         "aps" => "APS",
         "raps" => "RAPS",
+        "ask-when-unsure" => "ask when unsure",
         SIMPLE_SET => "Simple Set",
         NO_HELP => "No Help",
         TOP_K => "top-k",
@@ -125,6 +126,7 @@ fn rank(method: &str) -> usize {
         "lac-nonempty",
         "aps",
         "raps",
+        "ask-when-unsure",
         SIMPLE_SET,
         NO_HELP,
         TOP_K,
@@ -190,6 +192,57 @@ fn beside_the_paper(r: &Results) -> String {
         pct(c.no_help_success).trim(),
         pct(bound).trim()
     ));
+    s.push_str(&ask_when_unsure_lines(r));
+    s
+}
+
+/// What `ask-when-unsure` guarantees and what it gives: its unassisted error at alpha on the
+/// fixed split and over floor re-splits, beside the other methods'.
+fn ask_when_unsure_lines(r: &Results) -> String {
+    let name = "ask-when-unsure";
+    let Some(x) = r.settings.get(AVERAGE).and_then(|a| a.get(name)) else {
+        return String::new();
+    };
+    let mut s = format!(
+        "Ask when unsure (conformal risk control of the unassisted error, the share of \
+         instructions on which the agent acts alone on a wrong room; when it asks it offers the \
+         paper's rule's set at conformal.ask_offer_alpha, at least two rooms): at alpha {} its \
+         unassisted error is {} \
+         (guaranteed at most {} in expectation)",
+        r.alpha,
+        pct(x.unassisted_error).trim(),
+        pct(r.alpha).trim()
+    );
+    if let Some(f) = r
+        .diagnostics
+        .coverage
+        .get(name)
+        .and_then(|c| c.floor_resplits.as_ref())
+    {
+        s.push_str(&format!(
+            ", {} on average over {} floor re-splits (at most {})",
+            pct(f.unassisted_error_mean).trim(),
+            f.repeats,
+            pct(f.unassisted_error_max).trim()
+        ));
+    }
+    s.push_str(&format!(
+        ", with help {} and success {}.",
+        pct(x.help_rate).trim(),
+        pct(x.success).trim()
+    ));
+    let others: Vec<String> = ordered(r.settings.get(AVERAGE).unwrap_or(&BTreeMap::new()))
+        .into_iter()
+        .filter(|(m, o)| m.as_str() != name && o.status == "ok" && o.unassisted_error.is_finite())
+        .map(|(m, o)| format!("{} {}", label(m), pct(o.unassisted_error).trim()))
+        .collect();
+    if !others.is_empty() {
+        s.push_str(&format!(
+            " Unassisted error of the others at the same point: {}.",
+            others.join(", ")
+        ));
+    }
+    s.push('\n');
     s
 }
 

@@ -117,10 +117,15 @@ pub enum MethodName {
     Aps,
     /// Regularised adaptive prediction sets.
     Raps,
+    /// Conformal risk control of the unassisted error: act alone when the top room is likely
+    /// enough, else ask with the paper's rule's set at alpha 0.1.
+    #[value(name = "ask-when-unsure")]
+    AskWhenUnsure,
 }
 
 impl MethodName {
-    /// The library's name of the method (`lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`).
+    /// The library's name of the method (`lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`,
+    /// `ask-when-unsure`).
     pub fn name(self) -> &'static str {
         match self {
             MethodName::Lac => "lac",
@@ -128,6 +133,7 @@ impl MethodName {
             MethodName::LacNonEmpty => "lac-nonempty",
             MethodName::Aps => "aps",
             MethodName::Raps => "raps",
+            MethodName::AskWhenUnsure => "ask-when-unsure",
         }
     }
 
@@ -143,6 +149,7 @@ impl MethodName {
                 k_reg,
                 randomized,
             },
+            MethodName::AskWhenUnsure => Method::AskWhenUnsure { offer_alpha: 0.1 },
         }
     }
 }

@@ -102,7 +102,9 @@ struct Output<'a> {
 fn finite_qhat(method: &Method, qhat: f64) -> f64 {
     if qhat == f64::INFINITY {
         match method {
-            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => 1.0,
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty | Method::AskWhenUnsure { .. } => {
+                1.0
+            }
             Method::Aps { .. } | Method::Raps { .. } => f64::MAX,
         }
     } else if qhat == f64::NEG_INFINITY {

@@ -53,13 +53,13 @@ fn curves(dir: &Path) -> Vec<Row> {
         lines.next(),
         Some(
             "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,\
-             empty_rate"
+             empty_rate,unassisted_error"
         )
     );
     lines
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 9, "{l}");
+            assert_eq!(f.len(), 10, "{l}");
             Row {
                 method: f[0].into(),
                 setting: f[1].into(),
