@@ -78,6 +78,27 @@ fn cases() -> impl Strategy<Value = Case> {
 }
 
 const SPLITS: usize = 150;
+
+/// Runs `check` on 12 cases drawn with the proptest seed `[seed; 32]`, each with its pool of
+/// `case.n + TEST_PAIRS` pairs.
+fn run_cases(seed: u8, check: impl Fn(&Case, &[Vec<f64>], &[usize]) -> Result<(), TestCaseError>) {
+    let config = Config {
+        cases: 12,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[seed; 32]);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    runner
+        .run(&cases(), |case| {
+            let mut rng = ChaCha8Rng::seed_from_u64(case.seed);
+            let (probs, labels): (Vec<_>, Vec<_>) = (0..case.n + TEST_PAIRS)
+                .map(|_| draw_pair(&mut rng, case.k_max, case.sharpness))
+                .unzip();
+            check(&case, &probs, &labels)
+        })
+        .unwrap();
+}
 const TEST_PAIRS: usize = 100;
 
 /// Mean and standard error of coverage over random splits of one pool.
@@ -112,58 +133,45 @@ fn split_coverage(method: Method, probs: &[Vec<f64>], labels: &[usize], case: &C
 
 #[test]
 fn mean_coverage_lies_within_the_conformal_bounds() {
-    let config = Config {
-        cases: 12,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[7; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
-    runner
-        .run(&cases(), |case| {
-            let mut rng = ChaCha8Rng::seed_from_u64(case.seed);
-            let (probs, labels): (Vec<_>, Vec<_>) = (0..case.n + TEST_PAIRS)
-                .map(|_| draw_pair(&mut rng, case.k_max, case.sharpness))
-                .unzip();
-            let k = conformal_rank(case.n, case.alpha).unwrap();
-            let exact = k as f64 / (case.n + 1) as f64;
-            let lower = 1.0 - case.alpha;
-            let upper = 1.0 - case.alpha + 1.0 / (case.n + 1) as f64;
-            let methods = [
-                (Method::Lac, true),
-                (Method::Aps { randomized: true }, true),
-                (
-                    Method::Raps {
-                        lambda: 0.02,
-                        k_reg: 2,
-                        randomized: true,
-                    },
-                    true,
-                ),
-                (Method::Aps { randomized: false }, false),
-                (Method::LacPlus1, false),
-            ];
-            for (method, exactly_valid) in methods {
-                let (mean, se) = split_coverage(method, &probs, &labels, &case);
-                let tol = 5.0 * se + 1e-9;
+    run_cases(7, |case, probs, labels| {
+        let k = conformal_rank(case.n, case.alpha).unwrap();
+        let exact = k as f64 / (case.n + 1) as f64;
+        let lower = 1.0 - case.alpha;
+        let upper = 1.0 - case.alpha + 1.0 / (case.n + 1) as f64;
+        let methods = [
+            (Method::Lac, true),
+            (Method::Aps { randomized: true }, true),
+            (
+                Method::Raps {
+                    lambda: 0.02,
+                    k_reg: 2,
+                    randomized: true,
+                },
+                true,
+            ),
+            (Method::Aps { randomized: false }, false),
+            (Method::LacPlus1, false),
+        ];
+        for (method, exactly_valid) in methods {
+            let (mean, se) = split_coverage(method, probs, labels, case);
+            let tol = 5.0 * se + 1e-9;
+            prop_assert!(
+                mean >= lower - tol,
+                "{method:?} {case:?}: mean coverage {mean} below 1 - alpha = {lower} (tol {tol})"
+            );
+            if exactly_valid {
                 prop_assert!(
-                    mean >= lower - tol,
-                    "{method:?} {case:?}: mean coverage {mean} below 1 - alpha = {lower} (tol {tol})"
+                    mean <= upper + tol,
+                    "{method:?} {case:?}: mean coverage {mean} above {upper} (tol {tol})"
                 );
-                if exactly_valid {
-                    prop_assert!(
-                        mean <= upper + tol,
-                        "{method:?} {case:?}: mean coverage {mean} above {upper} (tol {tol})"
-                    );
-                    prop_assert!(
-                        (mean - exact).abs() <= tol,
-                        "{method:?} {case:?}: mean coverage {mean}, expected k/(n+1) = {exact}"
-                    );
-                }
+                prop_assert!(
+                    (mean - exact).abs() <= tol,
+                    "{method:?} {case:?}: mean coverage {mean}, expected k/(n+1) = {exact}"
+                );
             }
-            Ok(())
-        })
-        .unwrap();
+        }
+        Ok(())
+    });
 }
 
 /// Leave-one-out over n + 1 pairs with distinct scores: calibrating on the other n and testing
@@ -261,47 +269,34 @@ fn split_unassisted_error(probs: &[Vec<f64>], labels: &[usize], case: &Case) -> 
 /// it does not buy that by always asking when the scorer is good enough not to need it.
 #[test]
 fn ask_when_unsure_keeps_the_unassisted_error_under_alpha() {
-    let config = Config {
-        cases: 12,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::from_seed(RngAlgorithm::ChaCha, &[11; 32]);
-    let mut runner = TestRunner::new_with_rng(config, rng);
-    runner
-        .run(&cases(), |case| {
-            let mut rng = ChaCha8Rng::seed_from_u64(case.seed);
-            let (probs, labels): (Vec<_>, Vec<_>) = (0..case.n + TEST_PAIRS)
-                .map(|_| draw_pair(&mut rng, case.k_max, case.sharpness))
-                .unzip();
-            let (mean, se, help) = split_unassisted_error(&probs, &labels, &case);
-            let tol = 5.0 * se + 1e-9;
+    run_cases(11, |case, probs, labels| {
+        let (mean, se, help) = split_unassisted_error(probs, labels, case);
+        let tol = 5.0 * se + 1e-9;
+        prop_assert!(
+            mean <= case.alpha + tol,
+            "{case:?}: mean unassisted error {mean} above alpha (tol {tol}), help {help}"
+        );
+        // The error of never asking, the No Help baseline: when it is already within
+        // alpha, the threshold lets the agent act on most instructions.
+        let no_help = probs
+            .iter()
+            .zip(labels)
+            .filter(|(p, l)| {
+                let top = (0..p.len())
+                    .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
+                    .unwrap();
+                top != **l
+            })
+            .count() as f64
+            / probs.len() as f64;
+        if no_help < case.alpha * 0.5 {
             prop_assert!(
-                mean <= case.alpha + tol,
-                "{case:?}: mean unassisted error {mean} above alpha (tol {tol}), help {help}"
+                help < 0.5,
+                "{case:?}: help {help} with No Help error {no_help}"
             );
-            // The error of never asking, the No Help baseline: when it is already within
-            // alpha, the threshold lets the agent act on most instructions.
-            let no_help = probs
-                .iter()
-                .zip(&labels)
-                .filter(|(p, l)| {
-                    let top = (0..p.len())
-                        .max_by(|&a, &b| p[a].total_cmp(&p[b]).then(b.cmp(&a)))
-                        .unwrap();
-                    top != **l
-                })
-                .count() as f64
-                / probs.len() as f64;
-            if no_help < case.alpha * 0.5 {
-                prop_assert!(
-                    help < 0.5,
-                    "{case:?}: help {help} with No Help error {no_help}"
-                );
-            }
-            Ok(())
-        })
-        .unwrap();
+        }
+        Ok(())
+    });
 }
 
 /// The threshold of [`Method::AskWhenUnsure`] is, by brute force over every candidate, the
