@@ -2,7 +2,7 @@
 //! disk: rectangular rooms on one level, doors between them and box-shaped objects, with
 //! geometry known exactly. The meshes that go with them are `sim`'s.
 
-use crate::model::{Aabb, Category, Floor, Level, Object, OrientedBox, Portal, Region};
+use crate::model::{Aabb, Category, Floor, House, Level, Object, OrientedBox, Portal, Region};
 use crate::taxonomy::{Mpcat40, RegionLabel};
 
 /// A rectangular room on level 0 with its floor at z = 0: the footprint `min` to `max`
@@ -114,6 +114,43 @@ pub fn floor(
     }
 }
 
+/// A one-level house that can be written as a `.house` file: its categories are those of
+/// `objects`, numbered in order of first use as the file format requires (the objects' own
+/// categories renumbered to match).
+pub fn house(
+    scan_id: &str,
+    level: Level,
+    regions: Vec<Region>,
+    portals: Vec<Portal>,
+    mut objects: Vec<Object>,
+) -> House {
+    let mut categories: Vec<Category> = Vec::new();
+    for o in &mut objects {
+        if let Some(c) = &mut o.category {
+            let index = match categories.iter().position(|k| k.mpcat40 == c.mpcat40) {
+                Some(i) => i,
+                None => {
+                    categories.push(Category {
+                        index: categories.len(),
+                        ..c.clone()
+                    });
+                    categories.len() - 1
+                }
+            };
+            c.index = index;
+        }
+    }
+    House {
+        scan_id: scan_id.into(),
+        levels: vec![level],
+        regions,
+        portals,
+        objects,
+        categories,
+        region_dir: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -139,5 +176,26 @@ mod tests {
             "{:?}",
             l.position
         );
+    }
+
+    #[test]
+    fn a_house_numbers_its_categories_in_file_order() {
+        let l = level([0.0, 0.0, 0.0], [4.0, 4.0, 2.5]);
+        let r = rect_region(0, RegionLabel::Bedroom, [0.0, 0.0], [4.0, 4.0], 2.5);
+        let objects = [Mpcat40::Bed, Mpcat40::Sofa, Mpcat40::Bed]
+            .iter()
+            .enumerate()
+            .map(|(i, &c)| box_object(i, 0, c, [0.0, 0.0, 0.0], [1.0, 1.0, 1.0]))
+            .collect();
+        let h = house("h", l, vec![r], vec![], objects);
+        let names: Vec<(usize, Mpcat40)> =
+            h.categories.iter().map(|c| (c.index, c.mpcat40)).collect();
+        assert_eq!(names, [(0, Mpcat40::Bed), (1, Mpcat40::Sofa)]);
+        let used: Vec<usize> = h
+            .objects
+            .iter()
+            .filter_map(|o| o.category.as_ref().map(|c| c.index))
+            .collect();
+        assert_eq!(used, [0, 1, 0]);
     }
 }

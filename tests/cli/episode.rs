@@ -4,10 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use scenes::{
-    Aabb, Category, House, Level, Mpcat40, Object, OrientedBox, Portal, Region, RegionLabel,
-    RegionMesh,
-};
+use scenes::{Mpcat40, RegionLabel, RegionMesh, fixture};
 use sim::fixture::{append_box, append_quad};
 
 use crate::util::swpc;
@@ -15,22 +12,6 @@ use crate::util::swpc;
 const H: f64 = 2.5;
 const T: f64 = 0.1;
 const WALL: [u8; 3] = [210, 210, 210];
-
-fn region(index: usize, label: RegionLabel, x0: f64, x1: f64) -> Region {
-    Region {
-        index,
-        level: 0,
-        label,
-        position: [0.5 * (x0 + x1), 2.0, 1.25],
-        bbox: Aabb {
-            min: [x0, 0.0, 0.0],
-            max: [x1, 4.0, H],
-        },
-        height_m: H,
-        footprint: vec![[x0, 0.0], [x1, 0.0], [x1, 4.0], [x0, 4.0]],
-        floor_z: 0.0,
-    }
-}
 
 /// A room's floor, its south and north walls, and optionally a west wall (solid) and an east
 /// wall with a 1 m door centred at y = 2 (`door`) or solid.
@@ -94,42 +75,13 @@ fn room_mesh(x0: f64, x1: f64, floor: [u8; 3], west: bool, east_door: Option<boo
     m
 }
 
-fn category(index: usize, c: Mpcat40) -> Category {
-    Category {
-        index,
-        mapping_index: i64::from(c.index()),
-        name: c.name().to_string(),
-        mpcat40: c,
-    }
-}
-
-fn object(index: usize, region: usize, c: Category, min: [f64; 3], max: [f64; 3]) -> Object {
-    Object {
-        index,
-        region,
-        category: Some(c),
-        obb: OrientedBox {
-            center: std::array::from_fn(|k| 0.5 * (min[k] + max[k])),
-            axis0: [1.0, 0.0, 0.0],
-            axis1: [0.0, 1.0, 0.0],
-            radii: std::array::from_fn(|k| 0.5 * (max[k] - min[k])),
-        },
-    }
-}
-
 /// Writes the three-room scan under `root` and returns its folder.
 fn three_rooms(root: &Path) -> std::path::PathBuf {
-    let door = |index, a, x: f64| Portal {
-        index,
-        regions: [a, a + 1],
-        label: "door".into(),
-        bbox: Aabb {
-            min: [x, 1.5, 0.0],
-            max: [x + T, 2.5, 2.1],
-        },
+    let door =
+        |index, a, x: f64| fixture::door(index, [a, a + 1], [x, 1.5, 0.0], [x + T, 2.5, 2.1]);
+    let room = |index, label, x0: f64, x1: f64| {
+        fixture::rect_region(index, label, [x0, 0.0], [x1, 4.0], H)
     };
-    let sofa = category(0, Mpcat40::Sofa);
-    let bed = category(1, Mpcat40::Bed);
     let mut meshes = BTreeMap::new();
     meshes.insert(0, room_mesh(0.0, 4.0, [150, 150, 150], true, Some(true)));
     meshes.insert(1, room_mesh(4.1, 8.0, [110, 110, 150], false, Some(true)));
@@ -151,30 +103,20 @@ fn three_rooms(root: &Path) -> std::path::PathBuf {
             Mpcat40::Sofa,
         );
     }
-    let house = House {
-        scan_id: "three_rooms".into(),
-        levels: vec![Level {
-            index: 0,
-            label: "-".into(),
-            position: [6.0, 2.0, 0.0],
-            bbox: Aabb {
-                min: [-T, -T, 0.0],
-                max: [12.0 + T, 4.0 + T, H],
-            },
-        }],
-        regions: vec![
-            region(0, RegionLabel::Hallway, 0.0, 4.0),
-            region(1, RegionLabel::LivingRoom, 4.1, 8.0),
-            region(2, RegionLabel::Bedroom, 8.1, 12.0),
+    let house = fixture::house(
+        "three_rooms",
+        fixture::level([-T, -T, 0.0], [12.0 + T, 4.0 + T, H]),
+        vec![
+            room(0, RegionLabel::Hallway, 0.0, 4.0),
+            room(1, RegionLabel::LivingRoom, 4.1, 8.0),
+            room(2, RegionLabel::Bedroom, 8.1, 12.0),
         ],
-        portals: vec![door(0, 0, 4.0), door(1, 1, 8.0)],
-        objects: vec![
-            object(0, 1, sofa.clone(), [5.0, 3.0, 0.0], [7.0, 3.9, 0.8]),
-            object(1, 2, bed.clone(), [10.0, 0.5, 0.0], [11.8, 2.5, 0.55]),
+        vec![door(0, 0, 4.0), door(1, 1, 8.0)],
+        vec![
+            fixture::box_object(0, 1, Mpcat40::Sofa, [5.0, 3.0, 0.0], [7.0, 3.9, 0.8]),
+            fixture::box_object(1, 2, Mpcat40::Bed, [10.0, 0.5, 0.0], [11.8, 2.5, 0.55]),
         ],
-        categories: vec![sofa, bed],
-        region_dir: None,
-    };
+    );
     scenes::dataset::write_scan(root, &house, &meshes).expect("the scan is written")
 }
 
