@@ -9,7 +9,7 @@
 use super::grid::GridMap;
 
 /// Each cell's distance to the nearest occupied cell (centre to centre) or to the grid's edge,
-/// metres, by an 8-neighbour chamfer transform (within about 8% of the Euclidean distance).
+/// metres: the exact Euclidean distance ([`scenes::planar::squared_distance_transform`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ClearanceMap {
     width: usize,
@@ -21,57 +21,21 @@ impl ClearanceMap {
     /// The clearance of every cell of a grid; occupied cells have clearance 0.
     pub fn new<G: GridMap + ?Sized>(grid: &G) -> Self {
         let (w, h) = (grid.width(), grid.height());
-        let s = grid.cell_size_m() as f32;
-        let d = s * std::f32::consts::SQRT_2;
-        let mut dist = vec![f32::INFINITY; w * h];
+        let s = grid.cell_size_m();
+        // Beyond the edge nothing is free: the grid is framed by a ring of occupied cells, so
+        // an edge cell is one cell from an obstacle.
+        let (pw, ph) = (w + 2, h + 2);
+        let mut occupied = vec![true; pw * ph];
         for iy in 0..h {
             for ix in 0..w {
-                let i = iy * w + ix;
-                if !grid.is_free(ix, iy) {
-                    dist[i] = 0.0;
-                } else if ix == 0 || iy == 0 || ix + 1 == w || iy + 1 == h {
-                    // Beyond the edge nothing is free: as if an occupied cell lay just outside.
-                    dist[i] = s;
-                }
+                occupied[(iy + 1) * pw + ix + 1] = !grid.is_free(ix, iy);
             }
         }
-        // Forward pass (from low y and x), then backward pass.
+        let squared = scenes::planar::squared_distance_transform(&occupied, pw, ph);
+        let mut dist = Vec::with_capacity(w * h);
         for iy in 0..h {
             for ix in 0..w {
-                let i = iy * w + ix;
-                let mut v = dist[i];
-                if ix > 0 {
-                    v = v.min(dist[i - 1] + s);
-                }
-                if iy > 0 {
-                    v = v.min(dist[i - w] + s);
-                    if ix > 0 {
-                        v = v.min(dist[i - w - 1] + d);
-                    }
-                    if ix + 1 < w {
-                        v = v.min(dist[i - w + 1] + d);
-                    }
-                }
-                dist[i] = v;
-            }
-        }
-        for iy in (0..h).rev() {
-            for ix in (0..w).rev() {
-                let i = iy * w + ix;
-                let mut v = dist[i];
-                if ix + 1 < w {
-                    v = v.min(dist[i + 1] + s);
-                }
-                if iy + 1 < h {
-                    v = v.min(dist[i + w] + s);
-                    if ix + 1 < w {
-                        v = v.min(dist[i + w + 1] + d);
-                    }
-                    if ix > 0 {
-                        v = v.min(dist[i + w - 1] + d);
-                    }
-                }
-                dist[i] = v;
+                dist.push((squared[(iy + 1) * pw + ix + 1].sqrt() * s) as f32);
             }
         }
         Self {
@@ -159,5 +123,18 @@ mod tests {
         let p = c.penalties(0.2, 2.0);
         assert_eq!(p.extra_milli(7 + 1), 1000);
         assert_eq!(p.extra_milli(7 + 3), 0);
+    }
+
+    #[test]
+    fn clearance_is_the_euclidean_distance() {
+        // One obstacle in a large open grid: a cell 3 across and 4 up is 5 cells away (a
+        // chamfer transform would say 3 sqrt 2 + 1 = 5.24).
+        let mut rows = vec![".".repeat(21); 21];
+        rows[10].replace_range(10..11, "#");
+        let refs: Vec<&str> = rows.iter().map(String::as_str).collect();
+        let m = OccupancyMap::from_ascii(&refs, 0.1, [0.0; 2]).unwrap();
+        let c = ClearanceMap::new(&m);
+        assert!((c.at(13, 14) - 0.5).abs() < 1e-6, "{}", c.at(13, 14));
+        assert!((c.at(11, 11) - 0.1 * 2f64.sqrt()).abs() < 1e-6);
     }
 }
