@@ -20,3 +20,5 @@ pub mod scorefile;
 pub mod scorer;
 pub mod split;
 pub mod user;
+
+pub use episode_events::error_chain;

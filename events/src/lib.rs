@@ -330,7 +330,7 @@ pub enum SinkError {
         reason: String,
     },
     /// Reading or writing a file failed.
-    #[error("{sink}: {action} {path}: {source}")]
+    #[error("{sink}: {action} {path}")]
     Io {
         /// The sink.
         sink: &'static str,
@@ -343,7 +343,7 @@ pub enum SinkError {
         source: std::io::Error,
     },
     /// The format's writer failed.
-    #[error("{sink}: writing {path} failed: {source}")]
+    #[error("{sink}: writing {path} failed")]
     Backend {
         /// The sink.
         sink: &'static str,
@@ -656,6 +656,20 @@ fn check_png(bytes: &[u8], what: &str) -> Result<(), String> {
             bytes.len()
         ))
     }
+}
+
+/// An error and its chain of causes on one line, `error: its cause: its cause ...`, for a record
+/// that keeps errors as text and for tests of what a user reads (messages never repeat their
+/// cause, so nothing is said twice).
+pub fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut cause = e.source();
+    while let Some(c) = cause {
+        text.push_str(": ");
+        text.push_str(&c.to_string());
+        cause = c.source();
+    }
+    text
 }
 
 #[cfg(test)]

@@ -346,7 +346,7 @@ impl ExperimentConfig {
             };
             method
                 .validate()
-                .map_err(|e| ExperimentError::Config(format!("{field}: {e}")))?;
+                .map_err(|source| ExperimentError::Parameter { field, source })?;
         }
         self.conformal
             .method(&self.episodes.method)
@@ -356,8 +356,12 @@ impl ExperimentConfig {
                 }
                 other => other,
             })?;
-        agent::conformal::alpha_grid(self.conformal.alpha_step)
-            .map_err(|e| ExperimentError::Config(format!("conformal.alpha_step: {e}")))?;
+        agent::conformal::alpha_grid(self.conformal.alpha_step).map_err(|source| {
+            ExperimentError::Parameter {
+                field: "conformal.alpha_step",
+                source,
+            }
+        })?;
         if !(0.0..=1.0).contains(&self.episodes.alpha) {
             return bad(format!(
                 "episodes.alpha: must be in [0, 1], got {}",

@@ -39,8 +39,8 @@ fn register_fonts() -> Result<(), ExperimentError> {
     .map_err(ExperimentError::Figure)
 }
 
-fn fig_err(e: impl std::fmt::Display) -> ExperimentError {
-    ExperimentError::Figure(e.to_string())
+fn fig_err<E: std::error::Error + Send + Sync + 'static>(e: E) -> ExperimentError {
+    ExperimentError::Plot(Box::new(e))
 }
 
 /// Draws into an RGB buffer of `size` with `draw`, then writes the PNG atomically to `path`.

@@ -86,9 +86,6 @@ pub enum ExperimentError {
          data.generate = false (or pass --data {0} --no-generate), or choose another data.dir"
     )]
     NotGenerated(String),
-    /// The scorer could not be set up.
-    #[error("scorer: {0}")]
-    Scorer(String),
     /// The conformal core refused its input.
     #[error(transparent)]
     Conformal(#[from] agent::conformal::ConformalError),
@@ -103,9 +100,30 @@ pub enum ExperimentError {
         /// Who holds it, in words.
         holder: String,
     },
-    /// A figure could not be drawn.
+    /// A figure cannot be drawn from what it was given.
     #[error("figure: {0}")]
     Figure(String),
+    /// The plotting library failed to draw a figure.
+    #[error("drawing a figure")]
+    Plot(#[source] Box<dyn std::error::Error + Send + Sync>),
+    /// A conformal method's parameter in the configuration is refused.
+    #[error("configuration: {field}")]
+    Parameter {
+        /// The configuration key ("conformal.raps_lambda").
+        field: &'static str,
+        /// Why.
+        #[source]
+        source: agent::conformal::ConformalError,
+    },
+    /// The LLM baselines cannot be set up from `baselines.llm_base_url`.
+    #[error("configuration: baselines.llm_base_url")]
+    Llm(#[source] agent::baselines::llm::LlmError),
+    /// The episode recorders could not be opened or written.
+    #[error("recording the episodes")]
+    Recorders(#[source] episode_events::SinkError),
+    /// An episode could not run.
+    #[error("episode")]
+    Episode(#[source] Box<agent::episode::EpisodeError>),
     /// Calibration or test floors include floors the model was trained on.
     #[error(
         "model {model} was trained on {} of the {part} floors ({}{}): calibration and test \

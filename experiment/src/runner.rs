@@ -245,7 +245,7 @@ fn score_floor(
     let texts: Vec<&str> = rows.iter().map(|r| r.description.as_str()).collect();
     let probs = scorer
         .score_batch(&scene.views, &texts)
-        .map_err(|e| format!("scoring: {e}"))?;
+        .map_err(|e| format!("scoring: {}", agent::error_chain(&e)))?;
     if probs.len() != rows.len() {
         return Err(format!(
             "scoring: the scorer returned {} rows for {} descriptions",
@@ -307,7 +307,7 @@ fn llm_candidates(scene: &FloorScene) -> Result<Vec<Candidate>, String> {
                 image_png: Some(png),
                 caption: None,
             })
-            .map_err(|e| format!("encoding a view for the LLM: {e}"))
+            .map_err(|e| format!("encoding a view for the LLM: {}", agent::error_chain(&e)))
         })
         .collect()
 }
@@ -601,7 +601,7 @@ fn llm_baselines(config: &ExperimentConfig) -> Result<Option<LlmBaselines>, Expe
     };
     LlmBaselines::from_config(&c)
         .map(Some)
-        .map_err(|e| ExperimentError::Config(format!("baselines.llm_base_url: {e}")))
+        .map_err(ExperimentError::Llm)
 }
 
 /// Scores the calibration floors that `records` do not hold yet, in parallel, appending each
@@ -777,12 +777,12 @@ fn lock<T>(m: &Mutex<T>) -> Result<std::sync::MutexGuard<'_, T>, ExperimentError
 
 impl From<SinkError> for ExperimentError {
     fn from(e: SinkError) -> Self {
-        ExperimentError::Config(format!("opening the recorders: {e}"))
+        ExperimentError::Recorders(e)
     }
 }
 
 impl From<agent::episode::EpisodeError> for ExperimentError {
     fn from(e: agent::episode::EpisodeError) -> Self {
-        ExperimentError::Config(e.chain_text())
+        ExperimentError::Episode(Box::new(e))
     }
 }

@@ -292,7 +292,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         let path = out.join(name);
         match draw(&path) {
             Ok(()) => written.push(path),
-            Err(e) => warnings.push(format!("{name}: {e}")),
+            Err(e) => warnings.push(format!("{name}: {}", agent::error_chain(&e))),
         }
     }
     match qualitative_case(&config, &calibration, &floors) {
@@ -300,14 +300,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
             let path = out.join(files::FIG4);
             match figures::qualitative_figure(&path, &case) {
                 Ok(()) => written.push(path),
-                Err(e) => warnings.push(format!("{}: {e}", files::FIG4)),
+                Err(e) => warnings.push(format!("{}: {}", files::FIG4, agent::error_chain(&e))),
             }
         }
         Ok(None) => warnings.push(format!(
             "{}: no ambiguous test instruction with a conformal set of two or more rooms",
             files::FIG4
         )),
-        Err(e) => warnings.push(format!("{}: {e}", files::FIG4)),
+        Err(e) => warnings.push(format!("{}: {}", files::FIG4, agent::error_chain(&e))),
     }
     Ok(MergeReport {
         results,

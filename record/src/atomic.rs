@@ -93,9 +93,18 @@ mod tests {
     #[test]
     fn a_missing_folder_is_a_clear_error() {
         let err = TempFile::new("test", Path::new("/nonexistent-dir/x/a.rrd")).unwrap_err();
-        assert!(err.to_string().contains("is not a folder"), "{err}");
+        let text = episode_events::error_chain(&err);
+        assert!(
+            text.contains("a.rrd") && text.contains("is not a folder"),
+            "{text}"
+        );
+        // The message names the file once and leaves the cause to the chain.
+        assert!(!err.to_string().contains("is not a folder"), "{err}");
         let dir = tempfile::tempdir().unwrap();
         let err = TempFile::new("test", dir.path()).unwrap_err();
-        assert!(err.to_string().contains("folder"), "{err}");
+        assert!(
+            episode_events::error_chain(&err).contains("folder"),
+            "{err}"
+        );
     }
 }

@@ -556,7 +556,11 @@ fn open_sinks_without_paths_records_nothing() {
     let Err(err) = open_sinks(Some(Path::new("/nonexistent-dir/e.rrd")), None) else {
         panic!("a missing folder opens no sink");
     };
-    assert!(err.to_string().contains("is not a folder"), "{err}");
+    let text = episode_events::error_chain(&err);
+    assert!(
+        text.contains("e.rrd") && text.contains("is not a folder"),
+        "{text}"
+    );
 }
 
 /// Set in the child process of `a_killed_run_leaves_no_final_file`: the folder to record into.

@@ -20,13 +20,46 @@ pub use scene::FloorScene;
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).
 #[derive(Debug, thiserror::Error)]
 pub enum EpisodeError {
-    /// The floor could not be loaded, rendered or simulated.
+    /// The floor is not usable for an episode (no rooms, no free cell to start from, a
+    /// region that is not on it).
     #[error("floor {floor}: {message}")]
     Floor {
         /// The floor.
         floor: String,
-        /// What failed.
+        /// What is wrong.
         message: String,
+    },
+    /// The floor's files could not be read.
+    #[error("floor {floor}: {what}")]
+    Scenes {
+        /// The floor.
+        floor: String,
+        /// What was being read ("loading the floor", "reading a region mesh").
+        what: &'static str,
+        /// The cause (boxed: it is large, and errors are rare).
+        #[source]
+        source: Box<scenes::Error>,
+    },
+    /// The floor's annotation sidecar could not be read.
+    #[error("floor {floor}: reading annotations")]
+    Annotations {
+        /// The floor.
+        floor: String,
+        /// The cause.
+        #[source]
+        source: Box<crate::describe::AnnotationError>,
+    },
+    /// The simulation of the floor failed: its grid, its physics world, the chair's placement
+    /// or a rendering.
+    #[error("floor {floor}: {what}")]
+    Sim {
+        /// The floor.
+        floor: String,
+        /// What was being done ("building the occupancy grid", "placing the wheelchair").
+        what: &'static str,
+        /// The cause (boxed: it is large, and errors are rare).
+        #[source]
+        source: Box<sim::SimError>,
     },
     /// The wheelchair's URDF could not be loaded.
     #[error("loading the wheelchair {}", path.display())]
@@ -52,13 +85,6 @@ impl EpisodeError {
     /// The error and its chain of causes on one line, `cause: its cause: ...`, as an episode's
     /// record keeps it.
     pub fn chain_text(&self) -> String {
-        let mut text = self.to_string();
-        let mut cause = std::error::Error::source(self);
-        while let Some(c) = cause {
-            text.push_str(": ");
-            text.push_str(&c.to_string());
-            cause = c.source();
-        }
-        text
+        crate::error_chain(self)
     }
 }

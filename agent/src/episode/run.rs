@@ -357,7 +357,7 @@ fn drive_episode(
     let mut world = scene.world(ctx.world)?;
     world
         .spawn_model(ctx.chair, start)
-        .map_err(|e| floor_err(format!("placing the wheelchair: {e}")))?;
+        .map_err(|e| scene.sim_err("placing the wheelchair", e))?;
     let footprint = footprint_of(chosen)?;
     let drive = drive_to_room(&mut world, grid, &footprint, &drive_cfg)?;
     out.navigation_success = drive.reached;
@@ -395,10 +395,7 @@ fn drive_episode(
 
 fn record_static(scene: &FloorScene, sink: &mut dyn EpisodeSink) -> Result<(), EpisodeError> {
     let view = ViewConfig::default();
-    let png_err = |e: sim::SimError| EpisodeError::Floor {
-        floor: scene.id.to_string(),
-        message: format!("rendering the floor map: {e}"),
-    };
+    let png_err = |e: sim::SimError| scene.sim_err("rendering the floor map", e);
     let topdown = sim::TopDownScene::new(&scene.floor, &scene.meshes, &view).map_err(png_err)?;
     let frame = topdown.map_frame();
     let png = topdown.render_map().to_png().map_err(png_err)?;
@@ -435,10 +432,7 @@ fn record_decision(
         .iter()
         .map(|v| v.image.to_png().map(|png| (v.region, png)))
         .collect::<Result<_, _>>()
-        .map_err(|e| EpisodeError::Floor {
-            floor: scene.id.to_string(),
-            message: format!("encoding a room view: {e}"),
-        })?;
+        .map_err(|e| scene.sim_err("encoding a room view", e))?;
     let views: Vec<RoomView<'_>> = pngs
         .iter()
         .map(|(region, png)| RoomView {

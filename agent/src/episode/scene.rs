@@ -80,19 +80,29 @@ impl FloorScene {
         id: &FloorId,
         view: &ViewConfig,
     ) -> Result<FloorScene, EpisodeError> {
-        let err = |what: &str, e: &dyn std::fmt::Display| EpisodeError::Floor {
+        let floor_err = |message: String| EpisodeError::Floor {
             floor: id.to_string(),
-            message: format!("{what}: {e}"),
+            message,
+        };
+        let scenes_err = |what: &'static str| {
+            move |e: scenes::Error| EpisodeError::Scenes {
+                floor: id.to_string(),
+                what,
+                source: Box::new(e),
+            }
         };
         let floor = dataset
             .load_floor(id)
-            .map_err(|e| err("loading the floor", &e))?;
+            .map_err(scenes_err("loading the floor"))?;
         if floor.regions.is_empty() {
-            return Err(err("the floor", &"has no rooms"));
+            return Err(floor_err("the floor has no rooms".into()));
         }
         let annotations = match dataset.scan(&id.scan_id) {
             Some(scan) => {
-                Annotations::read_scan(&scan.dir).map_err(|e| err("reading annotations", &e))?
+                Annotations::read_scan(&scan.dir).map_err(|e| EpisodeError::Annotations {
+                    floor: id.to_string(),
+                    source: Box::new(e),
+                })?
             }
             None => None,
         };
@@ -101,19 +111,23 @@ impl FloorScene {
         for r in &floor.regions {
             let mesh = floor
                 .region_mesh(r.index)
-                .map_err(|e| err("reading a region mesh", &e))?;
+                .map_err(scenes_err("reading a region mesh"))?;
             meshes.insert(r.index, mesh);
         }
-        let rendered = sim::render_region_views(&floor, &meshes, view)
-            .map_err(|e| err("rendering room views", &e))?;
+        let rendered =
+            sim::render_region_views(&floor, &meshes, view).map_err(|e| EpisodeError::Sim {
+                floor: id.to_string(),
+                what: "rendering room views",
+                source: Box::new(e),
+            })?;
         let mut by_region: BTreeMap<usize, RgbImage> = rendered.into_iter().collect();
         let mut rooms = Vec::with_capacity(floor.regions.len());
         for r in &floor.regions {
             let image = by_region.remove(&r.index).ok_or_else(|| {
-                err(
-                    "rendering room views",
-                    &format!("no view of region {}", r.index),
-                )
+                floor_err(format!(
+                    "rendering room views: no view of region {}",
+                    r.index
+                ))
             })?;
             rooms.push(RoomView {
                 region: r.index,
@@ -131,6 +145,15 @@ impl FloorScene {
             meshes,
             geometry: OnceLock::new(),
         })
+    }
+
+    /// An error of the simulation of this floor while doing `what`.
+    pub(crate) fn sim_err(&self, what: &'static str, e: SimError) -> EpisodeError {
+        EpisodeError::Sim {
+            floor: self.id.to_string(),
+            what,
+            source: Box::new(e),
+        }
     }
 
     /// Number of rooms.
@@ -155,10 +178,7 @@ impl FloorScene {
     ) -> Result<OccupancyGrid, EpisodeError> {
         self.geometry(world)
             .and_then(|g| OccupancyGrid::from_geometry(&g, grid))
-            .map_err(|e| EpisodeError::Floor {
-                floor: self.id.to_string(),
-                message: format!("building the occupancy grid: {e}"),
-            })
+            .map_err(|e| self.sim_err("building the occupancy grid", e))
     }
 
     /// A physics world of the floor (without the chair), from the same geometry as the grid.
@@ -169,10 +189,7 @@ impl FloorScene {
     pub fn world(&self, world: &WorldConfig) -> Result<SimWorld, EpisodeError> {
         self.geometry(world)
             .and_then(|g| SimWorld::from_floor_geometry(&self.floor, g.into_owned(), world))
-            .map_err(|e| EpisodeError::Floor {
-                floor: self.id.to_string(),
-                message: format!("building the physics world: {e}"),
-            })
+            .map_err(|e| self.sim_err("building the physics world", e))
     }
 
     /// The floor's band geometry for `world`: extracted on the first call and kept; a call with

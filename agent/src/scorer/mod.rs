@@ -50,7 +50,7 @@ pub struct FloorViews {
 #[derive(Debug, thiserror::Error)]
 pub enum ScorerError {
     /// A file could not be read.
-    #[error("reading {path}: {source}")]
+    #[error("reading {path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -81,13 +81,33 @@ pub enum ScorerError {
         /// What went wrong.
         message: String,
     },
+    /// The runtime's environment could not be created.
+    #[error("creating the {backend} environment")]
+    Environment {
+        /// The backend, in words.
+        backend: String,
+        /// The runtime's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// The backend could not be set up.
     #[error("inference backend: {message}")]
     Backend {
         /// What went wrong.
         message: String,
     },
-    /// An ONNX graph could not be loaded or run.
+    /// The runtime failed to load or run an ONNX graph.
+    #[error("ONNX model {path}: {what}")]
+    Runtime {
+        /// The ONNX file.
+        path: PathBuf,
+        /// What was being done ("loading the graph", "running the text encoder").
+        what: &'static str,
+        /// The runtime's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
+    /// An ONNX graph does not have the expected inputs or outputs.
     #[error("ONNX model {path}: {message}")]
     Model {
         /// The ONNX file.

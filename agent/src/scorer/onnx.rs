@@ -68,6 +68,19 @@ impl std::fmt::Debug for OnnxScorer {
     }
 }
 
+/// An error of ONNX Runtime (or tract behind its API) while `what` on the graph at `path`.
+fn ort_error<E: std::error::Error + Send + Sync + 'static>(
+    path: &Path,
+    what: &'static str,
+    e: E,
+) -> ScorerError {
+    ScorerError::Runtime {
+        path: path.to_path_buf(),
+        what,
+        source: Box::new(e),
+    }
+}
+
 fn model_error(path: &Path, e: impl std::fmt::Display) -> ScorerError {
     ScorerError::Model {
         path: path.to_path_buf(),
@@ -195,11 +208,11 @@ impl OnnxScorer {
             let b = batch.min(n - start);
             let chunk = pixels[start * per..(start + b) * per].to_vec();
             let tensor = Tensor::from_array(([b, 3, s, s], chunk))
-                .map_err(|e| model_error(&spec.onnx, e))?;
+                .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
             let mut session = self.image.lock().unwrap_or_else(|p| p.into_inner());
             let outputs = session
                 .run(ort::inputs![spec.input.as_str() => tensor])
-                .map_err(|e| model_error(&spec.onnx, e))?;
+                .map_err(|e| ort_error(&spec.onnx, "running the image encoder", e))?;
             rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
         }
         Ok(out)
@@ -266,20 +279,20 @@ impl OnnxScorer {
         for start in (0..n).step_by(batch) {
             let b = batch.min(n - start);
             let id_t = Tensor::from_array(([b, l], ids[start * l..(start + b) * l].to_vec()))
-                .map_err(|e| model_error(&spec.onnx, e))?;
+                .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
             let mut session = self.text.lock().unwrap_or_else(|p| p.into_inner());
             let outputs = match &spec.attention_mask {
                 Some(mask_name) => {
                     let m_t =
                         Tensor::from_array(([b, l], mask[start * l..(start + b) * l].to_vec()))
-                            .map_err(|e| model_error(&spec.onnx, e))?;
+                            .map_err(|e| ort_error(&spec.onnx, "building the mask tensor", e))?;
                     session.run(
                         ort::inputs![spec.input_ids.as_str() => id_t, mask_name.as_str() => m_t],
                     )
                 }
                 None => session.run(ort::inputs![spec.input_ids.as_str() => id_t]),
             }
-            .map_err(|e| model_error(&spec.onnx, e))?;
+            .map_err(|e| ort_error(&spec.onnx, "running the text encoder", e))?;
             rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
         }
         Ok(out)
@@ -410,15 +423,20 @@ fn open_session(
     path: &PathBuf,
     config: &ScorerConfig,
 ) -> Result<Session, ScorerError> {
-    let mut builder = Session::builder(&rt.env).map_err(|e| model_error(path, e))?;
+    let mut builder =
+        Session::builder(&rt.env).map_err(|e| ort_error(path, "creating a session", e))?;
     if config.intra_threads > 0 && matches!(rt.info, BackendInfo::OnnxRuntime { .. }) {
         builder = builder
             .with_intra_threads(config.intra_threads)
-            .map_err(|e| model_error(path, e))?;
+            .map_err(|e| {
+                // The error carries the builder back for recovery; keep its code and message.
+                let plain = ort::Error::new_with_code(e.code(), e.message());
+                ort_error(path, "setting the session's threads", plain)
+            })?;
     }
     builder
         .commit_from_file(path)
-        .map_err(|e| model_error(path, e))
+        .map_err(|e| ort_error(path, "loading the graph", e))
 }
 
 fn check_names(
@@ -465,7 +483,7 @@ fn rows(
         .ok_or_else(|| model_error(path, format!("no output {name:?}")))?;
     let (shape, data) = value
         .try_extract_tensor::<f32>()
-        .map_err(|e| model_error(path, format!("output {name:?}: {e}")))?;
+        .map_err(|e| ort_error(path, "reading an output as f32", e))?;
     let dims: Vec<i64> = shape.iter().copied().collect();
     if dims.len() != 2 || dims[0] as usize != b {
         return Err(model_error(

@@ -152,8 +152,9 @@ pub(crate) fn runtime(choice: &BackendChoice) -> Result<&'static Runtime, Scorer
         .with_name("swpc")
         .with_telemetry(false)
         .build()
-        .map_err(|e| ScorerError::Backend {
-            message: format!("creating the {info} environment: {e}"),
+        .map_err(|e| ScorerError::Environment {
+            backend: info.to_string(),
+            source: Box::new(e),
         })?;
     Ok(RUNTIME.get_or_init(|| Runtime { env, info }))
 }
