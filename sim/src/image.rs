@@ -18,11 +18,7 @@ pub struct RgbImage {
 impl RgbImage {
     /// An image filled with one colour.
     pub fn filled(width: u32, height: u32, color: [u8; 3]) -> Self {
-        let n = width as usize * height as usize;
-        let mut pixels = Vec::with_capacity(3 * n);
-        for _ in 0..n {
-            pixels.extend_from_slice(&color);
-        }
+        let pixels = color.repeat(width as usize * height as usize);
         RgbImage {
             width,
             height,

@@ -353,9 +353,15 @@ impl TopDownScene {
     }
 
     /// Draws the floor as seen in `frame`.
+    ///
+    /// Deferred shading: the rasteriser keeps, per pixel, the depth and which triangle won
+    /// there with its barycentric weights; each pixel's colour is computed once at the end from
+    /// those, so pixels drawn over (a floor under furniture) cost no colour work. The weights
+    /// and the colour sums are the same operations in the same order as shading each triangle
+    /// as it is drawn, so the image is too.
     pub fn render(&self, frame: &Frame) -> RgbImage {
-        let mut img = RgbImage::filled(frame.width, frame.height, self.background);
-        let mut depth = vec![f32::NEG_INFINITY; frame.width as usize * frame.height as usize];
+        let (w, h) = (frame.width as usize, frame.height as usize);
+        let mut buffers = Buffers::new(w * h);
         let [fmin, fmax] = frame.bounds();
         let inv = (1.0 / frame.m_per_px) as f32;
         let x0 = frame.x_min_m as f32;
@@ -368,10 +374,30 @@ impl TopDownScene {
             {
                 continue;
             }
-            for t in &self.tris[chunk.start..chunk.end] {
+            for (index, t) in self.tris[chunk.start..chunk.end].iter().enumerate() {
                 // Pixel coordinates: column right, row down.
                 let q = t.p.map(|p| [(p[0] - x0) * inv, (y1 - p[1]) * inv, p[2]]);
-                raster(&mut img, &mut depth, &q, &t.c);
+                raster((w, h), &mut buffers, &q, (chunk.start + index) as u32);
+            }
+        }
+        let mut img = RgbImage::filled(frame.width, frame.height, self.background);
+        for k in 0..w * h {
+            let win = buffers.tri[k];
+            if win == NO_TRIANGLE {
+                continue;
+            }
+            let c = &self.tris[(win & !SWAPPED) as usize].c;
+            let (ca, cb, cc) = if win & SWAPPED != 0 {
+                (c[0], c[2], c[1])
+            } else {
+                (c[0], c[1], c[2])
+            };
+            let (l0, l1) = (buffers.l0[k], buffers.l1[k]);
+            let l2 = 1.0 - l0 - l1;
+            let px = &mut img.pixels[3 * k..3 * k + 3];
+            for ch in 0..3 {
+                let v = l0 * ca[ch] + l1 * cb[ch] + l2 * cc[ch];
+                px[ch] = round_to_u8(v);
             }
         }
         img
@@ -388,22 +414,48 @@ impl TopDownScene {
     }
 }
 
-/// Fills one triangle given in pixel coordinates (x right, y down, z up) with interpolated
-/// colours where it is higher than what the depth buffer holds.
-fn raster(img: &mut RgbImage, depth: &mut [f32], q: &[[f32; 3]; 3], c: &[[f32; 3]; 3]) {
-    let w = img.width as usize;
-    let h = img.height as usize;
+/// The rasteriser's per-pixel state: the depth, and which triangle shows there (its index,
+/// with [`SWAPPED`] set when its corners 1 and 2 were swapped to turn it counter-clockwise) with
+/// its barycentric weights of the first and second corner. Arrays of one field each, so the
+/// inner loop is branch-free selects over contiguous memory.
+struct Buffers {
+    depth: Vec<f32>,
+    tri: Vec<u32>,
+    l0: Vec<f32>,
+    l1: Vec<f32>,
+}
+
+/// No triangle: the background shows.
+const NO_TRIANGLE: u32 = u32::MAX;
+/// The bit of a triangle index that says its corners 1 and 2 were swapped.
+const SWAPPED: u32 = 1 << 31;
+
+impl Buffers {
+    fn new(n: usize) -> Buffers {
+        Buffers {
+            depth: vec![f32::NEG_INFINITY; n],
+            tri: vec![NO_TRIANGLE; n],
+            l0: vec![0.0; n],
+            l1: vec![0.0; n],
+        }
+    }
+}
+
+/// Rasterises triangle `tri` (below 2^31), given in pixel coordinates (x right, y down, z up) of
+/// a `size` image, into the pixels where it is higher than what the depth buffer holds.
+fn raster(size: (usize, usize), buf: &mut Buffers, q: &[[f32; 3]; 3], tri: u32) {
+    let (w, h) = size;
     let (a, mut b, mut cc) = (q[0], q[1], q[2]);
-    let (ca, mut cb, mut ccc) = (c[0], c[1], c[2]);
     let edge = |a: [f32; 3], b: [f32; 3], px: f32, py: f32| {
         (b[0] - a[0]) * (py - a[1]) - (b[1] - a[1]) * (px - a[0])
     };
     let mut area = edge(a, b, cc[0], cc[1]);
-    if area < 0.0 {
+    let swapped = area < 0.0;
+    if swapped {
         std::mem::swap(&mut b, &mut cc);
-        std::mem::swap(&mut cb, &mut ccc);
         area = -area;
     }
+    let id = if swapped { tri | SWAPPED } else { tri };
     // NaN areas (degenerate input) are skipped too.
     if area.is_nan() || area <= 1e-12 {
         return;
@@ -428,6 +480,7 @@ fn raster(img: &mut RgbImage, depth: &mut [f32], q: &[[f32; 3]; 3], c: &[[f32; 3
     let dx1 = -(a[1] - cc[1]);
     let dx2 = -(b[1] - a[1]);
     let px0 = i0 as f32 + 0.5;
+    let span = i1 - i0;
     for j in j0..=j1 {
         let py = j as f32 + 0.5;
         // Evaluated from the row start with one multiply per pixel (not accumulated), so
@@ -435,29 +488,79 @@ fn raster(img: &mut RgbImage, depth: &mut [f32], q: &[[f32; 3]; 3], c: &[[f32; 3
         let r0 = edge(b, cc, px0, py);
         let r1 = edge(cc, a, px0, py);
         let r2 = edge(a, b, px0, py);
+        let Some((lo, hi)) = row_span([(r0, dx0), (r1, dx1), (r2, dx2)], span) else {
+            continue;
+        };
         let row = j * w;
-        for i in i0..=i1 {
-            let di = (i - i0) as f32;
+        let (start, end) = (row + i0 + lo, row + i0 + hi + 1);
+        let depth = &mut buf.depth[start..end];
+        let tris = &mut buf.tri[start..end];
+        let l0s = &mut buf.l0[start..end];
+        let l1s = &mut buf.l1[start..end];
+        for (n, (((d, t), s0), s1)) in depth
+            .iter_mut()
+            .zip(tris.iter_mut())
+            .zip(l0s.iter_mut())
+            .zip(l1s.iter_mut())
+            .enumerate()
+        {
+            let di = (lo + n) as f32;
             let e0 = r0 + di * dx0;
             let e1 = r1 + di * dx1;
             let e2 = r2 + di * dx2;
-            if e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0 {
-                let l0 = e0 * inv_area;
-                let l1 = e1 * inv_area;
-                let l2 = 1.0 - l0 - l1;
-                let z = l0 * a[2] + l1 * b[2] + l2 * cc[2];
-                let k = row + i;
-                if z > depth[k] {
-                    depth[k] = z;
-                    let px = &mut img.pixels[3 * k..3 * k + 3];
-                    for ch in 0..3 {
-                        let v = l0 * ca[ch] + l1 * cb[ch] + l2 * ccc[ch];
-                        px[ch] = v.round().clamp(0.0, 255.0) as u8;
-                    }
-                }
-            }
+            let l0 = e0 * inv_area;
+            let l1 = e1 * inv_area;
+            let l2 = 1.0 - l0 - l1;
+            let z = l0 * a[2] + l1 * b[2] + l2 * cc[2];
+            // Branch-free: the same pixels win as with the tests in turn.
+            let win = (e0 >= 0.0) & (e1 >= 0.0) & (e2 >= 0.0) & (z > *d);
+            *d = if win { z } else { *d };
+            *t = if win { id } else { *t };
+            *s0 = if win { l0 } else { *s0 };
+            *s1 = if win { l1 } else { *s1 };
         }
     }
+}
+
+/// `v.round().clamp(0.0, 255.0) as u8` to the bit, without a call into libm or a branch: the
+/// default x86-64 target has no rounding instruction, and `roundf` took a quarter of a view's
+/// time. Adding the largest f32 below one half, with `v`'s sign, and truncating rounds half
+/// away from zero as `f32::round` does (the sum's own rounding carries exactly the halves and
+/// above to the next integer); the saturating cast sends NaN to 0 as the cast of NaN does.
+#[inline]
+fn round_to_u8(v: f32) -> u8 {
+    const BELOW_HALF: f32 = 0.499_999_97;
+    ((v + BELOW_HALF.copysign(v)) as i32).clamp(0, 255) as u8
+}
+
+/// The pixels `lo..=hi` (offsets from the row's first pixel, within `0..=span`) outside which
+/// no pixel of a row can pass the edge tests `r + di * dx >= 0` of all three edges, or `None`
+/// when none can. Only a bound: the exact tests still decide every pixel inside it, so the
+/// image is the same as testing the whole row. Each edge's crossing -r / dx is widened by more
+/// than the rounding of the tests (a few ulps of |r| + span |dx|, divided by |dx|, plus two
+/// pixels), so a nearly horizontal edge, whose crossing is ill-conditioned, bounds nothing.
+fn row_span(edges: [(f32, f32); 3], span: usize) -> Option<(usize, usize)> {
+    let (mut lo, mut hi) = (0.0f64, span as f64);
+    for (r, dx) in edges {
+        let (r, dx) = (f64::from(r), f64::from(dx));
+        if dx == 0.0 {
+            if r < 0.0 {
+                return None;
+            }
+            continue;
+        }
+        let slack = (r.abs() + span as f64 * dx.abs()) * 1e-5 / dx.abs() + 2.0;
+        let crossing = -r / dx;
+        if dx > 0.0 {
+            lo = lo.max(crossing - slack);
+        } else {
+            hi = hi.min(crossing + slack);
+        }
+    }
+    if lo > hi {
+        return None;
+    }
+    Some((lo.floor().max(0.0) as usize, (hi.ceil() as usize).min(span)))
 }
 
 /// One view per region of the floor, square and framed on the region's footprint, drawn in
@@ -499,4 +602,77 @@ pub fn render_floor_map(
     config: &ViewConfig,
 ) -> Result<RgbImage, SimError> {
     Ok(TopDownScene::new(floor, meshes, config)?.render_map())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn round_to_u8_is_round_then_clamp_to_the_bit() {
+        let mut specials = vec![
+            0.0f32,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            2.5,
+            254.5,
+            255.49998,
+            255.5,
+            -0.49999997,
+            0.49999997,
+            1e9,
+            -1e9,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            f32::MAX,
+            f32::MIN,
+            8388609.0,
+        ];
+        // Every f32 near the half-integers of the colour range, and a sweep of the range.
+        for k in -2..=258 {
+            let h = k as f32 + 0.5;
+            let mut x = h;
+            for _ in 0..4 {
+                x = f32::from_bits(x.to_bits() - 1);
+            }
+            for _ in 0..9 {
+                specials.push(x);
+                specials.push(-x);
+                x = f32::from_bits(x.to_bits() + 1);
+            }
+        }
+        specials.extend((0..100_000).map(|i| -10.0 + i as f32 * 0.0027));
+        for v in specials {
+            assert_eq!(round_to_u8(v), v.round().clamp(0.0, 255.0) as u8, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn a_row_span_holds_every_pixel_that_passes() {
+        // Edges of every slope, nearly horizontal ones included: no pixel that passes the exact
+        // tests lies outside the span.
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        let span = 223;
+        for _ in 0..20_000 {
+            let scale = [1e-6f32, 1e-3, 1.0, 300.0][(next().abs() * 3.99) as usize];
+            let edges: [(f32, f32); 3] = std::array::from_fn(|_| (next() * 300.0, next() * scale));
+            let passes = |di: usize| edges.iter().all(|&(r, dx)| r + di as f32 * dx >= 0.0);
+            let inside: Vec<usize> = (0..=span).filter(|&d| passes(d)).collect();
+            match row_span(edges, span) {
+                Some((lo, hi)) => {
+                    assert!(inside.iter().all(|&d| lo <= d && d <= hi), "{edges:?}")
+                }
+                None => assert!(inside.is_empty(), "{edges:?}"),
+            }
+        }
+    }
 }
