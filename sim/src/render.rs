@@ -361,7 +361,16 @@ impl TopDownScene {
     /// as it is drawn, so the image is too.
     pub fn render(&self, frame: &Frame) -> RgbImage {
         let (w, h) = (frame.width as usize, frame.height as usize);
-        let mut buffers = Buffers::new(w * h);
+        SCRATCH.with(|scratch| {
+            let mut buffers = scratch.borrow_mut();
+            buffers.reset(w * h);
+            self.render_into(frame, &mut buffers)
+        })
+    }
+
+    /// [`TopDownScene::render`] with the caller's (reset) per-pixel buffers.
+    fn render_into(&self, frame: &Frame, buffers: &mut Buffers) -> RgbImage {
+        let (w, h) = (frame.width as usize, frame.height as usize);
         let [fmin, fmax] = frame.bounds();
         let inv = (1.0 / frame.m_per_px) as f32;
         let x0 = frame.x_min_m as f32;
@@ -377,7 +386,7 @@ impl TopDownScene {
             for (index, t) in self.tris[chunk.start..chunk.end].iter().enumerate() {
                 // Pixel coordinates: column right, row down.
                 let q = t.p.map(|p| [(p[0] - x0) * inv, (y1 - p[1]) * inv, p[2]]);
-                raster((w, h), &mut buffers, &q, (chunk.start + index) as u32);
+                raster((w, h), buffers, &q, (chunk.start + index) as u32);
             }
         }
         let mut img = RgbImage::filled(frame.width, frame.height, self.background);
@@ -431,14 +440,30 @@ const NO_TRIANGLE: u32 = u32::MAX;
 const SWAPPED: u32 = 1 << 31;
 
 impl Buffers {
-    fn new(n: usize) -> Buffers {
-        Buffers {
-            depth: vec![f32::NEG_INFINITY; n],
-            tri: vec![NO_TRIANGLE; n],
-            l0: vec![0.0; n],
-            l1: vec![0.0; n],
-        }
+    /// Empty buffers for `n` pixels, keeping the memory of earlier renders (a fresh allocation
+    /// per view cost a tenth of its time in page faults).
+    fn reset(&mut self, n: usize) {
+        self.depth.clear();
+        self.depth.resize(n, f32::NEG_INFINITY);
+        self.tri.clear();
+        self.tri.resize(n, NO_TRIANGLE);
+        self.l0.clear();
+        self.l0.resize(n, 0.0);
+        self.l1.clear();
+        self.l1.resize(n, 0.0);
     }
+}
+
+thread_local! {
+    /// Each thread's per-pixel buffers, reused from view to view.
+    static SCRATCH: std::cell::RefCell<Buffers> = const {
+        std::cell::RefCell::new(Buffers {
+            depth: Vec::new(),
+            tri: Vec::new(),
+            l0: Vec::new(),
+            l1: Vec::new(),
+        })
+    };
 }
 
 /// Rasterises triangle `tri` (below 2^31), given in pixel coordinates (x right, y down, z up) of
