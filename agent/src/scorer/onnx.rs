@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 use ort::session::Session;
-use ort::value::Tensor;
+use ort::value::TensorRef;
 use serde::{Deserialize, Serialize};
 use tokenizers::{PaddingDirection, PaddingParams, PaddingStrategy, Tokenizer, TruncationParams};
 
@@ -206,8 +206,10 @@ impl OnnxScorer {
         let batch = self.config.batch_size.max(1);
         for start in (0..n).step_by(batch) {
             let b = batch.min(n - start);
-            let chunk = pixels[start * per..(start + b) * per].to_vec();
-            let tensor = Tensor::from_array(([b, 3, s, s], chunk))
+            // A view of the caller's pixels: no copy of the batch (a copy of 19 MB for 32 views
+            // was a third of the time Rust took over Python's onnxruntime).
+            let chunk = &pixels[start * per..(start + b) * per];
+            let tensor = TensorRef::from_array_view(([b, 3, s, s], chunk))
                 .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
             let mut session = self.image.lock().unwrap_or_else(|p| p.into_inner());
             let outputs = session
@@ -278,13 +280,13 @@ impl OnnxScorer {
         let batch = self.config.batch_size.max(1);
         for start in (0..n).step_by(batch) {
             let b = batch.min(n - start);
-            let id_t = Tensor::from_array(([b, l], ids[start * l..(start + b) * l].to_vec()))
+            let id_t = TensorRef::from_array_view(([b, l], &ids[start * l..(start + b) * l]))
                 .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
             let mut session = self.text.lock().unwrap_or_else(|p| p.into_inner());
             let outputs = match &spec.attention_mask {
                 Some(mask_name) => {
                     let m_t =
-                        Tensor::from_array(([b, l], mask[start * l..(start + b) * l].to_vec()))
+                        TensorRef::from_array_view(([b, l], &mask[start * l..(start + b) * l]))
                             .map_err(|e| ort_error(&spec.onnx, "building the mask tensor", e))?;
                     session.run(
                         ort::inputs![spec.input_ids.as_str() => id_t, mask_name.as_str() => m_t],
@@ -425,14 +427,21 @@ fn open_session(
 ) -> Result<Session, ScorerError> {
     let mut builder =
         Session::builder(&rt.env).map_err(|e| ort_error(path, "creating a session", e))?;
-    if config.intra_threads > 0 && matches!(rt.info, BackendInfo::OnnxRuntime { .. }) {
-        builder = builder
-            .with_intra_threads(config.intra_threads)
-            .map_err(|e| {
-                // The error carries the builder back for recovery; keep its code and message.
-                let plain = ort::Error::new_with_code(e.code(), e.message());
-                ort_error(path, "setting the session's threads", plain)
-            })?;
+    // The error of a builder option carries the builder back for recovery; keep its code and
+    // message.
+    let option_err = |e: ort::Error<ort::session::builder::SessionBuilder>| {
+        let plain = ort::Error::new_with_code(e.code(), e.message());
+        ort_error(path, "setting the session's threads", plain)
+    };
+    if matches!(rt.info, BackendInfo::OnnxRuntime { .. }) {
+        // One inter-op thread, as sequential execution uses no more (Python's onnxruntime is
+        // measured with the same options).
+        builder = builder.with_inter_threads(1).map_err(option_err)?;
+        if config.intra_threads > 0 {
+            builder = builder
+                .with_intra_threads(config.intra_threads)
+                .map_err(option_err)?;
+        }
     }
     builder
         .commit_from_file(path)
