@@ -103,12 +103,15 @@ pub enum ChatError {
         timeout_s: f64,
     },
     /// The connection or transfer failed, or the server does not speak HTTP.
-    #[error("{url}: {message}")]
+    #[error("{url}: {what}")]
     Transport {
         /// The endpoint.
         url: String,
-        /// What failed.
-        message: String,
+        /// What failed, in words.
+        what: &'static str,
+        /// The HTTP client's error.
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// The server answered with an HTTP error status.
     #[error("{url}: HTTP status {status}: {body}")]
@@ -239,11 +242,13 @@ impl OpenAiChatClient {
             },
             ureq::Error::Protocol(e) => ChatError::Transport {
                 url: self.url.clone(),
-                message: format!("the server did not answer in HTTP: {e}"),
+                what: "the server did not answer in HTTP",
+                source: Box::new(e),
             },
             other => ChatError::Transport {
                 url: self.url.clone(),
-                message: other.to_string(),
+                what: "the request failed",
+                source: Box::new(other),
             },
         }
     }

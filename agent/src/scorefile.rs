@@ -33,6 +33,17 @@ pub enum ScoreFileError {
         /// Where the first bad byte is.
         offset: usize,
     },
+    /// A line is not JSON of a score row.
+    #[error("{}:{line}: bad JSON", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The line, from 1.
+        line: usize,
+        /// The parser's error.
+        #[source]
+        source: serde_json::Error,
+    },
     /// A line is wrong.
     #[error("{}:{line}: {message}", path.display())]
     Line {
@@ -131,7 +142,11 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<ScoreRows, ScoreFileError> {
             line: line_no,
             message,
         };
-        let line: Line = serde_json::from_str(raw).map_err(|e| bad(format!("bad JSON: {e}")))?;
+        let line: Line = serde_json::from_str(raw).map_err(|source| ScoreFileError::Json {
+            path: path.to_path_buf(),
+            line: line_no,
+            source,
+        })?;
         validate_probs(0, &line.probs).map_err(|e| bad(describe_row_error(&e)))?;
         if let Some(label) = line.label
             && label >= line.probs.len()
@@ -165,10 +180,9 @@ pub fn read(path: &Path) -> Result<ScoreRows, ScoreFileError> {
 mod tests {
     use super::*;
 
+    /// The error with its causes, as the command line prints them.
     fn err(text: &str) -> String {
-        parse(text.as_bytes(), Path::new("s.jsonl"))
-            .unwrap_err()
-            .to_string()
+        crate::error_chain(&parse(text.as_bytes(), Path::new("s.jsonl")).unwrap_err())
     }
 
     #[test]

@@ -193,9 +193,10 @@ pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Experiment
         if line.trim().is_empty() {
             continue;
         }
-        let rec = serde_json::from_str(&line).map_err(|e| ExperimentError::Format {
+        let rec = serde_json::from_str(&line).map_err(|source| ExperimentError::Json {
             path: path.to_path_buf(),
-            message: format!("line {number}: {e}"),
+            line: number,
+            source,
         })?;
         out.push(rec);
     }
@@ -254,7 +255,10 @@ mod tests {
         );
         std::fs::write(&path, "{\"k\":1}\nnot json\n").unwrap();
         let err = read_jsonl::<R>(&path).unwrap_err().to_string();
-        assert!(err.contains("line 2"), "{err}");
+        assert!(
+            err.ends_with("x.jsonl:2: not a record of this file"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -56,6 +56,17 @@ pub enum ExperimentError {
         /// What is wrong, with the line when known.
         message: String,
     },
+    /// A line of a JSON Lines file is not a record of that file.
+    #[error("{}:{line}: not a record of this file", path.display())]
+    Json {
+        /// The file.
+        path: PathBuf,
+        /// The line, from 1.
+        line: usize,
+        /// The parser's error.
+        #[source]
+        source: serde_json::Error,
+    },
     /// Run folders that cannot go together (another configuration, missing shards).
     #[error("{0}")]
     Mismatch(String),
