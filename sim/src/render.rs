@@ -522,14 +522,15 @@ fn raster(size: (usize, usize), buf: &mut Buffers, q: &[[f32; 3]; 3], tri: u32) 
         let tris = &mut buf.tri[start..end];
         let l0s = &mut buf.l0[start..end];
         let l1s = &mut buf.l1[start..end];
-        for (n, (((d, t), s0), s1)) in depth
+        // The pixel's offset from the row start, counted in f32: exact, as it stays below 2^24.
+        let mut di = lo as f32 - 1.0;
+        for (((d, t), s0), s1) in depth
             .iter_mut()
             .zip(tris.iter_mut())
             .zip(l0s.iter_mut())
             .zip(l1s.iter_mut())
-            .enumerate()
         {
-            let di = (lo + n) as f32;
+            di += 1.0;
             let e0 = r0 + di * dx0;
             let e1 = r1 + di * dx1;
             let e2 = r2 + di * dx2;
@@ -585,7 +586,9 @@ fn row_span(edges: [(f32, f32); 3], span: usize) -> Option<(usize, usize)> {
     if lo > hi {
         return None;
     }
-    Some((lo.floor().max(0.0) as usize, (hi.ceil() as usize).min(span)))
+    // Both are at least 0 here: truncation is the floor, and one more than it bounds the ceiling
+    // (the bounds need not be tight).
+    Some((lo as usize, (hi as usize + 1).min(span)))
 }
 
 /// One view per region of the floor, square and framed on the region's footprint, drawn in
