@@ -229,6 +229,33 @@ fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
         o["set_size"].as_u64().unwrap() >= 1,
         "never empty: {stdout}"
     );
+
+    // The risk-control rule runs from the same bundled file (its threshold and the scores of
+    // the sets it offers): it acts alone on one room, or asks with two or more.
+    let out = swpc(&[
+        "episode",
+        "--scene",
+        scan.to_str().unwrap(),
+        "--target",
+        "1",
+        "--no-drive",
+        "--method",
+        "ask-when-unsure",
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
+    assert_eq!(o["method"], "ask-when-unsure");
+    let size = o["set_size"].as_u64().unwrap();
+    let questions = o["questions"].as_u64().unwrap();
+    assert!(
+        (size == 1 && questions == 0) || (size >= 2 && questions >= 1),
+        "{stdout}"
+    );
 }
 
 /// Runs `swpc episode --user terminal` on the three-room floor (every room in the set), with
