@@ -84,7 +84,7 @@ pub use metrics::{
     coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
 pub use mondrian::{MondrianCalibration, MondrianConfig, MondrianPredictor};
-pub use sweep::{DEFAULT_ALPHA_STEP, SweepPoint, alpha_grid, sweep};
+pub use sweep::{DEFAULT_ALPHA_STEP, PreparedPairs, SweepPoint, alpha_grid, sweep};
 
 use thiserror::Error;
 

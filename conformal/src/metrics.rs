@@ -22,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::calibrate::conformal_rank;
 use crate::methods::{Calibration, Method};
+use crate::sweep::PreparedPairs;
 use crate::{ConformalError, Decision, PredictionSet, check_alpha, check_lengths, validate_pair};
 
 /// Rates and averages over a batch of descriptions.
@@ -370,9 +371,16 @@ pub fn coverage_over_splits<P: AsRef<[f64]>>(
     let mut rng = ChaCha8Rng::seed_from_u64(config.seed);
     let mut idx: Vec<usize> = (0..probs.len()).collect();
     let mut per_split = Vec::with_capacity(config.repeats);
+    // A deterministic method draws nothing from `rng`, so the shuffles are the same either way;
+    // its pairs are scored and ranked once.
+    let prepared = PreparedPairs::new(method, probs, labels)?;
     for _ in 0..config.repeats {
         idx.shuffle(&mut rng);
         let (cal, test) = idx.split_at(n);
+        if let Some(p) = &prepared {
+            per_split.push(p.metrics(cal, test, config.alpha)?.coverage());
+            continue;
+        }
         let cal_probs: Vec<&[f64]> = cal.iter().map(|&i| probs[i].as_ref()).collect();
         let cal_labels: Vec<usize> = cal.iter().map(|&i| labels[i]).collect();
         let calibration = Calibration::fit(method, &cal_probs, &cal_labels, &mut rng)?;

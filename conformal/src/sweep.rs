@@ -83,15 +83,9 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
             let offer = calibration.offer_quantile()?;
             let mut acc = Accumulator::default();
             for (i, (row, rank)) in rows.iter().enumerate() {
-                let k = row.len();
-                let size = match (method, offer) {
-                    (Method::AskWhenUnsure { .. }, Some(o)) => {
-                        let top = test_probs[i].as_ref()[row.order[0]];
-                        ask_size(top, quantile.qhat, row, o.qhat)
-                    }
-                    _ => method.adjust_size(row.prefix_len(quantile.qhat), k),
-                };
-                acc.add(size, k, *rank < size);
+                let top = test_probs[i].as_ref()[row.order[0]];
+                let size = set_size(&method, row, top, quantile.qhat, offer.map(|o| o.qhat));
+                acc.add(size, row.len(), *rank < size);
             }
             Ok(SweepPoint {
                 alpha,
@@ -100,6 +94,117 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
             })
         })
         .collect()
+}
+
+/// The size of `method`'s set of a ranked row (LAC's, APS's prefix with its adjustment, or
+/// [`Method::AskWhenUnsure`]'s: one room or the offered set of `offer`), whose top room has
+/// probability `top`; the same sets as [`crate::Predictor::predict`] forms.
+fn set_size(method: &Method, row: &RankedRow, top: f64, q: f64, offer: Option<f64>) -> usize {
+    match (method, offer) {
+        (Method::AskWhenUnsure { .. }, Some(o)) => ask_size(top, q, row, o),
+        _ => method.adjust_size(row.prefix_len(q), row.len()),
+    }
+}
+
+/// Labelled rows scored and ranked once by a deterministic method, so that many splits of them
+/// into calibration and test rows (re-splits) cost a selection and a binary search per row
+/// instead of a calibration and a set per row. The metrics are those of
+/// [`Calibration::fit`] on the calibration rows and the predictor's sets on the test rows, to
+/// the bit: the same scores, the same k-th smallest, the same set sizes.
+#[derive(Debug, Clone)]
+pub struct PreparedPairs {
+    method: Method,
+    scores: Vec<f64>,
+    offer_scores: Option<Vec<f64>>,
+    /// Per row: its ranking, the rank of its label and its top room's probability.
+    rows: Vec<(RankedRow, usize, f64)>,
+}
+
+impl PreparedPairs {
+    /// Scores and ranks every pair; `None` for a randomised method, whose draws depend on the
+    /// split.
+    ///
+    /// # Errors
+    ///
+    /// As [`crate::nonconformity_scores`].
+    pub fn new<P: AsRef<[f64]>>(
+        method: Method,
+        probs: &[P],
+        labels: &[usize],
+    ) -> Result<Option<Self>, ConformalError> {
+        if method.is_randomized() {
+            return Ok(None);
+        }
+        // Deterministic methods draw nothing: any RNG serves.
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(0);
+        let scores = crate::nonconformity_scores(&method, probs, labels, &mut rng)?;
+        let offer_scores = if method.offers_a_set() {
+            Some(crate::nonconformity_scores(
+                &Method::LacPlus1,
+                probs,
+                labels,
+                &mut rng,
+            )?)
+        } else {
+            None
+        };
+        let rows = probs
+            .iter()
+            .zip(labels)
+            .map(|(p, &label)| {
+                let p = p.as_ref();
+                let row = RankedRow::new(&method, p, 0.0);
+                let rank = row.rank_of(label);
+                let top = p[row.order[0]];
+                (row, rank, top)
+            })
+            .collect();
+        Ok(Some(Self {
+            method,
+            scores,
+            offer_scores,
+            rows,
+        }))
+    }
+
+    /// Number of pairs.
+    pub fn len(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// Whether there are no pairs (never: calibration needs at least one).
+    pub fn is_empty(&self) -> bool {
+        self.rows.is_empty()
+    }
+
+    /// The metrics on the pairs `test` of the method calibrated at `alpha` on the pairs `cal`
+    /// (indices into the pairs given to [`PreparedPairs::new`]).
+    ///
+    /// # Errors
+    ///
+    /// No calibration or no test pairs, alpha out of range.
+    pub fn metrics(
+        &self,
+        cal: &[usize],
+        test: &[usize],
+        alpha: f64,
+    ) -> Result<SetMetrics, ConformalError> {
+        let pick = |scores: &[f64]| -> Vec<f64> { cal.iter().map(|&i| scores[i]).collect() };
+        let q = crate::quantile_in_place(&mut pick(&self.scores), alpha)?.qhat;
+        let offer = match (&self.offer_scores, self.method) {
+            (Some(o), Method::AskWhenUnsure { offer_alpha }) => {
+                Some(crate::quantile_in_place(&mut pick(o), offer_alpha)?.qhat)
+            }
+            _ => None,
+        };
+        let mut acc = Accumulator::default();
+        for &i in test {
+            let (row, rank, top) = &self.rows[i];
+            let size = set_size(&self.method, row, *top, q, offer);
+            acc.add(size, row.len(), *rank < size);
+        }
+        acc.finish("test")
+    }
 }
 
 #[cfg(test)]
@@ -134,6 +239,58 @@ mod tests {
             labels.push(rng.random_range(0..k));
         }
         (probs, labels)
+    }
+
+    #[test]
+    fn prepared_pairs_equal_calibrating_and_predicting() {
+        let (probs, labels) = data(3, 120);
+        let cal: Vec<usize> = (0..120).filter(|i| i % 3 != 0).collect();
+        let test: Vec<usize> = (0..120).filter(|i| i % 3 == 0).collect();
+        for method in [
+            Method::Lac,
+            Method::LacPlus1,
+            Method::LacNonEmpty,
+            Method::Aps { randomized: false },
+            Method::Raps {
+                lambda: 0.05,
+                k_reg: 1,
+                randomized: false,
+            },
+            Method::AskWhenUnsure { offer_alpha: 0.2 },
+        ] {
+            let prepared = PreparedPairs::new(method, &probs, &labels)
+                .unwrap()
+                .expect("a deterministic method");
+            let cp: Vec<&[f64]> = cal.iter().map(|&i| probs[i].as_slice()).collect();
+            let cl: Vec<usize> = cal.iter().map(|&i| labels[i]).collect();
+            let calibration =
+                Calibration::fit(method, &cp, &cl, &mut ChaCha8Rng::seed_from_u64(0)).unwrap();
+            for alpha in [0.0, 0.05, 0.1, 0.3, 0.7, 1.0] {
+                let sets = calibration
+                    .predictor(alpha)
+                    .unwrap()
+                    .predict_all(
+                        &test
+                            .iter()
+                            .map(|&i| probs[i].as_slice())
+                            .collect::<Vec<_>>(),
+                        &mut ChaCha8Rng::seed_from_u64(0),
+                    )
+                    .unwrap();
+                let tl: Vec<usize> = test.iter().map(|&i| labels[i]).collect();
+                let direct = SetMetrics::from_sets(&sets, &tl).unwrap();
+                assert_eq!(
+                    prepared.metrics(&cal, &test, alpha).unwrap(),
+                    direct,
+                    "{method:?} at {alpha}"
+                );
+            }
+        }
+        assert!(
+            PreparedPairs::new(Method::Aps { randomized: true }, &probs, &labels)
+                .unwrap()
+                .is_none()
+        );
     }
 
     #[test]

@@ -12,8 +12,8 @@ use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
 use agent::conformal::{
-    Calibration, ConformalError, Method, SetMetrics, SizeBucket, SplitConfig, coverage_by_group,
-    coverage_by_set_size, coverage_over_splits,
+    Calibration, ConformalError, Method, PreparedPairs, SetMetrics, SizeBucket, SplitConfig,
+    coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
 use agent::describe::Setting;
 
@@ -340,9 +340,35 @@ fn floor_resplits(
     let mut idx: Vec<usize> = (0..floors.len()).collect();
     let mut per_split = Vec::with_capacity(repeats);
     let mut errors = Vec::with_capacity(repeats);
+    // A deterministic method draws nothing from `rng` (the shuffles are the same either way):
+    // its pairs are scored and ranked once, and each re-split costs a selection and a binary
+    // search per pair.
+    let (all_probs, all_labels) = flatten(floors);
+    let prepared = PreparedPairs::new(method, &all_probs, &all_labels)?;
+    let mut first = Vec::with_capacity(floors.len());
+    let mut next = 0;
+    for f in floors {
+        first.push(next);
+        next += f.labels.len();
+    }
+    let pairs_of = |fs: &[usize]| -> Vec<usize> {
+        fs.iter()
+            .flat_map(|&f| first[f]..first[f] + floors[f].labels.len())
+            .collect()
+    };
     for _ in 0..repeats {
         idx.shuffle(rng);
         let (cal, test) = idx.split_at(n_cal);
+        if let Some(p) = &prepared {
+            let (cal_pairs, test_pairs) = (pairs_of(cal), pairs_of(test));
+            if cal_pairs.is_empty() || test_pairs.is_empty() {
+                continue;
+            }
+            let m = p.metrics(&cal_pairs, &test_pairs, alpha)?;
+            per_split.push(m.coverage());
+            errors.push(m.unassisted_error_rate);
+            continue;
+        }
         let cal_probs: Vec<&[f64]> = cal
             .iter()
             .flat_map(|&f| floors[f].probs.iter().map(Vec::as_slice))
