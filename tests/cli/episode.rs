@@ -201,6 +201,28 @@ fn the_chair_drives_through_two_doors() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("region 9 is not on"));
 }
 
+/// The JSON outcome of `swpc episode --scene <scan> --target 1 --no-drive <extra>`, which must
+/// succeed.
+fn outcome_without_drive(scan: &Path, extra: &[&str]) -> serde_json::Value {
+    let mut args = vec![
+        "episode",
+        "--scene",
+        scan.to_str().unwrap(),
+        "--target",
+        "1",
+        "--no-drive",
+    ];
+    args.extend_from_slice(extra);
+    let out = swpc(&args);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_str(&stdout).expect("JSON outcome")
+}
+
 #[test]
 fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
     let tmp = tempfile::tempdir().unwrap();
@@ -209,52 +231,19 @@ fn an_episode_runs_on_a_fresh_clone_with_the_bundled_calibration() {
     let scan = root.join("synth-s5-h0000");
     // No --calibration and no earlier `swpc experiment`: the calibration beside the bundled
     // model's manifest is used.
-    let out = swpc(&[
-        "episode",
-        "--scene",
-        scan.to_str().unwrap(),
-        "--target",
-        "1",
-        "--no-drive",
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
+    let o = outcome_without_drive(&scan, &[]);
     assert_eq!(o["method"], "lac-plus1", "the paper's rule by default");
-    assert!(
-        o["set_size"].as_u64().unwrap() >= 1,
-        "never empty: {stdout}"
-    );
+    assert!(o["set_size"].as_u64().unwrap() >= 1, "never empty: {o}");
 
     // The risk-control rule runs from the same bundled file (its threshold and the scores of
     // the sets it offers): it acts alone on one room, or asks with two or more.
-    let out = swpc(&[
-        "episode",
-        "--scene",
-        scan.to_str().unwrap(),
-        "--target",
-        "1",
-        "--no-drive",
-        "--method",
-        "ask-when-unsure",
-    ]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let o: serde_json::Value = serde_json::from_str(&stdout).expect("JSON outcome");
+    let o = outcome_without_drive(&scan, &["--method", "ask-when-unsure"]);
     assert_eq!(o["method"], "ask-when-unsure");
     let size = o["set_size"].as_u64().unwrap();
     let questions = o["questions"].as_u64().unwrap();
     assert!(
         (size == 1 && questions == 0) || (size >= 2 && questions >= 1),
-        "{stdout}"
+        "{o}"
     );
 }
 
