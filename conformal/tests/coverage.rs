@@ -102,10 +102,21 @@ fn run_cases(seed: u8, check: impl Fn(&Case, &[Vec<f64>], &[usize]) -> Result<()
 const TEST_PAIRS: usize = 100;
 
 /// Mean and standard error of coverage over random splits of one pool.
-fn split_coverage(method: Method, probs: &[Vec<f64>], labels: &[usize], case: &Case) -> (f64, f64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(case.seed ^ 0x5eed);
+/// Mean and standard error over SPLITS random splits (seeded by `case.seed ^ salt`) of
+/// `of_split`: the share of its test rows, given the predictor calibrated at `case.alpha` on
+/// the split's calibration rows, that it counts. Calibration and prediction draw from the
+/// splits' RNG, in order.
+fn over_splits(
+    method: Method,
+    probs: &[Vec<f64>],
+    labels: &[usize],
+    case: &Case,
+    salt: u64,
+    mut counts: impl FnMut(&conformal::PredictionSet, usize) -> bool,
+) -> (f64, f64) {
+    let mut rng = ChaCha8Rng::seed_from_u64(case.seed ^ salt);
     let mut idx: Vec<usize> = (0..probs.len()).collect();
-    let mut cov = Vec::with_capacity(SPLITS);
+    let mut shares = Vec::with_capacity(SPLITS);
     for _ in 0..SPLITS {
         idx.shuffle(&mut rng);
         let (cal, test) = idx.split_at(case.n);
@@ -115,20 +126,23 @@ fn split_coverage(method: Method, probs: &[Vec<f64>], labels: &[usize], case: &C
             .expect("valid calibration pairs")
             .predictor(case.alpha)
             .expect("alpha in [0, 1]");
-        let covered = test
-            .iter()
-            .filter(|&&i| {
-                pred.predict(&probs[i], &mut rng)
-                    .expect("a valid row")
-                    .contains(labels[i])
-            })
-            .count();
-        cov.push(covered as f64 / test.len() as f64);
+        let mut counted = 0usize;
+        for &i in test {
+            let set = pred.predict(&probs[i], &mut rng).expect("a valid row");
+            counted += usize::from(counts(&set, labels[i]));
+        }
+        shares.push(counted as f64 / test.len() as f64);
     }
-    let r = cov.len() as f64;
-    let mean = cov.iter().sum::<f64>() / r;
-    let var = cov.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (r - 1.0);
+    let r = shares.len() as f64;
+    let mean = shares.iter().sum::<f64>() / r;
+    let var = shares.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (r - 1.0);
     (mean, (var / r).sqrt())
+}
+
+fn split_coverage(method: Method, probs: &[Vec<f64>], labels: &[usize], case: &Case) -> (f64, f64) {
+    over_splits(method, probs, labels, case, 0x5eed, |set, label| {
+        set.contains(label)
+    })
 }
 
 #[test]
@@ -226,42 +240,21 @@ fn leave_one_out_covers_exactly_k_times() {
 /// of [`Method::AskWhenUnsure`] at `case.alpha`, with its standard error, and the mean help
 /// rate.
 fn split_unassisted_error(probs: &[Vec<f64>], labels: &[usize], case: &Case) -> (f64, f64, f64) {
-    let mut rng = ChaCha8Rng::seed_from_u64(case.seed ^ 0xa5c);
-    let mut idx: Vec<usize> = (0..probs.len()).collect();
-    let (mut errors, mut helps) = (Vec::with_capacity(SPLITS), 0.0);
-    for _ in 0..SPLITS {
-        idx.shuffle(&mut rng);
-        let (cal, test) = idx.split_at(case.n);
-        let cp: Vec<&[f64]> = cal.iter().map(|&i| probs[i].as_slice()).collect();
-        let cl: Vec<usize> = cal.iter().map(|&i| labels[i]).collect();
-        let pred = Calibration::fit(
-            Method::AskWhenUnsure { offer_alpha: 0.1 },
-            &cp,
-            &cl,
-            &mut rng,
-        )
-        .unwrap()
-        .predictor(case.alpha)
-        .unwrap();
-        let (mut wrong, mut asked) = (0usize, 0usize);
-        for &i in test {
-            let set = pred.predict(&probs[i], &mut rng).unwrap();
-            match set.rooms() {
-                [room] => wrong += usize::from(*room != labels[i]),
-                rooms => {
-                    asked += 1;
-                    // When it asks, it offers at least two rooms (the floors have two or more).
-                    assert!(rooms.len() >= 2, "{rooms:?}");
-                }
-            }
-        }
-        errors.push(wrong as f64 / test.len() as f64);
-        helps += asked as f64 / test.len() as f64;
-    }
-    let r = errors.len() as f64;
-    let mean = errors.iter().sum::<f64>() / r;
-    let var = errors.iter().map(|c| (c - mean).powi(2)).sum::<f64>() / (r - 1.0);
-    (mean, (var / r).sqrt(), helps / r)
+    let method = Method::AskWhenUnsure { offer_alpha: 0.1 };
+    let (mean, se) = over_splits(
+        method,
+        probs,
+        labels,
+        case,
+        0xa5c,
+        |set, label| matches!(set.rooms(), [room] if *room != label),
+    );
+    let (help, _) = over_splits(method, probs, labels, case, 0xa5c, |set, _| {
+        // It acts on one room or asks with at least two (the floors have two or more).
+        assert!(!set.is_empty(), "an empty set");
+        set.len() != 1
+    });
+    (mean, se, help)
 }
 
 /// Conformal risk control: over exchangeable splits the unassisted error of

@@ -88,19 +88,21 @@ pub struct ConformalConfig {
     pub resplits: usize,
 }
 
+/// The conformal methods the experiment knows, by name, in the order of its tables and legends:
+/// the paper's rule first (the default of `conformal.methods`).
+pub const CONFORMAL_METHODS: [&str; 6] = [
+    "lac-plus1",
+    "lac",
+    "lac-nonempty",
+    "aps",
+    "raps",
+    "ask-when-unsure",
+];
+
 impl Default for ConformalConfig {
     fn default() -> Self {
         ConformalConfig {
-            methods: [
-                "lac-plus1",
-                "lac",
-                "lac-nonempty",
-                "aps",
-                "raps",
-                "ask-when-unsure",
-            ]
-            .map(String::from)
-            .to_vec(),
+            methods: CONFORMAL_METHODS.map(String::from).to_vec(),
             alpha_step: 0.01,
             randomized: false,
             raps_lambda: 0.01,

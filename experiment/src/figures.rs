@@ -18,6 +18,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::ExperimentError;
+use crate::config::CONFORMAL_METHODS;
 use crate::journal::write_atomic;
 use crate::results::{AVERAGE, BINARY_SET, CurveRow, NO_HELP, PROMPT_SET, SIMPLE_SET, TOP_K};
 
@@ -109,10 +110,7 @@ fn display_name(method: &str) -> String {
 }
 
 fn swept(method: &str) -> bool {
-    matches!(
-        method,
-        "lac" | "lac-plus1" | "lac-nonempty" | "aps" | "raps" | ASK_WHEN_UNSURE | SIMPLE_SET
-    )
+    CONFORMAL_METHODS.contains(&method) || method == SIMPLE_SET
 }
 
 /// Methods with rows in the `average` setting, in first-appearance order.

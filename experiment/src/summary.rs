@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use agent::describe::Setting;
 use agent::episode::{EpisodeOutcome, FailureReason};
 
+use crate::config::CONFORMAL_METHODS;
 use crate::results::*;
 
 fn summary_of(eps: &[&EpisodeOutcome]) -> EpisodeSummary {
@@ -120,22 +121,11 @@ fn label(method: &str) -> &str {
 /// The order of the methods in the tables: the paper's rule first, then the other conformal
 /// methods, then the baselines.
 fn rank(method: &str) -> usize {
-    [
-        "lac-plus1",
-        "lac",
-        "lac-nonempty",
-        "aps",
-        "raps",
-        "ask-when-unsure",
-        SIMPLE_SET,
-        NO_HELP,
-        TOP_K,
-        PROMPT_SET,
-        BINARY_SET,
-    ]
-    .iter()
-    .position(|m| *m == method)
-    .unwrap_or(usize::MAX)
+    CONFORMAL_METHODS
+        .iter()
+        .chain(&[SIMPLE_SET, NO_HELP, TOP_K, PROMPT_SET, BINARY_SET])
+        .position(|m| *m == method)
+        .unwrap_or(usize::MAX)
 }
 
 fn ordered<V>(map: &BTreeMap<String, V>) -> Vec<(&String, &V)> {
@@ -200,7 +190,10 @@ fn beside_the_paper(r: &Results) -> String {
 /// fixed split and over floor re-splits, beside the other methods'.
 fn ask_when_unsure_lines(r: &Results) -> String {
     let name = "ask-when-unsure";
-    let Some(x) = r.settings.get(AVERAGE).and_then(|a| a.get(name)) else {
+    let Some(avg) = r.settings.get(AVERAGE) else {
+        return String::new();
+    };
+    let Some(x) = avg.get(name) else {
         return String::new();
     };
     let mut s = format!(
@@ -231,7 +224,7 @@ fn ask_when_unsure_lines(r: &Results) -> String {
         pct(x.help_rate).trim(),
         pct(x.success).trim()
     ));
-    let others: Vec<String> = ordered(r.settings.get(AVERAGE).unwrap_or(&BTreeMap::new()))
+    let others: Vec<String> = ordered(avg)
         .into_iter()
         .filter(|(m, o)| m.as_str() != name && o.status == "ok" && o.unassisted_error.is_finite())
         .map(|(m, o)| format!("{} {}", label(m), pct(o.unassisted_error).trim()))

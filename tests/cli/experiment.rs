@@ -297,6 +297,19 @@ fn model_trained_on_with(dir: &Path, floors: &str, wording: &str) -> PathBuf {
     path
 }
 
+/// `swpc experiment --quick` on `data` with `model`, writing into `dir/out`.
+fn quick_run_in(dir: &Path, data: &Path, model: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_swpc"))
+        .args(["experiment", "--quick", "--data"])
+        .arg(data)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .arg("--model")
+        .arg(model)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn a_model_is_never_calibrated_or_tested_on_its_training_floors() {
     let tmp = tempfile::tempdir().unwrap();
@@ -306,17 +319,7 @@ fn a_model_is_never_calibrated_or_tested_on_its_training_floors() {
         .flat_map(|h| (0..4).map(move |l| format!("synth-s1-h{h:04} {l}\n")))
         .collect();
     let model = model_trained_on(&tmp.path().join("model"), &all);
-    let run = |model: &Path| {
-        Command::new(env!("CARGO_BIN_EXE_swpc"))
-            .args(["experiment", "--quick", "--data"])
-            .arg(&data)
-            .arg("--out")
-            .arg(tmp.path().join("out"))
-            .arg("--model")
-            .arg(model)
-            .output()
-            .unwrap()
-    };
+    let run = |model: &Path| quick_run_in(tmp.path(), &data, model);
     let out = run(&model);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
@@ -353,15 +356,7 @@ fn a_model_is_never_tested_on_the_wording_it_was_trained_on() {
         "synth-s9-h0000 0\n",
         "evaluation",
     );
-    let out = Command::new(env!("CARGO_BIN_EXE_swpc"))
-        .args(["experiment", "--quick", "--data"])
-        .arg(tmp.path().join("data"))
-        .arg("--out")
-        .arg(tmp.path().join("out"))
-        .arg("--model")
-        .arg(&model)
-        .output()
-        .unwrap();
+    let out = quick_run_in(tmp.path(), &tmp.path().join("data"), &model);
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{err}");
     assert!(

@@ -198,7 +198,7 @@ impl Describer for TemplateDescriber {
             Setting::Ambiguous => ambiguous(facts, &self.config, rng),
             Setting::Brief => {
                 let objects = salient_objects(facts, rng);
-                brief(facts, &objects, brief_templates(w), w, rng)
+                brief(facts, &objects, templates(w).brief, w, rng)
             }
             Setting::Detailed => {
                 let objects = salient_objects(facts, rng);
@@ -232,39 +232,50 @@ const CAPTION_TEMPLATES: &[&str] = &[
     "the {room} with {a_obj} in it",
 ];
 
-fn brief_templates(wording: Wording) -> &'static [&'static str] {
-    match wording {
-        Wording::Training => &[
-            "the {room} with the {obj}",
-            "the {room} that has the {obj}",
-            "{a_room} with {a_obj}",
-        ],
-        Wording::Evaluation => &[
-            "the {room} with {a_obj} in it",
-            "the {room} where the {obj} is",
-            "{a_room} containing {a_obj}",
-            "the {room}, the one with the {obj}",
-        ],
-    }
+/// The templates of one wording family.
+struct Templates {
+    /// Brief descriptions: `{room}` / `{a_room}` is the room noun, `{obj}` / `{a_obj}` the
+    /// object phrase.
+    brief: &'static [&'static str],
+    /// The words that join a detailed description's room to its objects.
+    joiners: &'static [&'static str],
+    /// The phrases that place a room beside a neighbour; `{n}` is the neighbour's noun.
+    links: &'static [&'static str],
+    /// The noun after a floor's colour and material ("light brown wood floors").
+    floor: &'static str,
 }
 
-/// The words that join a detailed description's room to its objects.
-fn joiners(wording: Wording) -> &'static [&'static str] {
-    match wording {
-        Wording::Training => &[" with ", " containing "],
-        Wording::Evaluation => &[" that has ", " featuring ", " where there is "],
-    }
-}
+const TRAINING_TEMPLATES: Templates = Templates {
+    brief: &[
+        "the {room} with the {obj}",
+        "the {room} that has the {obj}",
+        "{a_room} with {a_obj}",
+    ],
+    joiners: &[" with ", " containing "],
+    links: &[
+        ", next to the {n}",
+        ", connected to the {n}",
+        " near the {n}",
+    ],
+    floor: "floors",
+};
 
-/// The phrases that place a room beside a neighbour; `{n}` is the neighbour's noun.
-fn links(wording: Wording) -> &'static [&'static str] {
+const EVALUATION_TEMPLATES: Templates = Templates {
+    brief: &[
+        "the {room} with {a_obj} in it",
+        "the {room} where the {obj} is",
+        "{a_room} containing {a_obj}",
+        "the {room}, the one with the {obj}",
+    ],
+    joiners: &[" that has ", " featuring ", " where there is "],
+    links: &[", beside the {n}", ", off the {n}", ", by the {n}"],
+    floor: "flooring",
+};
+
+fn templates(wording: Wording) -> &'static Templates {
     match wording {
-        Wording::Training => &[
-            ", next to the {n}",
-            ", connected to the {n}",
-            " near the {n}",
-        ],
-        Wording::Evaluation => &[", beside the {n}", ", off the {n}", ", by the {n}"],
+        Wording::Training => &TRAINING_TEMPLATES,
+        Wording::Evaluation => &EVALUATION_TEMPLATES,
     }
 }
 
@@ -477,10 +488,7 @@ fn detailed(
         && rng.random_bool(config.floor_prob)
     {
         let material = facts.floor.material.as_deref().unwrap_or("");
-        let finish = match wording {
-            Wording::Training => "floors",
-            Wording::Evaluation => "flooring",
-        };
+        let finish = templates(wording).floor;
         phrases.push(format!("{colour} {material} {finish}").replace("  ", " "));
     }
     let size = if rng.random_bool(config.size_prob) {
@@ -502,12 +510,17 @@ fn detailed(
     let mut text = if phrases.is_empty() {
         head
     } else {
-        let joiner = joiners(wording).choose(rng).copied().unwrap_or(" with ");
+        let joiner = templates(wording)
+            .joiners
+            .choose(rng)
+            .copied()
+            .unwrap_or(" with ");
         format!("{head}{joiner}{}", list(&phrases))
     };
     if let Some(&neighbour) = facts.neighbours.choose(rng) {
         let nn = room_noun(neighbour, wording, rng);
-        let link = links(wording)
+        let link = templates(wording)
+            .links
             .choose(rng)
             .copied()
             .unwrap_or(", next to the {n}");
@@ -677,13 +690,11 @@ mod tests {
 
     #[test]
     fn the_two_wordings_share_no_template() {
+        let (tr, ev) = (templates(Wording::Training), templates(Wording::Evaluation));
         for (t, e) in [
-            (
-                brief_templates(Wording::Training),
-                brief_templates(Wording::Evaluation),
-            ),
-            (joiners(Wording::Training), joiners(Wording::Evaluation)),
-            (links(Wording::Training), links(Wording::Evaluation)),
+            (tr.brief, ev.brief),
+            (tr.joiners, ev.joiners),
+            (tr.links, ev.links),
         ] {
             for x in t {
                 assert!(!e.contains(x), "{x:?} is in both families");

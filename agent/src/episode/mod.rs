@@ -80,11 +80,3 @@ pub enum EpisodeError {
     #[error("recording")]
     Record(#[from] episode_events::SinkError),
 }
-
-impl EpisodeError {
-    /// The error and its chain of causes on one line, `cause: its cause: ...`, as an episode's
-    /// record keeps it.
-    pub fn chain_text(&self) -> String {
-        crate::error_chain(self)
-    }
-}

@@ -514,7 +514,8 @@ pub fn failed_outcome(
         config.seed,
         rule.alpha,
         rule.predictor.method().name(),
-        e.chain_text(),
+        // The error and its causes on one line, as the episode's record keeps it.
+        crate::error_chain(e),
     )
 }
 
