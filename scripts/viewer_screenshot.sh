@@ -37,6 +37,6 @@ fi
 # picture); writing next to the destination and renaming keeps a
 # failed run from leaving half an image under the final name.
 tmp="$(dirname "$out")/.$(basename "$out").partial.png"
-RUST_LOG=error "$rerun" --headless --window-size "$size" --screenshot-to "$tmp" "$work/ep.rrd" >"$work/viewer.log" 2>&1
+RUST_LOG=error "$rerun" --headless --port auto --window-size "$size" --screenshot-to "$tmp" "$work/ep.rrd" >"$work/viewer.log" 2>&1
 mv "$tmp" "$out"
 echo "wrote $out (episode: $work/episode.json, recordings: $work/ep.rrd, $work/ep.mcap)"

@@ -681,8 +681,12 @@ fn viewer_screenshot(file: &Path, dir: &Path) -> (u32, u32, Vec<u8>) {
         "{}.png",
         file.file_name().unwrap().to_string_lossy()
     ));
+    // A viewer of its own on a free port: two tests run at once, and a second viewer on the
+    // default port would stream its file to the first one and write no screenshot.
     let (ok, text) = rerun(&[
         "--headless",
+        "--port",
+        "auto",
         "--window-size",
         "1280x800",
         "--screenshot-to",
