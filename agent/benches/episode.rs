@@ -53,6 +53,7 @@ fn bench(c: &mut Criterion) {
         grid: &grid,
         chair: &chair,
         world: &world,
+        drives: None,
     };
     let targets: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
 

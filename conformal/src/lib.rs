@@ -80,8 +80,8 @@ mod sweep;
 pub use calibrate::{Quantile, SortedScores, conformal_rank, quantile, quantile_in_place};
 pub use methods::{Calibration, Method, Predictor, nonconformity_scores};
 pub use metrics::{
-    CoverageSpread, GroupCoverage, SetMetrics, SetSizes, SizeBucket, SplitConfig, StratumCoverage,
-    coverage_by_group, coverage_by_set_size, coverage_over_splits,
+    CoverageSpread, GroupCoverage, SetMetrics, SetSizes, SetTally, SizeBucket, SplitConfig,
+    StratumCoverage, coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
 pub use mondrian::{MondrianCalibration, MondrianConfig, MondrianPredictor};
 pub use sweep::{DEFAULT_ALPHA_STEP, PreparedPairs, SweepPoint, alpha_grid, sweep};

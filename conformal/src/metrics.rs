@@ -51,7 +51,7 @@ impl SetMetrics {
     /// The metrics of `sets` against the intended rooms `labels`.
     pub fn from_sets(sets: &[PredictionSet], labels: &[usize]) -> Result<Self, ConformalError> {
         check_lengths("labels", sets.len(), labels.len())?;
-        let mut acc = Accumulator::default();
+        let mut acc = SetTally::default();
         for (set, &label) in sets.iter().zip(labels) {
             acc.add(set.len(), set.num_rooms(), set.contains(label));
         }
@@ -67,7 +67,7 @@ impl SetMetrics {
     ) -> Result<Self, ConformalError> {
         check_lengths("labels", decisions.len(), labels.len())?;
         check_lengths("room counts", decisions.len(), num_rooms.len())?;
-        let mut acc = Accumulator::default();
+        let mut acc = SetTally::default();
         for ((d, &label), &k) in decisions.iter().zip(labels).zip(num_rooms) {
             if k == 0 {
                 return Err(ConformalError::InvalidParameter {
@@ -115,7 +115,7 @@ pub struct SetSizes {
 impl SetSizes {
     /// The rates of `sets`, by the same accounting as [`SetMetrics::from_sets`].
     pub fn of(sets: &[PredictionSet]) -> Result<Self, ConformalError> {
-        let mut acc = Accumulator::default();
+        let mut acc = SetTally::default();
         for set in sets {
             acc.add(set.len(), set.num_rooms(), false);
         }
@@ -123,21 +123,29 @@ impl SetSizes {
     }
 }
 
-/// Running sums behind [`SetMetrics`].
-#[derive(Debug, Clone, Copy, Default)]
-pub(crate) struct Accumulator {
-    n: usize,
-    successes: usize,
-    helps: usize,
-    empties: usize,
-    wrong_alone: usize,
-    size_sum: usize,
-    normalized_sum: f64,
+/// Running sums behind [`SetMetrics`]: the one accounting of sets, public so that a caller
+/// can tally sets batch by batch (a floor at a time) and merge the tallies.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct SetTally {
+    /// Sets tallied.
+    pub n: usize,
+    /// Sets (or single answers) that held the intended room.
+    pub successes: usize,
+    /// Sets on which the agent asks: empty, or more than one room.
+    pub helps: usize,
+    /// Empty sets.
+    pub empties: usize,
+    /// Sets of one room that is not the intended one (the agent acts alone, wrongly).
+    pub wrong_alone: usize,
+    /// The sum of the set sizes.
+    pub size_sum: usize,
+    /// The sum of set size / number of rooms of the floor.
+    pub normalized_sum: f64,
 }
 
-impl Accumulator {
+impl SetTally {
     /// Adds one set of `size` rooms out of `num_rooms`, which holds the intended room or not.
-    pub(crate) fn add(&mut self, size: usize, num_rooms: usize, success: bool) {
+    pub fn add(&mut self, size: usize, num_rooms: usize, success: bool) {
         self.n += 1;
         self.successes += usize::from(success);
         // Anything but a single room makes the agent ask: "which of these?" or an open question.
@@ -145,7 +153,19 @@ impl Accumulator {
         self.empties += usize::from(size == 0);
         self.wrong_alone += usize::from(size == 1 && !success);
         self.size_sum += size;
-        self.normalized_sum += size as f64 / num_rooms as f64;
+        self.normalized_sum += size as f64 / num_rooms.max(1) as f64;
+    }
+
+    /// Adds every set of `other` (tallies of disjoint batches, merged in a fixed order, give
+    /// the same metrics whatever the order the batches were made in).
+    pub fn merge(&mut self, other: &SetTally) {
+        self.n += other.n;
+        self.successes += other.successes;
+        self.helps += other.helps;
+        self.empties += other.empties;
+        self.wrong_alone += other.wrong_alone;
+        self.size_sum += other.size_sum;
+        self.normalized_sum += other.normalized_sum;
     }
 
     fn add_decision(&mut self, d: &Decision, num_rooms: usize, label: usize) {
@@ -154,7 +174,12 @@ impl Accumulator {
         self.add(d.num_candidates(), num_rooms, d.reaches(label));
     }
 
-    pub(crate) fn finish(self, what: &'static str) -> Result<SetMetrics, ConformalError> {
+    /// The metrics of the tallied sets (`what` names them in the error when there are none).
+    ///
+    /// # Errors
+    ///
+    /// [`ConformalError::NoRows`] when nothing was tallied.
+    pub fn finish(self, what: &'static str) -> Result<SetMetrics, ConformalError> {
         if self.n == 0 {
             return Err(ConformalError::NoRows { what });
         }

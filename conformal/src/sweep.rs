@@ -10,7 +10,7 @@ use rand::Rng;
 
 use crate::calibrate::Quantile;
 use crate::methods::{Calibration, Method, RankedRow, ask_size, draw_u};
-use crate::metrics::{Accumulator, SetMetrics};
+use crate::metrics::{SetMetrics, SetTally};
 use crate::{ConformalError, check_alpha, check_lengths, validate_pair};
 
 /// Default step of the alpha grid.
@@ -81,7 +81,7 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
         .map(|&alpha| {
             let quantile = calibration.quantile(alpha)?;
             let offer = calibration.offer_quantile()?;
-            let mut acc = Accumulator::default();
+            let mut acc = SetTally::default();
             for (i, (row, rank)) in rows.iter().enumerate() {
                 let top = test_probs[i].as_ref()[row.order[0]];
                 let size = set_size(&method, row, top, quantile.qhat, offer.map(|o| o.qhat));
@@ -197,7 +197,7 @@ impl PreparedPairs {
             }
             _ => None,
         };
-        let mut acc = Accumulator::default();
+        let mut acc = SetTally::default();
         for &i in test {
             let (row, rank, top) = &self.rows[i];
             let size = set_size(&self.method, row, *top, q, offer);

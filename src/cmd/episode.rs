@@ -136,6 +136,7 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         grid: &grid,
         chair: &chair,
         world: &world,
+        drives: None,
     };
     let mut sink = record::open_sinks(args.rrd.as_deref(), args.mcap.as_deref())?;
     let rule = SetRule {

@@ -6,10 +6,13 @@
 //! cell ([`FloorScene::start_pose`]: the entryway or hallway nearest the level's centre), so an
 //! episode depends only on the floor, the target room, the setting and the seed.
 
+mod drives;
 mod outcome;
 mod run;
 mod scene;
+pub mod sweep;
 
+pub use drives::{DriveCache, DriveStats};
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use run::{
     DriveContext, EpisodeConfig, OptionsMap, Person, SetRule, failed_outcome, grid_config,

@@ -12,7 +12,10 @@ use crate::conformal::{ConformalError, PredictionSet, Predictor};
 use crate::describe::Setting;
 use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
 use crate::instruct::InstructionParser;
-use crate::nav::{DriveConfig, DriveFailure, Footprint, RoomGoal, drive_to_room, shortest_path_m};
+use crate::nav::{
+    DriveConfig, DriveFailure, DriveOutcome, Footprint, RoomGoal, drive_to_room_with,
+    grid_clearance, shortest_path_m,
+};
 use crate::scorer::{Scorer, ScorerError};
 use crate::user::{User, UserConfig, stable_hash};
 use episode_events::{
@@ -21,6 +24,7 @@ use episode_events::{
 };
 
 use super::EpisodeError;
+use super::drives::DriveCache;
 use super::outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 use super::scene::FloorScene;
 
@@ -67,6 +71,10 @@ pub struct DriveContext<'a> {
     pub chair: &'a WheelchairModel,
     /// The physics world's configuration.
     pub world: &'a WorldConfig,
+    /// The floor's kept drives: a drive (and a shortest-path reference) already run from the
+    /// same start into the same room is taken from here instead of run again. `None` runs every
+    /// drive.
+    pub drives: Option<&'a DriveCache>,
 }
 
 impl std::fmt::Debug for DriveContext<'_> {
@@ -104,13 +112,7 @@ struct AgentModel<'a> {
 impl DialogueModel for AgentModel<'_> {
     fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
         let p = self.scorer.probabilities(&self.scene.views, description)?;
-        let v: Vec<f64> = p.iter().map(|&x| f64::from(x)).collect();
-        let s: f64 = v.iter().sum();
-        Ok(if s > 0.0 {
-            v.iter().map(|x| x / s).collect()
-        } else {
-            v
-        })
+        Ok(normalized_probs(&p))
     }
 
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
@@ -118,12 +120,7 @@ impl DialogueModel for AgentModel<'_> {
     }
 
     fn describe_room(&self, room: usize) -> String {
-        // The agent's own short caption of a room: seeded by the room alone, so the same room
-        // is always shown with the same words.
-        let region = self.scene.floor.regions.get(room).map_or(room, |r| r.index);
-        let mut rng =
-            ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
-        crate::describe::caption(&self.scene.facts, room, &mut rng)
+        agent_caption(self.scene, room)
     }
 
     fn show_options(&mut self, options: &[(String, usize)]) -> Option<String> {
@@ -135,7 +132,25 @@ impl DialogueModel for AgentModel<'_> {
     }
 }
 
-fn key_of(scene: &FloorScene, target: usize, setting: Setting) -> EpisodeKey {
+/// The agent's own short caption of a room (a position on the floor): seeded by the room alone,
+/// so the same room is always shown with the same words.
+pub(crate) fn agent_caption(scene: &FloorScene, room: usize) -> String {
+    let region = scene.floor.regions.get(room).map_or(room, |r| r.index);
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
+    crate::describe::caption(&scene.facts, room, &mut rng)
+}
+
+/// The seed of the agent's own draws in an episode (randomised set rules).
+pub(crate) fn episode_set_rng(key: &EpisodeKey, config: &EpisodeConfig) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(stable_hash(&[
+        b"episode-set",
+        key.file_stem().as_bytes(),
+        &config.seed.to_le_bytes(),
+    ]))
+}
+
+pub(crate) fn key_of(scene: &FloorScene, target: usize, setting: Setting) -> EpisodeKey {
     EpisodeKey {
         scan: scene.id.scan_id.clone(),
         level: scene.id.level,
@@ -214,7 +229,7 @@ pub fn run_episode_with(
     sink: &mut dyn EpisodeSink,
 ) -> Result<EpisodeOutcome, EpisodeError> {
     let key = key_of(scene, target, setting);
-    let room = position(scene, target)?;
+    position(scene, target)?;
     let recording = sink.is_recording();
     if recording {
         record_static(scene, sink)?;
@@ -224,11 +239,7 @@ pub fn run_episode_with(
         scene,
         scorer,
         predictor: rule.predictor,
-        rng: ChaCha8Rng::seed_from_u64(stable_hash(&[
-            b"episode-set",
-            key.file_stem().as_bytes(),
-            &config.seed.to_le_bytes(),
-        ])),
+        rng: episode_set_rng(&key, config),
         map: person.map,
     };
     let dialogue = run_dialogue(user, parser, &mut model, &config.dialogue)?;
@@ -237,45 +248,15 @@ pub fn run_episode_with(
     } else {
         0.0
     };
-    let chosen = dialogue.chosen;
-    let chosen_region = chosen
-        .and_then(|c| scene.floor.regions.get(c))
-        .map(|r| r.index);
-    let recognition_success = chosen == Some(room);
-    let mut out = EpisodeOutcome {
-        scan: key.scan.clone(),
-        level: key.level,
-        target,
-        setting,
-        seed: config.seed,
-        alpha: rule.alpha,
-        method: rule.predictor.method().name().to_string(),
-        instruction: dialogue.instruction.clone(),
-        chosen: chosen_region,
-        recognition_success,
-        navigation_success: false,
-        task_success: false,
-        asked_help: dialogue.asked_help(),
-        questions: dialogue.questions,
-        dialogue_end: Some(dialogue.end),
-        set_size: dialogue.first_set().len(),
-        first_set_covered: dialogue.first_set().contains(&room),
-        options_read: dialogue.options_read,
-        uncalibrated_sets: dialogue.rounds.iter().filter(|r| !r.calibrated).count(),
-        rooms_on_floor: scene.rooms(),
-        path_length_m: 0.0,
-        shortest_path_m: None,
-        spl: 0.0,
-        collisions: 0,
-        sim_time_s: 0.0,
-        failure_reason: if recognition_success {
-            FailureReason::None
-        } else {
-            FailureReason::WrongRoom
-        },
-        error: None,
-        transcript: dialogue.transcript.turns.clone(),
-    };
+    let mut out = decided_outcome(
+        scene,
+        &key,
+        &dialogue,
+        rule.predictor.method().name(),
+        rule.alpha,
+        config,
+    );
+    let chosen_region = out.chosen;
     if let (true, Some(ctx)) = (config.drive, drive) {
         drive_episode(
             scene,
@@ -289,9 +270,7 @@ pub fn run_episode_with(
             &mut out,
         )?;
     } else {
-        // Recognition only: the task is the decision.
-        out.navigation_success = chosen_region.is_some();
-        out.task_success = recognition_success;
+        decide_without_drive(&mut out);
     }
     if recording {
         let outcome = Outcome {
@@ -312,8 +291,78 @@ pub fn run_episode_with(
     Ok(out)
 }
 
+/// Recognition only: the task is the decision.
+pub(crate) fn decide_without_drive(out: &mut EpisodeOutcome) {
+    out.navigation_success = out.chosen.is_some();
+    out.task_success = out.recognition_success;
+}
+
+/// Probabilities as the agent uses them: in f64, renormalised to sum to 1 (a row summing to 0
+/// is kept as it is).
+pub(crate) fn normalized_probs(p: &[f32]) -> Vec<f64> {
+    let v: Vec<f64> = p.iter().map(|&x| f64::from(x)).collect();
+    let s: f64 = v.iter().sum();
+    if s > 0.0 {
+        v.iter().map(|x| x / s).collect()
+    } else {
+        v
+    }
+}
+
+/// The outcome of an episode once its dialogue has decided, before any drive: what the agent
+/// chose, whether that was the intended room, and the dialogue's figures.
+pub(crate) fn decided_outcome(
+    scene: &FloorScene,
+    key: &EpisodeKey,
+    dialogue: &DialogueOutcome,
+    method: &str,
+    alpha: f64,
+    config: &EpisodeConfig,
+) -> EpisodeOutcome {
+    let room = scene.position_of(key.target);
+    let chosen = dialogue.chosen;
+    let chosen_region = chosen
+        .and_then(|c| scene.floor.regions.get(c))
+        .map(|r| r.index);
+    let recognition_success = chosen.is_some() && chosen == room;
+    EpisodeOutcome {
+        scan: key.scan.clone(),
+        level: key.level,
+        target: key.target,
+        setting: key.setting,
+        seed: config.seed,
+        alpha,
+        method: method.to_string(),
+        instruction: dialogue.instruction.clone(),
+        chosen: chosen_region,
+        recognition_success,
+        navigation_success: false,
+        task_success: false,
+        asked_help: dialogue.asked_help(),
+        questions: dialogue.questions,
+        dialogue_end: Some(dialogue.end),
+        set_size: dialogue.first_set().len(),
+        first_set_covered: room.is_some_and(|r| dialogue.first_set().contains(&r)),
+        options_read: dialogue.options_read,
+        uncalibrated_sets: dialogue.rounds.iter().filter(|r| !r.calibrated).count(),
+        rooms_on_floor: scene.rooms(),
+        path_length_m: 0.0,
+        shortest_path_m: None,
+        spl: 0.0,
+        collisions: 0,
+        sim_time_s: 0.0,
+        failure_reason: if recognition_success {
+            FailureReason::None
+        } else {
+            FailureReason::WrongRoom
+        },
+        error: None,
+        transcript: dialogue.transcript.turns.clone(),
+    }
+}
+
 #[allow(clippy::too_many_arguments)]
-fn drive_episode(
+pub(crate) fn drive_episode(
     scene: &FloorScene,
     ctx: &DriveContext<'_>,
     target: usize,
@@ -329,9 +378,11 @@ fn drive_episode(
         floor: scene.id.to_string(),
         message: m,
     };
-    let (_, start) = scene
-        .start_pose(grid, target)
-        .ok_or_else(|| floor_err("no free cell to start from".into()))?;
+    let start = match ctx.drives {
+        Some(cache) => cache.start(target, || scene.start_pose(grid, target)),
+        None => scene.start_pose(grid, target),
+    };
+    let (_, start) = start.ok_or_else(|| floor_err("no free cell to start from".into()))?;
     let footprint_of = |region: usize| {
         scene
             .floor
@@ -347,19 +398,48 @@ fn drive_episode(
     // where the arrival test declares success (the arrival depth, as the drive's own
     // reference); a failed reference plan leaves it unknown.
     let intended = footprint_of(target)?;
-    out.shortest_path_m = RoomGoal::new(grid, intended, drive_cfg.arrive_depth_m)
-        .ok()
-        .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok());
+    let reference = || {
+        RoomGoal::new(grid, intended, drive_cfg.arrive_depth_m)
+            .ok()
+            .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok())
+    };
+    out.shortest_path_m = match ctx.drives {
+        Some(cache) => cache.reference(&start, target, reference),
+        None => reference(),
+    };
     let Some(chosen) = chosen_region else {
         out.failure_reason = FailureReason::WrongRoom;
         return Ok(());
     };
-    let mut world = scene.world(ctx.world)?;
-    world
-        .spawn_model(ctx.chair, start)
-        .map_err(|e| scene.sim_err("placing the wheelchair", e))?;
     let footprint = footprint_of(chosen)?;
-    let drive = drive_to_room(&mut world, grid, &footprint, &drive_cfg)?;
+    let clearance = || grid_clearance(grid, &drive_cfg.planner);
+    let clearance = match ctx.drives {
+        Some(cache) => cache.clearance(&drive_cfg.planner, clearance),
+        None => clearance(),
+    };
+    let run = || -> Result<DriveOutcome, EpisodeError> {
+        let mut world = scene.world(ctx.world)?;
+        world
+            .spawn_model(ctx.chair, start)
+            .map_err(|e| scene.sim_err("placing the wheelchair", e))?;
+        // The episode's reference is the intended room's, planned above: the drive's own (into
+        // the chosen room) is not needed.
+        Ok(drive_to_room_with(
+            &mut world, grid, clearance, &footprint, &drive_cfg, false,
+        )?)
+    };
+    let kept;
+    let fresh;
+    let drive: &DriveOutcome = match ctx.drives {
+        Some(cache) => {
+            kept = cache.drive(&start, chosen, drive_cfg.time_limit_s, run)?;
+            &kept
+        }
+        None => {
+            fresh = run()?;
+            &fresh
+        }
+    };
     out.navigation_success = drive.reached;
     out.task_success = drive.reached && chosen == target;
     out.path_length_m = drive.path_length_m;

@@ -8,7 +8,7 @@ use sim::{DriveCommand, Pose2, SimWorld};
 use super::NavError;
 use super::follow::{FollowMode, FollowerConfig, PathFollower};
 use super::grid::GridMap;
-use super::plan::{Planner, PlannerConfig, shortest_path_m};
+use super::plan::{GridClearance, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 use super::room::{Footprint, RoomGoal};
 
 /// How the drive loop plans, follows and gives up.
@@ -188,6 +188,21 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
     footprint: &Footprint,
     config: &DriveConfig,
 ) -> Result<DriveOutcome, NavError> {
+    let clearance = grid_clearance(grid, &config.planner);
+    drive_to_room_with(world, grid, clearance, footprint, config, true)
+}
+
+/// [`drive_to_room`] with the grid's clearance already computed for `config.planner`
+/// ([`grid_clearance`]), and the shortest-path reference only when `reference` is true (else
+/// `shortest_path_m` is `None`): the drive itself is the same.
+pub fn drive_to_room_with<G: GridMap + ?Sized>(
+    world: &mut SimWorld,
+    grid: &G,
+    clearance: Option<GridClearance>,
+    footprint: &Footprint,
+    config: &DriveConfig,
+    reference: bool,
+) -> Result<DriveOutcome, NavError> {
     config.validate()?;
     let room = RoomGoal::new(grid, footprint.clone(), config.room_margin_m)?;
     // The reference length ends where success is declared (at the arrival depth), not at the
@@ -203,7 +218,9 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
         failure: None,
         path_length_m: 0.0,
         planned_length_m: 0.0,
-        shortest_path_m: shortest_path_m(grid, [start.x_m, start.y_m], &reference_room).ok(),
+        shortest_path_m: reference
+            .then(|| shortest_path_m(grid, [start.x_m, start.y_m], &reference_room).ok())
+            .flatten(),
         collisions: 0,
         sim_time_s: 0.0,
         replans: 0,
@@ -211,7 +228,7 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
         trace: vec![TracePoint::new(0.0, start)],
         plans: Vec::new(),
     };
-    let mut planner = Planner::new(grid, config.planner.clone());
+    let mut planner = Planner::with_clearance(grid, config.planner.clone(), clearance);
     let mut follower = match plan_follower(&mut planner, start, &room, &config.follower)? {
         Some((f, len)) => {
             out.planned_length_m = len;

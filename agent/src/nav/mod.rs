@@ -17,10 +17,12 @@ pub mod smooth;
 
 pub use astar::{AStar, GoalSet, GridPath};
 pub use clearance::{CellPenalties, ClearanceMap};
-pub use drive::{DriveConfig, DriveFailure, DriveOutcome, TracePoint, drive_to_room};
+pub use drive::{
+    DriveConfig, DriveFailure, DriveOutcome, TracePoint, drive_to_room, drive_to_room_with,
+};
 pub use follow::{FollowMode, FollowStep, FollowerConfig, PathFollower};
 pub use grid::{GridMap, OccupancyMap};
-pub use plan::{Plan, Planner, PlannerConfig, shortest_path_m};
+pub use plan::{GridClearance, Plan, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 pub use room::{Footprint, GoalKind, RoomGoal};
 pub use smooth::{line_of_sight, polyline_length_m, smooth_path, smooth_path_with_clearance};
 

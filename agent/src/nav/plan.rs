@@ -1,6 +1,8 @@
 //! The planner: from the chair's position to a room's goal cells, A* (with a clearance penalty)
 //! then line-of-sight smoothing, with the path lengths an episode reports.
 
+use std::sync::Arc;
+
 use super::NavError;
 use super::astar::{AStar, GridPath, nearest_free_cell};
 use super::clearance::{CellPenalties, ClearanceMap};
@@ -73,28 +75,51 @@ impl Plan {
     }
 }
 
+/// A grid's clearance and the step penalties a planner configuration derives from it:
+/// computed once per grid and configuration, shared by every planner on that grid.
+pub type GridClearance = Arc<(ClearanceMap, CellPenalties)>;
+
+/// The clearance a planner with `config` uses on `grid` (`None` when the configuration plans
+/// without a clearance penalty).
+pub fn grid_clearance<G: GridMap + ?Sized>(
+    grid: &G,
+    config: &PlannerConfig,
+) -> Option<GridClearance> {
+    let use_clearance = config.clearance_weight.is_finite()
+        && config.clearance_weight > 0.0
+        && config.preferred_clearance_m.is_finite()
+        && config.preferred_clearance_m > 0.0;
+    use_clearance.then(|| {
+        let map = ClearanceMap::new(grid);
+        let penalties = map.penalties(config.preferred_clearance_m, config.clearance_weight);
+        Arc::new((map, penalties))
+    })
+}
+
 /// A planner on one grid: it computes the grid's clearance once and keeps its search buffers
 /// between plans.
 #[derive(Debug)]
 pub struct Planner<'g, G: GridMap + ?Sized> {
     grid: &'g G,
     config: PlannerConfig,
-    clearance: Option<(ClearanceMap, CellPenalties)>,
+    clearance: Option<GridClearance>,
     search: AStar,
 }
 
 impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
     /// A planner for the grid with the given configuration.
     pub fn new(grid: &'g G, config: PlannerConfig) -> Self {
-        let use_clearance = config.clearance_weight.is_finite()
-            && config.clearance_weight > 0.0
-            && config.preferred_clearance_m.is_finite()
-            && config.preferred_clearance_m > 0.0;
-        let clearance = use_clearance.then(|| {
-            let map = ClearanceMap::new(grid);
-            let penalties = map.penalties(config.preferred_clearance_m, config.clearance_weight);
-            (map, penalties)
-        });
+        let clearance = grid_clearance(grid, &config);
+        Self::with_clearance(grid, config, clearance)
+    }
+
+    /// A planner with the clearance already computed for this grid and configuration by
+    /// [`grid_clearance`] (plans equal [`Planner::new`]'s).
+    pub fn with_clearance(
+        grid: &'g G,
+        config: PlannerConfig,
+        clearance: Option<GridClearance>,
+    ) -> Self {
         Self {
             grid,
             config,
@@ -142,7 +167,7 @@ impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
             grid,
             start_cell,
             room.goals(),
-            self.clearance.as_ref().map(|(_, p)| p),
+            self.clearance.as_ref().map(|c| &c.1),
         )?;
         let mut points: Vec<[f64; 2]> = Vec::with_capacity(grid_path.cells.len() + 1);
         points.push(start_m);
@@ -160,8 +185,8 @@ impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
         }
         let waypoints = match (&self.clearance, self.config.smooth) {
             (_, false) => points,
-            (Some((map, _)), true) => {
-                smooth_path_with_clearance(grid, map, self.config.preferred_clearance_m, &points)
+            (Some(c), true) => {
+                smooth_path_with_clearance(grid, &c.0, self.config.preferred_clearance_m, &points)
             }
             (None, true) => smooth_path(grid, &points),
         };

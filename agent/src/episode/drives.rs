@@ -1,0 +1,160 @@
+//! The drives of one floor, each computed once.
+//!
+//! A drive depends only on the floor, where the chair starts and the room it drives to: not on
+//! the instruction, the setting, the set rule or alpha that led there. A [`DriveCache`] keeps
+//! every drive (and every shortest-path reference, and every target's start) of one floor's
+//! [`super::DriveContext`], so that a sweep over thousands of dialogues drives each
+//! (start, room) pair once. An episode assembled from a kept drive equals, field for field, the
+//! episode run from scratch (`agent/tests/it/drive_cache.rs`).
+
+use std::collections::HashMap;
+use std::sync::{Arc, Mutex, PoisonError};
+
+use serde::{Deserialize, Serialize};
+use sim::Pose2;
+
+use crate::nav::{DriveOutcome, GridClearance, PlannerConfig};
+
+/// A start pose as a key: the bits of x, y and yaw.
+type StartKey = [u64; 3];
+
+fn start_key(p: &Pose2) -> StartKey {
+    [p.x_m.to_bits(), p.y_m.to_bits(), p.yaw_rad.to_bits()]
+}
+
+/// How often a floor's cache computed and reused each kind of work.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct DriveStats {
+    /// Drives run in the physics world.
+    pub drives_run: usize,
+    /// Drives taken from the cache.
+    pub drives_reused: usize,
+    /// Shortest-path references planned.
+    pub references_run: usize,
+    /// Shortest-path references taken from the cache.
+    pub references_reused: usize,
+}
+
+#[derive(Default)]
+struct Kept {
+    /// Per target region: the start region and pose (`None`: no free cell to start from).
+    starts: HashMap<usize, Option<(usize, Pose2)>>,
+    /// Per (start, region): the length of the shortest path into the room.
+    references: HashMap<(StartKey, usize), Option<f64>>,
+    /// Per (start, region, time limit bits): the drive.
+    drives: HashMap<(StartKey, usize, u64), Arc<DriveOutcome>>,
+    /// The grid's clearance for the planner configuration it was computed for.
+    clearance: Option<(PlannerConfig, Option<GridClearance>)>,
+    stats: DriveStats,
+}
+
+/// The kept drives of one floor and one drive context (grid, chair, world): use one cache per
+/// [`super::DriveContext`], never across floors.
+#[derive(Default)]
+pub struct DriveCache {
+    kept: Mutex<Kept>,
+}
+
+impl std::fmt::Debug for DriveCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("DriveCache")
+            .field("stats", &self.stats())
+            .finish_non_exhaustive()
+    }
+}
+
+impl DriveCache {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// How often work was computed and reused so far.
+    pub fn stats(&self) -> DriveStats {
+        self.lock().stats
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Kept> {
+        // A panic elsewhere cannot leave a half-made entry: entries are inserted whole.
+        self.kept.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// The start of the episodes whose target is `target`, computed by `make` the first time.
+    pub(crate) fn start(
+        &self,
+        target: usize,
+        make: impl FnOnce() -> Option<(usize, Pose2)>,
+    ) -> Option<(usize, Pose2)> {
+        if let Some(s) = self.lock().starts.get(&target) {
+            return *s;
+        }
+        let s = make();
+        self.lock().starts.insert(target, s);
+        s
+    }
+
+    /// The grid's clearance for `config`, computed by `make` the first time (and again for
+    /// another configuration).
+    pub(crate) fn clearance(
+        &self,
+        config: &PlannerConfig,
+        make: impl FnOnce() -> Option<GridClearance>,
+    ) -> Option<GridClearance> {
+        if let Some((c, g)) = &self.lock().clearance
+            && c == config
+        {
+            return g.clone();
+        }
+        let g = make();
+        self.lock().clearance = Some((config.clone(), g.clone()));
+        g
+    }
+
+    /// The shortest-path reference from `start` into `region`, planned by `make` the first
+    /// time.
+    pub(crate) fn reference(
+        &self,
+        start: &Pose2,
+        region: usize,
+        make: impl FnOnce() -> Option<f64>,
+    ) -> Option<f64> {
+        let key = (start_key(start), region);
+        {
+            let mut kept = self.lock();
+            if let Some(r) = kept.references.get(&key).copied() {
+                kept.stats.references_reused += 1;
+                return r;
+            }
+        }
+        let r = make();
+        let mut kept = self.lock();
+        kept.stats.references_run += 1;
+        kept.references.insert(key, r);
+        r
+    }
+
+    /// The drive from `start` into `region` within `time_limit_s`, run by `make` the first
+    /// time (an error is returned and not kept, so a later call tries again).
+    pub(crate) fn drive<E>(
+        &self,
+        start: &Pose2,
+        region: usize,
+        time_limit_s: f64,
+        make: impl FnOnce() -> Result<DriveOutcome, E>,
+    ) -> Result<Arc<DriveOutcome>, E> {
+        let key = (start_key(start), region, time_limit_s.to_bits());
+        {
+            let mut kept = self.lock();
+            if let Some(d) = kept.drives.get(&key) {
+                let d = Arc::clone(d);
+                kept.stats.drives_reused += 1;
+                return Ok(d);
+            }
+        }
+        let d = Arc::new(make()?);
+        let mut kept = self.lock();
+        kept.stats.drives_run += 1;
+        kept.drives.insert(key, Arc::clone(&d));
+        Ok(d)
+    }
+}

@@ -1,0 +1,572 @@
+//! The embodied sweep of one floor: every instruction, under every set rule at every point of
+//! its sweep (every alpha of a conformal method), through the whole dialogue with the simulated
+//! person (questions, answers, re-scores) and the drive to the room the dialogue ends on.
+//!
+//! Three things make it cheap without changing a single outcome:
+//! - a drive depends only on the floor, the start and the room, so every (start, room) drive is
+//!   run once ([`DriveCache`]) and shared by every instruction, rule and alpha that ends there;
+//! - a dialogue depends on its rule only through the sets the rule forms on the rows it scores,
+//!   so when the next alpha forms the same sets on those rows, the dialogue (and its outcome)
+//!   is the one already run;
+//! - the person's more detailed answers are scored in batches, each text once per floor: the
+//!   dialogues run in passes, a pass collecting the texts it could not score yet.
+//!
+//! Each outcome is built by the same code as [`super::run_episode`]'s
+//! (`decided_outcome`, `drive_episode`), with the instruction's first description scored as
+//! the experiment scored it for its recognition curves.
+
+use std::collections::{BTreeMap, BTreeSet, HashMap};
+use std::sync::Arc;
+
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::baselines::{simple_set, top_k, top_room};
+use crate::conformal::{ConformalError, PredictionSet, Predictor, SetTally};
+use crate::describe::Setting;
+use crate::dialogue::{DialogueModel, DialogueOutcome, run_dialogue};
+use crate::instruct::InstructionParser;
+use crate::scorer::{Scorer, ScorerError};
+use crate::user::SimulatedUser;
+use episode_events::NullSink;
+
+use super::drives::{DriveCache, DriveStats};
+use super::outcome::{EpisodeOutcome, FailureReason};
+use super::run::{
+    DriveContext, EpisodeConfig, agent_caption, decided_outcome, drive_episode, episode_set_rng,
+    key_of, normalized_probs,
+};
+use super::{EpisodeError, FloorScene};
+
+/// How the agent forms its set at one point of a sweep.
+#[derive(Debug, Clone)]
+pub enum SetFn {
+    /// A calibrated conformal predictor (at one alpha).
+    Conformal(Predictor),
+    /// Simple Set: the most likely rooms until their mass reaches 1 - alpha.
+    SimpleSet(f64),
+    /// No Help: the most likely room, never a question.
+    NoHelp,
+    /// The k most likely rooms.
+    TopK(usize),
+}
+
+impl SetFn {
+    /// The set of a row of probabilities (rooms most likely first).
+    ///
+    /// # Errors
+    ///
+    /// [`ConformalError`] for a row that is not a probability vector.
+    pub fn set(
+        &self,
+        probs: &[f64],
+        rng: &mut ChaCha8Rng,
+    ) -> Result<PredictionSet, ConformalError> {
+        match self {
+            SetFn::Conformal(p) => p.predict(probs, rng),
+            SetFn::SimpleSet(alpha) => simple_set(probs, *alpha),
+            SetFn::NoHelp => PredictionSet::new(vec![top_room(probs)?], probs.len()),
+            SetFn::TopK(k) => top_k(probs, *k),
+        }
+    }
+
+    /// Whether the set depends on random draws (then no dialogue is shared between points).
+    fn is_randomized(&self) -> bool {
+        matches!(self, SetFn::Conformal(p) if p.method().is_randomized())
+    }
+}
+
+/// One rule of the sweep: a name and its points.
+#[derive(Debug, Clone)]
+pub struct SweepRule {
+    /// The name written in the curves (`lac-plus1`, `simple-set`, `no-help`).
+    pub name: String,
+    /// Each point's alpha (`None` for a rule with one operating point) and set function.
+    pub points: Vec<(Option<f64>, SetFn)>,
+}
+
+/// One instruction of the floor, as the experiment scored it.
+#[derive(Debug, Clone, Copy)]
+pub struct SweepInstruction<'a> {
+    /// The intended room's region index.
+    pub target: usize,
+    /// The setting the person speaks at.
+    pub setting: Setting,
+    /// The room description parsed from the instruction.
+    pub description: &'a str,
+    /// Its probabilities over the floor's rooms.
+    pub probs: &'a [f64],
+}
+
+/// The running sums of a sweep point's episodes: the first set by the one accounting of sets
+/// ([`SetTally`]: success is coverage, help any question), and what the dialogue and the drive
+/// made of it.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct EmbodiedTally {
+    /// Episodes.
+    pub n: usize,
+    /// First sets that held the intended room.
+    pub covered: usize,
+    /// First sets that made the agent ask (empty, or more than one room).
+    pub helps: usize,
+    /// Empty first sets.
+    pub empties: usize,
+    /// First sets of one wrong room (the agent acts alone, wrongly).
+    pub wrong_alone: usize,
+    /// The sum of first-set sizes.
+    pub size_sum: usize,
+    /// The sum of first-set size / rooms on the floor.
+    pub normalized_sum: f64,
+    /// Dialogues that ended on the intended room.
+    pub recognized: usize,
+    /// Chairs that reached the intended room.
+    pub task_successes: usize,
+    /// Chairs that reached the intended room without a collision.
+    pub collision_free_successes: usize,
+    /// The sum of SPL.
+    pub spl_sum: f64,
+    /// Questions asked.
+    pub questions: usize,
+    /// Options read out.
+    pub options_read: usize,
+    /// Episodes that could not run (counted as failures).
+    pub errors: usize,
+}
+
+impl EmbodiedTally {
+    /// Adds one episode.
+    pub fn add(&mut self, o: &EpisodeOutcome) {
+        let mut first = SetTally::default();
+        first.add(o.set_size, o.rooms_on_floor, o.first_set_covered);
+        self.n += 1;
+        self.covered += first.successes;
+        self.helps += first.helps;
+        self.empties += first.empties;
+        self.wrong_alone += first.wrong_alone;
+        self.size_sum += first.size_sum;
+        self.normalized_sum += first.normalized_sum;
+        self.recognized += usize::from(o.recognition_success);
+        self.task_successes += usize::from(o.task_success);
+        self.collision_free_successes += usize::from(o.task_success && o.collisions == 0);
+        self.spl_sum += o.spl;
+        self.questions += o.questions;
+        self.options_read += o.options_read;
+        self.errors += usize::from(o.failure_reason == FailureReason::Error);
+    }
+
+    /// Adds every episode of `other`.
+    pub fn merge(&mut self, other: &EmbodiedTally) {
+        self.n += other.n;
+        self.covered += other.covered;
+        self.helps += other.helps;
+        self.empties += other.empties;
+        self.wrong_alone += other.wrong_alone;
+        self.size_sum += other.size_sum;
+        self.normalized_sum += other.normalized_sum;
+        self.recognized += other.recognized;
+        self.task_successes += other.task_successes;
+        self.collision_free_successes += other.collision_free_successes;
+        self.spl_sum += other.spl_sum;
+        self.questions += other.questions;
+        self.options_read += other.options_read;
+        self.errors += other.errors;
+    }
+
+    /// The first sets' tally, for [`SetTally::finish`].
+    pub fn first_sets(&self) -> SetTally {
+        SetTally {
+            n: self.n,
+            successes: self.covered,
+            helps: self.helps,
+            empties: self.empties,
+            wrong_alone: self.wrong_alone,
+            size_sum: self.size_sum,
+            normalized_sum: self.normalized_sum,
+        }
+    }
+}
+
+/// What a floor's sweep produced: per rule, per point, per setting, the tally of its episodes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FloorSweep {
+    /// `tallies[r][p]`: rule r's point p, by setting.
+    pub tallies: Vec<Vec<BTreeMap<Setting, EmbodiedTally>>>,
+    /// How much work the sweep did and how much it shared.
+    pub work: SweepWork,
+}
+
+/// The work behind a floor's sweep.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SweepWork {
+    /// Episodes (instruction, rule, point).
+    pub episodes: usize,
+    /// Dialogues run (the others were shared with the point before).
+    pub dialogues_run: usize,
+    /// More detailed answers scored.
+    pub texts_scored: usize,
+    /// The drives and references run and reused.
+    pub drives: DriveStats,
+}
+
+impl SweepWork {
+    /// Adds the work of another floor.
+    pub fn add(&mut self, other: &SweepWork) {
+        self.episodes += other.episodes;
+        self.dialogues_run += other.dialogues_run;
+        self.texts_scored += other.texts_scored;
+        self.drives.drives_run += other.drives.drives_run;
+        self.drives.drives_reused += other.drives.drives_reused;
+        self.drives.references_run += other.drives.references_run;
+        self.drives.references_reused += other.drives.references_reused;
+    }
+}
+
+/// The agent's side of a dialogue in the sweep: scores from the experiment's rows and the
+/// floor's scored texts, sets from the point's rule, and a trace of the rows and sets.
+struct SweepModel<'a> {
+    /// The instruction's own description and probabilities, served to the first round.
+    first: Option<(&'a str, Arc<[f64]>)>,
+    texts: &'a HashMap<String, Arc<[f64]>>,
+    captions: &'a [String],
+    set: &'a SetFn,
+    rng: ChaCha8Rng,
+    /// A description not scored yet (the dialogue stopped there).
+    missed: Option<String>,
+    last: Option<Arc<[f64]>>,
+    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+}
+
+impl DialogueModel for SweepModel<'_> {
+    fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
+        let probs = match self.first.take() {
+            Some((d, p)) if d == description => Some(p),
+            _ => self.texts.get(description).cloned(),
+        };
+        match probs {
+            Some(p) => {
+                let v = p.to_vec();
+                self.last = Some(p);
+                Ok(v)
+            }
+            None => {
+                self.missed = Some(description.to_string());
+                Err(ScorerError::Backend {
+                    message: "not scored yet".into(),
+                })
+            }
+        }
+    }
+
+    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+        let set = self.set.set(probs, &mut self.rng)?;
+        if let Some(p) = self.last.take() {
+            self.trace.push((p, set.rooms().to_vec()));
+        }
+        Ok(set)
+    }
+
+    fn describe_room(&self, room: usize) -> String {
+        self.captions.get(room).cloned().unwrap_or_default()
+    }
+}
+
+/// A parser that parses each text once per floor (the sweep hears the same instructions and
+/// answers under every rule and alpha); a text it cannot parse is passed to the inner parser
+/// every time, so its error is the inner parser's.
+struct MemoParser<'a> {
+    inner: &'a dyn InstructionParser,
+    parsed: std::cell::RefCell<HashMap<String, String>>,
+}
+
+impl InstructionParser for MemoParser<'_> {
+    fn room_description(
+        &self,
+        instruction: &str,
+    ) -> Result<String, crate::instruct::InstructError> {
+        if let Some(d) = self.parsed.borrow().get(instruction) {
+            return Ok(d.clone());
+        }
+        let d = self.inner.room_description(instruction)?;
+        self.parsed
+            .borrow_mut()
+            .insert(instruction.to_string(), d.clone());
+        Ok(d)
+    }
+}
+
+/// A finished dialogue and the rows and sets it formed.
+struct Traced {
+    /// The dialogue, or why it could not run (its error chain).
+    dialogue: Result<DialogueOutcome, String>,
+    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+}
+
+impl Traced {
+    /// Whether `set` forms the same set on every row this dialogue scored (then the dialogue
+    /// under `set` is this one).
+    fn same_under(&self, set: &SetFn, rng: &mut ChaCha8Rng) -> bool {
+        !set.is_randomized()
+            && self.dialogue.is_ok()
+            && self
+                .trace
+                .iter()
+                .all(|(p, rooms)| set.set(p, rng).is_ok_and(|s| s.rooms() == rooms.as_slice()))
+    }
+}
+
+/// What a floor's sweep shares between its dialogues.
+struct Floor<'a> {
+    scene: &'a FloorScene,
+    parser: MemoParser<'a>,
+    config: &'a EpisodeConfig,
+    captions: Vec<String>,
+    texts: HashMap<String, Arc<[f64]>>,
+}
+
+impl Floor<'_> {
+    /// The dialogue of `ins` under `set`, and the description it could not score yet, if any
+    /// (the dialogue stopped there).
+    fn dialogue(
+        &self,
+        ins: &SweepInstruction<'_>,
+        person: &SimulatedUser<'_>,
+        first: &Arc<[f64]>,
+        set: &SetFn,
+    ) -> Result<(Traced, Option<String>), EpisodeError> {
+        let key = key_of(self.scene, ins.target, ins.setting);
+        // A copy of the person before a word is said: every dialogue starts from the same one.
+        let mut user = person.clone();
+        let mut model = SweepModel {
+            first: Some((ins.description, Arc::clone(first))),
+            texts: &self.texts,
+            captions: &self.captions,
+            set,
+            rng: episode_set_rng(&key, self.config),
+            missed: None,
+            last: None,
+            trace: Vec::new(),
+        };
+        let result = run_dialogue(&mut user, &self.parser, &mut model, &self.config.dialogue);
+        let missed = model.missed.take();
+        let dialogue = match result {
+            Ok(d) => Ok(d),
+            Err(e) => Err(crate::error_chain(&e)),
+        };
+        Ok((
+            Traced {
+                dialogue,
+                trace: model.trace,
+            },
+            missed,
+        ))
+    }
+
+    /// The dialogues of `ins` under every point of `rule`: per point, the index of its
+    /// dialogue in the returned runs (a point that forms the same sets as the last run shares
+    /// it); `Err` with the texts to score first when a dialogue stopped at one.
+    #[allow(clippy::type_complexity)]
+    fn dialogues(
+        &self,
+        ins: &SweepInstruction<'_>,
+        first: &Arc<[f64]>,
+        rule: &SweepRule,
+    ) -> Result<Result<(Vec<usize>, Vec<Traced>), BTreeSet<String>>, EpisodeError> {
+        let scene = self.scene;
+        let key = key_of(scene, ins.target, ins.setting);
+        let room = scene
+            .position_of(ins.target)
+            .ok_or_else(|| EpisodeError::Floor {
+                floor: scene.id.to_string(),
+                message: format!("region {} is not a room of this floor", ins.target),
+            })?;
+        let person = scene.person(room, ins.setting, &self.config.user, self.config.seed);
+        let mut check_rng = episode_set_rng(&key, self.config);
+        let mut runs: Vec<Traced> = Vec::new();
+        let mut of_point = Vec::with_capacity(rule.points.len());
+        let mut missed = BTreeSet::new();
+        for (_, set) in &rule.points {
+            if let Some(last) = runs.last()
+                && last.same_under(set, &mut check_rng)
+            {
+                of_point.push(runs.len() - 1);
+                continue;
+            }
+            let (t, m) = self.dialogue(ins, &person, first, set)?;
+            if let Some(m) = m {
+                missed.insert(m);
+            }
+            of_point.push(runs.len());
+            runs.push(t);
+        }
+        Ok(if missed.is_empty() {
+            Ok((of_point, runs))
+        } else {
+            Err(missed)
+        })
+    }
+
+    /// The episode of a finished dialogue: the decision, then the drive (kept drives reused).
+    fn outcome(
+        &self,
+        ctx: &DriveContext<'_>,
+        ins: &SweepInstruction<'_>,
+        traced: &Traced,
+        rule: &str,
+        alpha: Option<f64>,
+    ) -> EpisodeOutcome {
+        let scene = self.scene;
+        let config = self.config;
+        let key = key_of(scene, ins.target, ins.setting);
+        let alpha = alpha.unwrap_or(f64::NAN);
+        let dialogue = match &traced.dialogue {
+            Ok(d) => d,
+            Err(e) => return EpisodeOutcome::failed(&key, config.seed, alpha, rule, e.clone()),
+        };
+        let mut out = decided_outcome(scene, &key, dialogue, rule, alpha, config);
+        if !config.drive {
+            super::run::decide_without_drive(&mut out);
+            return out;
+        }
+        let chosen = out.chosen;
+        match drive_episode(
+            scene,
+            ctx,
+            ins.target,
+            chosen,
+            config,
+            0.0,
+            false,
+            &mut NullSink,
+            &mut out,
+        ) {
+            Ok(()) => out,
+            Err(e) => {
+                EpisodeOutcome::failed(&key, config.seed, alpha, rule, crate::error_chain(&e))
+            }
+        }
+    }
+}
+
+/// Runs the sweep of one floor: for every instruction, every rule and every point, the
+/// dialogue with the simulated person and the drive to the room it ends on (through
+/// `ctx.drives`, or a cache of its own when `ctx` has none). A dialogue or a drive that cannot
+/// run is counted as an error episode, and the sweep goes on.
+///
+/// # Errors
+///
+/// [`EpisodeError`] when a target is not a room of the floor, or scoring the person's answers
+/// fails.
+pub fn sweep_floor(
+    scene: &FloorScene,
+    ctx: &DriveContext<'_>,
+    scorer: &dyn Scorer,
+    parser: &dyn InstructionParser,
+    instructions: &[SweepInstruction<'_>],
+    rules: &[SweepRule],
+    config: &EpisodeConfig,
+) -> Result<FloorSweep, EpisodeError> {
+    let own_cache = DriveCache::new();
+    let cache = ctx.drives.unwrap_or(&own_cache);
+    let before = cache.stats();
+    let ctx = DriveContext {
+        drives: Some(cache),
+        ..*ctx
+    };
+    let mut floor = Floor {
+        scene,
+        parser: MemoParser {
+            inner: parser,
+            parsed: std::cell::RefCell::new(HashMap::new()),
+        },
+        config,
+        captions: (0..scene.rooms())
+            .map(|r| agent_caption(scene, r))
+            .collect(),
+        texts: HashMap::new(),
+    };
+    let firsts: Vec<Arc<[f64]>> = instructions.iter().map(|i| Arc::from(i.probs)).collect();
+    let mut work = SweepWork::default();
+    // Per (instruction, rule): each point's run, and each run's episode as a tally of one.
+    let mut done: Vec<Vec<Option<(Vec<usize>, Vec<EmbodiedTally>)>>> =
+        vec![vec![None; rules.len()]; instructions.len()];
+    // In passes: a pass runs every (instruction, rule) not done yet; those whose dialogues
+    // could score every answer are driven, the others wait for the texts they stopped at,
+    // which are scored in one batch before the next pass.
+    let mut todo: Vec<(usize, usize)> = (0..instructions.len())
+        .flat_map(|i| (0..rules.len()).map(move |r| (i, r)))
+        .collect();
+    while !todo.is_empty() {
+        let mut pending: BTreeSet<String> = BTreeSet::new();
+        let mut again = Vec::new();
+        for &(i, r) in &todo {
+            let (ins, rule) = (&instructions[i], &rules[r]);
+            match floor.dialogues(ins, &firsts[i], rule)? {
+                Ok((of_point, runs)) => {
+                    work.dialogues_run += runs.len();
+                    let mut episodes: Vec<Option<EmbodiedTally>> = vec![None; runs.len()];
+                    for (p, &run) in of_point.iter().enumerate() {
+                        episodes[run].get_or_insert_with(|| {
+                            let o =
+                                floor.outcome(&ctx, ins, &runs[run], &rule.name, rule.points[p].0);
+                            let mut t = EmbodiedTally::default();
+                            t.add(&o);
+                            t
+                        });
+                    }
+                    done[i][r] = Some((of_point, episodes.into_iter().flatten().collect()));
+                }
+                Err(missed) => {
+                    pending.extend(missed);
+                    again.push((i, r));
+                }
+            }
+        }
+        if !pending.is_empty() {
+            let batch: Vec<&str> = pending.iter().map(String::as_str).collect();
+            let scored = scorer.score_batch(&scene.views, &batch).map_err(|source| {
+                crate::dialogue::DialogueError::Score {
+                    description: batch[0].to_string(),
+                    source: Box::new(source),
+                }
+            })?;
+            work.texts_scored += batch.len();
+            for (text, p) in batch.iter().zip(scored) {
+                floor
+                    .texts
+                    .insert((*text).to_string(), Arc::from(normalized_probs(&p)));
+            }
+        } else if !again.is_empty() {
+            // A dialogue stopped at a text that is scored now: cannot happen, but never loop.
+            break;
+        }
+        todo = again;
+    }
+    // Tallied in instruction order, whatever pass each instruction finished in, so that the
+    // sums are the same as for the episodes run one by one.
+    let mut tallies: Vec<Vec<BTreeMap<Setting, EmbodiedTally>>> = rules
+        .iter()
+        .map(|rule| vec![BTreeMap::new(); rule.points.len()])
+        .collect();
+    for (ins, per_rule) in instructions.iter().zip(&done) {
+        for (r, entry) in per_rule.iter().enumerate() {
+            let Some((of_point, episodes)) = entry else {
+                continue;
+            };
+            for (p, &run) in of_point.iter().enumerate() {
+                tallies[r][p]
+                    .entry(ins.setting)
+                    .or_default()
+                    .merge(&episodes[run]);
+                work.episodes += 1;
+            }
+        }
+    }
+    let after = cache.stats();
+    work.drives = DriveStats {
+        drives_run: after.drives_run - before.drives_run,
+        drives_reused: after.drives_reused - before.drives_reused,
+        references_run: after.references_run - before.references_run,
+        references_reused: after.references_reused - before.references_reused,
+    };
+    Ok(FloorSweep { tallies, work })
+}

@@ -1,0 +1,343 @@
+//! Reusing work is exact: an episode assembled from a kept drive equals, field for field, the
+//! episode run from scratch, and the embodied sweep (kept drives, dialogues shared between
+//! alphas, answers scored in batches) tallies exactly the episodes run one by one.
+
+#![allow(clippy::unwrap_used)]
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+use agent::conformal::{Calibration, Method, Predictor};
+use agent::describe::Setting;
+use agent::episode::sweep::{EmbodiedTally, SetFn, SweepInstruction, SweepRule, sweep_floor};
+use agent::episode::{
+    DriveCache, DriveContext, EpisodeConfig, EpisodeOutcome, FloorScene, SetRule, grid_config,
+    run_episode,
+};
+use agent::instruct::{InstructionParser, RuleParser};
+use agent::scorer::{BackendChoice, FloorViews, OnnxScorer, Scorer, ScorerConfig, ScorerError};
+use agent::user::User;
+use episode_events::NullSink;
+use scenes::Dataset;
+use sim::{OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+
+use crate::scorer_common::bundled_manifest;
+
+fn repo(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("..")
+        .join(path)
+}
+
+/// The bundled model, scoring every text on its own, so that a text's probabilities do not
+/// depend on the batch it came in (the sweep scores answers in batches, an episode one by one).
+struct OneByOne(OnnxScorer);
+
+impl Scorer for OneByOne {
+    fn name(&self) -> &str {
+        self.0.name()
+    }
+
+    fn score_batch(
+        &self,
+        floor: &FloorViews,
+        texts: &[&str],
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        texts
+            .iter()
+            .map(|t| self.0.probabilities(floor, t))
+            .collect()
+    }
+}
+
+struct Fixture {
+    _dir: tempfile::TempDir,
+    scene: FloorScene,
+    grid: OccupancyGrid,
+    chair: WheelchairModel,
+    scorer: OneByOne,
+    calibration: Calibration,
+}
+
+/// A generated floor of a seed no training house used, the bundled model and a calibration.
+fn fixture() -> &'static Fixture {
+    static F: OnceLock<Fixture> = OnceLock::new();
+    F.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        scenes::synth::generate_dataset(dir.path(), 1, 31_337, &Default::default()).unwrap();
+        let dataset = Dataset::open(dir.path()).unwrap();
+        let id = dataset.floors().unwrap().into_iter().next().unwrap();
+        let scene = FloorScene::load(&dataset, &id, &ViewConfig::default()).unwrap();
+        assert!(scene.rooms() >= 6, "{} rooms", scene.rooms());
+        let grid = scene.grid(&WorldConfig::default(), &grid_config()).unwrap();
+        let chair = WheelchairModel::from_file(
+            &repo("models/wheelchair.urdf"),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+        let scorer = OneByOne(
+            OnnxScorer::open(
+                &bundled_manifest(),
+                ScorerConfig {
+                    backend: BackendChoice::Tract,
+                    ..ScorerConfig::default()
+                },
+            )
+            .unwrap(),
+        );
+        // Scores spread over [0, 1): sets of every size as alpha moves.
+        let scores: Vec<f64> = (0..400).map(|i| (f64::from(i) / 400.0).powf(0.7)).collect();
+        let calibration = Calibration::from_scores(Method::LacPlus1, scores).unwrap();
+        Fixture {
+            _dir: dir,
+            scene,
+            grid,
+            chair,
+            scorer,
+            calibration,
+        }
+    })
+}
+
+fn config() -> EpisodeConfig {
+    EpisodeConfig {
+        urdf: repo("models/wheelchair.urdf"),
+        ..EpisodeConfig::default()
+    }
+}
+
+fn episode(
+    f: &Fixture,
+    target: usize,
+    setting: Setting,
+    predictor: &Predictor,
+    alpha: f64,
+    drives: Option<&DriveCache>,
+) -> EpisodeOutcome {
+    let world = WorldConfig::default();
+    let ctx = DriveContext {
+        grid: &f.grid,
+        chair: &f.chair,
+        world: &world,
+        drives,
+    };
+    run_episode(
+        &f.scene,
+        target,
+        setting,
+        &f.scorer,
+        &RuleParser,
+        SetRule { predictor, alpha },
+        Some(&ctx),
+        &config(),
+        &mut NullSink,
+    )
+    .unwrap()
+}
+
+#[test]
+fn an_episode_from_a_kept_drive_equals_the_episode_run_from_scratch() {
+    let f = fixture();
+    let cache = DriveCache::new();
+    let targets: Vec<usize> = f.scene.floor.regions.iter().map(|r| r.index).collect();
+    let mut compared = 0;
+    // Two alphas: at the larger one the agent mostly acts alone, at the smaller it asks, so
+    // many episodes end in a room an earlier episode already drove to.
+    for alpha in [0.5, 0.2] {
+        let predictor = f.calibration.predictor(alpha).unwrap();
+        for &target in targets.iter().take(8) {
+            for setting in [Setting::Ambiguous, Setting::Detailed] {
+                let scratch = episode(f, target, setting, &predictor, alpha, None);
+                let kept = episode(f, target, setting, &predictor, alpha, Some(&cache));
+                assert_eq!(kept, scratch, "target {target}, {setting:?}, alpha {alpha}");
+                compared += 1;
+            }
+        }
+    }
+    let stats = cache.stats();
+    assert!(stats.drives_reused > 0, "{stats:?}");
+    assert!(stats.references_reused > 0, "{stats:?}");
+    assert!(
+        stats.drives_run + stats.drives_reused <= compared,
+        "{stats:?} for {compared} episodes"
+    );
+    // A second pass drives nothing: every episode is assembled from kept drives.
+    let before = cache.stats();
+    let predictor = f.calibration.predictor(0.2).unwrap();
+    for &target in targets.iter().take(8) {
+        let scratch = episode(f, target, Setting::Brief, &predictor, 0.2, None);
+        let first = episode(f, target, Setting::Brief, &predictor, 0.2, Some(&cache));
+        let again = episode(f, target, Setting::Brief, &predictor, 0.2, Some(&cache));
+        assert_eq!(first, scratch);
+        assert_eq!(again, scratch);
+    }
+    let after = cache.stats();
+    assert!(after.drives_reused >= before.drives_reused + 8, "{after:?}");
+}
+
+/// The sweep's instructions: every room at two settings, scored as an episode scores them.
+fn instructions(f: &Fixture) -> Vec<(usize, Setting, String, Vec<f64>)> {
+    let mut out = Vec::new();
+    for (room, r) in f.scene.floor.regions.iter().enumerate() {
+        for setting in [Setting::Ambiguous, Setting::Brief] {
+            let mut user = f.scene.person(room, setting, &config().user, config().seed);
+            let description = RuleParser.room_description(&user.instruction()).unwrap();
+            let p = f
+                .scorer
+                .probabilities(&f.scene.views, &description)
+                .unwrap();
+            let v: Vec<f64> = p.iter().map(|&x| f64::from(x)).collect();
+            let s: f64 = v.iter().sum();
+            out.push((
+                r.index,
+                setting,
+                description,
+                v.iter().map(|x| x / s).collect(),
+            ));
+        }
+    }
+    out
+}
+
+fn sweep(
+    f: &Fixture,
+    rows: &[(usize, Setting, String, Vec<f64>)],
+    rules: &[SweepRule],
+) -> Vec<Vec<EmbodiedTally>> {
+    let world = WorldConfig::default();
+    let ctx = DriveContext {
+        grid: &f.grid,
+        chair: &f.chair,
+        world: &world,
+        drives: None,
+    };
+    let ins: Vec<SweepInstruction<'_>> = rows
+        .iter()
+        .map(|(target, setting, d, p)| SweepInstruction {
+            target: *target,
+            setting: *setting,
+            description: d,
+            probs: p,
+        })
+        .collect();
+    let swept = sweep_floor(
+        &f.scene,
+        &ctx,
+        &f.scorer,
+        &RuleParser,
+        &ins,
+        rules,
+        &config(),
+    )
+    .unwrap();
+    swept
+        .tallies
+        .into_iter()
+        .map(|points| {
+            points
+                .into_iter()
+                .map(|by_setting| {
+                    let mut t = EmbodiedTally::default();
+                    for v in by_setting.values() {
+                        t.merge(v);
+                    }
+                    t
+                })
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_sweep_tallies_exactly_the_episodes_run_one_by_one() {
+    let f = fixture();
+    let rows = instructions(f);
+    let alphas = [0.15, 0.3, 0.31, 0.6];
+    let rule = SweepRule {
+        name: "lac-plus1".into(),
+        points: alphas
+            .iter()
+            .map(|&a| {
+                (
+                    Some(a),
+                    SetFn::Conformal(f.calibration.predictor(a).unwrap()),
+                )
+            })
+            .collect(),
+    };
+    let swept = sweep(f, &rows, std::slice::from_ref(&rule));
+    for (p, &alpha) in alphas.iter().enumerate() {
+        let predictor = f.calibration.predictor(alpha).unwrap();
+        // The sweep tallies by setting (each in instruction order), then the test merges the
+        // settings: the same order of sums here.
+        let mut by_setting: BTreeMap<Setting, EmbodiedTally> = BTreeMap::new();
+        for (target, setting, _, _) in &rows {
+            let o = episode(f, *target, *setting, &predictor, alpha, None);
+            by_setting.entry(*setting).or_default().add(&o);
+        }
+        let mut by_hand = EmbodiedTally::default();
+        for t in by_setting.values() {
+            by_hand.merge(t);
+        }
+        assert_eq!(swept[0][p], by_hand, "alpha {alpha}");
+    }
+    // The points that asked and the ones that did not were both exercised.
+    assert!(
+        swept[0][0].helps > 0 && swept[0][3].helps < swept[0][3].n,
+        "{swept:?}"
+    );
+    assert!(swept[0][0].questions > 0, "{swept:?}");
+}
+
+#[test]
+fn sharing_dialogues_between_alphas_changes_no_tally() {
+    let f = fixture();
+    let rows = instructions(f);
+    let alphas: Vec<f64> = (1..20).map(|i| f64::from(i) / 20.0).collect();
+    let point = |a: f64| {
+        (
+            Some(a),
+            SetFn::Conformal(f.calibration.predictor(a).unwrap()),
+        )
+    };
+    let together = SweepRule {
+        name: "lac-plus1".into(),
+        points: alphas.iter().map(|&a| point(a)).collect(),
+    };
+    let one_each: Vec<SweepRule> = alphas
+        .iter()
+        .map(|&a| SweepRule {
+            name: "lac-plus1".into(),
+            points: vec![point(a)],
+        })
+        .collect();
+    let a = sweep(f, &rows, &[together]);
+    let b = sweep(f, &rows, &one_each);
+    for (p, alpha) in alphas.iter().enumerate() {
+        assert_eq!(a[0][p], b[p][0], "alpha {alpha}");
+    }
+    // Baselines too: Simple Set over the grid, No Help and top-k.
+    let baselines = vec![
+        SweepRule {
+            name: "simple-set".into(),
+            points: alphas
+                .iter()
+                .map(|&a| (Some(a), SetFn::SimpleSet(a)))
+                .collect(),
+        },
+        SweepRule {
+            name: "no-help".into(),
+            points: vec![(None, SetFn::NoHelp)],
+        },
+        SweepRule {
+            name: "top-k".into(),
+            points: vec![(None, SetFn::TopK(3))],
+        },
+    ];
+    let t = sweep(f, &rows, &baselines);
+    assert_eq!(t[1][0].helps, 0, "No Help never asks");
+    assert_eq!(t[1][0].questions, 0);
+    assert_eq!(t[2][0].helps, t[2][0].n, "top-3 always asks");
+    assert!(t[0].iter().all(|x| x.n == rows.len()));
+}
