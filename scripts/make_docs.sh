@@ -13,7 +13,8 @@ swpc=target/release/swpc
 scene=runs/data/synth-s0-h0000
 
 "$swpc" experiment
-for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha fig4_qualitative; do
+for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha fig4_qualitative \
+  fig3a_embodied_task_success_vs_set_size fig3b_embodied_task_success_vs_help_rate; do
   cp "runs/experiment/$fig.png" "docs/$fig.png"
 done
 cp runs/experiment/summary.txt docs/experiment_summary.txt

@@ -180,8 +180,18 @@ pub struct EpisodesConfig {
     /// The conformal method of the episodes. Default `lac-plus1`, the paper's rule.
     pub method: String,
     /// Episodes per test floor, drawn without replacement from its (room, setting) pairs by a
-    /// seeded shuffle; 0 runs every pair. Default 4.
+    /// seeded shuffle; 0 runs every pair. Default 4. Each is written to `episodes.jsonl` with
+    /// its transcript, and the first of a recorded floor to Rerun and MCAP.
     pub per_floor: usize,
+    /// Whether to run the embodied sweep: every test instruction, under every conformal method
+    /// at every alpha of the sweep grid and every baseline that names a room, through the
+    /// dialogue with the simulated person and the drive (`embodied_curves.csv`). Default true.
+    pub sweep: bool,
+    /// Step of the embodied sweep's alpha grid from 0 to 1. Default 0.01, the recognition
+    /// curves' grid. A point's tallies do not depend on the grid (a coarser one drops points
+    /// and changes none), but the operating points read off the curves (help <= 15%) need the
+    /// fine grid: at 0.05, APS and RAPS have no point between 0% and 15% help.
+    pub sweep_alpha_step: f64,
     /// Simulated time an episode may drive before it times out, seconds. Default 180.
     pub max_sim_time_s: f64,
     /// Episodes to record (Rerun and MCAP files under `recordings/`): the first episode of each
@@ -198,6 +208,8 @@ impl Default for EpisodesConfig {
             alpha: 0.1,
             method: "lac-plus1".into(),
             per_floor: 4,
+            sweep: true,
+            sweep_alpha_step: 0.01,
             max_sim_time_s: 180.0,
             record: 0,
             urdf: PathBuf::from("models/wheelchair.urdf"),
@@ -265,6 +277,8 @@ impl ExperimentConfig {
         c.split.test_floors = 5;
         c.split.calibration_floors = 5;
         c.episodes.per_floor = 1;
+        // A smoke test: the embodied curves on a coarser grid.
+        c.episodes.sweep_alpha_step = 0.05;
         c
     }
 
@@ -361,6 +375,12 @@ impl ExperimentConfig {
         agent::conformal::alpha_grid(self.conformal.alpha_step).map_err(|source| {
             ExperimentError::Parameter {
                 field: "conformal.alpha_step",
+                source,
+            }
+        })?;
+        agent::conformal::alpha_grid(self.episodes.sweep_alpha_step).map_err(|source| {
+            ExperimentError::Parameter {
+                field: "episodes.sweep_alpha_step",
                 source,
             }
         })?;

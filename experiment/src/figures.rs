@@ -176,10 +176,12 @@ fn line_key(colour: RGBColor, width: u32) -> impl Fn((i32, i32)) -> PathElement<
 
 /// Draws one success-against-x chart; with `bound`, the line success = No Help's success + x
 /// (dashed), which no method whose question ends in the right room can cross.
+#[allow(clippy::too_many_arguments)]
 fn success_chart(
     path: &Path,
     title: &str,
     x_desc: &str,
+    y_desc: &str,
     x_of: fn(&CurveRow) -> f64,
     points_for: &[&str],
     curves: &[CurveRow],
@@ -191,7 +193,7 @@ fn success_chart(
         .find(|r| r.setting == AVERAGE && r.method == NO_HELP)
         .map(|r| r.success);
     render_png(path, FIGURE_PX, |root| {
-        let mut chart = unit_chart(root, title, x_desc, "Success rate")?;
+        let mut chart = unit_chart(root, title, x_desc, y_desc)?;
         if let (true, Some(s0)) = (bound, no_help) {
             // Dashes: short segments along (h, s0 + h) up to success 1.
             let grey = RGBColor(110, 110, 110);
@@ -259,6 +261,7 @@ pub fn fig3a(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         path,
         "Success vs. normalized prediction set size",
         "Normalized prediction set size",
+        "Success rate",
         |r| r.normalized_set_size,
         &[TOP_K, PROMPT_SET],
         curves,
@@ -273,8 +276,41 @@ pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         path,
         "Success vs. human help rate",
         "Human help rate",
+        "Success rate",
         |r| r.help_rate,
         &[NO_HELP, TOP_K, PROMPT_SET, BINARY_SET],
+        curves,
+        true,
+    )
+}
+
+/// Fig. 3a with the person and the chair in the loop: task success (the chair reached the
+/// intended room after the whole dialogue) against the first set's normalized size. `curves`
+/// are [`crate::embodied::EmbodiedRow::as_task_curve`] rows.
+pub fn fig3a_embodied(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
+    success_chart(
+        path,
+        "Task success (person and chair in the loop) vs. set size",
+        "Normalized prediction set size",
+        "Task success rate",
+        |r| r.normalized_set_size,
+        &[TOP_K],
+        curves,
+        false,
+    )
+}
+
+/// Fig. 3b with the person and the chair in the loop: task success against help rate, with
+/// the bound task success <= No Help's task success + help rate (a question turns at most one
+/// failure into a success).
+pub fn fig3b_embodied(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
+    success_chart(
+        path,
+        "Task success (person and chair in the loop) vs. help rate",
+        "Human help rate",
+        "Task success rate",
+        |r| r.help_rate,
+        &[NO_HELP, TOP_K],
         curves,
         true,
     )

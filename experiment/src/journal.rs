@@ -4,12 +4,14 @@
 //! - `floors.jsonl`: one [`FloorRecord`] per floor scored (calibration and test floors), with
 //!   every instruction's probabilities over the floor's rooms, or the error that stopped it.
 //! - `episodes.jsonl`: one [`agent::episode::EpisodeOutcome`] per embodied episode.
+//! - `sweep.jsonl`: one [`SweepRecord`] per test floor, the tallies of its embodied sweep.
 //!
 //! Lines are appended and flushed one at a time, so a killed run leaves every finished record
 //! in place and at most one partial last line, which [`JsonlWriter::open_append`] cuts off
 //! before writing on. Readers sort records by key, so the order in which threads finished
 //! never shows in the results.
 
+use std::collections::BTreeMap;
 use std::io::{BufRead, Write};
 use std::path::{Path, PathBuf};
 
@@ -18,9 +20,42 @@ use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
 use agent::describe::Setting;
+use agent::episode::sweep::{EmbodiedTally, SweepWork};
 use agent::split::SplitPart;
 
 use crate::ExperimentError;
+
+/// One point of a rule of the embodied sweep, on one floor: its episodes' tallies by setting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepPointRecord {
+    /// The error rate (`None` for a baseline with one operating point).
+    pub alpha: Option<f64>,
+    /// The tallies, by setting.
+    pub settings: BTreeMap<Setting, EmbodiedTally>,
+}
+
+/// One rule of the embodied sweep on one floor.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRuleRecord {
+    /// The method, as in the curves.
+    pub method: String,
+    /// Its points, in the order of its grid.
+    pub points: Vec<SweepPointRecord>,
+}
+
+/// The embodied sweep of one test floor (a line of `sweep.jsonl`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SweepRecord {
+    /// The floor.
+    pub floor: FloorKey,
+    /// Every rule swept.
+    pub rules: Vec<SweepRuleRecord>,
+    /// The work it took.
+    pub work: SweepWork,
+    /// Why the floor's sweep could not run, when it could not.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
 
 /// A floor id as written in records.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]

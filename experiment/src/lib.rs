@@ -19,6 +19,7 @@
 pub mod config;
 pub mod curves;
 mod diagnostics;
+pub mod embodied;
 pub mod figures;
 pub mod journal;
 pub mod lock;

@@ -75,7 +75,7 @@ pub struct CurveRow {
 }
 
 impl CurveRow {
-    fn new(method: &str, setting: &str, alpha: Option<f64>, m: &SetMetrics) -> CurveRow {
+    pub(crate) fn new(method: &str, setting: &str, alpha: Option<f64>, m: &SetMetrics) -> CurveRow {
         CurveRow {
             method: method.into(),
             setting: setting.into(),
@@ -268,6 +268,9 @@ pub struct Results {
     /// written before they existed).
     #[serde(default)]
     pub diagnostics: Diagnostics,
+    /// The embodied sweep (absent when it did not run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub embodied: Option<crate::embodied::EmbodiedResults>,
 }
 
 /// The calibration scores of every method (`calibration.json`), enough to form sets at any
@@ -609,6 +612,7 @@ pub fn evaluate(
         comparisons,
         episodes: summarize_episodes(episodes),
         diagnostics,
+        embodied: None,
     };
     Ok((results, curves))
 }

@@ -21,9 +21,10 @@ use sim::{ViewConfig, WheelchairModel, WorldConfig};
 use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
 use agent::conformal::{Decision, Predictor};
 
+use agent::episode::sweep::{SetFn, SweepInstruction, SweepRule, SweepWork, sweep_floor};
 use agent::episode::{
-    DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule, failed_outcome,
-    grid_config, load_wheelchair, run_episode,
+    DriveCache, DriveContext, EpisodeConfig, EpisodeKey, EpisodeOutcome, FloorScene, SetRule,
+    failed_outcome, grid_config, load_wheelchair, run_episode,
 };
 use agent::instruct::{InstructionParser, RuleParser};
 use agent::scorer::Scorer;
@@ -33,8 +34,11 @@ use episode_events::{EpisodeSink, NullSink, SinkError};
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
-use crate::journal::{FloorKey, FloorRecord, InstructionRow, JsonlWriter, LlmAnswer, read_jsonl};
-use crate::results::{CalibrationFile, calibrate};
+use crate::journal::{
+    FloorKey, FloorRecord, InstructionRow, JsonlWriter, LlmAnswer, SweepPointRecord, SweepRecord,
+    SweepRuleRecord, read_jsonl,
+};
+use crate::results::{CalibrationFile, NO_HELP, SIMPLE_SET, TOP_K, calibrate};
 use crate::shard::{RunManifest, ShardSpec, files, read_manifest, write_json};
 
 /// A progress bar of one step.
@@ -116,6 +120,10 @@ pub struct ShardReport {
     pub episodes_run: usize,
     /// Episodes found done already (resume).
     pub episodes_skipped: usize,
+    /// Floors whose embodied sweep ran in this call.
+    pub sweeps_run: usize,
+    /// The work of this call's sweeps, summed over floors.
+    pub sweep_work: SweepWork,
 }
 
 /// The manifest of a generated dataset, `swpc-dataset.json` in its folder.
@@ -441,6 +449,16 @@ pub fn run_shard(
     } else {
         None
     };
+    let sweep_path = out.join(files::SWEEP);
+    let sweeps_done: BTreeSet<FloorKey> = read_jsonl::<SweepRecord>(&sweep_path)?
+        .into_iter()
+        .map(|r| r.floor)
+        .collect();
+    let rules = if chair.is_some() && config.episodes.sweep {
+        Some(sweep_rules(config, &calibration)?)
+    } else {
+        None
+    };
     let episodes = EpisodeStep {
         config,
         env,
@@ -455,6 +473,7 @@ pub fn run_shard(
             .map(FloorKey::from)
             .collect(),
         writer: Mutex::new(JsonlWriter::open_append(&episodes_path)?),
+        sweep_writer: Mutex::new(JsonlWriter::open_append(&sweep_path)?),
     };
     // The episodes of a floor's record still to run: none without a chair or for a failed floor.
     let pending = |rec: &FloorRecord| -> Vec<EpisodeKey> {
@@ -466,41 +485,51 @@ pub fn run_shard(
             .filter(|k| !episodes_done.contains(k))
             .collect()
     };
+    // The floor's sweep still to run, with its rules: none without a chair or for a failed
+    // floor.
+    let sweep_of = |rec: &FloorRecord| -> Option<&[SweepRule]> {
+        let rules = rules.as_deref()?;
+        (rec.error.is_none() && !sweeps_done.contains(&rec.floor)).then_some(rules)
+    };
     let bar = env
         .progress
-        .bar("test floors and episodes", owned.len() as u64);
-    let results: Vec<Result<(bool, bool, usize), ExperimentError>> = owned
+        .bar("test floors, sweeps and episodes", owned.len() as u64);
+    let results: Vec<Result<(bool, bool, FloorRun), ExperimentError>> = owned
         .par_iter()
         .map(|(_, id)| {
             let key = FloorKey::from(*id);
-            let (keys, scene, scored, failed) = match test_done.get(&key) {
+            let fresh;
+            let (rec, scene, scored) = match test_done.get(&key) {
                 Some(rec) => {
-                    let keys = pending(rec);
-                    if keys.is_empty() {
+                    if pending(rec).is_empty() && sweep_of(rec).is_none() {
                         bar.inc();
-                        return Ok((false, false, 0));
+                        return Ok((false, false, FloorRun::default()));
                     }
-                    (keys, FloorScene::load(&dataset, id, &view), false, false)
+                    (rec, FloorScene::load(&dataset, id, &view), false)
                 }
                 None => {
                     let scene = FloorScene::load(&dataset, id, &view);
-                    let rec = scene
+                    fresh = scene
                         .as_ref()
                         .map_err(|e| e.to_string())
                         .and_then(|s| {
                             score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref())
                         })
                         .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
-                    lock(&writer)?.append(&rec)?;
-                    (pending(&rec), scene, true, rec.error.is_some())
+                    lock(&writer)?.append(&fresh)?;
+                    (&fresh, scene, true)
                 }
             };
-            let ran = match (&scene, chair.as_ref(), keys.is_empty()) {
-                (Ok(scene), Some(chair), false) => episodes.run_floor(scene, chair, &key, &keys)?,
-                _ => 0,
+            let keys = pending(rec);
+            let sweep = sweep_of(rec);
+            let ran = match (&scene, chair.as_ref()) {
+                (Ok(scene), Some(chair)) if !keys.is_empty() || sweep.is_some() => {
+                    episodes.run_floor(scene, chair, rec, &keys, sweep)?
+                }
+                _ => FloorRun::default(),
             };
             bar.inc();
-            Ok((scored, failed, ran))
+            Ok((scored, rec.error.is_some() && scored, ran))
         })
         .collect();
     bar.finish();
@@ -508,7 +537,11 @@ pub fn run_shard(
         let (scored, failed, ran) = r?;
         report.floors_scored.1 += usize::from(scored);
         report.floors_failed += usize::from(failed);
-        report.episodes_run += ran;
+        report.episodes_run += ran.episodes;
+        if let Some(w) = ran.sweep {
+            report.sweeps_run += 1;
+            report.sweep_work.add(&w);
+        }
     }
     report.episodes_skipped = episodes_done.len();
     Ok(report)
@@ -575,8 +608,10 @@ fn open_run_folder(
         for name in [
             files::FLOORS,
             files::EPISODES,
+            files::SWEEP,
             files::RESULTS,
             files::CURVES,
+            files::EMBODIED_CURVES,
         ] {
             let p = out.join(name);
             if p.exists() {
@@ -652,20 +687,59 @@ struct EpisodeStep<'a> {
     /// The floors whose first episode is recorded.
     recorded: BTreeSet<FloorKey>,
     writer: Mutex<JsonlWriter>,
+    sweep_writer: Mutex<JsonlWriter>,
+}
+
+/// What one test floor ran in this call.
+#[derive(Debug, Default)]
+struct FloorRun {
+    /// Episodes run.
+    episodes: usize,
+    /// The sweep's work, when it ran.
+    sweep: Option<SweepWork>,
 }
 
 impl EpisodeStep<'_> {
-    /// Runs the episodes `keys` of one loaded floor, appending each outcome as it ends (a
-    /// failed episode is an outcome too); returns how many ran.
+    /// Runs the embodied sweep of one loaded floor (when `sweep` gives its rules) and then its
+    /// episodes `keys`, with one cache of drives for both; appends the sweep's record and each
+    /// episode's outcome as they end (a failed sweep or episode is a record too).
     fn run_floor(
         &self,
         scene: &FloorScene,
         chair: &WheelchairModel,
-        key: &FloorKey,
+        rec: &FloorRecord,
         keys: &[EpisodeKey],
-    ) -> Result<usize, ExperimentError> {
+        sweep: Option<&[SweepRule]>,
+    ) -> Result<FloorRun, ExperimentError> {
+        let key = &rec.floor;
         let grid = scene.grid(self.world, &grid_config());
-        let mut ran = 0;
+        let drives = DriveCache::new();
+        let mut ran = FloorRun::default();
+        if let Some(rules) = sweep {
+            let result = match &grid {
+                Ok(grid) => {
+                    let ctx = DriveContext {
+                        grid,
+                        chair,
+                        world: self.world,
+                        drives: Some(&drives),
+                    };
+                    self.sweep_floor(scene, &ctx, rec, rules)
+                }
+                Err(e) => Err(agent::error_chain(e)),
+            };
+            let record = match result {
+                Ok(record) => record,
+                Err(error) => SweepRecord {
+                    floor: key.clone(),
+                    rules: Vec::new(),
+                    work: SweepWork::default(),
+                    error: Some(error),
+                },
+            };
+            lock(&self.sweep_writer)?.append(&record)?;
+            ran.sweep = Some(record.work);
+        }
         for (i, k) in keys.iter().enumerate() {
             let rule = SetRule {
                 predictor: self.predictor,
@@ -677,6 +751,7 @@ impl EpisodeStep<'_> {
                         grid,
                         chair,
                         world: self.world,
+                        drives: Some(&drives),
                     };
                     let mut sink: Box<dyn EpisodeSink> = match self.env.sinks {
                         Some(open) if i == 0 && self.recorded.contains(key) => {
@@ -704,10 +779,112 @@ impl EpisodeStep<'_> {
                 Err(e) => failed_outcome(k, self.ep_config, rule, e),
             };
             lock(&self.writer)?.append(&outcome)?;
-            ran += 1;
+            ran.episodes += 1;
         }
         Ok(ran)
     }
+
+    /// The embodied sweep of one floor as its record, or why it could not run.
+    fn sweep_floor(
+        &self,
+        scene: &FloorScene,
+        ctx: &DriveContext<'_>,
+        rec: &FloorRecord,
+        rules: &[SweepRule],
+    ) -> Result<SweepRecord, String> {
+        let probs: Vec<Vec<f64>> = rec.rows.iter().map(InstructionRow::probs_f64).collect();
+        let instructions = rec
+            .rows
+            .iter()
+            .zip(&probs)
+            .map(|(row, p)| {
+                let target = *rec.regions.get(row.room).ok_or_else(|| {
+                    format!("a row names room {} of {}", row.room, rec.regions.len())
+                })?;
+                Ok(SweepInstruction {
+                    target,
+                    setting: row.setting,
+                    description: &row.description,
+                    probs: p,
+                })
+            })
+            .collect::<Result<Vec<_>, String>>()?;
+        let swept = sweep_floor(
+            scene,
+            ctx,
+            self.env.scorer,
+            &RuleParser,
+            &instructions,
+            rules,
+            self.ep_config,
+        )
+        .map_err(|e| agent::error_chain(&e))?;
+        Ok(SweepRecord {
+            floor: rec.floor.clone(),
+            rules: rules
+                .iter()
+                .zip(swept.tallies)
+                .map(|(rule, tallies)| SweepRuleRecord {
+                    method: rule.name.clone(),
+                    points: rule
+                        .points
+                        .iter()
+                        .zip(tallies)
+                        .map(|((alpha, _), settings)| SweepPointRecord {
+                            alpha: *alpha,
+                            settings,
+                        })
+                        .collect(),
+                })
+                .collect(),
+            work: swept.work,
+            error: None,
+        })
+    }
+}
+
+/// The rules of the embodied sweep: every configured conformal method at every alpha of the
+/// sweep grid (calibrated on every setting pooled, as the agent is), Simple Set on the same
+/// grid, No Help and top-k.
+pub fn sweep_rules(
+    config: &ExperimentConfig,
+    calibration: &CalibrationFile,
+) -> Result<Vec<SweepRule>, ExperimentError> {
+    let alphas =
+        agent::conformal::alpha_grid(config.episodes.sweep_alpha_step).map_err(|source| {
+            ExperimentError::Parameter {
+                field: "episodes.sweep_alpha_step",
+                source,
+            }
+        })?;
+    let mut rules = Vec::new();
+    for method in config.conformal.parsed_methods()? {
+        let c = calibration.calibration(method)?;
+        let points = alphas
+            .iter()
+            .map(|&a| Ok((Some(a), SetFn::Conformal(c.predictor(a)?))))
+            .collect::<Result<Vec<_>, ExperimentError>>()?;
+        rules.push(SweepRule {
+            name: method.name().to_string(),
+            points,
+        });
+    }
+    rules.push(SweepRule {
+        name: SIMPLE_SET.into(),
+        points: alphas
+            .iter()
+            .map(|&a| (Some(a), SetFn::SimpleSet(a)))
+            .collect(),
+    });
+    rules.push(SweepRule {
+        name: NO_HELP.into(),
+        points: vec![(None, SetFn::NoHelp)],
+    });
+    rules.push(SweepRule {
+        name: TOP_K.into(),
+        points: vec![(None, SetFn::TopK(config.baselines.top_k))],
+    });
+    Ok(rules)
 }
 
 /// Refuses a split whose calibration or test floors include a training floor of the model, and

@@ -18,7 +18,7 @@ use agent::split::SplitPart;
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
 use crate::figures::{self, MapPanel, MapRoom, QualitativeCase};
-use crate::journal::{FloorRecord, read_jsonl, write_atomic};
+use crate::journal::{FloorRecord, SweepRecord, read_jsonl, write_atomic};
 use crate::results::{self, CalibrationFile, CurveRow, Results};
 
 /// Part K of N of a batch.
@@ -93,6 +93,14 @@ pub mod files {
     pub const FLOORS: &str = "floors.jsonl";
     /// Episode outcomes.
     pub const EPISODES: &str = "episodes.jsonl";
+    /// The embodied sweep's tallies, one line per test floor.
+    pub const SWEEP: &str = "sweep.jsonl";
+    /// The embodied curves.
+    pub const EMBODIED_CURVES: &str = "embodied_curves.csv";
+    /// Fig. 3a with the person and the chair in the loop.
+    pub const FIG3A_EMBODIED: &str = "fig3a_embodied_task_success_vs_set_size.png";
+    /// Fig. 3b with the person and the chair in the loop.
+    pub const FIG3B_EMBODIED: &str = "fig3b_embodied_task_success_vs_help_rate.png";
     /// The results.
     pub const RESULTS: &str = "results.json";
     /// The curves.
@@ -231,6 +239,17 @@ pub fn load_records(
     Ok((first, floors, episodes))
 }
 
+/// The embodied sweeps of a batch's test floors, sorted and deduplicated by floor.
+pub fn load_sweeps(dirs: &[PathBuf]) -> Result<Vec<SweepRecord>, ExperimentError> {
+    let mut sweeps: Vec<SweepRecord> = Vec::new();
+    for dir in dirs {
+        sweeps.extend(read_jsonl::<SweepRecord>(&dir.join(files::SWEEP))?);
+    }
+    sweeps.sort_by(|a, b| a.floor.cmp(&b.floor));
+    sweeps.dedup_by(|a, b| a.floor == b.floor);
+    Ok(sweeps)
+}
+
 /// Merges run folders into `out`: results, curves, calibration, sorted episodes, figures and
 /// the summary table.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentError> {
@@ -248,8 +267,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         ));
     }
     let calibration = results::calibrate(&config, &floors)?;
-    let (results, curves) =
+    let (mut results, curves) =
         results::evaluate(&config, &calibration, &floors, &episodes, &manifest.model)?;
+    let sweeps = load_sweeps(dirs)?;
+    let embodied_rows = if sweeps.is_empty() {
+        Vec::new()
+    } else {
+        let (rows, embodied) = crate::embodied::embodied_curves(&config, &sweeps)?;
+        if embodied.floors < test_done {
+            warnings.push(format!(
+                "only {} of {test_done} scored test floors have an embodied sweep: resume the \
+                 batch with --resume",
+                embodied.floors + embodied.failed_floors.len()
+            ));
+        }
+        for (floor, e) in &embodied.failed_floors {
+            warnings.push(format!("the embodied sweep of {floor} failed: {e}"));
+        }
+        results.embodied = Some(embodied);
+        rows
+    };
     std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
     let mut written = Vec::new();
     let path = out.join(files::RESULTS);
@@ -258,6 +295,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     let path = out.join(files::CURVES);
     crate::curves::write_csv(&path, &curves)?;
     written.push(path);
+    if !embodied_rows.is_empty() {
+        let path = out.join(files::EMBODIED_CURVES);
+        crate::embodied::write_csv(&path, &embodied_rows)?;
+        written.push(path);
+    }
     let path = out.join(files::CALIBRATION);
     write_json(&path, &calibration)?;
     written.push(path);
@@ -288,7 +330,26 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
             Box::new(|p| figures::coverage_figure(p, &curves, n_cal)),
         ),
     ];
-    for (name, draw) in figs {
+    let task_curves: Vec<CurveRow> = embodied_rows
+        .iter()
+        .map(crate::embodied::EmbodiedRow::as_task_curve)
+        .collect();
+    let embodied_figs: [(&str, Draw<'_>); 2] = [
+        (
+            files::FIG3A_EMBODIED,
+            Box::new(|p| figures::fig3a_embodied(p, &task_curves)),
+        ),
+        (
+            files::FIG3B_EMBODIED,
+            Box::new(|p| figures::fig3b_embodied(p, &task_curves)),
+        ),
+    ];
+    let embodied_figs = if task_curves.is_empty() {
+        Vec::new()
+    } else {
+        Vec::from(embodied_figs)
+    };
+    for (name, draw) in figs.into_iter().chain(embodied_figs) {
         let path = out.join(name);
         match draw(&path) {
             Ok(()) => written.push(path),

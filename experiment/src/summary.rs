@@ -428,6 +428,9 @@ pub fn summary_table(r: &Results) -> String {
             pct(ep.rescored_share).trim()
         ));
     }
+    if let Some(e) = &r.embodied {
+        s.push_str(&embodied_lines(e));
+    }
     if !r.data.failed_floors.is_empty() {
         s.push_str(&format!(
             "\n{} floor(s) failed:\n",
@@ -436,6 +439,54 @@ pub fn summary_table(r: &Results) -> String {
         for (f, e) in &r.data.failed_floors {
             s.push_str(&format!("  {f}: {e}\n"));
         }
+    }
+    s
+}
+
+/// The embodied sweep: per method, the task at the experiment's alpha and at the paper's two
+/// operating points, with the work it took.
+fn embodied_lines(e: &crate::embodied::EmbodiedResults) -> String {
+    let mut s = String::new();
+    let w = &e.work;
+    s.push_str(&format!(
+        "\nEmbodied sweep (every test instruction, person and chair in the loop; {} floors, {} \
+         episodes from {} dialogues and {} drives, {} drives reused):\n",
+        e.floors, w.episodes, w.dialogues_run, w.drives.drives_run, w.drives.drives_reused
+    ));
+    s.push_str(
+        "method            task at alpha  collision-free  SPL    questions  task, help <= 15%  \
+         task, norm <= 0.13\n",
+    );
+    for (name, row) in ordered(&e.at_alpha) {
+        let at = |m: &BTreeMap<String, f64>| m.get(name).map_or("    -".to_string(), |v| pct(*v));
+        s.push_str(&format!(
+            "{:<16}  {}         {}          {:.3}  {:.2}       {}             {}\n",
+            label(name),
+            pct(row.task_success),
+            pct(row.collision_free_task_success),
+            row.spl,
+            row.questions_per_instruction,
+            at(&e.task_success_at_help_rate_0_15),
+            at(&e.task_success_at_normalized_size_0_13)
+        ));
+    }
+    if let Some(base) = e.at_alpha.get(NO_HELP) {
+        s.push_str(&format!(
+            "  bound: task success <= No Help's {} + help rate (a question turns at most one \
+             failure into a success)\n",
+            pct(base.task_success).trim()
+        ));
+    }
+    if !e.failed_floors.is_empty() {
+        s.push_str(&format!(
+            "  {} floor(s) without a sweep: {}\n",
+            e.failed_floors.len(),
+            e.failed_floors
+                .keys()
+                .cloned()
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
     }
     s
 }

@@ -1,0 +1,271 @@
+//! The embodied curves: the paper's Fig. 3 with the person and the chair in the loop.
+//!
+//! Every test floor's sweep ([`agent::episode::sweep`]) tallies, for every rule, point and
+//! setting, the episodes of its instructions: the first set (by the one accounting of sets, so
+//! the x axes are the recognition curves' help rate and normalized set size) and what the
+//! dialogue and the drive made of it. The merge adds the floors' tallies in floor order, and
+//! `embodied_curves.csv` holds one row per method, setting and alpha: the columns of
+//! `curves.csv`, then the embodied ones. The setting `average` is the mean over the settings,
+//! as in `curves.csv`.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use agent::describe::Setting;
+use agent::episode::sweep::{EmbodiedTally, SweepWork};
+
+use crate::ExperimentError;
+use crate::config::ExperimentConfig;
+use crate::journal::{SweepRecord, write_atomic};
+use crate::results::{AVERAGE, CurveRow, NO_HELP};
+
+/// The header line of `embodied_curves.csv` (without its newline): the columns of `curves.csv`
+/// for the first sets, then the embodied ones.
+pub const HEADER: &str = "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate,\
+     unassisted_error,recognition_success,task_success,collision_free_task_success,spl,\
+     questions_per_instruction,options_per_instruction,error_rate";
+
+/// One row of `embodied_curves.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EmbodiedRow {
+    /// The first sets' metrics, as a row of `curves.csv`.
+    pub first: CurveRow,
+    /// Share of dialogues that ended on the intended room.
+    pub recognition_success: f64,
+    /// Share of episodes whose chair reached the intended room.
+    pub task_success: f64,
+    /// Share whose chair reached it without a collision.
+    pub collision_free_task_success: f64,
+    /// Mean SPL.
+    pub spl: f64,
+    /// Mean questions per instruction.
+    pub questions_per_instruction: f64,
+    /// Mean options read out per instruction.
+    pub options_per_instruction: f64,
+    /// Share of episodes that could not run (counted as failures).
+    pub error_rate: f64,
+}
+
+impl EmbodiedRow {
+    fn of(
+        method: &str,
+        setting: &str,
+        alpha: Option<f64>,
+        t: &EmbodiedTally,
+    ) -> Result<Self, ExperimentError> {
+        let first = t.first_sets().finish("embodied sweep")?;
+        let n = t.n as f64;
+        Ok(EmbodiedRow {
+            first: CurveRow::new(method, setting, alpha, &first),
+            recognition_success: t.recognized as f64 / n,
+            task_success: t.task_successes as f64 / n,
+            collision_free_task_success: t.collision_free_successes as f64 / n,
+            spl: t.spl_sum / n,
+            questions_per_instruction: t.questions as f64 / n,
+            options_per_instruction: t.options_read as f64 / n,
+            error_rate: t.errors as f64 / n,
+        })
+    }
+
+    /// The row as a row of `curves.csv` whose success is the task success (what the embodied
+    /// figures draw).
+    pub fn as_task_curve(&self) -> CurveRow {
+        CurveRow {
+            success: self.task_success,
+            ..self.first.clone()
+        }
+    }
+}
+
+/// What `results.json` says of the embodied sweep.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct EmbodiedResults {
+    /// Test floors swept.
+    pub floors: usize,
+    /// Floors whose sweep failed, with the reason.
+    pub failed_floors: BTreeMap<String, String>,
+    /// The work of every floor's sweep, summed.
+    pub work: SweepWork,
+    /// Per method (average over the settings), the row at the experiment's alpha, or its one
+    /// operating point.
+    pub at_alpha: BTreeMap<String, EmbodiedRow>,
+    /// Per method: the best task success with help rate at most 0.15.
+    pub task_success_at_help_rate_0_15: BTreeMap<String, f64>,
+    /// Per method: the best task success with normalized set size at most 0.13.
+    pub task_success_at_normalized_size_0_13: BTreeMap<String, f64>,
+}
+
+/// The floors' sweeps, merged: the curves (per setting, then the average over the settings)
+/// and the summary for `results.json`. `records` must be sorted by floor.
+pub fn embodied_curves(
+    config: &ExperimentConfig,
+    records: &[SweepRecord],
+) -> Result<(Vec<EmbodiedRow>, EmbodiedResults), ExperimentError> {
+    let mut results = EmbodiedResults::default();
+    // (rule, point) -> (method, alpha, tally by setting), in the rules' order.
+    let mut merged: Vec<(String, Vec<(Option<f64>, BTreeMap<Setting, EmbodiedTally>)>)> =
+        Vec::new();
+    for rec in records {
+        if let Some(e) = &rec.error {
+            results
+                .failed_floors
+                .insert(rec.floor.to_string(), e.clone());
+            continue;
+        }
+        results.floors += 1;
+        results.work.add(&rec.work);
+        if merged.is_empty() {
+            merged = rec
+                .rules
+                .iter()
+                .map(|r| {
+                    let points = r
+                        .points
+                        .iter()
+                        .map(|p| (p.alpha, BTreeMap::new()))
+                        .collect();
+                    (r.method.clone(), points)
+                })
+                .collect();
+        }
+        let same_shape = rec.rules.len() == merged.len()
+            && rec.rules.iter().zip(&merged).all(|(r, (m, pts))| {
+                &r.method == m
+                    && r.points.len() == pts.len()
+                    && r.points
+                        .iter()
+                        .zip(pts)
+                        .all(|(p, (a, _))| p.alpha.map(f64::to_bits) == a.map(f64::to_bits))
+            });
+        if !same_shape {
+            return Err(ExperimentError::Mismatch(format!(
+                "sweep record of {} has other rules or points than the first floor's",
+                rec.floor
+            )));
+        }
+        for (r, (_, pts)) in rec.rules.iter().zip(merged.iter_mut()) {
+            for (p, (_, tallies)) in r.points.iter().zip(pts.iter_mut()) {
+                for (setting, t) in &p.settings {
+                    tallies.entry(*setting).or_default().merge(t);
+                }
+            }
+        }
+    }
+    let mut rows = Vec::new();
+    let mut average = Vec::new();
+    for (method, pts) in &merged {
+        for (alpha, tallies) in pts {
+            let mut per_setting = Vec::new();
+            for setting in &config.settings {
+                let Some(t) = tallies.get(setting).filter(|t| t.n > 0) else {
+                    continue;
+                };
+                let row = EmbodiedRow::of(method, setting.name(), *alpha, t)?;
+                per_setting.push(row.clone());
+                rows.push(row);
+            }
+            if per_setting.len() == config.settings.len() && !per_setting.is_empty() {
+                average.push(mean_row(method, *alpha, &per_setting));
+            }
+        }
+    }
+    let alpha = config.episodes.alpha;
+    for row in &average {
+        let at = row.first.alpha.is_none_or(|a| (a - alpha).abs() < 1e-9);
+        if at {
+            results
+                .at_alpha
+                .entry(row.first.method.clone())
+                .or_insert_with(|| row.clone());
+        }
+        let best = |map: &mut BTreeMap<String, f64>, ok: bool| {
+            let e = map.entry(row.first.method.clone()).or_insert(0.0);
+            if ok {
+                *e = e.max(row.task_success);
+            }
+        };
+        best(
+            &mut results.task_success_at_help_rate_0_15,
+            row.first.help_rate <= 0.15,
+        );
+        best(
+            &mut results.task_success_at_normalized_size_0_13,
+            row.first.normalized_set_size <= 0.13,
+        );
+    }
+    rows.extend(average);
+    Ok((rows, results))
+}
+
+/// The mean over the settings' rows of one method and alpha.
+fn mean_row(method: &str, alpha: Option<f64>, rows: &[EmbodiedRow]) -> EmbodiedRow {
+    let n = rows.len() as f64;
+    let mean = |f: fn(&EmbodiedRow) -> f64| rows.iter().map(f).sum::<f64>() / n;
+    EmbodiedRow {
+        first: CurveRow {
+            method: method.into(),
+            setting: AVERAGE.into(),
+            alpha,
+            success: mean(|r| r.first.success),
+            help_rate: mean(|r| r.first.help_rate),
+            avg_set_size: mean(|r| r.first.avg_set_size),
+            normalized_set_size: mean(|r| r.first.normalized_set_size),
+            coverage: mean(|r| r.first.coverage),
+            empty_rate: mean(|r| r.first.empty_rate),
+            unassisted_error: mean(|r| r.first.unassisted_error),
+        },
+        recognition_success: mean(|r| r.recognition_success),
+        task_success: mean(|r| r.task_success),
+        collision_free_task_success: mean(|r| r.collision_free_task_success),
+        spl: mean(|r| r.spl),
+        questions_per_instruction: mean(|r| r.questions_per_instruction),
+        options_per_instruction: mean(|r| r.options_per_instruction),
+        error_rate: mean(|r| r.error_rate),
+    }
+}
+
+/// The CSV text of `rows` (header included), numbers in Rust's shortest round-trip form.
+pub fn to_csv(rows: &[EmbodiedRow]) -> String {
+    let mut out = String::with_capacity(160 * (rows.len() + 1));
+    out.push_str(HEADER);
+    out.push('\n');
+    for r in rows {
+        let f = &r.first;
+        let alpha = f.alpha.map(|a| a.to_string()).unwrap_or_default();
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            f.method,
+            f.setting,
+            alpha,
+            f.success,
+            f.help_rate,
+            f.avg_set_size,
+            f.normalized_set_size,
+            f.coverage,
+            f.empty_rate,
+            f.unassisted_error,
+            r.recognition_success,
+            r.task_success,
+            r.collision_free_task_success,
+            r.spl,
+            r.questions_per_instruction,
+            r.options_per_instruction,
+            r.error_rate
+        ));
+    }
+    out
+}
+
+/// Writes `embodied_curves.csv` atomically.
+pub fn write_csv(path: &Path, rows: &[EmbodiedRow]) -> Result<(), ExperimentError> {
+    write_atomic(path, to_csv(rows).as_bytes())
+}
+
+/// No Help's task success (average), the base of the bound task success <= it + help rate.
+pub fn no_help_task_success(rows: &[EmbodiedRow]) -> Option<f64> {
+    rows.iter()
+        .find(|r| r.first.setting == AVERAGE && r.first.method == NO_HELP)
+        .map(|r| r.task_success)
+}
