@@ -269,3 +269,101 @@ pub fn no_help_task_success(rows: &[EmbodiedRow]) -> Option<f64> {
         .find(|r| r.first.setting == AVERAGE && r.first.method == NO_HELP)
         .map(|r| r.task_success)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::journal::{FloorKey, SweepPointRecord, SweepRuleRecord};
+
+    fn tally(n: usize, task: usize, spl: f64) -> EmbodiedTally {
+        EmbodiedTally {
+            n,
+            covered: n,
+            helps: n / 2,
+            size_sum: 2 * n,
+            normalized_sum: 0.1 * n as f64,
+            recognized: task,
+            task_successes: task,
+            collision_free_successes: task / 2,
+            spl_sum: spl,
+            questions: n / 2,
+            ..EmbodiedTally::default()
+        }
+    }
+
+    fn record(scan: &str, n: usize, task: usize) -> SweepRecord {
+        let point = |alpha| SweepPointRecord {
+            alpha,
+            settings: [Setting::Detailed, Setting::Brief, Setting::Ambiguous]
+                .into_iter()
+                .map(|s| (s, tally(n, task, 0.5 * task as f64)))
+                .collect(),
+        };
+        SweepRecord {
+            floor: FloorKey {
+                scan: scan.into(),
+                level: 0,
+            },
+            rules: vec![
+                SweepRuleRecord {
+                    method: "lac-plus1".into(),
+                    points: vec![point(Some(0.1)), point(Some(0.2))],
+                },
+                SweepRuleRecord {
+                    method: NO_HELP.into(),
+                    points: vec![point(None)],
+                },
+            ],
+            work: SweepWork::default(),
+            error: None,
+        }
+    }
+
+    #[test]
+    fn floors_add_up_and_the_average_is_the_mean_of_the_settings() {
+        let config = ExperimentConfig::default();
+        let records = vec![record("a", 10, 4), record("b", 30, 24)];
+        let (rows, results) = embodied_curves(&config, &records).unwrap();
+        // 3 points, each per setting and averaged.
+        assert_eq!(rows.len(), 3 * (config.settings.len() + 1));
+        let avg = rows
+            .iter()
+            .find(|r| r.first.setting == AVERAGE && r.first.alpha == Some(0.1))
+            .unwrap();
+        // The mean of three equal settings, up to rounding.
+        let close = |a: f64, b: f64| assert!((a - b).abs() < 1e-12, "{a} against {b}");
+        close(avg.task_success, 28.0 / 40.0);
+        close(avg.spl, 14.0 / 40.0);
+        close(avg.first.help_rate, 20.0 / 40.0);
+        close(avg.questions_per_instruction, 20.0 / 40.0);
+        assert_eq!(results.floors, 2);
+        assert_eq!(results.at_alpha["lac-plus1"].first.alpha, Some(0.1));
+        close(no_help_task_success(&rows).unwrap(), 0.7);
+        let csv = to_csv(&rows);
+        assert!(csv.starts_with(HEADER), "{csv}");
+        assert_eq!(csv.lines().count(), rows.len() + 1);
+        assert!(
+            csv.lines()
+                .all(|l| l.split(',').count() == HEADER.split(',').count())
+        );
+    }
+
+    #[test]
+    fn a_failed_floor_is_reported_and_a_mismatched_one_refused() {
+        let config = ExperimentConfig::default();
+        let mut failed = record("b", 30, 24);
+        failed.rules.clear();
+        failed.error = Some("no free cell to start from".into());
+        let (rows, results) = embodied_curves(&config, &[record("a", 10, 4), failed]).unwrap();
+        assert_eq!(results.floors, 1);
+        assert_eq!(
+            results.failed_floors["b/level0"],
+            "no free cell to start from"
+        );
+        assert!(!rows.is_empty());
+        let mut other = record("c", 10, 4);
+        other.rules[0].points.pop();
+        let err = embodied_curves(&config, &[record("a", 10, 4), other]).unwrap_err();
+        assert!(err.to_string().contains("c/level0"), "{err}");
+    }
+}

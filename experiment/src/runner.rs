@@ -493,7 +493,7 @@ pub fn run_shard(
     };
     let bar = env
         .progress
-        .bar("test floors, sweeps and episodes", owned.len() as u64);
+        .bar("test floors and episodes", owned.len() as u64);
     let results: Vec<Result<(bool, bool, FloorRun), ExperimentError>> = owned
         .par_iter()
         .map(|(_, id)| {
