@@ -1,7 +1,7 @@
 //! `swpc`: the command-line program of the SwPC navigator.
 
 use anyhow::Result;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 mod cmd;
 
@@ -38,7 +38,7 @@ enum Command {
 }
 
 fn main() {
-    let cli = Cli::parse();
+    let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
     if let Err(err) = run(cli) {
         if closed_stdout(&err) {
             // The reader of our output went away (`swpc score ... | head`): what it wanted was
@@ -57,6 +57,23 @@ fn main() {
         }
         std::process::exit(1);
     }
+}
+
+/// The command line. A value that looks like a negative number (`--alpha -1`, `--level -1`) is
+/// taken as the option's value, so that its parser names the option and the allowed range,
+/// instead of being read as an unknown flag `-1` (no option of ours is a digit).
+fn command() -> clap::Command {
+    fn negative_numbers_are_values(cmd: clap::Command) -> clap::Command {
+        cmd.mut_args(|a| {
+            if a.get_action().takes_values() {
+                a.allow_negative_numbers(true)
+            } else {
+                a
+            }
+        })
+        .mut_subcommands(negative_numbers_are_values)
+    }
+    negative_numbers_are_values(Cli::command())
 }
 
 /// Whether an error is a write to a closed pipe.

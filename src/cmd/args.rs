@@ -17,7 +17,7 @@ pub struct SceneArgs {
     #[arg(long)]
     pub scene: PathBuf,
     /// The level (floor) of the scan.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<usize>)]
     pub level: usize,
 }
 
@@ -212,6 +212,20 @@ pub fn non_negative(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A whole number >= 0 (`--level`, `--target`, `--houses`, seeds and counts).
+pub fn whole<T: std::str::FromStr>(text: &str) -> Result<T, String> {
+    let t = text.trim();
+    if let Ok(v) = t.parse::<T>() {
+        return Ok(v);
+    }
+    Err(match t.parse::<f64>() {
+        Ok(v) if v < 0.0 => format!("must be a whole number >= 0, got {t}"),
+        Ok(v) if v.fract() == 0.0 => format!("{t} is too large"),
+        Ok(_) => format!("must be a whole number >= 0, got {t}"),
+        Err(_) => format!("{text:?} is not a whole number"),
+    })
+}
+
 /// An image side in pixels, 1 to 16384 (`--size`).
 pub fn pixels(text: &str) -> Result<u32, String> {
     match text.trim().parse::<i64>() {
@@ -242,5 +256,22 @@ mod tests {
         assert!(pixels("0").is_err());
         assert!(pixels("-3").is_err());
         assert_eq!(pixels("64"), Ok(64));
+        assert_eq!(whole::<usize>("7"), Ok(7));
+        assert_eq!(
+            whole::<usize>("-1").unwrap_err(),
+            "must be a whole number >= 0, got -1"
+        );
+        assert_eq!(
+            whole::<u64>("2.5").unwrap_err(),
+            "must be a whole number >= 0, got 2.5"
+        );
+        assert_eq!(
+            whole::<u64>("99999999999999999999").unwrap_err(),
+            "99999999999999999999 is too large"
+        );
+        assert_eq!(
+            whole::<u64>("x").unwrap_err(),
+            "\"x\" is not a whole number"
+        );
     }
 }

@@ -38,7 +38,7 @@ pub struct ConformalArgs {
     #[arg(long)]
     test: PathBuf,
     /// Error rate in [0, 1]: sets hold the intended room with probability at least 1 - alpha.
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
+    #[arg(long, value_parser = super::args::alpha)]
     alpha: f64,
     /// Score function and set rule.
     #[arg(long, value_enum)]
@@ -46,17 +46,17 @@ pub struct ConformalArgs {
     #[command(flatten)]
     output: OutputArgs,
     /// RAPS penalty per room beyond the first k-reg, a finite number >= 0 (default 0.01).
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::non_negative)]
+    #[arg(long, value_parser = super::args::non_negative)]
     lambda: Option<f64>,
     /// RAPS: number of top rooms without penalty (default 2).
-    #[arg(long = "k-reg")]
+    #[arg(long = "k-reg", value_parser = super::args::whole::<usize>)]
     k_reg: Option<usize>,
     /// APS/RAPS: randomise (exact coverage, sets may be empty) instead of including the room
     /// that crosses the threshold (conservative).
     #[arg(long)]
     randomized: bool,
     /// Seed of the ChaCha8 generator used by --randomized (default 0).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     seed: u64,
 }
 

@@ -43,19 +43,19 @@ pub struct SplitArgs {
     #[arg(long, value_enum)]
     pub split: SplitName,
     /// The seed of the floor split (agent::split).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub split_seed: u64,
     /// Floors in the test split.
-    #[arg(long, default_value_t = 43)]
+    #[arg(long, default_value_t = 43, value_parser = super::args::whole::<usize>)]
     pub test_floors: usize,
     /// Floors in the calibration split.
-    #[arg(long, default_value_t = 43)]
+    #[arg(long, default_value_t = 43, value_parser = super::args::whole::<usize>)]
     pub calibration_floors: usize,
     /// The seed of the description wording.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub seed: u64,
     /// Use at most this many floors of the part (0: all), the first in floor order.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<usize>)]
     pub max_floors: usize,
 }
 
@@ -68,7 +68,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Descriptions written per room, setting and wording family (differently worded).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = super::args::whole::<usize>)]
     pub texts_per_setting: usize,
     /// The family of templates the descriptions are worded in: `training` for a model's
     /// training texts (the experiment's people speak the `evaluation` family).

@@ -34,17 +34,17 @@ pub struct EpisodeArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// The intended room's region index.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<usize>)]
     pub target: usize,
     /// The level of detail of the simulated person's instruction (the agent is not told it: its
     /// calibration pools every setting).
     #[arg(long, value_enum, default_value_t = SettingName::Ambiguous)]
     pub setting: SettingName,
     /// The seed of the simulated user.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub seed: u64,
     /// The error rate of the conformal set, in [0, 1].
-    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true, value_parser = super::args::alpha)]
+    #[arg(long, default_value_t = 0.1, value_parser = super::args::alpha)]
     pub alpha: f64,
     /// The conformal method (with the experiment's RAPS parameters); the paper's rule by
     /// default.
@@ -64,7 +64,6 @@ pub struct EpisodeArgs {
     #[arg(
         long,
         default_value_t = 180.0,
-        allow_negative_numbers = true,
         value_parser = super::args::positive_seconds
     )]
     pub max_sim_time_s: f64,

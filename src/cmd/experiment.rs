@@ -36,22 +36,22 @@ pub struct ExperimentArgs {
     pub out: Option<PathBuf>,
     /// Run part K of N (0-based) of the batch, e.g. `--shard 3/8` (a Slurm array or an indexed
     /// job); combine the parts with `swpc merge`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Continue an interrupted run in `--out` (same configuration and shard).
     #[arg(long)]
     pub resume: bool,
     /// Save Rerun (.rrd) and MCAP recordings of N episodes under `<out>/recordings/`.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<usize>)]
     pub record: Option<usize>,
     /// The experiment's seed.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<u64>)]
     pub seed: Option<u64>,
     /// The error rate of the per-method results and of the episodes, in [0, 1].
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
+    #[arg(long, value_parser = super::args::alpha)]
     pub alpha: Option<f64>,
     /// Embodied episodes per test floor (0: every instruction).
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<usize>)]
     pub episodes_per_floor: Option<usize>,
     /// The dataset folder.
     #[arg(long)]
@@ -217,15 +217,15 @@ pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
 /// Runs `swpc experiment`.
 pub fn run(args: ExperimentArgs) -> Result<()> {
     let mut config = config_of(&args)?;
+    let shard = match &args.shard {
+        Some(s) => ShardSpec::parse(s)?,
+        None => ShardSpec::default(),
+    };
     if args.print_config {
         return super::print(&config.to_toml());
     }
     config.episodes.urdf = resolve(&config.episodes.urdf);
     config.model.manifest = resolve(&config.model.manifest);
-    let shard = match &args.shard {
-        Some(s) => ShardSpec::parse(s)?,
-        None => ShardSpec::default(),
-    };
     let out = args.out.clone().unwrap_or_else(|| {
         let base = PathBuf::from("runs/experiment");
         if shard.is_whole() {

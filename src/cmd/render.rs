@@ -15,7 +15,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// The region to view (its `.house` region index).
-    #[arg(long, conflicts_with = "map", required_unless_present = "map")]
+    #[arg(long, conflicts_with = "map", required_unless_present = "map", value_parser = super::args::whole::<usize>)]
     pub region: Option<usize>,
     /// Render the whole floor instead of one region.
     #[arg(long)]
@@ -25,7 +25,7 @@ pub struct RenderArgs {
     pub out: PathBuf,
     /// Image size in pixels, 1 to 16384: a region view's side (default 224), or the map's
     /// longer side (default 1024).
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::pixels)]
+    #[arg(long, value_parser = super::args::pixels)]
     pub size: Option<u32>,
 }
 

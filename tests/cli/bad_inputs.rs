@@ -367,6 +367,13 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--out", "blocker", "is not a folder"],
         ),
         case(
+            "render: --region -1",
+            &[
+                "render", "--scene", &scan, "--region", "-1", "--out", "x.png",
+            ],
+            &["--region", "whole number >= 0, got -1"],
+        ),
+        case(
             "render: --size 0",
             &[
                 "render", "--scene", &scan, "--map", "--size", "0", "--out", "x.png",
@@ -404,6 +411,11 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             "conformal: --lambda -1",
             &conformal(&good, &["--method", "raps", "--lambda", "-1"]),
             &["--lambda", ">= 0, got -1"],
+        ),
+        case(
+            "conformal: --k-reg -1",
+            &conformal(&good, &["--method", "raps", "--k-reg", "-1"]),
+            &["--k-reg", "whole number >= 0, got -1"],
         ),
         case(
             "conformal: a missing score file",
@@ -456,6 +468,18 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
                 "episode", "--scene", &scan, "--target", "0", "--alpha", "-1",
             ],
             &["--alpha", "must be a number in [0, 1], got -1"],
+        ),
+        case(
+            "episode: --target -1",
+            &["episode", "--scene", &scan, "--target", "-1"],
+            &["--target", "whole number >= 0, got -1"],
+        ),
+        case(
+            "episode: --level -1",
+            &[
+                "episode", "--scene", &scan, "--level", "-1", "--target", "0",
+            ],
+            &["--level", "whole number >= 0, got -1"],
         ),
         case(
             "episode: --max-sim-time-s 0",
@@ -600,6 +624,35 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
                 &format!("{}/s", t.display()),
             ],
             &["--shard \"abc\"", "K/N"],
+        ),
+        case(
+            "experiment: --shard -1/2",
+            &["experiment", "--shard", "-1/2", "--print-config"],
+            &["--shard \"-1/2\"", "0 <= K < N"],
+        ),
+        case(
+            "experiment: --episodes-per-floor -1",
+            &["experiment", "--episodes-per-floor", "-1", "--print-config"],
+            &["--episodes-per-floor", "whole number >= 0, got -1"],
+        ),
+        case(
+            "scenes generate: --houses -1",
+            &["scenes", "generate", "--houses", "-1", "--out", "x"],
+            &["--houses", "whole number >= 0, got -1"],
+        ),
+        case(
+            "dataset floors: --test-floors 2.5",
+            &[
+                "dataset",
+                "floors",
+                "--scenes",
+                t.to_str().unwrap(),
+                "--split",
+                "test",
+                "--test-floors",
+                "2.5",
+            ],
+            &["--test-floors", "whole number >= 0, got 2.5"],
         ),
         case(
             "experiment: a config with an unknown key",

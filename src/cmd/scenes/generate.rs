@@ -14,10 +14,10 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// How many houses to generate (Matterport3D has 90).
-    #[arg(long, default_value_t = 90)]
+    #[arg(long, default_value_t = 90, value_parser = crate::cmd::args::whole::<usize>)]
     pub houses: usize,
     /// The dataset seed: house `i` depends on the seed and `i` only.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::cmd::args::whole::<u64>)]
     pub seed: u64,
     /// Also print the histograms of regions per level and of room labels, beside
     /// Matterport3D's figures.
