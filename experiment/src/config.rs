@@ -370,11 +370,30 @@ impl ExperimentConfig {
                 self.episodes.alpha
             ));
         }
-        if self.episodes.max_sim_time_s.is_nan() || self.episodes.max_sim_time_s <= 0.0 {
+        // An infinite limit would be refused by every episode's drive, one failed episode at a
+        // time: refused here, before any work, under the key the user wrote.
+        if !(self.episodes.max_sim_time_s.is_finite() && self.episodes.max_sim_time_s > 0.0) {
             return bad(format!(
-                "episodes.max_sim_time_s: must be positive, got {}",
+                "episodes.max_sim_time_s: must be a finite number of seconds > 0, got {}",
                 self.episodes.max_sim_time_s
             ));
+        }
+        if !(self.baselines.llm_timeout_s.is_finite() && self.baselines.llm_timeout_s > 0.0) {
+            return bad(format!(
+                "baselines.llm_timeout_s: must be a finite number of seconds > 0, got {}",
+                self.baselines.llm_timeout_s
+            ));
+        }
+        for (key, n) in [
+            ("split.test_floors", self.split.test_floors),
+            ("split.calibration_floors", self.split.calibration_floors),
+        ] {
+            if n == 0 {
+                return bad(format!("{key}: must be at least 1, got 0"));
+            }
+        }
+        if self.data.generate && self.data.houses == 0 {
+            return bad("data.houses: must be at least 1 when data.generate is true, got 0".into());
         }
         if !(0.0..=1.0).contains(&self.user.error_rate) {
             return bad(format!(
@@ -382,9 +401,10 @@ impl ExperimentConfig {
                 self.user.error_rate
             ));
         }
-        if self.model.view_px < 16 {
+        // The renderer's own range ends at 16384; past it every floor would fail to render.
+        if !(16..=16384).contains(&self.model.view_px) {
             return bad(format!(
-                "model.view_px: must be at least 16, got {}",
+                "model.view_px: must be 16 to 16384 pixels, got {}",
                 self.model.view_px
             ));
         }
@@ -484,6 +504,38 @@ mod tests {
         assert_eq!(empty, quick);
         let err = ExperimentConfig::from_toml_over(&quick, "[data]\nhouse = 1\n", "q").unwrap_err();
         assert!(err.to_string().contains("house"), "{err}");
+    }
+
+    #[test]
+    fn values_every_floor_or_episode_would_refuse_are_refused_under_their_keys() {
+        for (text, key) in [
+            (
+                "[episodes]\nmax_sim_time_s = inf\n",
+                "episodes.max_sim_time_s",
+            ),
+            (
+                "[episodes]\nmax_sim_time_s = -5.0\n",
+                "episodes.max_sim_time_s",
+            ),
+            ("[model]\nview_px = 20000\n", "model.view_px"),
+            ("[model]\nview_px = 8\n", "model.view_px"),
+            ("[split]\ntest_floors = 0\n", "split.test_floors"),
+            (
+                "[split]\ncalibration_floors = 0\n",
+                "split.calibration_floors",
+            ),
+            ("[data]\nhouses = 0\n", "data.houses"),
+            (
+                "[baselines]\nllm_timeout_s = 0.0\n",
+                "baselines.llm_timeout_s",
+            ),
+        ] {
+            let err = ExperimentConfig::from_toml(text, "x.toml").unwrap_err();
+            assert!(err.to_string().contains(key), "{text}: {err}");
+        }
+        // Real scans need no generated houses.
+        ExperimentConfig::from_toml("[data]\nhouses = 0\ngenerate = false\n", "x.toml")
+            .expect("valid");
     }
 
     #[test]

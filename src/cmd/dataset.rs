@@ -174,6 +174,7 @@ fn texts(
 }
 
 fn export(args: &ExportArgs) -> Result<()> {
+    super::check_folder("--out", &args.out)?;
     let (dataset, ids) = part_floors(&args.split)?;
     let images_dir = args.out.join("images");
     std::fs::create_dir_all(&images_dir)

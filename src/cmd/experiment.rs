@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use agent::scorer::{OnnxScorer, ScorerConfig};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use episode_events::{EpisodeSink, SinkError};
 use experiment::lock::RunLock;
@@ -72,7 +72,8 @@ pub fn config_of(args: &ExperimentArgs) -> Result<ExperimentConfig> {
         ExperimentConfig::default()
     };
     let mut c = match &args.config {
-        Some(p) => ExperimentConfig::read_over(&base, p)?,
+        Some(p) => ExperimentConfig::read_over(&base, p)
+            .with_context(|| format!("--config {}", p.display()))?,
         None => base,
     };
     if let Some(s) = args.seed {
@@ -234,7 +235,13 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             base.join(format!("shard-{}-of-{}", shard.index, shard.count))
         }
     });
-    super::check_out_folder(&out)?;
+    super::check_folder("--out", &out)?;
+    let data_flag = if args.data.is_some() {
+        "--data"
+    } else {
+        "data.dir"
+    };
+    super::check_folder(data_flag, &config.data.dir)?;
     let started = Instant::now();
     // One process per run folder: a second one would interleave its records with ours.
     let lock = RunLock::acquire(&out)?;

@@ -25,6 +25,7 @@ pub fn run(args: MergeArgs) -> Result<()> {
             anyhow::bail!("{}: no such run folder", dir.display());
         }
     }
+    super::check_folder("--out", &args.out)?;
     // The output folder may be one of the shards' (a single run merges its own folder): one
     // lock on it keeps a running shard and this merge apart.
     let lock = RunLock::acquire(&args.out)?;

@@ -31,9 +31,9 @@ pub fn resolve(path: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
-/// Refuses an output folder (`--out`) that cannot be made because a file stands where one of
-/// its folders would go, before any work starts.
-pub fn check_out_folder(out: &Path) -> Result<()> {
+/// Refuses a folder that the option `flag` names (`--out`, `--data`) when it cannot be made
+/// because a file stands where it or one of its parents would go, before any work starts.
+pub fn check_folder(flag: &str, out: &Path) -> Result<()> {
     let mut at = Some(out);
     while let Some(p) = at {
         if p.as_os_str().is_empty() {
@@ -42,7 +42,7 @@ pub fn check_out_folder(out: &Path) -> Result<()> {
         if p.exists() {
             if !p.is_dir() {
                 anyhow::bail!(
-                    "--out {}: {} is a file, not a folder",
+                    "{flag} {}: {} is a file, not a folder",
                     out.display(),
                     p.display()
                 );

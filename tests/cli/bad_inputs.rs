@@ -208,6 +208,9 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         "type.toml",
         b"seed = 1\n[split]\ntest_floors = \"many\"\n",
     );
+    let infinite = write(t, "inf.toml", b"[episodes]\nmax_sim_time_s = inf\n");
+    let huge_views = write(t, "views.toml", b"[model]\nview_px = 20000\n");
+    let no_test = write(t, "no-test.toml", b"[split]\ntest_floors = 0\n");
     let blocker = write(t, "blocker", b"a file, not a folder");
     let other_run = t.join("other-run");
     std::fs::create_dir_all(&other_run).unwrap();
@@ -665,9 +668,45 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["type.toml", "line 3", "test_floors"],
         ),
         case(
+            "experiment: a config with an infinite time limit",
+            &["experiment", "--config", &infinite, "--print-config"],
+            &[
+                "--config",
+                "inf.toml",
+                "episodes.max_sim_time_s",
+                "finite number of seconds > 0, got inf",
+            ],
+        ),
+        case(
+            "experiment: a config with 20000-pixel views",
+            &["experiment", "--config", &huge_views, "--print-config"],
+            &[
+                "views.toml",
+                "model.view_px",
+                "16 to 16384 pixels, got 20000",
+            ],
+        ),
+        case(
+            "experiment: a config with no test floors",
+            &["experiment", "--config", &no_test, "--print-config"],
+            &["no-test.toml", "split.test_floors", "at least 1, got 0"],
+        ),
+        case(
+            "experiment: --data under a file",
+            &[
+                "experiment",
+                "--quick",
+                "--data",
+                &format!("{blocker}/data"),
+                "--out",
+                &format!("{}/d", t.display()),
+            ],
+            &["--data", "blocker is a file, not a folder"],
+        ),
+        case(
             "experiment: a missing config",
             &["experiment", "--config", "/nonexistent/c.toml"],
-            &["/nonexistent/c.toml", "No such file"],
+            &["--config /nonexistent/c.toml", "No such file"],
         ),
         case(
             "experiment: --alpha -1",
@@ -714,6 +753,20 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--scenes /nonexistent/scenes", "no such folder"],
         ),
         case(
+            "dataset export: --out under a file",
+            &[
+                "dataset",
+                "export",
+                "--scenes",
+                t.to_str().unwrap(),
+                "--split",
+                "test",
+                "--out",
+                &format!("{blocker}/e"),
+            ],
+            &["--out", "blocker is a file, not a folder"],
+        ),
+        case(
             "dataset eval: an unknown --split",
             &[
                 "dataset",
@@ -736,9 +789,19 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["/nonexistent/shard-0", "no such run folder"],
         ),
         case(
+            "merge: --out under a file",
+            &[
+                "merge",
+                t.to_str().unwrap(),
+                "--out",
+                &format!("{blocker}/m"),
+            ],
+            &["--out", "blocker is a file, not a folder"],
+        ),
+        case(
             "scenes generate: --out is a file",
             &["scenes", "generate", "--out", &blocker, "--houses", "1"],
-            &["blocker", "a file is in the way"],
+            &["--out", "blocker is a file, not a folder"],
         ),
     ];
     // The message for a mismatched run names both fingerprints; the wording is the library's.

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use scenes::synth::{SynthConfig, generate_dataset};
 
 /// Arguments of `swpc scenes generate`.
@@ -52,12 +52,7 @@ fn remove_unfinished_scans(out: &Path) -> Result<usize> {
 /// Runs `swpc scenes generate`.
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let start = Instant::now();
-    if args.out.is_file() {
-        bail!(
-            "--out {}: a file is in the way of the folder",
-            args.out.display()
-        );
-    }
+    crate::cmd::check_folder("--out", &args.out)?;
     let removed = remove_unfinished_scans(&args.out)?;
     if removed > 0 {
         eprintln!(
