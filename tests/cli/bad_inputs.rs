@@ -242,6 +242,21 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     );
     let wrong_size = model_with(t, "m4", &|s| s.replace("size = 224", "size = 64"), None);
     let bad_manifest = model_with(t, "m5", &|s| s.replace("logit_scale", "logit_scal"), None);
+    let undeclared_text = model_with(
+        t,
+        "m7",
+        &|s| s.replace("onnx = \"text.onnx\"", "onnx = \"undeclared.onnx\""),
+        Some((
+            "undeclared.onnx",
+            &crate::tiny_onnx::text_encoder_of_undeclared_size(32, 8),
+        )),
+    );
+    let narrow_text = model_with(
+        t,
+        "m6",
+        &|s| s.replace("onnx = \"text.onnx\"", "onnx = \"narrow.onnx\""),
+        Some(("narrow.onnx", &crate::tiny_onnx::text_encoder(32, 8))),
+    );
     let score_with = |model: &Path| -> Vec<String> {
         [
             "score",
@@ -588,7 +603,26 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "score: an image size the encoder does not take",
             &score_with(&wrong_size),
-            &["64"],
+            &["image.onnx", "takes 224 x 224 images", "image.size is 64"],
+        ),
+        case(
+            "score: text embeddings of another size than the image embeddings",
+            &score_with(&narrow_text),
+            &[
+                "narrow.onnx",
+                "its embeddings have 8 values",
+                "image.onnx",
+                "not one model's",
+            ],
+        ),
+        case(
+            "score: text embeddings of another size, not declared in the graph",
+            &score_with(&undeclared_text),
+            &[
+                "undeclared.onnx",
+                "its embeddings have 8 values",
+                "have 128",
+            ],
         ),
         case(
             "score: a manifest with an unknown key",
@@ -873,4 +907,40 @@ fn a_crlf_house_reads_as_its_lf_original() {
     assert!(a.status.success());
     assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
     assert_eq!(a.stdout, b.stdout);
+}
+
+/// The tiny text encoder of the embedding-size cases is a working graph: with the image
+/// encoder's embedding size it scores, so those cases fail for the size alone.
+#[test]
+fn a_tiny_text_encoder_of_the_right_size_scores() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, graph) in [
+        ("declared", crate::tiny_onnx::text_encoder(32, 128)),
+        (
+            "undeclared",
+            crate::tiny_onnx::text_encoder_of_undeclared_size(32, 128),
+        ),
+    ] {
+        let file = format!("{name}.onnx");
+        let manifest = model_with(
+            tmp.path(),
+            name,
+            &|s| s.replace("onnx = \"text.onnx\"", &format!("onnx = \"{file}\"")),
+            Some((&file, &graph)),
+        );
+        let out = crate::util::swpc(&[
+            "score",
+            "--scene",
+            scene().to_str().unwrap(),
+            "--text",
+            "the kitchen",
+            "--model",
+            manifest.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
 }

@@ -14,4 +14,5 @@ mod replay;
 mod scenes_generate;
 mod scenes_info;
 mod score;
+mod tiny_onnx;
 mod util;

@@ -159,6 +159,7 @@ impl OnnxScorer {
             &text_inputs,
             &manifest.text.output,
         )?;
+        check_shapes(&manifest, &image, &text)?;
         Ok(OnnxScorer {
             manifest,
             tokenizer,
@@ -351,10 +352,19 @@ impl OnnxScorer {
     }
 
     /// For each text, the scaled cosine similarities to the floor's rooms (the softmax's input).
+    ///
+    /// # Errors
+    ///
+    /// The encoders' errors, and [`ScorerError::Model`] when the text and image embeddings
+    /// differ in size (graphs with dynamic output shapes get past the check at opening).
     pub fn logits(&self, floor: &FloorViews, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
         let rooms = self.floor_embeddings(floor)?;
         let mut text_emb = self.encode_texts(texts)?;
         let scale = self.manifest.logit_scale;
+        let image_dim = rooms.first().map_or(0, Vec::len);
+        if let Some(t) = text_emb.iter().find(|t| t.len() != image_dim) {
+            return Err(embedding_mismatch(&self.manifest, t.len(), image_dim));
+        }
         Ok(text_emb
             .iter_mut()
             .map(|t| {
@@ -477,6 +487,56 @@ fn check_names(
         ));
     }
     Ok(())
+}
+
+/// The fixed size of dimension `i` of a graph input or output's declared shape, if it has one.
+fn declared_dim(outlets: &[ort::value::Outlet], name: &str, i: usize) -> Option<i64> {
+    let shape = outlets
+        .iter()
+        .find(|o| o.name() == name)?
+        .dtype()
+        .tensor_shape()?;
+    shape.get(i).copied().filter(|&d| d > 0)
+}
+
+/// Refuses a manifest whose image size the image graph does not take, and two graphs whose
+/// embeddings differ in size, where the graphs declare those dimensions. Otherwise the first
+/// would fail inside the runtime in its words, and the second would compare vectors of
+/// different lengths.
+fn check_shapes(manifest: &Manifest, image: &Session, text: &Session) -> Result<(), ScorerError> {
+    let spec = &manifest.image;
+    for axis in [2, 3] {
+        if let Some(d) = declared_dim(image.inputs(), &spec.input, axis)
+            && d != i64::from(spec.size)
+        {
+            return Err(model_error(
+                &spec.onnx,
+                format!(
+                    "its input {:?} takes {d} x {d} images, but the manifest's image.size is {}",
+                    spec.input, spec.size
+                ),
+            ));
+        }
+    }
+    let image_dim = declared_dim(image.outputs(), &spec.output, 1);
+    let text_dim = declared_dim(text.outputs(), &manifest.text.output, 1);
+    if let (Some(i), Some(t)) = (image_dim, text_dim)
+        && i != t
+    {
+        return Err(embedding_mismatch(manifest, t as usize, i as usize));
+    }
+    Ok(())
+}
+
+fn embedding_mismatch(manifest: &Manifest, text_dim: usize, image_dim: usize) -> ScorerError {
+    model_error(
+        &manifest.text.onnx,
+        format!(
+            "its embeddings have {text_dim} values, those of the image encoder {} have \
+             {image_dim}: the two graphs are not one model's",
+            manifest.image.onnx.display()
+        ),
+    )
 }
 
 /// Appends the rows of a `[b, D]` f32 output to `out`.
