@@ -142,10 +142,28 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<ScoreRows, ScoreFileError> {
             line: line_no,
             message,
         };
-        let line: Line = serde_json::from_str(raw).map_err(|source| ScoreFileError::Json {
-            path: path.to_path_buf(),
-            line: line_no,
-            source,
+        let trimmed = raw.trim_start();
+        if !trimmed.starts_with('{') {
+            let start: String = trimmed.chars().take(24).collect();
+            return Err(bad(format!(
+                "expected an object {{\"label\": <room>, \"probs\": [...]}}, found {start:?}"
+            )));
+        }
+        let line: Line = serde_json::from_str(raw).map_err(|source| {
+            // Python's json.dumps writes NaN and Infinity, which are not JSON: say so, since the
+            // parser only says where it stopped.
+            if ["NaN", "Infinity"].iter().any(|w| raw.contains(w)) {
+                bad(
+                    "NaN or Infinity is not a JSON number (every probability must be finite)"
+                        .into(),
+                )
+            } else {
+                ScoreFileError::Json {
+                    path: path.to_path_buf(),
+                    line: line_no,
+                    source,
+                }
+            }
         })?;
         validate_probs(0, &line.probs).map_err(|e| bad(describe_row_error(&e)))?;
         if let Some(label) = line.label
@@ -205,7 +223,15 @@ mod tests {
         assert!(err("{\"probs\": []}").contains("\"probs\" is empty"));
         assert!(err("{\"label\": 2, \"probs\": [1.0]}").contains("label 2 is out of range"));
         assert!(err("{\"probs\": [1.0], \"x\": 1}").contains("unknown field `x`"));
-        assert!(err("{\"probs\": [NaN]}").contains("bad JSON"));
+        assert!(
+            err("{\"probs\": [NaN]}").contains("s.jsonl:1: NaN or Infinity is not a JSON number")
+        );
+        assert!(err("{\"probs\": [0.5, 0.5").contains("s.jsonl:1: bad JSON"));
+        assert!(
+            err("[0.5, 0.5]").contains("s.jsonl:1: expected an object {\"label\": <room>"),
+            "{}",
+            err("[0.5, 0.5]")
+        );
         let e = parse(b"{\"probs\": [1.0]}\n\xff", Path::new("s.jsonl")).unwrap_err();
         assert!(e.to_string().contains("not UTF-8 text (byte 17)"), "{e}");
     }

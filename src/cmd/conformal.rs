@@ -16,7 +16,7 @@
 //! the two ends apart: 0 or n + 1.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics, SetSizes};
 use agent::scorefile;
@@ -114,10 +114,21 @@ fn finite_qhat(method: &Method, qhat: f64) -> f64 {
     }
 }
 
+/// Reads the score file that the option `flag` names; a file that cannot be read is named with
+/// its option.
+fn read_scores(flag: &str, path: &Path) -> Result<scorefile::ScoreRows> {
+    scorefile::read(path).map_err(|e| match e {
+        scorefile::ScoreFileError::Io { path, source } => {
+            anyhow::anyhow!("{flag} {}: {source}", path.display())
+        }
+        other => other.into(),
+    })
+}
+
 /// Runs `swpc conformal`.
 pub fn run(args: ConformalArgs) -> Result<()> {
     let method = method_of(&args)?;
-    let calib = scorefile::read(&args.calib)?;
+    let calib = read_scores("--calib", &args.calib)?;
     if calib.probs.is_empty() {
         bail!(
             "{}: no calibration pairs (the file has no non-blank line)",
@@ -125,7 +136,7 @@ pub fn run(args: ConformalArgs) -> Result<()> {
         );
     }
     let calib_labels = calib.all_labels(&args.calib, "every calibration pair needs one")?;
-    let test = scorefile::read(&args.test)?;
+    let test = read_scores("--test", &args.test)?;
     if test.probs.is_empty() {
         bail!(
             "{}: no test rows (the file has no non-blank line)",

@@ -173,6 +173,11 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         b"{\"label\": 0, \"probs\": [1.0]}\n[0.5, 0.5]\n",
     );
     let empty_scores = write(t, "empty.jsonl", b"\n\n");
+    let cut_scores = write(
+        t,
+        "cut.jsonl",
+        b"{\"label\": 0, \"probs\": [0.9, 0.1]}\n{\"label\": 1, \"probs\": [0.2,",
+    );
     let binary_scores = write(
         t,
         "binary.jsonl",
@@ -438,12 +443,12 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "conformal: a missing score file",
             &conformal("/nonexistent/c.jsonl", &[]),
-            &["/nonexistent/c.jsonl", "No such file"],
+            &["--calib /nonexistent/c.jsonl", "No such file"],
         ),
         case(
             "conformal: NaN probability",
             &conformal(&nan, &[]),
-            &["nan.jsonl:1", "bad JSON"],
+            &["nan.jsonl:1", "NaN or Infinity is not a JSON number"],
         ),
         case(
             "conformal: negative probability",
@@ -463,7 +468,30 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "conformal: a ragged line (an array, not an object)",
             &conformal(&ragged, &[]),
-            &["ragged.jsonl:2", "bad JSON"],
+            &[
+                "ragged.jsonl:2",
+                "expected an object {\"label\": <room>, \"probs\": [...]}",
+            ],
+        ),
+        case(
+            "conformal: a score file cut mid-line",
+            &conformal(&cut_scores, &[]),
+            &["cut.jsonl:2", "bad JSON", "EOF while parsing"],
+        ),
+        case(
+            "conformal: a folder as --test",
+            &[
+                "conformal",
+                "--calib",
+                &good,
+                "--test",
+                t.to_str().unwrap(),
+                "--alpha",
+                "0.1",
+                "--method",
+                "lac",
+            ],
+            &["--test", "Is a directory"],
         ),
         case(
             "conformal: an empty score file",
