@@ -26,22 +26,15 @@ pub enum ReplayError {
         source: std::io::Error,
     },
     /// The file is not a valid MCAP file (or is cut short, or a CRC does not match).
-    #[error(
-        "{} is not a valid MCAP file{}",
-        path.display(),
-        cut_at.map_or(String::new(), |n| format!(
-            ": it is incomplete (it starts as an MCAP file but ends after {n} bytes without its \
-             closing footer, as a recording cut short by a killed process does)"
-        ))
-    )]
+    #[error("{} is not a valid MCAP file{}", path.display(), shape.words())]
     Mcap {
         /// The file.
         path: PathBuf,
         /// The reader's error.
         #[source]
         source: mcap::McapError,
-        /// The file's length, when it starts as an MCAP file but does not end as one.
-        cut_at: Option<usize>,
+        /// What the file's two ends say about it.
+        shape: FileShape,
     },
     /// A message does not decode as its channel's schema says.
     #[error("{path}: message {sequence} on {topic} at {log_time_ns} ns does not decode: {reason}")]
@@ -224,6 +217,41 @@ fn field<'a>(v: &'a Value, name: &str) -> Result<&'a Value, String> {
         .ok_or_else(|| format!("it has no field `{name}`"))
 }
 
+/// What the ends of a file that fails to read as MCAP say about it: MCAP opens and closes with
+/// the same magic bytes, so a recording cut short keeps the first and lacks the second.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FileShape {
+    /// It does not open with MCAP's magic bytes: some other kind of file.
+    NotMcap,
+    /// It opens as MCAP but ends after this many bytes without the closing magic.
+    Cut(usize),
+    /// Both ends are MCAP's: the damage is inside.
+    Whole,
+}
+
+impl FileShape {
+    fn of(bytes: &[u8]) -> FileShape {
+        if !bytes.starts_with(MCAP_MAGIC) {
+            FileShape::NotMcap
+        } else if !bytes.ends_with(MCAP_MAGIC) || bytes.len() < 2 * MCAP_MAGIC.len() {
+            FileShape::Cut(bytes.len())
+        } else {
+            FileShape::Whole
+        }
+    }
+
+    fn words(self) -> String {
+        match self {
+            FileShape::NotMcap => ": it does not start with MCAP's magic bytes".into(),
+            FileShape::Cut(n) => format!(
+                ": it is incomplete (it starts as an MCAP file but ends after {n} bytes without \
+                 its closing footer, as a recording cut short by a killed process does)"
+            ),
+            FileShape::Whole => String::new(),
+        }
+    }
+}
+
 fn from_json<T: serde::de::DeserializeOwned>(v: &Value) -> Result<T, String> {
     T::deserialize(v).map_err(|e| e.to_string())
 }
@@ -237,14 +265,13 @@ pub fn read_episode(path: &Path) -> Result<EpisodeSummary, ReplayError> {
         path: path.to_path_buf(),
         source: e,
     })?;
-    // A file with MCAP's opening magic but not its closing one was cut short; said so, since
-    // the reader's own words ("bad magic") do not tell a user what happened.
-    let cut_at =
-        (bytes.starts_with(MCAP_MAGIC) && !bytes.ends_with(MCAP_MAGIC)).then_some(bytes.len());
+    // Said in words: the reader's own ("bad magic") do not tell a user that a recording was cut
+    // short.
+    let shape = FileShape::of(&bytes);
     let mcap_err = |e| ReplayError::Mcap {
         path: path.to_path_buf(),
         source: e,
-        cut_at,
+        shape,
     };
     // Reading the summary first rejects a truncated file (it has no footer) before any message
     // is trusted.

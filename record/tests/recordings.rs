@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use episode_events::{EpisodeEvent, EpisodeSink, Pose, SinkError};
+use record::replay::FileShape;
 use record::sample::{self, SampleEpisode};
 use record::{McapConfig, McapSink, RerunConfig, RerunSink, is_partial_file, open_sinks};
 use serde_json::Value;
@@ -441,10 +442,64 @@ fn a_truncated_or_foreign_mcap_is_a_clear_error() {
     let (_, mcap, _, _) = record_sample(dir.path());
     let bytes = std::fs::read(&mcap).unwrap();
     let cut = dir.path().join("cut.mcap");
-    std::fs::write(&cut, &bytes[..bytes.len() * 2 / 3]).unwrap();
+    let kept = bytes.len() * 2 / 3;
+    std::fs::write(&cut, &bytes[..kept]).unwrap();
     let err = record::read_episode(&cut).unwrap_err();
-    assert!(matches!(err, record::ReplayError::Mcap { .. }), "{err}");
+    assert!(
+        matches!(err, record::ReplayError::Mcap { shape: FileShape::Cut(n), .. } if n == kept),
+        "{err}"
+    );
     assert!(err.to_string().contains("not a valid MCAP file"), "{err}");
+    assert!(
+        err.to_string().contains(&format!(
+            "it is incomplete (it starts as an MCAP file but ends after {kept} bytes"
+        )),
+        "{err}"
+    );
+
+    let text = dir.path().join("text.mcap");
+    std::fs::write(&text, b"hello, world").unwrap();
+    let err = record::read_episode(&text).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            record::ReplayError::Mcap {
+                shape: FileShape::NotMcap,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(
+        err.to_string()
+            .contains("does not start with MCAP's magic bytes"),
+        "{err}"
+    );
+
+    // Both ends intact, a byte of the first chunk's records changed: the chunk's CRC (or its
+    // decompression) catches it, and it is not called cut. Records follow the magic, each an
+    // opcode, a u64 length and its content; a chunk's (opcode 6) records start after 44 bytes
+    // of its own fields.
+    let mut chunk = 8;
+    while bytes[chunk] != 0x06 {
+        chunk += 9 + u64::from_le_bytes(bytes[chunk + 1..chunk + 9].try_into().unwrap()) as usize;
+    }
+    let mut flipped = bytes.clone();
+    flipped[chunk + 9 + 44 + 16] ^= 0xff;
+    let damaged = dir.path().join("damaged.mcap");
+    std::fs::write(&damaged, &flipped).unwrap();
+    let err = record::read_episode(&damaged).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            record::ReplayError::Mcap {
+                shape: FileShape::Whole,
+                ..
+            }
+        ),
+        "{err}"
+    );
+    assert!(!err.to_string().contains("incomplete"), "{err}");
 
     let missing = record::read_episode(&dir.path().join("nope.mcap")).unwrap_err();
     assert!(

@@ -284,6 +284,10 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         b"\x89MCAP0\r\n\x01\x10\x00\x00\x00\x00\x00\x00\x00",
     );
     let not_mcap = write(t, "not.mcap", b"hello, world");
+    let whole = t.join("whole.mcap");
+    crate::replay::record_episode(&whole);
+    let whole = std::fs::read(&whole).unwrap();
+    let half_mcap = write(t, "half.mcap", &whole[..whole.len() / 2]);
 
     let mut cases = vec![
         case(
@@ -791,9 +795,18 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["cut.mcap", "incomplete"],
         ),
         case(
+            "replay: a recorded episode cut in half",
+            &["replay", &half_mcap],
+            &[
+                "half.mcap",
+                "it is incomplete",
+                "as a recording cut short by a killed process",
+            ],
+        ),
+        case(
             "replay: not an MCAP file",
             &["replay", &not_mcap],
-            &["not.mcap", "not a valid MCAP file"],
+            &["not.mcap", "does not start with MCAP's magic bytes"],
         ),
         case(
             "replay: a missing file",

@@ -7,7 +7,8 @@ use record::{EpisodeSink, McapConfig, McapSink};
 
 use crate::util::swpc;
 
-fn record_episode(path: &Path) {
+/// Records the sample episode as MCAP at `path`.
+pub(crate) fn record_episode(path: &Path) {
     let mut sink = Box::new(McapSink::create(path, McapConfig::default()).unwrap());
     SampleEpisode::new(120, 3.0)
         .play(sink.as_mut(), None)
