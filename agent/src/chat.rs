@@ -240,6 +240,13 @@ impl OpenAiChatClient {
                 url: self.url.clone(),
                 reason: "the response headers are too large".into(),
             },
+            ureq::Error::Io(e) if e.kind() == std::io::ErrorKind::ConnectionRefused => {
+                ChatError::Transport {
+                    url: self.url.clone(),
+                    what: "no server answers (is it running?)",
+                    source: Box::new(e),
+                }
+            }
             ureq::Error::Protocol(e) => ChatError::Transport {
                 url: self.url.clone(),
                 what: "the server did not answer in HTTP",
@@ -395,6 +402,23 @@ mod tests {
         Garbage,
         /// Sends a body of this many bytes.
         Huge(usize),
+        /// Sends a body of this many bytes with no length, ended by closing the connection.
+        HugeUnsized(usize),
+        /// Sends nothing at all for this long.
+        Silent(Duration),
+        /// Sends a whole answer one byte every this long.
+        Trickle(Duration),
+    }
+
+    /// Writes `n` spaces in 64 KiB pieces, stopping at the first error.
+    fn write_spaces(stream: &mut TcpStream, mut n: usize) -> std::io::Result<()> {
+        let chunk = vec![b' '; 64 * 1024];
+        while n > 0 {
+            let k = n.min(chunk.len());
+            stream.write_all(&chunk[..k])?;
+            n -= k;
+        }
+        Ok(())
     }
 
     fn read_request(stream: &TcpStream) -> String {
@@ -430,13 +454,30 @@ mod tests {
                         let head = format!(
                             "HTTP/1.1 200 OK\r\nContent-Length: {n}\r\nConnection: close\r\n\r\n"
                         );
-                        let chunk = vec![b' '; 64 * 1024];
-                        let mut r = stream.write_all(head.as_bytes());
-                        let mut left = n;
-                        while r.is_ok() && left > 0 {
-                            let k = left.min(chunk.len());
-                            r = stream.write_all(&chunk[..k]);
-                            left -= k;
+                        stream
+                            .write_all(head.as_bytes())
+                            .and_then(|()| write_spaces(&mut stream, n))
+                    }
+                    Script::HugeUnsized(n) => stream
+                        .write_all(b"HTTP/1.1 200 OK\r\nConnection: close\r\n\r\n")
+                        .and_then(|()| write_spaces(&mut stream, n)),
+                    Script::Silent(d) => {
+                        std::thread::sleep(d);
+                        Ok(())
+                    }
+                    Script::Trickle(every) => {
+                        let ok = r#"{"choices":[{"message":{"content":"the kitchen"}}]}"#;
+                        let answer = format!(
+                            "HTTP/1.1 200 OK\r\nContent-Length: {}\r\nConnection: close\r\n\r\n{ok}",
+                            ok.len()
+                        );
+                        let mut r = Ok(());
+                        for b in answer.bytes() {
+                            r = stream.write_all(&[b]).and_then(|()| stream.flush());
+                            if r.is_err() {
+                                break;
+                            }
+                            std::thread::sleep(every);
                         }
                         r
                     }
@@ -513,6 +554,82 @@ mod tests {
         );
         assert!(err.to_string().contains("1048576-byte limit"), "{err}");
         handle.join().expect("server");
+    }
+
+    #[test]
+    fn a_server_that_sends_nothing_is_cut_off_by_the_read_timeout() {
+        let (url, handle) = serve(vec![Script::Silent(Duration::from_secs(5))]);
+        let c = client(
+            &url,
+            ChatOptions {
+                read_timeout_s: 0.3,
+                ..ChatOptions::default()
+            },
+        );
+        let started = std::time::Instant::now();
+        let err = ask(&c).unwrap_err();
+        assert!(
+            matches!(err, ChatError::Timeout { timeout_s, .. } if timeout_s == 0.3),
+            "{err}"
+        );
+        assert!(err.to_string().contains(&url), "{err}");
+        assert!(started.elapsed() < Duration::from_secs(4));
+        handle.join().expect("server");
+    }
+
+    #[test]
+    fn a_server_that_trickles_is_cut_off_by_the_whole_request_timeout() {
+        // Every byte comes well within the read timeout; the answer as a whole would take
+        // over 10 s.
+        let (url, handle) = serve(vec![Script::Trickle(Duration::from_millis(80))]);
+        let c = client(
+            &url,
+            ChatOptions {
+                timeout_s: 1.0,
+                read_timeout_s: 30.0,
+                ..ChatOptions::default()
+            },
+        );
+        let started = std::time::Instant::now();
+        let err = ask(&c).unwrap_err();
+        assert!(
+            matches!(&err, ChatError::Timeout { phase: "the whole request", timeout_s, .. } if *timeout_s == 1.0),
+            "{err}"
+        );
+        assert!(started.elapsed() < Duration::from_secs(5));
+        handle.join().expect("server");
+    }
+
+    #[test]
+    fn a_huge_body_without_a_length_is_refused_at_the_cap() {
+        let (url, handle) = serve(vec![Script::HugeUnsized(3 << 20)]);
+        let c = client(
+            &url,
+            ChatOptions {
+                max_response_bytes: 1 << 20,
+                ..ChatOptions::default()
+            },
+        );
+        let err = ask(&c).unwrap_err();
+        assert!(matches!(err, ChatError::TooLarge { .. }), "{err}");
+        handle.join().expect("server");
+    }
+
+    #[test]
+    fn no_server_is_named_as_such() {
+        // A port that was free a moment ago: nothing listens on it.
+        let port = TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free port")
+            .port();
+        let url = format!("http://127.0.0.1:{port}/v1/chat/completions");
+        let err = ask(&client(&url, ChatOptions::default())).unwrap_err();
+        assert!(matches!(err, ChatError::Transport { .. }), "{err}");
+        assert!(
+            err.to_string()
+                .contains(&format!("{url}: no server answers (is it running?)")),
+            "{err}"
+        );
     }
 
     #[test]
