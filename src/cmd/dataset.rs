@@ -182,6 +182,7 @@ fn export(args: &ExportArgs) -> Result<()> {
     let view_config = ViewConfig::default();
     let mut lines = Vec::new();
     let mut rooms = 0usize;
+    let bar = super::experiment::progress_on_stderr().bar("exporting floors", ids.len() as u64);
     for id in &ids {
         let f = load(&dataset, id)?;
         let views = render_floor_views(&f.floor, &view_config)?;
@@ -224,7 +225,9 @@ fn export(args: &ExportArgs) -> Result<()> {
                 }
             }
         }
+        bar.inc();
     }
+    bar.finish();
     let mut body = Vec::new();
     for l in &lines {
         writeln!(body, "{l}")?;
@@ -247,6 +250,7 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let view_config = ViewConfig::default();
     let mut sums: BTreeMap<(Wording, Setting), RetrievalMetrics> = BTreeMap::new();
     let mut rooms_total = 0usize;
+    let bar = super::experiment::progress_on_stderr().bar("scoring floors", ids.len() as u64);
     for id in &ids {
         let f = load(&dataset, id)?;
         let views: FloorViews = render_floor_views(&f.floor, &view_config)?;
@@ -273,7 +277,9 @@ fn eval(args: &EvalArgs) -> Result<()> {
                 }
             }
         }
+        bar.inc();
     }
+    bar.finish();
     for m in sums.values_mut() {
         m.finish();
     }

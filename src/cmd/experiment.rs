@@ -189,6 +189,15 @@ impl Progress for Lines {
     }
 }
 
+/// The progress of long steps on stderr: bars on a terminal, plain lines in a log file or CI.
+pub fn progress_on_stderr() -> &'static dyn Progress {
+    if std::io::stderr().is_terminal() {
+        &Bars
+    } else {
+        &Lines
+    }
+}
+
 /// Opens the scorer of `config`.
 pub fn open_scorer(config: &ExperimentConfig) -> Result<OnnxScorer> {
     let scorer_config = ScorerConfig {
@@ -252,11 +261,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         );
     }
     let scorer = open_scorer(&config)?;
-    let progress: &dyn Progress = if std::io::stderr().is_terminal() {
-        &Bars
-    } else {
-        &Lines
-    };
+    let progress = progress_on_stderr();
     let opener = open_recorders;
     let env = RunEnv {
         scorer: &scorer,

@@ -153,6 +153,14 @@ fn dataset_export_writes_views_and_pairs_of_one_split() {
         }
         assert!(n > 0);
         assert_eq!(settings.len(), 3, "{settings:?}");
+        // stderr is a pipe here: the progress comes as plain lines, from none to every floor.
+        let err = String::from_utf8_lossy(&out.stderr);
+        let total = floors.len();
+        assert!(err.contains("exporting floors: 0/"), "{err}");
+        assert!(
+            err.contains(&format!("exporting floors: {total}/{total} (")),
+            "{err}"
+        );
         seen_floors.push(floors);
     }
     assert!(
