@@ -88,6 +88,10 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     let setting = args.setting.into();
     let mut config = ExperimentConfig::default();
     config.model.manifest = args.model.manifest();
+    // Named first: the default calibration is found beside the manifest.
+    if !resolve(&config.model.manifest).is_file() {
+        bail!("--model {}: no such file", config.model.manifest.display());
+    }
     let method = config.conformal.method(args.method.name())?;
     // The scene first: a wrong --scene, --level or --target is named before anything else.
     let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;

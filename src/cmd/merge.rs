@@ -24,6 +24,13 @@ pub fn run(args: MergeArgs) -> Result<()> {
         if !dir.is_dir() {
             anyhow::bail!("{}: no such run folder", dir.display());
         }
+        if !dir.join(shard::files::RUN).is_file() {
+            anyhow::bail!(
+                "{}: not a run folder of `swpc experiment` (it has no {})",
+                dir.display(),
+                shard::files::RUN
+            );
+        }
     }
     super::check_folder("--out", &args.out)?;
     // The output folder may be one of the shards' (a single run merges its own folder): one

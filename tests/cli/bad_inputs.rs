@@ -217,14 +217,25 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     let huge_views = write(t, "views.toml", b"[model]\nview_px = 20000\n");
     let no_test = write(t, "no-test.toml", b"[split]\ntest_floors = 0\n");
     let blocker = write(t, "blocker", b"a file, not a folder");
-    let other_run = t.join("other-run");
-    std::fs::create_dir_all(&other_run).unwrap();
-    std::fs::write(
-        other_run.join("run.json"),
-        br#"{"config_fingerprint":"0000000000000000","config":"","shard":{"index":0,"count":1},"model":"m","test_floors":[]}"#,
-    )
-    .unwrap();
-    let other_run = other_run.to_str().unwrap().to_string();
+    // A finished quick run, to resume under another seed.
+    let quick_data = t.join("quick-data").to_str().unwrap().to_string();
+    let other_run = t.join("other-run").to_str().unwrap().to_string();
+    let quick = crate::util::swpc(&[
+        "experiment",
+        "--quick",
+        "--data",
+        &quick_data,
+        "--out",
+        &other_run,
+    ]);
+    assert!(
+        quick.status.success(),
+        "{}",
+        String::from_utf8_lossy(&quick.stderr)
+    );
+    let not_a_run = t.join("not-a-run");
+    std::fs::create_dir_all(&not_a_run).unwrap();
+    let not_a_run = not_a_run.to_str().unwrap().to_string();
 
     // Models.
     let missing_onnx = model_with(
@@ -289,7 +300,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     let whole = std::fs::read(&whole).unwrap();
     let half_mcap = write(t, "half.mcap", &whole[..whole.len() / 2]);
 
-    let mut cases = vec![
+    let cases = vec![
         case(
             "scenes info: a missing path",
             &["scenes", "info", "/nonexistent/x.house"],
@@ -601,6 +612,33 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["/nonexistent/calibration.json", "swpc experiment"],
         ),
         case(
+            "episode: a missing --model",
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--model",
+                "/nonexistent/model.toml",
+            ],
+            &["--model /nonexistent/model.toml", "no such file"],
+        ),
+        case(
+            "episode: --mcap under a file",
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--no-drive",
+                "--mcap",
+                &format!("{blocker}/e.mcap"),
+            ],
+            &["mcap", "blocker/e.mcap", "blocker is not a folder"],
+        ),
+        case(
             "episode: a missing scene",
             &["episode", "--scene", "/nonexistent/scan", "--target", "0"],
             &["--scene /nonexistent/scan", "no such file"],
@@ -786,8 +824,21 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         ),
         case(
             "experiment: --resume on a folder of another configuration",
-            &["experiment", "--quick", "--resume", "--out", &other_run],
-            &["other-run", "another configuration", "0000000000000000"],
+            &[
+                "experiment",
+                "--quick",
+                "--seed",
+                "9",
+                "--resume",
+                "--data",
+                &quick_data,
+                "--out",
+                &other_run,
+            ],
+            &[
+                "other-run holds shard 0/1 of configuration",
+                "resume with the same configuration and shard",
+            ],
         ),
         case(
             "replay: an MCAP cut short",
@@ -807,6 +858,11 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             "replay: not an MCAP file",
             &["replay", &not_mcap],
             &["not.mcap", "does not start with MCAP's magic bytes"],
+        ),
+        case(
+            "replay: a folder",
+            &["replay", t.to_str().unwrap()],
+            &["cannot read", "Is a directory"],
         ),
         case(
             "replay: a missing file",
@@ -865,13 +921,18 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         ),
         case(
             "merge: --out under a file",
-            &[
-                "merge",
-                t.to_str().unwrap(),
-                "--out",
-                &format!("{blocker}/m"),
-            ],
+            &["merge", &other_run, "--out", &format!("{blocker}/m")],
             &["--out", "blocker is a file, not a folder"],
+        ),
+        case(
+            "merge: a folder that is not a run",
+            &["merge", &not_a_run, "--out", &format!("{}/m", t.display())],
+            &["not-a-run: not a run folder", "no run.json"],
+        ),
+        case(
+            "scenes generate: --houses 0",
+            &["scenes", "generate", "--houses", "0", "--out", "x"],
+            &["--houses 0", "nothing to generate"],
         ),
         case(
             "scenes generate: --out is a file",
@@ -879,16 +940,6 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--out", "blocker is a file, not a folder"],
         ),
     ];
-    // The message for a mismatched run names both fingerprints; the wording is the library's.
-    if let Some(c) = cases
-        .iter_mut()
-        .find(|c| c.input.contains("another configuration"))
-    {
-        c.expect = vec![
-            "other-run",
-            "holds shard 0/1 of configuration 0000000000000000",
-        ];
-    }
 
     let mut failures = Vec::new();
     println!("| input | message |\n| --- | --- |");

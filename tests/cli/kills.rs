@@ -294,10 +294,26 @@ fn a_closed_stdout_ends_quietly() {
         .find(|p| p.join("house_segmentations").is_dir())
         .unwrap();
     let scan = scan.to_str().unwrap();
+    let scores = tmp.path().join("scores.jsonl");
+    std::fs::write(&scores, "{\"label\": 0, \"probs\": [0.75, 0.25]}\n").unwrap();
+    let scores = scores.to_str().unwrap();
     for args in [
         vec!["score", "--scene", scan, "--text", "the kitchen"],
+        vec!["episode", "--scene", scan, "--target", "0", "--no-drive"],
         vec!["scenes", "info", scan],
         vec!["experiment", "--print-config"],
+        vec![
+            "conformal",
+            "--calib",
+            scores,
+            "--test",
+            scores,
+            "--alpha",
+            "0.1",
+            "--method",
+            "lac",
+        ],
+        vec!["dataset", "floors", "--scenes", scan, "--split", "test"],
     ] {
         let out = closed_pipe(&args);
         let err = String::from_utf8_lossy(&out.stderr);

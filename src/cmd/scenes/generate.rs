@@ -52,6 +52,9 @@ fn remove_unfinished_scans(out: &Path) -> Result<usize> {
 /// Runs `swpc scenes generate`.
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let start = Instant::now();
+    if args.houses == 0 {
+        anyhow::bail!("--houses 0: nothing to generate (give at least 1)");
+    }
     crate::cmd::check_folder("--out", &args.out)?;
     let removed = remove_unfinished_scans(&args.out)?;
     if removed > 0 {
