@@ -105,8 +105,9 @@ fn killed_experiments_resume_to_identical_results() {
     let data = tmp.path().join("data");
     let reference = tmp.path().join("reference");
 
-    // The uninterrupted run; `--resume` on a folder that does not exist starts afresh, and
-    // progress goes to stderr as plain lines (stderr is a pipe here).
+    // The uninterrupted run; `--resume` on an empty folder starts afresh, and progress goes to
+    // stderr as plain lines (stderr is a pipe here).
+    std::fs::create_dir_all(&reference).unwrap();
     let stderr = run_ok(experiment_command(&data, &reference, &["--resume"]));
     assert!(
         stderr.contains("holds no run to continue; starting afresh"),
@@ -154,9 +155,15 @@ fn killed_experiments_resume_to_identical_results() {
     );
     assert_same_results(&reference, &out, "while floors are scored");
 
-    // 2. While episodes run.
+    // 2. While episodes run; started with `--resume` on a folder that does not exist, which
+    //    starts afresh too.
     let out = tmp.path().join("while-driving");
-    let mut child = spawn(experiment_command(&data, &out, &[]));
+    let log = tmp.path().join("while-driving.log");
+    let mut child = experiment_command(&data, &out, &["--resume"])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .expect("swpc starts");
     assert!(
         wait_for(&mut child, &|| lines(&out.join("episodes.jsonl")) >= 1),
         "the run ended before an episode"
@@ -165,6 +172,11 @@ fn killed_experiments_resume_to_identical_results() {
     assert!(
         !out.join("results.json").exists(),
         "killed before the results"
+    );
+    let log = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        log.contains("holds no run to continue; starting afresh"),
+        "{log}"
     );
     run_ok(experiment_command(&data, &out, &["--resume"]));
     assert_same_results(&reference, &out, "while episodes run");
