@@ -46,3 +46,44 @@ fn scorefile_corpus() {
 fn config_corpus() {
     replay("config", properties::config);
 }
+
+/// The well-formed seeds read without error, so that the fuzzers' mutations of them reach past
+/// the headers into the records (the others are kept to start from an error path).
+#[test]
+fn the_well_formed_seeds_read() {
+    let seeds = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/seeds");
+    let bytes = |f: &str| std::fs::read(seeds.join(f)).unwrap();
+    let text = |f: &str| String::from_utf8(bytes(f)).unwrap();
+    for f in [
+        "house/golden.house",
+        "house/golden_crlf.house",
+        "house/one_room.house",
+    ] {
+        scenes::house::HouseFile::parse(&text(f), Path::new(f))
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
+    for f in [
+        "ply/quad_minimal.ply",
+        "ply/region_binary.ply",
+        "ply/triangle_ascii.ply",
+        "ply/triangle_big_endian.ply",
+        "ply/triangle_binary.ply",
+    ] {
+        scenes::ply::parse_region_mesh(&bytes(f), Path::new(f))
+            .unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
+    for f in [
+        "scorefile/crlf.jsonl",
+        "scorefile/labelled.jsonl",
+        "scorefile/unlabelled.jsonl",
+    ] {
+        agent::scorefile::parse(&bytes(f), Path::new(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
+    for f in [
+        "config/conformal.toml",
+        "config/defaults.toml",
+        "config/partial.toml",
+    ] {
+        experiment::ExperimentConfig::from_toml(&text(f), f).unwrap_or_else(|e| panic!("{f}: {e}"));
+    }
+}
