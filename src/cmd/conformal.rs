@@ -16,7 +16,7 @@
 //! the two ends apart: 0 or n + 1.
 
 use std::io::Write;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics, SetSizes};
 use agent::scorefile;
@@ -38,7 +38,7 @@ pub struct ConformalArgs {
     #[arg(long)]
     test: PathBuf,
     /// Error rate in [0, 1]: sets hold the intended room with probability at least 1 - alpha.
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
+    #[arg(long, value_parser = super::args::alpha)]
     alpha: f64,
     /// Score function and set rule.
     #[arg(long, value_enum)]
@@ -46,17 +46,17 @@ pub struct ConformalArgs {
     #[command(flatten)]
     output: OutputArgs,
     /// RAPS penalty per room beyond the first k-reg, a finite number >= 0 (default 0.01).
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::non_negative)]
+    #[arg(long, value_parser = super::args::non_negative)]
     lambda: Option<f64>,
     /// RAPS: number of top rooms without penalty (default 2).
-    #[arg(long = "k-reg")]
+    #[arg(long = "k-reg", value_parser = super::args::whole::<usize>)]
     k_reg: Option<usize>,
     /// APS/RAPS: randomise (exact coverage, sets may be empty) instead of including the room
     /// that crosses the threshold (conservative).
     #[arg(long)]
     randomized: bool,
     /// Seed of the ChaCha8 generator used by --randomized (default 0).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     seed: u64,
 }
 
@@ -114,10 +114,21 @@ fn finite_qhat(method: &Method, qhat: f64) -> f64 {
     }
 }
 
+/// Reads the score file that the option `flag` names; a file that cannot be read is named with
+/// its option.
+fn read_scores(flag: &str, path: &Path) -> Result<scorefile::ScoreRows> {
+    scorefile::read(path).map_err(|e| match e {
+        scorefile::ScoreFileError::Io { path, source } => {
+            anyhow::anyhow!("{flag} {}: {source}", path.display())
+        }
+        other => other.into(),
+    })
+}
+
 /// Runs `swpc conformal`.
 pub fn run(args: ConformalArgs) -> Result<()> {
     let method = method_of(&args)?;
-    let calib = scorefile::read(&args.calib)?;
+    let calib = read_scores("--calib", &args.calib)?;
     if calib.probs.is_empty() {
         bail!(
             "{}: no calibration pairs (the file has no non-blank line)",
@@ -125,7 +136,7 @@ pub fn run(args: ConformalArgs) -> Result<()> {
         );
     }
     let calib_labels = calib.all_labels(&args.calib, "every calibration pair needs one")?;
-    let test = scorefile::read(&args.test)?;
+    let test = read_scores("--test", &args.test)?;
     if test.probs.is_empty() {
         bail!(
             "{}: no test rows (the file has no non-blank line)",

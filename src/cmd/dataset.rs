@@ -43,19 +43,19 @@ pub struct SplitArgs {
     #[arg(long, value_enum)]
     pub split: SplitName,
     /// The seed of the floor split (agent::split).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub split_seed: u64,
     /// Floors in the test split.
-    #[arg(long, default_value_t = 43)]
+    #[arg(long, default_value_t = 43, value_parser = super::args::whole::<usize>)]
     pub test_floors: usize,
     /// Floors in the calibration split.
-    #[arg(long, default_value_t = 43)]
+    #[arg(long, default_value_t = 43, value_parser = super::args::whole::<usize>)]
     pub calibration_floors: usize,
     /// The seed of the description wording.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub seed: u64,
     /// Use at most this many floors of the part (0: all), the first in floor order.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = super::args::whole::<usize>)]
     pub max_floors: usize,
 }
 
@@ -68,7 +68,7 @@ pub struct ExportArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Descriptions written per room, setting and wording family (differently worded).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = super::args::whole::<usize>)]
     pub texts_per_setting: usize,
     /// The family of templates the descriptions are worded in: `training` for a model's
     /// training texts (the experiment's people speak the `evaluation` family).
@@ -174,6 +174,7 @@ fn texts(
 }
 
 fn export(args: &ExportArgs) -> Result<()> {
+    super::check_folder("--out", &args.out)?;
     let (dataset, ids) = part_floors(&args.split)?;
     let images_dir = args.out.join("images");
     std::fs::create_dir_all(&images_dir)
@@ -181,6 +182,7 @@ fn export(args: &ExportArgs) -> Result<()> {
     let view_config = ViewConfig::default();
     let mut lines = Vec::new();
     let mut rooms = 0usize;
+    let bar = super::experiment::progress_on_stderr().bar("exporting floors", ids.len() as u64);
     for id in &ids {
         let f = load(&dataset, id)?;
         let views = render_floor_views(&f.floor, &view_config)?;
@@ -223,7 +225,9 @@ fn export(args: &ExportArgs) -> Result<()> {
                 }
             }
         }
+        bar.inc();
     }
+    bar.finish();
     let mut body = Vec::new();
     for l in &lines {
         writeln!(body, "{l}")?;
@@ -246,6 +250,7 @@ fn eval(args: &EvalArgs) -> Result<()> {
     let view_config = ViewConfig::default();
     let mut sums: BTreeMap<(Wording, Setting), RetrievalMetrics> = BTreeMap::new();
     let mut rooms_total = 0usize;
+    let bar = super::experiment::progress_on_stderr().bar("scoring floors", ids.len() as u64);
     for id in &ids {
         let f = load(&dataset, id)?;
         let views: FloorViews = render_floor_views(&f.floor, &view_config)?;
@@ -272,7 +277,9 @@ fn eval(args: &EvalArgs) -> Result<()> {
                 }
             }
         }
+        bar.inc();
     }
+    bar.finish();
     for m in sums.values_mut() {
         m.finish();
     }

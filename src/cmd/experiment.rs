@@ -6,7 +6,7 @@ use std::sync::Mutex;
 use std::time::Instant;
 
 use agent::scorer::{OnnxScorer, ScorerConfig};
-use anyhow::Result;
+use anyhow::{Context, Result};
 use clap::Args;
 use episode_events::{EpisodeSink, SinkError};
 use experiment::lock::RunLock;
@@ -36,22 +36,22 @@ pub struct ExperimentArgs {
     pub out: Option<PathBuf>,
     /// Run part K of N (0-based) of the batch, e.g. `--shard 3/8` (a Slurm array or an indexed
     /// job); combine the parts with `swpc merge`.
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Continue an interrupted run in `--out` (same configuration and shard).
     #[arg(long)]
     pub resume: bool,
     /// Save Rerun (.rrd) and MCAP recordings of N episodes under `<out>/recordings/`.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<usize>)]
     pub record: Option<usize>,
     /// The experiment's seed.
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<u64>)]
     pub seed: Option<u64>,
     /// The error rate of the per-method results and of the episodes, in [0, 1].
-    #[arg(long, allow_negative_numbers = true, value_parser = super::args::alpha)]
+    #[arg(long, value_parser = super::args::alpha)]
     pub alpha: Option<f64>,
     /// Embodied episodes per test floor (0: every instruction).
-    #[arg(long)]
+    #[arg(long, value_parser = super::args::whole::<usize>)]
     pub episodes_per_floor: Option<usize>,
     /// The dataset folder.
     #[arg(long)]
@@ -72,7 +72,8 @@ pub fn config_of(args: &ExperimentArgs) -> Result<ExperimentConfig> {
         ExperimentConfig::default()
     };
     let mut c = match &args.config {
-        Some(p) => ExperimentConfig::read_over(&base, p)?,
+        Some(p) => ExperimentConfig::read_over(&base, p)
+            .with_context(|| format!("--config {}", p.display()))?,
         None => base,
     };
     if let Some(s) = args.seed {
@@ -188,6 +189,15 @@ impl Progress for Lines {
     }
 }
 
+/// The progress of long steps on stderr: bars on a terminal, plain lines in a log file or CI.
+pub fn progress_on_stderr() -> &'static dyn Progress {
+    if std::io::stderr().is_terminal() {
+        &Bars
+    } else {
+        &Lines
+    }
+}
+
 /// Opens the scorer of `config`.
 pub fn open_scorer(config: &ExperimentConfig) -> Result<OnnxScorer> {
     let scorer_config = ScorerConfig {
@@ -217,15 +227,15 @@ pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
 /// Runs `swpc experiment`.
 pub fn run(args: ExperimentArgs) -> Result<()> {
     let mut config = config_of(&args)?;
+    let shard = match &args.shard {
+        Some(s) => ShardSpec::parse(s)?,
+        None => ShardSpec::default(),
+    };
     if args.print_config {
         return super::print(&config.to_toml());
     }
     config.episodes.urdf = resolve(&config.episodes.urdf);
     config.model.manifest = resolve(&config.model.manifest);
-    let shard = match &args.shard {
-        Some(s) => ShardSpec::parse(s)?,
-        None => ShardSpec::default(),
-    };
     let out = args.out.clone().unwrap_or_else(|| {
         let base = PathBuf::from("runs/experiment");
         if shard.is_whole() {
@@ -234,7 +244,13 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             base.join(format!("shard-{}-of-{}", shard.index, shard.count))
         }
     });
-    super::check_out_folder(&out)?;
+    super::check_folder("--out", &out)?;
+    let data_flag = if args.data.is_some() {
+        "--data"
+    } else {
+        "data.dir"
+    };
+    super::check_folder(data_flag, &config.data.dir)?;
     let started = Instant::now();
     // One process per run folder: a second one would interleave its records with ours.
     let lock = RunLock::acquire(&out)?;
@@ -245,11 +261,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         );
     }
     let scorer = open_scorer(&config)?;
-    let progress: &dyn Progress = if std::io::stderr().is_terminal() {
-        &Bars
-    } else {
-        &Lines
-    };
+    let progress = progress_on_stderr();
     let opener = open_recorders;
     let env = RunEnv {
         scorer: &scorer,

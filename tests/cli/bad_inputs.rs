@@ -173,6 +173,11 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         b"{\"label\": 0, \"probs\": [1.0]}\n[0.5, 0.5]\n",
     );
     let empty_scores = write(t, "empty.jsonl", b"\n\n");
+    let cut_scores = write(
+        t,
+        "cut.jsonl",
+        b"{\"label\": 0, \"probs\": [0.9, 0.1]}\n{\"label\": 1, \"probs\": [0.2,",
+    );
     let binary_scores = write(
         t,
         "binary.jsonl",
@@ -208,15 +213,29 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         "type.toml",
         b"seed = 1\n[split]\ntest_floors = \"many\"\n",
     );
+    let infinite = write(t, "inf.toml", b"[episodes]\nmax_sim_time_s = inf\n");
+    let huge_views = write(t, "views.toml", b"[model]\nview_px = 20000\n");
+    let no_test = write(t, "no-test.toml", b"[split]\ntest_floors = 0\n");
     let blocker = write(t, "blocker", b"a file, not a folder");
-    let other_run = t.join("other-run");
-    std::fs::create_dir_all(&other_run).unwrap();
-    std::fs::write(
-        other_run.join("run.json"),
-        br#"{"config_fingerprint":"0000000000000000","config":"","shard":{"index":0,"count":1},"model":"m","test_floors":[]}"#,
-    )
-    .unwrap();
-    let other_run = other_run.to_str().unwrap().to_string();
+    // A finished quick run, to resume under another seed.
+    let quick_data = t.join("quick-data").to_str().unwrap().to_string();
+    let other_run = t.join("other-run").to_str().unwrap().to_string();
+    let quick = crate::util::swpc(&[
+        "experiment",
+        "--quick",
+        "--data",
+        &quick_data,
+        "--out",
+        &other_run,
+    ]);
+    assert!(
+        quick.status.success(),
+        "{}",
+        String::from_utf8_lossy(&quick.stderr)
+    );
+    let not_a_run = t.join("not-a-run");
+    std::fs::create_dir_all(&not_a_run).unwrap();
+    let not_a_run = not_a_run.to_str().unwrap().to_string();
 
     // Models.
     let missing_onnx = model_with(
@@ -239,6 +258,21 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     );
     let wrong_size = model_with(t, "m4", &|s| s.replace("size = 224", "size = 64"), None);
     let bad_manifest = model_with(t, "m5", &|s| s.replace("logit_scale", "logit_scal"), None);
+    let undeclared_text = model_with(
+        t,
+        "m7",
+        &|s| s.replace("onnx = \"text.onnx\"", "onnx = \"undeclared.onnx\""),
+        Some((
+            "undeclared.onnx",
+            &crate::tiny_onnx::text_encoder_of_undeclared_size(32, 8),
+        )),
+    );
+    let narrow_text = model_with(
+        t,
+        "m6",
+        &|s| s.replace("onnx = \"text.onnx\"", "onnx = \"narrow.onnx\""),
+        Some(("narrow.onnx", &crate::tiny_onnx::text_encoder(32, 8))),
+    );
     let score_with = |model: &Path| -> Vec<String> {
         [
             "score",
@@ -261,8 +295,12 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         b"\x89MCAP0\r\n\x01\x10\x00\x00\x00\x00\x00\x00\x00",
     );
     let not_mcap = write(t, "not.mcap", b"hello, world");
+    let whole = t.join("whole.mcap");
+    crate::replay::record_episode(&whole);
+    let whole = std::fs::read(&whole).unwrap();
+    let half_mcap = write(t, "half.mcap", &whole[..whole.len() / 2]);
 
-    let mut cases = vec![
+    let cases = vec![
         case(
             "scenes info: a missing path",
             &["scenes", "info", "/nonexistent/x.house"],
@@ -367,6 +405,13 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--out", "blocker", "is not a folder"],
         ),
         case(
+            "render: --region -1",
+            &[
+                "render", "--scene", &scan, "--region", "-1", "--out", "x.png",
+            ],
+            &["--region", "whole number >= 0, got -1"],
+        ),
+        case(
             "render: --size 0",
             &[
                 "render", "--scene", &scan, "--map", "--size", "0", "--out", "x.png",
@@ -406,14 +451,19 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--lambda", ">= 0, got -1"],
         ),
         case(
+            "conformal: --k-reg -1",
+            &conformal(&good, &["--method", "raps", "--k-reg", "-1"]),
+            &["--k-reg", "whole number >= 0, got -1"],
+        ),
+        case(
             "conformal: a missing score file",
             &conformal("/nonexistent/c.jsonl", &[]),
-            &["/nonexistent/c.jsonl", "No such file"],
+            &["--calib /nonexistent/c.jsonl", "No such file"],
         ),
         case(
             "conformal: NaN probability",
             &conformal(&nan, &[]),
-            &["nan.jsonl:1", "bad JSON"],
+            &["nan.jsonl:1", "NaN or Infinity is not a JSON number"],
         ),
         case(
             "conformal: negative probability",
@@ -433,7 +483,30 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "conformal: a ragged line (an array, not an object)",
             &conformal(&ragged, &[]),
-            &["ragged.jsonl:2", "bad JSON"],
+            &[
+                "ragged.jsonl:2",
+                "expected an object {\"label\": <room>, \"probs\": [...]}",
+            ],
+        ),
+        case(
+            "conformal: a score file cut mid-line",
+            &conformal(&cut_scores, &[]),
+            &["cut.jsonl:2", "bad JSON", "EOF while parsing"],
+        ),
+        case(
+            "conformal: a folder as --test",
+            &[
+                "conformal",
+                "--calib",
+                &good,
+                "--test",
+                t.to_str().unwrap(),
+                "--alpha",
+                "0.1",
+                "--method",
+                "lac",
+            ],
+            &["--test", "Is a directory"],
         ),
         case(
             "conformal: an empty score file",
@@ -456,6 +529,18 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
                 "episode", "--scene", &scan, "--target", "0", "--alpha", "-1",
             ],
             &["--alpha", "must be a number in [0, 1], got -1"],
+        ),
+        case(
+            "episode: --target -1",
+            &["episode", "--scene", &scan, "--target", "-1"],
+            &["--target", "whole number >= 0, got -1"],
+        ),
+        case(
+            "episode: --level -1",
+            &[
+                "episode", "--scene", &scan, "--level", "-1", "--target", "0",
+            ],
+            &["--level", "whole number >= 0, got -1"],
         ),
         case(
             "episode: --max-sim-time-s 0",
@@ -527,6 +612,33 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["/nonexistent/calibration.json", "swpc experiment"],
         ),
         case(
+            "episode: a missing --model",
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--model",
+                "/nonexistent/model.toml",
+            ],
+            &["--model /nonexistent/model.toml", "no such file"],
+        ),
+        case(
+            "episode: --mcap under a file",
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--no-drive",
+                "--mcap",
+                &format!("{blocker}/e.mcap"),
+            ],
+            &["mcap", "blocker/e.mcap", "blocker is not a folder"],
+        ),
+        case(
             "episode: a missing scene",
             &["episode", "--scene", "/nonexistent/scan", "--target", "0"],
             &["--scene /nonexistent/scan", "no such file"],
@@ -561,7 +673,26 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "score: an image size the encoder does not take",
             &score_with(&wrong_size),
-            &["64"],
+            &["image.onnx", "takes 224 x 224 images", "image.size is 64"],
+        ),
+        case(
+            "score: text embeddings of another size than the image embeddings",
+            &score_with(&narrow_text),
+            &[
+                "narrow.onnx",
+                "its embeddings have 8 values",
+                "image.onnx",
+                "not one model's",
+            ],
+        ),
+        case(
+            "score: text embeddings of another size, not declared in the graph",
+            &score_with(&undeclared_text),
+            &[
+                "undeclared.onnx",
+                "its embeddings have 8 values",
+                "have 128",
+            ],
         ),
         case(
             "score: a manifest with an unknown key",
@@ -602,6 +733,35 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["--shard \"abc\"", "K/N"],
         ),
         case(
+            "experiment: --shard -1/2",
+            &["experiment", "--shard", "-1/2", "--print-config"],
+            &["--shard \"-1/2\"", "0 <= K < N"],
+        ),
+        case(
+            "experiment: --episodes-per-floor -1",
+            &["experiment", "--episodes-per-floor", "-1", "--print-config"],
+            &["--episodes-per-floor", "whole number >= 0, got -1"],
+        ),
+        case(
+            "scenes generate: --houses -1",
+            &["scenes", "generate", "--houses", "-1", "--out", "x"],
+            &["--houses", "whole number >= 0, got -1"],
+        ),
+        case(
+            "dataset floors: --test-floors 2.5",
+            &[
+                "dataset",
+                "floors",
+                "--scenes",
+                t.to_str().unwrap(),
+                "--split",
+                "test",
+                "--test-floors",
+                "2.5",
+            ],
+            &["--test-floors", "whole number >= 0, got 2.5"],
+        ),
+        case(
             "experiment: a config with an unknown key",
             &["experiment", "--config", &unknown_key, "--print-config"],
             &["unknown.toml", "alphaa"],
@@ -612,9 +772,45 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["type.toml", "line 3", "test_floors"],
         ),
         case(
+            "experiment: a config with an infinite time limit",
+            &["experiment", "--config", &infinite, "--print-config"],
+            &[
+                "--config",
+                "inf.toml",
+                "episodes.max_sim_time_s",
+                "finite number of seconds > 0, got inf",
+            ],
+        ),
+        case(
+            "experiment: a config with 20000-pixel views",
+            &["experiment", "--config", &huge_views, "--print-config"],
+            &[
+                "views.toml",
+                "model.view_px",
+                "16 to 16384 pixels, got 20000",
+            ],
+        ),
+        case(
+            "experiment: a config with no test floors",
+            &["experiment", "--config", &no_test, "--print-config"],
+            &["no-test.toml", "split.test_floors", "at least 1, got 0"],
+        ),
+        case(
+            "experiment: --data under a file",
+            &[
+                "experiment",
+                "--quick",
+                "--data",
+                &format!("{blocker}/data"),
+                "--out",
+                &format!("{}/d", t.display()),
+            ],
+            &["--data", "blocker is a file, not a folder"],
+        ),
+        case(
             "experiment: a missing config",
             &["experiment", "--config", "/nonexistent/c.toml"],
-            &["/nonexistent/c.toml", "No such file"],
+            &["--config /nonexistent/c.toml", "No such file"],
         ),
         case(
             "experiment: --alpha -1",
@@ -628,8 +824,21 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         ),
         case(
             "experiment: --resume on a folder of another configuration",
-            &["experiment", "--quick", "--resume", "--out", &other_run],
-            &["other-run", "another configuration", "0000000000000000"],
+            &[
+                "experiment",
+                "--quick",
+                "--seed",
+                "9",
+                "--resume",
+                "--data",
+                &quick_data,
+                "--out",
+                &other_run,
+            ],
+            &[
+                "other-run holds shard 0/1 of configuration",
+                "resume with the same configuration and shard",
+            ],
         ),
         case(
             "replay: an MCAP cut short",
@@ -637,9 +846,23 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["cut.mcap", "incomplete"],
         ),
         case(
+            "replay: a recorded episode cut in half",
+            &["replay", &half_mcap],
+            &[
+                "half.mcap",
+                "it is incomplete",
+                "as a recording cut short by a killed process",
+            ],
+        ),
+        case(
             "replay: not an MCAP file",
             &["replay", &not_mcap],
-            &["not.mcap", "not a valid MCAP file"],
+            &["not.mcap", "does not start with MCAP's magic bytes"],
+        ),
+        case(
+            "replay: a folder",
+            &["replay", t.to_str().unwrap()],
+            &["cannot read", "Is a directory"],
         ),
         case(
             "replay: a missing file",
@@ -659,6 +882,20 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
                 &format!("{}/e", t.display()),
             ],
             &["--scenes /nonexistent/scenes", "no such folder"],
+        ),
+        case(
+            "dataset export: --out under a file",
+            &[
+                "dataset",
+                "export",
+                "--scenes",
+                t.to_str().unwrap(),
+                "--split",
+                "test",
+                "--out",
+                &format!("{blocker}/e"),
+            ],
+            &["--out", "blocker is a file, not a folder"],
         ),
         case(
             "dataset eval: an unknown --split",
@@ -683,21 +920,26 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["/nonexistent/shard-0", "no such run folder"],
         ),
         case(
+            "merge: --out under a file",
+            &["merge", &other_run, "--out", &format!("{blocker}/m")],
+            &["--out", "blocker is a file, not a folder"],
+        ),
+        case(
+            "merge: a folder that is not a run",
+            &["merge", &not_a_run, "--out", &format!("{}/m", t.display())],
+            &["not-a-run: not a run folder", "no run.json"],
+        ),
+        case(
+            "scenes generate: --houses 0",
+            &["scenes", "generate", "--houses", "0", "--out", "x"],
+            &["--houses 0", "nothing to generate"],
+        ),
+        case(
             "scenes generate: --out is a file",
             &["scenes", "generate", "--out", &blocker, "--houses", "1"],
-            &["blocker", "a file is in the way"],
+            &["--out", "blocker is a file, not a folder"],
         ),
     ];
-    // The message for a mismatched run names both fingerprints; the wording is the library's.
-    if let Some(c) = cases
-        .iter_mut()
-        .find(|c| c.input.contains("another configuration"))
-    {
-        c.expect = vec![
-            "other-run",
-            "holds shard 0/1 of configuration 0000000000000000",
-        ];
-    }
 
     let mut failures = Vec::new();
     println!("| input | message |\n| --- | --- |");
@@ -757,4 +999,40 @@ fn a_crlf_house_reads_as_its_lf_original() {
     assert!(a.status.success());
     assert!(b.status.success(), "{}", String::from_utf8_lossy(&b.stderr));
     assert_eq!(a.stdout, b.stdout);
+}
+
+/// The tiny text encoder of the embedding-size cases is a working graph: with the image
+/// encoder's embedding size it scores, so those cases fail for the size alone.
+#[test]
+fn a_tiny_text_encoder_of_the_right_size_scores() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (name, graph) in [
+        ("declared", crate::tiny_onnx::text_encoder(32, 128)),
+        (
+            "undeclared",
+            crate::tiny_onnx::text_encoder_of_undeclared_size(32, 128),
+        ),
+    ] {
+        let file = format!("{name}.onnx");
+        let manifest = model_with(
+            tmp.path(),
+            name,
+            &|s| s.replace("onnx = \"text.onnx\"", &format!("onnx = \"{file}\"")),
+            Some((&file, &graph)),
+        );
+        let out = crate::util::swpc(&[
+            "score",
+            "--scene",
+            scene().to_str().unwrap(),
+            "--text",
+            "the kitchen",
+            "--model",
+            manifest.to_str().unwrap(),
+        ]);
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
 }

@@ -105,8 +105,9 @@ fn killed_experiments_resume_to_identical_results() {
     let data = tmp.path().join("data");
     let reference = tmp.path().join("reference");
 
-    // The uninterrupted run; `--resume` on a folder that does not exist starts afresh, and
-    // progress goes to stderr as plain lines (stderr is a pipe here).
+    // The uninterrupted run; `--resume` on an empty folder starts afresh, and progress goes to
+    // stderr as plain lines (stderr is a pipe here).
+    std::fs::create_dir_all(&reference).unwrap();
     let stderr = run_ok(experiment_command(&data, &reference, &["--resume"]));
     assert!(
         stderr.contains("holds no run to continue; starting afresh"),
@@ -154,9 +155,15 @@ fn killed_experiments_resume_to_identical_results() {
     );
     assert_same_results(&reference, &out, "while floors are scored");
 
-    // 2. While episodes run.
+    // 2. While episodes run; started with `--resume` on a folder that does not exist, which
+    //    starts afresh too.
     let out = tmp.path().join("while-driving");
-    let mut child = spawn(experiment_command(&data, &out, &[]));
+    let log = tmp.path().join("while-driving.log");
+    let mut child = experiment_command(&data, &out, &["--resume"])
+        .stdout(Stdio::null())
+        .stderr(std::fs::File::create(&log).unwrap())
+        .spawn()
+        .expect("swpc starts");
     assert!(
         wait_for(&mut child, &|| lines(&out.join("episodes.jsonl")) >= 1),
         "the run ended before an episode"
@@ -165,6 +172,11 @@ fn killed_experiments_resume_to_identical_results() {
     assert!(
         !out.join("results.json").exists(),
         "killed before the results"
+    );
+    let log = std::fs::read_to_string(&log).unwrap();
+    assert!(
+        log.contains("holds no run to continue; starting afresh"),
+        "{log}"
     );
     run_ok(experiment_command(&data, &out, &["--resume"]));
     assert_same_results(&reference, &out, "while episodes run");
@@ -294,10 +306,26 @@ fn a_closed_stdout_ends_quietly() {
         .find(|p| p.join("house_segmentations").is_dir())
         .unwrap();
     let scan = scan.to_str().unwrap();
+    let scores = tmp.path().join("scores.jsonl");
+    std::fs::write(&scores, "{\"label\": 0, \"probs\": [0.75, 0.25]}\n").unwrap();
+    let scores = scores.to_str().unwrap();
     for args in [
         vec!["score", "--scene", scan, "--text", "the kitchen"],
+        vec!["episode", "--scene", scan, "--target", "0", "--no-drive"],
         vec!["scenes", "info", scan],
         vec!["experiment", "--print-config"],
+        vec![
+            "conformal",
+            "--calib",
+            scores,
+            "--test",
+            scores,
+            "--alpha",
+            "0.1",
+            "--method",
+            "lac",
+        ],
+        vec!["dataset", "floors", "--scenes", scan, "--split", "test"],
     ] {
         let out = closed_pipe(&args);
         let err = String::from_utf8_lossy(&out.stderr);

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result, bail};
+use anyhow::{Context, Result};
 use scenes::synth::{SynthConfig, generate_dataset};
 
 /// Arguments of `swpc scenes generate`.
@@ -14,10 +14,10 @@ pub struct GenerateArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// How many houses to generate (Matterport3D has 90).
-    #[arg(long, default_value_t = 90)]
+    #[arg(long, default_value_t = 90, value_parser = crate::cmd::args::whole::<usize>)]
     pub houses: usize,
     /// The dataset seed: house `i` depends on the seed and `i` only.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = crate::cmd::args::whole::<u64>)]
     pub seed: u64,
     /// Also print the histograms of regions per level and of room labels, beside
     /// Matterport3D's figures.
@@ -52,12 +52,10 @@ fn remove_unfinished_scans(out: &Path) -> Result<usize> {
 /// Runs `swpc scenes generate`.
 pub fn run(args: &GenerateArgs) -> Result<()> {
     let start = Instant::now();
-    if args.out.is_file() {
-        bail!(
-            "--out {}: a file is in the way of the folder",
-            args.out.display()
-        );
+    if args.houses == 0 {
+        anyhow::bail!("--houses 0: nothing to generate (give at least 1)");
     }
+    crate::cmd::check_folder("--out", &args.out)?;
     let removed = remove_unfinished_scans(&args.out)?;
     if removed > 0 {
         eprintln!(
