@@ -97,6 +97,9 @@ pub struct EmbodiedResults {
     pub task_success_at_normalized_size_0_13: BTreeMap<String, f64>,
 }
 
+/// A point of a rule, merged over the floors: its alpha and its tallies by setting.
+type MergedPoint = (Option<f64>, BTreeMap<Setting, EmbodiedTally>);
+
 /// The floors' sweeps, merged: the curves (per setting, then the average over the settings)
 /// and the summary for `results.json`. `records` must be sorted by floor.
 pub fn embodied_curves(
@@ -104,9 +107,8 @@ pub fn embodied_curves(
     records: &[SweepRecord],
 ) -> Result<(Vec<EmbodiedRow>, EmbodiedResults), ExperimentError> {
     let mut results = EmbodiedResults::default();
-    // (rule, point) -> (method, alpha, tally by setting), in the rules' order.
-    let mut merged: Vec<(String, Vec<(Option<f64>, BTreeMap<Setting, EmbodiedTally>)>)> =
-        Vec::new();
+    // Per rule, in the rules' order: its method and, per point, its alpha and tallies.
+    let mut merged: Vec<(String, Vec<MergedPoint>)> = Vec::new();
     for rec in records {
         if let Some(e) = &rec.error {
             results

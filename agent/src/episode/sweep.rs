@@ -447,6 +447,10 @@ impl Floor<'_> {
     }
 }
 
+/// One instruction's episodes under one rule: each point's run, and each run's episode as a
+/// tally of one.
+type RuleEpisodes = (Vec<usize>, Vec<EmbodiedTally>);
+
 /// Runs the sweep of one floor: for every instruction, every rule and every point, the
 /// dialogue with the simulated person and the drive to the room it ends on (through
 /// `ctx.drives`, or a cache of its own when `ctx` has none). A dialogue or a drive that cannot
@@ -487,7 +491,7 @@ pub fn sweep_floor(
     let firsts: Vec<Arc<[f64]>> = instructions.iter().map(|i| Arc::from(i.probs)).collect();
     let mut work = SweepWork::default();
     // Per (instruction, rule): each point's run, and each run's episode as a tally of one.
-    let mut done: Vec<Vec<Option<(Vec<usize>, Vec<EmbodiedTally>)>>> =
+    let mut done: Vec<Vec<Option<RuleEpisodes>>> =
         vec![vec![None; rules.len()]; instructions.len()];
     // In passes: a pass runs every (instruction, rule) not done yet; those whose dialogues
     // could score every answer are driven, the others wait for the texts they stopped at,
