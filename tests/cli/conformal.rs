@@ -269,7 +269,7 @@ fn bad_input_is_refused_with_file_and_line() {
     );
     let err = refused(&[good, good, r#"{"label": 0, "probs": [NaN, 1.0]}"#], &[]);
     assert!(
-        err.contains("bad.jsonl:3") && err.contains("bad JSON"),
+        err.contains("bad.jsonl:3") && err.contains("NaN or Infinity is not a JSON number"),
         "{err}"
     );
     let err = refused(&[r#"{"label": 2, "probs": [0.5, 0.5]}"#], &[]);

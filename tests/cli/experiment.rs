@@ -248,11 +248,15 @@ fn print_config_round_trips_and_bad_flags_fail() {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(String::from_utf8_lossy(&out.stdout).starts_with("seed = 5"));
+    // A bad --shard is refused even with --print-config, before anything is printed.
     let out = swpc(&["experiment", "--shard", "2/2", "--print-config"]);
+    assert!(!out.status.success(), "--shard 2/2 was accepted");
     assert!(
-        out.status.success(),
-        "--print-config does not look at --shard"
+        String::from_utf8_lossy(&out.stderr).contains("--shard"),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
     );
+    assert!(out.stdout.is_empty());
     let out = swpc(&["experiment", "--alpha", "1.5", "--print-config"]);
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("--alpha"));
