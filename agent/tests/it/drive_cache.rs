@@ -3,6 +3,8 @@
 //! alphas, answers scored in batches) tallies exactly the episodes run one by one.
 
 #![allow(clippy::unwrap_used)]
+// The scorer wrapper returns the `Scorer` trait's own error type.
+#![allow(clippy::result_large_err)]
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
