@@ -714,19 +714,18 @@ impl EpisodeStep<'_> {
         let key = &rec.floor;
         let grid = scene.grid(self.world, &grid_config());
         let drives = DriveCache::new();
+        // One drive context for the sweep and the episodes: they share the floor's drives.
+        let ctx = grid.as_ref().map(|grid| DriveContext {
+            grid,
+            chair,
+            world: self.world,
+            drives: Some(&drives),
+        });
         let mut ran = FloorRun::default();
         if let Some(rules) = sweep {
-            let result = match &grid {
-                Ok(grid) => {
-                    let ctx = DriveContext {
-                        grid,
-                        chair,
-                        world: self.world,
-                        drives: Some(&drives),
-                    };
-                    self.sweep_floor(scene, &ctx, rec, rules)
-                }
-                Err(e) => Err(agent::error_chain(e)),
+            let result = match &ctx {
+                Ok(ctx) => self.sweep_floor(scene, ctx, rec, rules),
+                Err(e) => Err(agent::error_chain(*e)),
             };
             let record = match result {
                 Ok(record) => record,
@@ -745,14 +744,8 @@ impl EpisodeStep<'_> {
                 predictor: self.predictor,
                 alpha: self.config.episodes.alpha,
             };
-            let outcome = match &grid {
-                Ok(grid) => {
-                    let ctx = DriveContext {
-                        grid,
-                        chair,
-                        world: self.world,
-                        drives: Some(&drives),
-                    };
+            let outcome = match &ctx {
+                Ok(ctx) => {
                     let mut sink: Box<dyn EpisodeSink> = match self.env.sinks {
                         Some(open) if i == 0 && self.recorded.contains(key) => {
                             open(&self.out.join("recordings").join(k.file_stem()))?
@@ -766,7 +759,7 @@ impl EpisodeStep<'_> {
                         self.env.scorer,
                         &RuleParser,
                         rule,
-                        Some(&ctx),
+                        Some(ctx),
                         self.ep_config,
                         sink.as_mut(),
                     );

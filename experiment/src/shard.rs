@@ -334,21 +334,17 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         .iter()
         .map(crate::embodied::EmbodiedRow::as_task_curve)
         .collect();
-    let embodied_figs: [(&str, Draw<'_>); 2] = [
-        (
+    let mut embodied_figs: Vec<(&str, Draw<'_>)> = Vec::new();
+    if !task_curves.is_empty() {
+        embodied_figs.push((
             files::FIG3A_EMBODIED,
             Box::new(|p| figures::fig3a_embodied(p, &task_curves)),
-        ),
-        (
+        ));
+        embodied_figs.push((
             files::FIG3B_EMBODIED,
             Box::new(|p| figures::fig3b_embodied(p, &task_curves)),
-        ),
-    ];
-    let embodied_figs = if task_curves.is_empty() {
-        Vec::new()
-    } else {
-        Vec::from(embodied_figs)
-    };
+        ));
+    }
     for (name, draw) in figs.into_iter().chain(embodied_figs) {
         let path = out.join(name);
         match draw(&path) {

@@ -314,6 +314,17 @@ impl Traced {
     }
 }
 
+/// One instruction's dialogues under one rule.
+struct RuleRuns {
+    /// Per point, the index of its run.
+    of_point: Vec<usize>,
+    /// The runs, each with the alpha of the first point it served.
+    runs: Vec<(Option<f64>, Traced)>,
+    /// The descriptions a run could not score yet: the runs are to be made again once they
+    /// are scored.
+    missed: BTreeSet<String>,
+}
+
 /// What a floor's sweep shares between its dialogues.
 struct Floor<'a> {
     scene: &'a FloorScene,
@@ -361,16 +372,14 @@ impl Floor<'_> {
         ))
     }
 
-    /// The dialogues of `ins` under every point of `rule`: per point, the index of its
-    /// dialogue in the returned runs (a point that forms the same sets as the last run shares
-    /// it); `Err` with the texts to score first when a dialogue stopped at one.
-    #[allow(clippy::type_complexity)]
+    /// The dialogues of `ins` under every point of `rule`: a point that forms the same sets as
+    /// the last run shares it.
     fn dialogues(
         &self,
         ins: &SweepInstruction<'_>,
         first: &Arc<[f64]>,
         rule: &SweepRule,
-    ) -> Result<Result<(Vec<usize>, Vec<Traced>), BTreeSet<String>>, EpisodeError> {
+    ) -> Result<RuleRuns, EpisodeError> {
         let scene = self.scene;
         let key = key_of(scene, ins.target, ins.setting);
         let room = scene
@@ -381,28 +390,24 @@ impl Floor<'_> {
             })?;
         let person = scene.person(room, ins.setting, &self.config.user, self.config.seed);
         let mut check_rng = episode_set_rng(&key, self.config);
-        let mut runs: Vec<Traced> = Vec::new();
-        let mut of_point = Vec::with_capacity(rule.points.len());
-        let mut missed = BTreeSet::new();
-        for (_, set) in &rule.points {
-            if let Some(last) = runs.last()
+        let mut out = RuleRuns {
+            of_point: Vec::with_capacity(rule.points.len()),
+            runs: Vec::new(),
+            missed: BTreeSet::new(),
+        };
+        for (alpha, set) in &rule.points {
+            if let Some((_, last)) = out.runs.last()
                 && last.same_under(set, &mut check_rng)
             {
-                of_point.push(runs.len() - 1);
+                out.of_point.push(out.runs.len() - 1);
                 continue;
             }
             let (t, m) = self.dialogue(ins, &person, first, set)?;
-            if let Some(m) = m {
-                missed.insert(m);
-            }
-            of_point.push(runs.len());
-            runs.push(t);
+            out.missed.extend(m);
+            out.of_point.push(out.runs.len());
+            out.runs.push((*alpha, t));
         }
-        Ok(if missed.is_empty() {
-            Ok((of_point, runs))
-        } else {
-            Err(missed)
-        })
+        Ok(out)
     }
 
     /// The episode of a finished dialogue: the decision, then the drive (kept drives reused).
@@ -504,26 +509,23 @@ pub fn sweep_floor(
         let mut again = Vec::new();
         for &(i, r) in &todo {
             let (ins, rule) = (&instructions[i], &rules[r]);
-            match floor.dialogues(ins, &firsts[i], rule)? {
-                Ok((of_point, runs)) => {
-                    work.dialogues_run += runs.len();
-                    let mut episodes: Vec<Option<EmbodiedTally>> = vec![None; runs.len()];
-                    for (p, &run) in of_point.iter().enumerate() {
-                        episodes[run].get_or_insert_with(|| {
-                            let o =
-                                floor.outcome(&ctx, ins, &runs[run], &rule.name, rule.points[p].0);
-                            let mut t = EmbodiedTally::default();
-                            t.add(&o);
-                            t
-                        });
-                    }
-                    done[i][r] = Some((of_point, episodes.into_iter().flatten().collect()));
-                }
-                Err(missed) => {
-                    pending.extend(missed);
-                    again.push((i, r));
-                }
+            let found = floor.dialogues(ins, &firsts[i], rule)?;
+            if !found.missed.is_empty() {
+                pending.extend(found.missed);
+                again.push((i, r));
+                continue;
             }
+            work.dialogues_run += found.runs.len();
+            let episodes = found
+                .runs
+                .iter()
+                .map(|(alpha, run)| {
+                    let mut t = EmbodiedTally::default();
+                    t.add(&floor.outcome(&ctx, ins, run, &rule.name, *alpha));
+                    t
+                })
+                .collect();
+            done[i][r] = Some((found.of_point, episodes));
         }
         if !pending.is_empty() {
             let batch: Vec<&str> = pending.iter().map(String::as_str).collect();
@@ -540,8 +542,11 @@ pub fn sweep_floor(
                     .insert((*text).to_string(), Arc::from(normalized_probs(&p)));
             }
         } else if !again.is_empty() {
-            // A dialogue stopped at a text that is scored now: cannot happen, but never loop.
-            break;
+            // Every text a dialogue stopped at is scored, so this is a bug: never loop on it.
+            return Err(EpisodeError::Floor {
+                floor: scene.id.to_string(),
+                message: "the sweep's dialogues stopped at texts that were scored".into(),
+            });
         }
         todo = again;
     }
