@@ -122,6 +122,48 @@ fn stops_at_a_wall_at_full_speed() {
 }
 
 #[test]
+fn stops_at_a_scanned_wall_of_no_thickness_at_full_speed() {
+    // A scanned wall is a surface: one quad of two triangles across the path 4 m ahead, as a
+    // region mesh's band triangles, with nothing behind it.
+    let (floor, _) = sim::fixture::two_room_floor(0.9);
+    let mut geometry = sim::StaticGeometry::from_boxes(&[], 0.0).unwrap();
+    let [a, b, c, d] = [
+        [4.0, -3.0, 0.0],
+        [4.0, 3.0, 0.0],
+        [4.0, 3.0, 2.5],
+        [4.0, -3.0, 2.5],
+    ];
+    geometry
+        .region_triangles
+        .insert(0, vec![[a, b, c], [a, c, d]]);
+    geometry.bounds_m = [[-1.0, -3.0], [5.0, 3.0]];
+    let mut world =
+        SimWorld::from_floor_geometry(&floor, geometry, &WorldConfig::default()).unwrap();
+    world
+        .spawn_wheelchair(
+            &urdf(),
+            Pose2::new(0.0, 0.0, 0.0),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+    world.run_for(0.5);
+    world.set_command(DriveCommand::new(1.0, 0.0)).unwrap();
+    let (mut top_speed, mut furthest) = (0.0_f64, 0.0_f64);
+    for _ in 0..(8.0 / world.config().dt_s) as usize {
+        world.step();
+        top_speed = top_speed.max(world.wheel_velocity().unwrap().linear_mps);
+        furthest = furthest.max(world.pose().unwrap().x_m);
+    }
+    assert!(top_speed > 0.95, "reached only {top_speed} m/s");
+    assert!(world.collisions() >= 1, "the crash was not counted");
+    assert!(
+        furthest < 4.0 - 0.55,
+        "the chair passed the wall: x = {furthest}"
+    );
+    assert!(world.pose().unwrap().x_m < 4.0, "{:?}", world.pose());
+}
+
+#[test]
 fn passes_a_0_9_m_door_when_aligned() {
     let t = 0.1;
     let walls = [
