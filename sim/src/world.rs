@@ -48,6 +48,12 @@ pub struct WorldConfig {
     /// wheel motors lag and the chair covers about 5% less ground than its wheels turn; 2 fixes
     /// that for less than 8 solver iterations would cost.
     pub pgs_iterations: usize,
+    /// Whether rapier's continuous collision detection sweeps fast bodies between steps.
+    /// Default false: at the chair's top speed of 1 m/s a step moves it 1.7 cm, a small part of
+    /// its thinnest side, so every wall (even a scanned wall of no thickness) is met as a
+    /// contact (`sim/tests/drive.rs`). On, the default run's drives are the same to the bit
+    /// and take a quarter longer.
+    pub continuous_collision: bool,
 }
 
 impl Default for WorldConfig {
@@ -64,6 +70,7 @@ impl Default for WorldConfig {
             door_walkable_margin_m: 0.25,
             solver_iterations: 4,
             pgs_iterations: 2,
+            continuous_collision: false,
         }
     }
 }
@@ -190,6 +197,10 @@ pub struct SimWorld {
     physics: PhysicsWorld,
     config: WorldConfig,
     geometry: StaticGeometry,
+    /// The static colliders in the order inserted, the ground first: their shapes (a region's
+    /// triangle mesh with its bounding-volume tree) are built once and shared by
+    /// [`SimWorld::rebuilt`] worlds.
+    statics: std::sync::Arc<[ColliderBuilder]>,
     regions: Vec<(usize, Vec<[f64; 2]>)>,
     ground: ColliderHandle,
     chair: Option<Wheelchair>,
@@ -207,6 +218,98 @@ impl std::fmt::Debug for SimWorld {
             .field("steps", &self.steps)
             .finish()
     }
+}
+
+/// The builders of a world's static colliders, in the order they are inserted: the ground slab
+/// first, then each region's band triangles as a triangle mesh, then the furniture boxes.
+fn static_colliders(
+    geometry: &StaticGeometry,
+    config: &WorldConfig,
+) -> Result<Vec<ColliderBuilder>, SimError> {
+    // The ground: a slab whose top is the floor surface, reaching well past the floor.
+    let [lo, hi] = geometry.bounds_m;
+    let margin = 10.0;
+    let half = [
+        0.5 * (hi[0] - lo[0]) + margin,
+        0.5 * (hi[1] - lo[1]) + margin,
+    ];
+    let ground_thickness = 1.0;
+    let ground = ColliderBuilder::cuboid(
+        half[0] as f32,
+        half[1] as f32,
+        (0.5 * ground_thickness) as f32,
+    )
+    .translation(Vector::new(
+        (0.5 * (lo[0] + hi[0])) as f32,
+        (0.5 * (lo[1] + hi[1])) as f32,
+        (geometry.ground_z_m - 0.5 * ground_thickness) as f32,
+    ))
+    .friction(config.ground_friction as f32)
+    .collision_groups(InteractionGroups::new(
+        groups::GROUND,
+        Group::ALL,
+        InteractionTestMode::And,
+    ));
+    let mut out = vec![ground];
+    let obstacle_groups =
+        InteractionGroups::new(groups::OBSTACLE, Group::ALL, InteractionTestMode::And);
+
+    for (&region, tris) in &geometry.region_triangles {
+        if tris.is_empty() {
+            continue;
+        }
+        let mut vertices = Vec::with_capacity(3 * tris.len());
+        let mut indices = Vec::with_capacity(tris.len());
+        for t in tris {
+            let base = vertices.len() as u32;
+            for p in t {
+                vertices.push(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32));
+            }
+            indices.push([base, base + 1, base + 2]);
+        }
+        // The band triangles were checked for finite, non-degenerate corners, so building
+        // the mesh cannot fail on them; a failure is reported rather than assumed away.
+        let builder = ColliderBuilder::trimesh_with_flags(vertices, indices, TriMeshFlags::empty())
+            .map_err(|source| SimError::TriMesh {
+                region,
+                faces: tris.len(),
+                source,
+            })?;
+        out.push(
+            builder
+                .friction(config.obstacle_friction as f32)
+                .collision_groups(obstacle_groups)
+                .active_events(ActiveEvents::COLLISION_EVENTS),
+        );
+    }
+    for b in &geometry.boxes {
+        let m = rapier3d::glamx::DMat3::from_cols(
+            rapier3d::glamx::DVec3::from_array(b.axes[0]),
+            rapier3d::glamx::DVec3::from_array(b.axes[1]),
+            rapier3d::glamx::DVec3::from_array(b.axes[2]),
+        );
+        let q = rapier3d::glamx::DQuat::from_mat3(&m).normalize().as_quat();
+        let pose = Pose::from_parts(
+            Vector::new(
+                b.center_m[0] as f32,
+                b.center_m[1] as f32,
+                b.center_m[2] as f32,
+            ),
+            q,
+        );
+        out.push(
+            ColliderBuilder::cuboid(
+                b.half_extents_m[0] as f32,
+                b.half_extents_m[1] as f32,
+                b.half_extents_m[2] as f32,
+            )
+            .position(pose)
+            .friction(config.obstacle_friction as f32)
+            .collision_groups(obstacle_groups)
+            .active_events(ActiveEvents::COLLISION_EVENTS),
+        );
+    }
+    Ok(out)
 }
 
 impl SimWorld {
@@ -253,111 +356,64 @@ impl SimWorld {
         config: &WorldConfig,
     ) -> Result<Self, SimError> {
         config.validate()?;
+        let statics = static_colliders(&geometry, config)?;
+        Ok(Self::from_statics(
+            geometry,
+            regions,
+            config,
+            statics.into(),
+        ))
+    }
+
+    /// A world of the given static colliders, inserted in order, with no chair, at time 0.
+    fn from_statics(
+        geometry: StaticGeometry,
+        regions: Vec<(usize, Vec<[f64; 2]>)>,
+        config: &WorldConfig,
+        statics: std::sync::Arc<[ColliderBuilder]>,
+    ) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
         physics.integration_parameters.dt = config.dt_s as f32;
         physics.integration_parameters.num_solver_iterations = config.solver_iterations;
         physics.integration_parameters.num_internal_pgs_iterations = config.pgs_iterations;
-
-        // The ground: a slab whose top is the floor surface, reaching well past the floor.
-        let [lo, hi] = geometry.bounds_m;
-        let margin = 10.0;
-        let half = [
-            0.5 * (hi[0] - lo[0]) + margin,
-            0.5 * (hi[1] - lo[1]) + margin,
-        ];
-        let ground_thickness = 1.0;
-        let ground = ColliderBuilder::cuboid(
-            half[0] as f32,
-            half[1] as f32,
-            (0.5 * ground_thickness) as f32,
-        )
-        .translation(Vector::new(
-            (0.5 * (lo[0] + hi[0])) as f32,
-            (0.5 * (lo[1] + hi[1])) as f32,
-            (geometry.ground_z_m - 0.5 * ground_thickness) as f32,
-        ))
-        .friction(config.ground_friction as f32)
-        .collision_groups(InteractionGroups::new(
-            groups::GROUND,
-            Group::ALL,
-            InteractionTestMode::And,
-        ))
-        .build();
-        let ground = physics.colliders.insert(ground);
-        let obstacle_groups =
-            InteractionGroups::new(groups::OBSTACLE, Group::ALL, InteractionTestMode::And);
-
-        for (&region, tris) in &geometry.region_triangles {
-            if tris.is_empty() {
-                continue;
-            }
-            let mut vertices = Vec::with_capacity(3 * tris.len());
-            let mut indices = Vec::with_capacity(tris.len());
-            for t in tris {
-                let base = vertices.len() as u32;
-                for p in t {
-                    vertices.push(Vector::new(p[0] as f32, p[1] as f32, p[2] as f32));
-                }
-                indices.push([base, base + 1, base + 2]);
-            }
-            // The band triangles were checked for finite, non-degenerate corners, so building
-            // the mesh cannot fail on them; a failure is reported rather than assumed away.
-            let builder =
-                ColliderBuilder::trimesh_with_flags(vertices, indices, TriMeshFlags::empty())
-                    .map_err(|source| SimError::TriMesh {
-                        region,
-                        faces: tris.len(),
-                        source,
-                    })?;
-            physics.colliders.insert(
-                builder
-                    .friction(config.obstacle_friction as f32)
-                    .collision_groups(obstacle_groups)
-                    .active_events(ActiveEvents::COLLISION_EVENTS)
-                    .build(),
-            );
+        if !config.continuous_collision {
+            // Rapier's switch for all of its CCD, the automatic sweeps of fast bodies included.
+            physics.integration_parameters.max_ccd_substeps = 0;
         }
-        for b in &geometry.boxes {
-            let m = rapier3d::glamx::DMat3::from_cols(
-                rapier3d::glamx::DVec3::from_array(b.axes[0]),
-                rapier3d::glamx::DVec3::from_array(b.axes[1]),
-                rapier3d::glamx::DVec3::from_array(b.axes[2]),
-            );
-            let q = rapier3d::glamx::DQuat::from_mat3(&m).normalize().as_quat();
-            let pose = Pose::from_parts(
-                Vector::new(
-                    b.center_m[0] as f32,
-                    b.center_m[1] as f32,
-                    b.center_m[2] as f32,
-                ),
-                q,
-            );
-            physics.colliders.insert(
-                ColliderBuilder::cuboid(
-                    b.half_extents_m[0] as f32,
-                    b.half_extents_m[1] as f32,
-                    b.half_extents_m[2] as f32,
-                )
-                .position(pose)
-                .friction(config.obstacle_friction as f32)
-                .collision_groups(obstacle_groups)
-                .active_events(ActiveEvents::COLLISION_EVENTS)
-                .build(),
-            );
+        // `static_colliders` always starts with the ground.
+        let mut ground = ColliderHandle::invalid();
+        for (k, b) in statics.iter().enumerate() {
+            let handle = physics.colliders.insert(b.clone().build());
+            if k == 0 {
+                ground = handle;
+            }
         }
         // Fill the broad phase so that ray casts work before the first step.
         physics.detect_collisions(&(), &());
-        Ok(SimWorld {
+        SimWorld {
             physics,
             config: config.clone(),
             geometry,
+            statics,
             regions,
             ground,
             chair: None,
             collisions: CollisionCounter::default(),
             steps: 0,
-        })
+        }
+    }
+
+    /// This world as it was built: the same configuration, geometry and static colliders, with
+    /// no chair, at time 0. Equal to building it again from the same geometry, and cheaper: the
+    /// shapes are shared, so no triangle mesh is built again.
+    pub fn rebuilt(&self) -> SimWorld {
+        Self::from_statics(
+            self.geometry.clone(),
+            self.regions.clone(),
+            &self.config,
+            self.statics.clone(),
+        )
     }
 
     /// Loads the wheelchair from a URDF file and places it at `pose` on the ground.

@@ -557,11 +557,6 @@ impl WheelchairModel {
                     .insert_with_parent(tyre, link.body, &mut world.bodies);
             }
         }
-        // No body uses continuous collision detection: at the top speed of 1 m/s a step of 1/60 s
-        // moves the chair 1.7 cm, a small part of its thinnest side (the 18 cm footrest), so a
-        // wall met between two steps, even a scanned wall of no thickness, is met as a contact
-        // (`sim/tests/drive.rs`). With CCD on the chassis the sweep's drives were the same to
-        // the bit and took 11% longer.
         let [left, right]: [Wheel; 2] = wheels
             .try_into()
             .map_err(|_| invalid("expected two drive wheels".into()))?;
