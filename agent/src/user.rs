@@ -19,7 +19,8 @@
 //! Every draw comes from a `ChaCha8Rng` seeded by [`user_seed`] from (seed, floor, room,
 //! setting), so an episode's words do not depend on which thread runs it or in which order.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeSet, HashMap};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -306,12 +307,34 @@ pub trait User {
     fn answer(&mut self, question: &Question) -> Answer;
 }
 
+/// What the person knows of the intended room, shared by the copies of one person (a sweep
+/// starts every dialogue of an instruction from a copy), with what each option's words were
+/// found to say of it: [`RoomKnowledge::fits`] is a pure function of the words, and the same
+/// options come back in question after question.
+#[derive(Debug)]
+struct KnownRoom {
+    knowledge: RoomKnowledge,
+    fits: Mutex<HashMap<String, bool>>,
+}
+
+impl KnownRoom {
+    fn fits(&self, description: &str) -> bool {
+        let mut memo = self.fits.lock().unwrap_or_else(PoisonError::into_inner);
+        if let Some(&fits) = memo.get(description) {
+            return fits;
+        }
+        let fits = self.knowledge.fits(description);
+        memo.insert(description.to_string(), fits);
+        fits
+    }
+}
+
 /// The simulated person in the chair, with one intended room that only it knows.
 #[derive(Debug, Clone)]
 pub struct SimulatedUser<'a> {
     facts: &'a [RoomFacts],
     intended: usize,
-    knows: RoomKnowledge,
+    knows: Arc<KnownRoom>,
     setting: Setting,
     level: Setting,
     describer: TemplateDescriber,
@@ -348,10 +371,13 @@ impl<'a> SimulatedUser<'a> {
         config: &UserConfig,
         rng: ChaCha8Rng,
     ) -> SimulatedUser<'a> {
-        let knows = facts
-            .get(intended)
-            .map(RoomKnowledge::of)
-            .unwrap_or_default();
+        let knows = Arc::new(KnownRoom {
+            knowledge: facts
+                .get(intended)
+                .map(RoomKnowledge::of)
+                .unwrap_or_default(),
+            fits: Mutex::default(),
+        });
         SimulatedUser {
             facts,
             intended,

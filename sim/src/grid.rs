@@ -55,6 +55,9 @@ pub struct OccupancyGrid {
     inflation_radius_m: f64,
     obstacle: Vec<bool>,
     clearance_m: Vec<f32>,
+    /// [`OccupancyGrid::is_free`] of every cell, worked out once: the planner asks it of the
+    /// same cells many times in every search.
+    free: Vec<bool>,
 }
 
 impl OccupancyGrid {
@@ -117,6 +120,7 @@ impl OccupancyGrid {
             inflation_radius_m: config.inflation_radius_m,
             obstacle: vec![false; width * height],
             clearance_m: Vec::new(),
+            free: Vec::new(),
         };
         for t in geometry.all_triangles() {
             grid.mark_triangle(&[[t[0][0], t[0][1]], [t[1][0], t[1][1]], [t[2][0], t[2][1]]]);
@@ -130,6 +134,13 @@ impl OccupancyGrid {
         grid.clearance_m = scenes::squared_distance_transform(&grid.obstacle, width, height)
             .into_iter()
             .map(|d2| (d2.sqrt() * s) as f32)
+            .collect();
+        let r = grid.inflation_radius_m - 1e-9;
+        grid.free = grid
+            .obstacle
+            .iter()
+            .zip(&grid.clearance_m)
+            .map(|(&o, &c)| !o && f64::from(c) >= r)
             .collect();
         Ok(grid)
     }
@@ -235,10 +246,9 @@ impl OccupancyGrid {
 
     /// Whether the chair's reference point may stand on the cell: not an obstacle and at least
     /// the inflation radius from every obstacle. Cells outside the grid are not free.
+    #[inline]
     pub fn is_free(&self, ix: usize, iy: usize) -> bool {
-        self.index(ix, iy).is_some_and(|k| {
-            !self.obstacle[k] && f64::from(self.clearance_m[k]) >= self.inflation_radius_m - 1e-9
-        })
+        self.index(ix, iy).is_some_and(|k| self.free[k])
     }
 
     /// Whether the cell itself holds an obstacle (before inflation). Cells outside the grid are

@@ -5,7 +5,7 @@
 
 use scenes::{MeshFace, MeshVertex, Mpcat40, RegionMesh};
 use sim::fixture::{append_box, two_room_floor};
-use sim::{Pose2, SimError, SimWorld, StaticGeometry, WorldConfig};
+use sim::{DriveCommand, Pose2, SimError, SimWorld, StaticGeometry, WheelchairConfig, WorldConfig};
 
 #[test]
 fn the_band_keeps_walls_and_furniture_and_drops_floor_ceiling_and_door_faces() {
@@ -174,4 +174,45 @@ fn bad_configuration_is_an_error() {
     };
     let err = SimWorld::from_floor(&floor, &meshes, &config).unwrap_err();
     assert!(err.to_string().contains("band_min_m"), "{err}");
+}
+
+/// The chair's poses and the world's collision count over a drive that turns into a wall.
+fn drive_trace(mut world: SimWorld) -> (Vec<Pose2>, u64) {
+    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf");
+    world
+        .spawn_wheelchair(
+            &urdf,
+            Pose2::new(1.5, 3.0, 0.0),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+    world.set_command(DriveCommand::new(1.0, 0.4)).unwrap();
+    let poses = (0..360)
+        .map(|_| {
+            world.step();
+            world.pose().unwrap()
+        })
+        .collect();
+    (poses, world.collisions())
+}
+
+#[test]
+fn a_rebuilt_world_drives_as_one_built_from_scratch() {
+    let (floor, meshes) = two_room_floor(0.9);
+    let config = WorldConfig::default();
+    let fresh = drive_trace(SimWorld::from_floor(&floor, &meshes, &config).unwrap());
+    assert!(fresh.1 >= 1, "the drive should meet a wall");
+    let mut kept = SimWorld::from_floor(&floor, &meshes, &config).unwrap();
+    assert_eq!(drive_trace(kept.rebuilt()), fresh);
+    // A copy is the world as built, whatever the kept world did since.
+    kept.spawn_wheelchair(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf"),
+        Pose2::new(6.0, 1.0, 0.0),
+        &WheelchairConfig::default(),
+    )
+    .unwrap();
+    kept.run_for(1.0);
+    let copy = kept.rebuilt();
+    assert_eq!((copy.pose(), copy.steps(), copy.collisions()), (None, 0, 0));
+    assert_eq!(drive_trace(copy), fresh);
 }

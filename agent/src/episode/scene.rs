@@ -3,7 +3,7 @@
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use scenes::{Dataset, Floor, FloorId, RegionLabel, RegionMesh};
 use sim::{
@@ -32,6 +32,8 @@ pub struct FloorScene {
     /// The band geometry extracted with the first world configuration asked for, shared by the
     /// occupancy grid and every episode's physics world.
     geometry: OnceLock<(WorldConfig, StaticGeometry)>,
+    /// The first world built, which later ones are copies of ([`SimWorld::rebuilt`]).
+    world: OnceLock<Arc<(WorldConfig, SimWorld)>>,
 }
 
 impl FloorScene {
@@ -144,6 +146,7 @@ impl FloorScene {
             facts,
             meshes,
             geometry: OnceLock::new(),
+            world: OnceLock::new(),
         })
     }
 
@@ -186,10 +189,22 @@ impl FloorScene {
     /// # Errors
     ///
     /// [`EpisodeError::Floor`] when the world cannot be built.
+    /// The first world of a configuration is kept, and every later one is a copy of it as
+    /// built, equal to building it again but without building its triangle meshes again.
     pub fn world(&self, world: &WorldConfig) -> Result<SimWorld, EpisodeError> {
-        self.geometry(world)
-            .and_then(|g| SimWorld::from_floor_geometry(&self.floor, g.into_owned(), world))
-            .map_err(|e| self.sim_err("building the physics world", e))
+        let build = || {
+            self.geometry(world)
+                .and_then(|g| SimWorld::from_floor_geometry(&self.floor, g.into_owned(), world))
+                .map_err(|e| self.sim_err("building the physics world", e))
+        };
+        if self.world.get().is_none() {
+            // Another thread may have stored its own first; either serves.
+            let _ = self.world.set(Arc::new((world.clone(), build()?)));
+        }
+        match self.world.get().map(|w| &**w) {
+            Some((config, kept)) if config == world => Ok(kept.rebuilt()),
+            _ => build(),
+        }
     }
 
     /// The floor's band geometry for `world`: extracted on the first call and kept; a call with
