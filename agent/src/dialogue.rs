@@ -232,9 +232,40 @@ pub fn run_dialogue(
     model: &mut dyn DialogueModel,
     config: &DialogueConfig,
 ) -> Result<DialogueOutcome, DialogueError> {
-    let mut transcript = Transcript::default();
+    run_dialogue_with(user, parser, model, config, true)
+}
+
+/// The turns of a dialogue as they are spoken, or nothing when `on` is false (the text of a turn
+/// is then never made).
+struct Scribe {
+    transcript: Transcript,
+    on: bool,
+}
+
+impl Scribe {
+    fn say(&mut self, speaker: Speaker, text: impl FnOnce() -> String) {
+        if self.on {
+            self.transcript.say(speaker, text());
+        }
+    }
+}
+
+/// [`run_dialogue`], keeping the transcript only when `transcribe` is true (else the outcome's
+/// transcript is empty and everything else is the same): the embodied sweep runs hundreds of
+/// thousands of dialogues whose words nobody reads.
+pub(crate) fn run_dialogue_with(
+    user: &mut dyn User,
+    parser: &dyn InstructionParser,
+    model: &mut dyn DialogueModel,
+    config: &DialogueConfig,
+    transcribe: bool,
+) -> Result<DialogueOutcome, DialogueError> {
+    let mut scribe = Scribe {
+        transcript: Transcript::default(),
+        on: transcribe,
+    };
     let instruction = user.instruction();
-    transcript.say(Speaker::User, instruction.clone());
+    scribe.say(Speaker::User, || instruction.clone());
     let mut rounds = Vec::new();
     let mut excluded: Vec<usize> = Vec::new();
     let mut questions = 0;
@@ -258,7 +289,7 @@ pub fn run_dialogue(
                     questions,
                     options_read,
                     end: DialogueEnd::Decided,
-                    transcript,
+                    transcript: scribe.transcript,
                 });
             }
             Decision::Ask(rooms) => {
@@ -273,10 +304,9 @@ pub fn run_dialogue(
                 Question::Open => top_remaining(&probs, &excluded),
             };
             if let Some(room) = chosen {
-                transcript.say(
-                    Speaker::Agent,
-                    format!("I'll take you to {}.", model.describe_room(room)),
-                );
+                scribe.say(Speaker::Agent, || {
+                    format!("I'll take you to {}.", model.describe_room(room))
+                });
             }
             return Ok(DialogueOutcome {
                 instruction,
@@ -285,16 +315,16 @@ pub fn run_dialogue(
                 questions,
                 options_read,
                 end: DialogueEnd::GaveUp,
-                transcript,
+                transcript: scribe.transcript,
             });
         }
         questions += 1;
         options_read += offered.len();
-        transcript.say(Speaker::Agent, question_text(&question));
+        scribe.say(Speaker::Agent, || question_text(&question));
         let mut map_requests = 0;
         let answer = loop {
             let answer = user.answer(&question);
-            transcript.say(Speaker::User, answer.text());
+            scribe.say(Speaker::User, || answer.text().to_string());
             if !matches!(answer, Answer::ShowMap { .. })
                 || map_requests == MAP_REQUESTS_PER_QUESTION
             {
@@ -308,7 +338,7 @@ pub fn run_dialogue(
             let said = model
                 .show_options(&options)
                 .unwrap_or_else(|| "I have no map to show, sorry.".to_string());
-            transcript.say(Speaker::Agent, said);
+            scribe.say(Speaker::Agent, || said);
         };
         match answer {
             Answer::Pick { letter, .. } => {
@@ -316,10 +346,9 @@ pub fn run_dialogue(
                     .and_then(|i| offered.get(i))
                     .map(|c| c.room);
                 if let Some(room) = picked {
-                    transcript.say(
-                        Speaker::Agent,
-                        format!("Okay, going to {}.", model.describe_room(room)),
-                    );
+                    scribe.say(Speaker::Agent, || {
+                        format!("Okay, going to {}.", model.describe_room(room))
+                    });
                     return Ok(DialogueOutcome {
                         instruction,
                         rounds,
@@ -327,7 +356,7 @@ pub fn run_dialogue(
                         questions,
                         options_read,
                         end: DialogueEnd::Picked,
-                        transcript,
+                        transcript: scribe.transcript,
                     });
                 }
                 // A letter that names no candidate: ask again from the same request.

@@ -51,8 +51,8 @@ pub struct WorldConfig {
     /// Whether rapier's continuous collision detection sweeps fast bodies between steps.
     /// Default false: at the chair's top speed of 1 m/s a step moves it 1.7 cm, a small part of
     /// its thinnest side, so every wall (even a scanned wall of no thickness) is met as a
-    /// contact (`sim/tests/drive.rs`). On, the default run's drives are the same to the bit
-    /// and take a quarter longer.
+    /// contact (`sim/tests/drive.rs`). On, the default run counts the same successes and
+    /// collisions and takes over a third more CPU time.
     pub continuous_collision: bool,
 }
 

@@ -24,7 +24,7 @@ use serde::{Deserialize, Serialize};
 use crate::baselines::{simple_set, top_k, top_room};
 use crate::conformal::{ConformalError, PredictionSet, Predictor, SetTally};
 use crate::describe::Setting;
-use crate::dialogue::{DialogueModel, DialogueOutcome, run_dialogue};
+use crate::dialogue::{DialogueModel, DialogueOutcome, run_dialogue_with};
 use crate::instruct::InstructionParser;
 use crate::scorer::{Scorer, ScorerError};
 use crate::user::SimulatedUser;
@@ -357,7 +357,13 @@ impl Floor<'_> {
             last: None,
             trace: Vec::new(),
         };
-        let result = run_dialogue(&mut user, &self.parser, &mut model, &self.config.dialogue);
+        let result = run_dialogue_with(
+            &mut user,
+            &self.parser,
+            &mut model,
+            &self.config.dialogue,
+            false,
+        );
         let missed = model.missed.take();
         let dialogue = match result {
             Ok(d) => Ok(d),
