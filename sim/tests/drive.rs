@@ -92,14 +92,11 @@ fn turns_in_place() {
     assert!(sim::wheelchair::wrap_angle(odo.yaw_rad - end.yaw_rad).abs() < 0.08);
 }
 
-#[test]
-fn stops_at_a_wall_at_full_speed() {
-    // A 10 cm wall across the path 4 m ahead.
-    let wall = WallBox::from_corners([4.0, -3.0, 0.0], [4.1, 3.0, 2.5]);
-    let mut world = world_with_chair(&[wall], Pose2::new(0.0, 0.0, 0.0));
+/// Drives straight ahead at full speed for 8 s, into a wall: checks that the chair reached its
+/// top speed and that the crash was counted, and returns the furthest x the chair reached.
+fn crash_at_full_speed(world: &mut SimWorld) -> f64 {
     world.set_command(DriveCommand::new(1.0, 0.0)).unwrap();
-    let mut top_speed: f64 = 0.0;
-    let mut furthest: f64 = 0.0;
+    let (mut top_speed, mut furthest) = (0.0_f64, 0.0_f64);
     for _ in 0..(8.0 / world.config().dt_s) as usize {
         world.step();
         top_speed = top_speed.max(world.wheel_velocity().unwrap().linear_mps);
@@ -107,6 +104,15 @@ fn stops_at_a_wall_at_full_speed() {
     }
     assert!(top_speed > 0.95, "reached only {top_speed} m/s");
     assert!(world.collisions() >= 1, "the crash was not counted");
+    furthest
+}
+
+#[test]
+fn stops_at_a_wall_at_full_speed() {
+    // A 10 cm wall across the path 4 m ahead.
+    let wall = WallBox::from_corners([4.0, -3.0, 0.0], [4.1, 3.0, 2.5]);
+    let mut world = world_with_chair(&[wall], Pose2::new(0.0, 0.0, 0.0));
+    let furthest = crash_at_full_speed(&mut world);
     // The footrest reaches 0.62 m ahead of the base link: the chair stops at the wall's face.
     assert!(furthest < 4.0 - 0.55, "the chair reached x = {furthest}");
     assert!(
@@ -147,15 +153,7 @@ fn stops_at_a_scanned_wall_of_no_thickness_at_full_speed() {
         )
         .unwrap();
     world.run_for(0.5);
-    world.set_command(DriveCommand::new(1.0, 0.0)).unwrap();
-    let (mut top_speed, mut furthest) = (0.0_f64, 0.0_f64);
-    for _ in 0..(8.0 / world.config().dt_s) as usize {
-        world.step();
-        top_speed = top_speed.max(world.wheel_velocity().unwrap().linear_mps);
-        furthest = furthest.max(world.pose().unwrap().x_m);
-    }
-    assert!(top_speed > 0.95, "reached only {top_speed} m/s");
-    assert!(world.collisions() >= 1, "the crash was not counted");
+    let furthest = crash_at_full_speed(&mut world);
     assert!(
         furthest < 4.0 - 0.55,
         "the chair passed the wall: x = {furthest}"
