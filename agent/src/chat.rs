@@ -496,6 +496,18 @@ mod tests {
         c.complete(&[ChatMessage::text(Role::User, "where to?")])
     }
 
+    /// The error of one question to a server that follows `script`, how long the question
+    /// took, and the server's URL.
+    fn failure(script: Script, options: ChatOptions) -> (ChatError, Duration, String) {
+        let (url, handle) = serve(vec![script]);
+        let c = client(&url, options);
+        let started = std::time::Instant::now();
+        let err = ask(&c).unwrap_err();
+        let took = started.elapsed();
+        handle.join().expect("server");
+        (err, took, url)
+    }
+
     #[test]
     fn answers_are_read_and_text_messages_are_plain_strings() {
         let ok = r#"{"choices":[{"message":{"role":"assistant","content":"the kitchen"}}]}"#;
@@ -510,22 +522,18 @@ mod tests {
 
     #[test]
     fn a_stalled_server_is_cut_off_by_the_read_timeout() {
-        let (url, handle) = serve(vec![Script::Stall(Duration::from_secs(5))]);
-        let c = client(
-            &url,
+        let (err, took, _) = failure(
+            Script::Stall(Duration::from_secs(5)),
             ChatOptions {
                 read_timeout_s: 0.3,
                 timeout_s: 30.0,
                 ..ChatOptions::default()
             },
         );
-        let started = std::time::Instant::now();
-        let err = ask(&c).unwrap_err();
         assert!(matches!(err, ChatError::Timeout { .. }), "{err}");
         assert!(err.to_string().contains("0.3 s"), "{err}");
         // Cut off by the read limit, well before the whole-request limit or the stall's end.
-        assert!(started.elapsed() < Duration::from_secs(4));
-        handle.join().expect("server");
+        assert!(took < Duration::from_secs(4));
     }
 
     #[test]
@@ -539,80 +547,66 @@ mod tests {
 
     #[test]
     fn a_huge_body_is_refused_at_the_cap() {
-        let (url, handle) = serve(vec![Script::Huge(3 << 20)]);
-        let c = client(
-            &url,
+        let (err, _, _) = failure(
+            Script::Huge(3 << 20),
             ChatOptions {
                 max_response_bytes: 1 << 20,
                 ..ChatOptions::default()
             },
         );
-        let err = ask(&c).unwrap_err();
         assert!(
             matches!(err, ChatError::TooLarge { limit_bytes, .. } if limit_bytes == 1 << 20),
             "{err}"
         );
         assert!(err.to_string().contains("1048576-byte limit"), "{err}");
-        handle.join().expect("server");
     }
 
     #[test]
     fn a_server_that_sends_nothing_is_cut_off_by_the_read_timeout() {
-        let (url, handle) = serve(vec![Script::Silent(Duration::from_secs(5))]);
-        let c = client(
-            &url,
+        let (err, took, url) = failure(
+            Script::Silent(Duration::from_secs(5)),
             ChatOptions {
                 read_timeout_s: 0.3,
                 ..ChatOptions::default()
             },
         );
-        let started = std::time::Instant::now();
-        let err = ask(&c).unwrap_err();
         assert!(
             matches!(err, ChatError::Timeout { timeout_s, .. } if timeout_s == 0.3),
             "{err}"
         );
         assert!(err.to_string().contains(&url), "{err}");
-        assert!(started.elapsed() < Duration::from_secs(4));
-        handle.join().expect("server");
+        assert!(took < Duration::from_secs(4));
     }
 
     #[test]
     fn a_server_that_trickles_is_cut_off_by_the_whole_request_timeout() {
         // Every byte comes well within the read timeout; the answer as a whole would take
         // over 10 s.
-        let (url, handle) = serve(vec![Script::Trickle(Duration::from_millis(80))]);
-        let c = client(
-            &url,
+        let (err, took, _) = failure(
+            Script::Trickle(Duration::from_millis(80)),
             ChatOptions {
                 timeout_s: 1.0,
                 read_timeout_s: 30.0,
                 ..ChatOptions::default()
             },
         );
-        let started = std::time::Instant::now();
-        let err = ask(&c).unwrap_err();
         assert!(
             matches!(&err, ChatError::Timeout { phase: "the whole request", timeout_s, .. } if *timeout_s == 1.0),
             "{err}"
         );
-        assert!(started.elapsed() < Duration::from_secs(5));
-        handle.join().expect("server");
+        assert!(took < Duration::from_secs(5));
     }
 
     #[test]
     fn a_huge_body_without_a_length_is_refused_at_the_cap() {
-        let (url, handle) = serve(vec![Script::HugeUnsized(3 << 20)]);
-        let c = client(
-            &url,
+        let (err, _, _) = failure(
+            Script::HugeUnsized(3 << 20),
             ChatOptions {
                 max_response_bytes: 1 << 20,
                 ..ChatOptions::default()
             },
         );
-        let err = ask(&c).unwrap_err();
         assert!(matches!(err, ChatError::TooLarge { .. }), "{err}");
-        handle.join().expect("server");
     }
 
     #[test]

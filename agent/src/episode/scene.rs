@@ -33,7 +33,7 @@ pub struct FloorScene {
     /// occupancy grid and every episode's physics world.
     geometry: OnceLock<(WorldConfig, StaticGeometry)>,
     /// The first world built, which later ones are copies of ([`SimWorld::rebuilt`]).
-    world: OnceLock<Arc<(WorldConfig, SimWorld)>>,
+    world: OnceLock<(WorldConfig, Arc<SimWorld>)>,
 }
 
 impl FloorScene {
@@ -185,39 +185,31 @@ impl FloorScene {
     }
 
     /// A physics world of the floor (without the chair), from the same geometry as the grid.
+    /// The first world of a configuration is kept, and every later one is a copy of it as
+    /// built, equal to building it again but without building its triangle meshes again.
     ///
     /// # Errors
     ///
     /// [`EpisodeError::Floor`] when the world cannot be built.
-    /// The first world of a configuration is kept, and every later one is a copy of it as
-    /// built, equal to building it again but without building its triangle meshes again.
     pub fn world(&self, world: &WorldConfig) -> Result<SimWorld, EpisodeError> {
         let build = || {
             self.geometry(world)
                 .and_then(|g| SimWorld::from_floor_geometry(&self.floor, g.into_owned(), world))
                 .map_err(|e| self.sim_err("building the physics world", e))
         };
-        if self.world.get().is_none() {
-            // Another thread may have stored its own first; either serves.
-            let _ = self.world.set(Arc::new((world.clone(), build()?)));
-        }
-        match self.world.get().map(|w| &**w) {
-            Some((config, kept)) if config == world => Ok(kept.rebuilt()),
-            _ => build(),
+        match kept_for(&self.world, world, || build().map(Arc::new))? {
+            Some(kept) => Ok(kept.rebuilt()),
+            None => build(),
         }
     }
 
     /// The floor's band geometry for `world`: extracted on the first call and kept; a call with
     /// another configuration extracts its own.
     fn geometry(&self, world: &WorldConfig) -> Result<Cow<'_, StaticGeometry>, SimError> {
-        if self.geometry.get().is_none() {
-            let g = StaticGeometry::from_floor(&self.floor, &self.meshes, world)?;
-            // Another thread may have stored its own first; either serves.
-            let _ = self.geometry.set((world.clone(), g));
-        }
-        match self.geometry.get() {
-            Some((config, g)) if config == world => Ok(Cow::Borrowed(g)),
-            _ => StaticGeometry::from_floor(&self.floor, &self.meshes, world).map(Cow::Owned),
+        let extract = || StaticGeometry::from_floor(&self.floor, &self.meshes, world);
+        match kept_for(&self.geometry, world, extract)? {
+            Some(g) => Ok(Cow::Borrowed(g)),
+            None => extract().map(Cow::Owned),
         }
     }
 
@@ -309,4 +301,20 @@ fn nearest_free_inside(
         }
     }
     None
+}
+
+/// The value `cell` keeps for `config`: made by `make` on the first call and kept; `None` when
+/// the cell keeps the value of another configuration (the caller makes its own, not kept).
+fn kept_for<'a, T, E>(
+    cell: &'a OnceLock<(WorldConfig, T)>,
+    config: &WorldConfig,
+    make: impl FnOnce() -> Result<T, E>,
+) -> Result<Option<&'a T>, E> {
+    if cell.get().is_none() {
+        // Another thread may have stored its own first; either serves.
+        let _ = cell.set((config.clone(), make()?));
+    }
+    Ok(cell
+        .get()
+        .and_then(|(kept, value)| (kept == config).then_some(value)))
 }
