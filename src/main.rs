@@ -5,6 +5,26 @@ use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 mod cmd;
 
+/// The program's allocator (see the workspace manifest).
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
+/// mimalloc's `mi_option_purge_delay` (its position in `mi_option_e` of the pinned mimalloc
+/// 3 header; `libmimalloc-sys` names the options around it but not this one).
+const MI_OPTION_PURGE_DELAY: libmimalloc_sys::mi_option_t = 15;
+
+/// Turns off mimalloc's purging of freed pages: the experiment frees and reallocates the same
+/// buffers all the time, and with purging on it spends ten times the system time (`madvise` and
+/// the page faults after it) for the memory it gives back.
+fn keep_freed_pages() {
+    // SAFETY: `mi_option_set` only stores the value in mimalloc's option table; it is called
+    // once, before any thread is started.
+    #[allow(unsafe_code)]
+    unsafe {
+        libmimalloc_sys::mi_option_set(MI_OPTION_PURGE_DELAY, -1);
+    }
+}
+
 /// SwPC navigator: conformal room recognition for a simulated power wheelchair.
 #[derive(Debug, Parser)]
 #[command(name = "swpc", version, about)]
@@ -38,6 +58,7 @@ enum Command {
 }
 
 fn main() {
+    keep_freed_pages();
     let cli = Cli::from_arg_matches(&command().get_matches()).unwrap_or_else(|e| e.exit());
     if let Err(err) = run(cli) {
         if closed_stdout(&err) {
