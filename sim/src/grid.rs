@@ -251,6 +251,11 @@ impl OccupancyGrid {
         self.index(ix, iy).is_some_and(|k| self.free[k])
     }
 
+    /// Every cell's [`OccupancyGrid::is_free`], row by row (`iy * width + ix`).
+    pub fn free_cells(&self) -> &[bool] {
+        &self.free
+    }
+
     /// Whether the cell itself holds an obstacle (before inflation). Cells outside the grid are
     /// obstacles.
     pub fn is_obstacle(&self, ix: usize, iy: usize) -> bool {

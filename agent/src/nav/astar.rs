@@ -8,6 +8,7 @@
 //! octile distance to the bounding box of the goal cells, which is consistent for any goal set,
 //! so a closed cell is never reopened and the first goal cell popped ends an optimal search.
 
+use std::cell::RefCell;
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -141,34 +142,85 @@ pub struct GridPath {
     pub expanded: usize,
 }
 
+/// One cell's search state: its cost so far, the cell it was reached from, and a stamp telling
+/// in which search it was last seen (`generation << 1`) or closed (`generation << 1 | 1`).
+/// One array of these keeps a neighbour's whole state in one cache line.
+#[derive(Debug, Clone, Copy, Default)]
+struct Node {
+    g: u64,
+    parent: u32,
+    stamp: u32,
+}
+
+/// An open-list entry: (f, h, cell index) packed high to low into one integer, so that the
+/// heap compares one number and orders exactly as the tuple would (h and the index each fit in
+/// 32 bits: see [`AStar::search_with_penalties`]).
+fn open_key(f: u64, h: u64, i: u32) -> u128 {
+    (u128::from(f) << 64) | (u128::from(h) << 32) | u128::from(i)
+}
+
+fn open_entry(key: u128) -> (u64, u64, u32) {
+    ((key >> 64) as u64, ((key >> 32) as u32).into(), key as u32)
+}
+
+/// A search's buffers.
+#[derive(Debug, Default)]
+struct Buffers {
+    nodes: Vec<Node>,
+    generation: u32,
+    heap: BinaryHeap<Reverse<u128>>,
+}
+
+thread_local! {
+    /// The buffers of the last search dropped on this thread, for the next one to reuse.
+    static SPARE: RefCell<Option<Buffers>> = const { RefCell::new(None) };
+}
+
 /// A reusable A* search: its buffers are sized to the last grid and kept between searches, and
 /// stamped with a generation number so that a new search does not clear them.
-#[derive(Debug, Default)]
+///
+/// A dropped search leaves its buffers to the next one made on the same thread, so that the many
+/// short-lived planners of a sweep share one grid-sized buffer instead of each allocating and
+/// zeroing its own. A search never reads what a former one left (the stamps), so this changes
+/// no result.
+#[derive(Debug)]
 pub struct AStar {
-    g: Vec<u64>,
-    parent: Vec<u32>,
-    seen: Vec<u32>,
-    closed: Vec<u32>,
-    generation: u32,
-    heap: BinaryHeap<Reverse<(u64, u64, u32)>>,
+    buf: Buffers,
+}
+
+impl Default for AStar {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Drop for AStar {
+    fn drop(&mut self) {
+        let buf = std::mem::take(&mut self.buf);
+        // During a thread's teardown the spare slot may be gone: the buffers are then freed.
+        let _ = SPARE.try_with(|s| *s.borrow_mut() = Some(buf));
+    }
 }
 
 impl AStar {
-    /// A search with empty buffers.
+    /// A search, with this thread's spare buffers when a former search left some.
     pub fn new() -> Self {
-        Self::default()
+        let buf = SPARE
+            .try_with(|s| s.borrow_mut().take())
+            .ok()
+            .flatten()
+            .unwrap_or_default();
+        Self { buf }
     }
 
     fn prepare(&mut self, n: usize) {
-        if self.g.len() != n || self.generation == u32::MAX {
-            self.g = vec![0; n];
-            self.parent = vec![0; n];
-            self.seen = vec![0; n];
-            self.closed = vec![0; n];
-            self.generation = 0;
+        let b = &mut self.buf;
+        if b.nodes.len() != n || b.generation >= u32::MAX >> 1 {
+            b.nodes = vec![Node::default(); n];
+            b.generation = 0;
         }
-        self.generation += 1;
-        self.heap.clear();
+        b.generation += 1;
+        b.heap.clear();
     }
 
     /// The shortest 8-connected path over free cells from `start` to any cell of `goals`.
@@ -215,6 +267,12 @@ impl AStar {
                 ),
             });
         }
+        // Cell indices and heuristics are packed in 32 bits each in the open list.
+        if u32::try_from(w.saturating_mul(h)).is_err() || octile_cost(w, h) > u64::from(u32::MAX) {
+            return Err(NavError::BadGrid {
+                reason: format!("{w} x {h} cells is too large a grid to plan on"),
+            });
+        }
         if goals.is_empty() {
             return Err(NavError::NoGoalCell);
         }
@@ -222,45 +280,61 @@ impl AStar {
         if sx >= w || sy >= h || !grid.is_free(sx, sy) {
             return Err(NavError::StartNotFree { cell: start });
         }
+        let free_mask = grid.free_mask().filter(|m| m.len() == w * h);
+        let free = |x: usize, y: usize| match free_mask {
+            Some(m) => m[y * w + x],
+            None => grid.is_free(x, y),
+        };
         self.prepare(w * h);
-        let gen_ = self.generation;
+        let Buffers {
+            nodes,
+            generation,
+            heap,
+        } = &mut self.buf;
+        let seen = *generation << 1;
+        let closed = seen | 1;
         let start_i = (sy * w + sx) as u32;
-        self.g[start_i as usize] = 0;
-        self.seen[start_i as usize] = gen_;
-        self.parent[start_i as usize] = start_i;
+        nodes[start_i as usize] = Node {
+            g: 0,
+            parent: start_i,
+            stamp: seen,
+        };
         let h0 = goals.heuristic(sx, sy);
-        self.heap.push(Reverse((h0, h0, start_i)));
+        heap.push(Reverse(open_key(h0, h0, start_i)));
         let mut expanded = 0usize;
 
-        while let Some(Reverse((f, hh, i))) = self.heap.pop() {
+        while let Some(Reverse(key)) = heap.pop() {
+            let (f, hh, i) = open_entry(key);
             let iu = i as usize;
-            if self.closed[iu] == gen_ || f - hh != self.g[iu] {
+            let here = nodes[iu];
+            if here.stamp == closed || f - hh != here.g {
                 // A stale entry: the cell was closed or reached more cheaply since.
                 continue;
             }
-            self.closed[iu] = gen_;
+            nodes[iu].stamp = closed;
             expanded += 1;
             let (x, y) = (iu % w, iu / w);
             if goals.contains(x, y) {
-                return Ok(self.trace(w, grid.cell_size_m(), start_i, i, expanded));
+                return Ok(trace(nodes, w, grid.cell_size_m(), start_i, i, expanded));
             }
-            let g_here = self.g[iu];
+            let g_here = here.g;
             for (k, &(dx, dy)) in NEIGHBOURS.iter().enumerate() {
-                let nx = x as i64 + i64::from(dx);
-                let ny = y as i64 + i64::from(dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                let (Some(nx), Some(ny)) = (
+                    x.checked_add_signed(dx as isize),
+                    y.checked_add_signed(dy as isize),
+                ) else {
                     continue;
-                }
-                let (nx, ny) = (nx as usize, ny as usize);
-                if !grid.is_free(nx, ny) {
+                };
+                if nx >= w || ny >= h || !free(nx, ny) {
                     continue;
                 }
                 let diagonal = k >= 4;
-                if diagonal && !(grid.is_free(nx, y) && grid.is_free(x, ny)) {
+                if diagonal && !(free(nx, y) && free(x, ny)) {
                     continue;
                 }
                 let ni = ny * w + nx;
-                if self.closed[ni] == gen_ {
+                let node = nodes[ni];
+                if node.stamp == closed {
                     continue;
                 }
                 let base = u64::from(if diagonal {
@@ -273,45 +347,53 @@ impl AStar {
                     None => base,
                 };
                 let g_new = g_here.saturating_add(step);
-                if self.seen[ni] == gen_ && self.g[ni] <= g_new {
+                if node.stamp == seen && node.g <= g_new {
                     continue;
                 }
-                self.seen[ni] = gen_;
-                self.g[ni] = g_new;
-                self.parent[ni] = i;
+                nodes[ni] = Node {
+                    g: g_new,
+                    parent: i,
+                    stamp: seen,
+                };
                 let hn = goals.heuristic(nx, ny);
-                self.heap
-                    .push(Reverse((g_new.saturating_add(hn), hn, ni as u32)));
+                heap.push(Reverse(open_key(g_new.saturating_add(hn), hn, ni as u32)));
             }
         }
         Err(NavError::NoPath { expanded })
     }
+}
 
-    fn trace(&self, w: usize, cell_m: f64, start_i: u32, goal_i: u32, expanded: usize) -> GridPath {
-        let mut cells = Vec::new();
-        let mut i = goal_i;
-        loop {
-            cells.push((i as usize % w, i as usize / w));
-            if i == start_i {
-                break;
-            }
-            i = self.parent[i as usize];
+fn trace(
+    nodes: &[Node],
+    w: usize,
+    cell_m: f64,
+    start_i: u32,
+    goal_i: u32,
+    expanded: usize,
+) -> GridPath {
+    let mut cells = Vec::new();
+    let mut i = goal_i;
+    loop {
+        cells.push((i as usize % w, i as usize / w));
+        if i == start_i {
+            break;
         }
-        cells.reverse();
-        let (mut straight, mut diagonal) = (0usize, 0usize);
-        for pair in cells.windows(2) {
-            if pair[0].0 != pair[1].0 && pair[0].1 != pair[1].1 {
-                diagonal += 1;
-            } else {
-                straight += 1;
-            }
+        i = nodes[i as usize].parent;
+    }
+    cells.reverse();
+    let (mut straight, mut diagonal) = (0usize, 0usize);
+    for pair in cells.windows(2) {
+        if pair[0].0 != pair[1].0 && pair[0].1 != pair[1].1 {
+            diagonal += 1;
+        } else {
+            straight += 1;
         }
-        GridPath {
-            length_m: cell_m * (straight as f64 + diagonal as f64 * std::f64::consts::SQRT_2),
-            cost: self.g[goal_i as usize],
-            cells,
-            expanded,
-        }
+    }
+    GridPath {
+        length_m: cell_m * (straight as f64 + diagonal as f64 * std::f64::consts::SQRT_2),
+        cost: nodes[goal_i as usize].g,
+        cells,
+        expanded,
     }
 }
 

@@ -19,6 +19,12 @@ pub trait GridMap {
     fn cell_size_m(&self) -> f64;
     /// Whether the chair may stand on the cell; cells outside the grid are not free.
     fn is_free(&self, ix: usize, iy: usize) -> bool;
+    /// Every cell's [`GridMap::is_free`], row by row (`iy * width + ix`), when the grid keeps
+    /// them as one slice: the planner then reads it directly. `None` (the default) makes it ask
+    /// `is_free` cell by cell.
+    fn free_mask(&self) -> Option<&[bool]> {
+        None
+    }
     /// The world coordinates (x, y) of the cell's centre, metres.
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2];
     /// The cell holding a world point, or `None` when the point lies outside the grid.
@@ -149,6 +155,10 @@ impl GridMap for OccupancyMap {
         ix < self.width && iy < self.height && self.free[iy * self.width + ix]
     }
 
+    fn free_mask(&self) -> Option<&[bool]> {
+        Some(&self.free)
+    }
+
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {
         [
             self.origin_m[0] + (ix as f64 + 0.5) * self.cell_size_m,
@@ -184,6 +194,10 @@ impl GridMap for sim::OccupancyGrid {
 
     fn is_free(&self, ix: usize, iy: usize) -> bool {
         sim::OccupancyGrid::is_free(self, ix, iy)
+    }
+
+    fn free_mask(&self) -> Option<&[bool]> {
+        Some(sim::OccupancyGrid::free_cells(self))
     }
 
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {
