@@ -12,6 +12,7 @@ use std::collections::BTreeMap;
 
 use rayon::prelude::*;
 use scenes::{Floor, Mpcat40, RegionMesh};
+use wide::{f32x4, u32x4};
 
 use crate::error::SimError;
 use crate::geometry::{
@@ -518,32 +519,92 @@ fn raster(size: (usize, usize), buf: &mut Buffers, q: &[[f32; 3]; 3], tri: u32) 
         };
         let row = j * w;
         let (start, end) = (row + i0 + lo, row + i0 + hi + 1);
-        let depth = &mut buf.depth[start..end];
-        let tris = &mut buf.tri[start..end];
-        let l0s = &mut buf.l0[start..end];
-        let l1s = &mut buf.l1[start..end];
-        // The pixel's offset from the row start, counted in f32: exact, as it stays below 2^24.
-        let mut di = lo as f32 - 1.0;
-        for (((d, t), s0), s1) in depth
-            .iter_mut()
-            .zip(tris.iter_mut())
-            .zip(l0s.iter_mut())
-            .zip(l1s.iter_mut())
-        {
-            di += 1.0;
-            let e0 = r0 + di * dx0;
-            let e1 = r1 + di * dx1;
-            let e2 = r2 + di * dx2;
-            let l0 = e0 * inv_area;
-            let l1 = e1 * inv_area;
-            let l2 = 1.0 - l0 - l1;
-            let z = l0 * a[2] + l1 * b[2] + l2 * cc[2];
-            // Branch-free: the same pixels win as with the tests in turn.
-            let win = (e0 >= 0.0) & (e1 >= 0.0) & (e2 >= 0.0) & (z > *d);
-            *d = if win { z } else { *d };
-            *t = if win { id } else { *t };
-            *s0 = if win { l0 } else { *s0 };
-            *s1 = if win { l1 } else { *s1 };
+        let row_edges = [(r0, dx0), (r1, dx1), (r2, dx2)];
+        raster_run(
+            buf,
+            start..end,
+            lo,
+            row_edges,
+            inv_area,
+            [a[2], b[2], cc[2]],
+            id,
+        );
+    }
+}
+
+/// The pixels `run` of one row, the first at offset `lo` from the row start: each takes the
+/// triangle where all three edge functions `r + offset * dx` are non-negative and its height is
+/// above the depth buffer's. Four pixels at a time, with the same operations in the same order
+/// on each lane as one pixel alone (the rest one by one), so the buffers end the same.
+fn raster_run(
+    buf: &mut Buffers,
+    run: std::ops::Range<usize>,
+    lo: usize,
+    edges: [(f32, f32); 3],
+    inv_area: f32,
+    heights: [f32; 3],
+    id: u32,
+) {
+    let [(r0, dx0), (r1, dx1), (r2, dx2)] = edges;
+    let [za, zb, zc] = heights;
+    let (depth, rest_d) = buf.depth[run.clone()].as_chunks_mut::<4>();
+    let (tris, rest_t) = buf.tri[run.clone()].as_chunks_mut::<4>();
+    let (l0s, rest_0) = buf.l0[run.clone()].as_chunks_mut::<4>();
+    let (l1s, rest_1) = buf.l1[run].as_chunks_mut::<4>();
+    // Pixel offsets from the row start, counted in f32: exact, as they stay below 2^24.
+    let lanes = f32x4::new([0.0, 1.0, 2.0, 3.0]);
+    let zero = f32x4::splat(0.0);
+    let one = f32x4::splat(1.0);
+    let (vr0, vr1, vr2) = (f32x4::splat(r0), f32x4::splat(r1), f32x4::splat(r2));
+    let (vdx0, vdx1, vdx2) = (f32x4::splat(dx0), f32x4::splat(dx1), f32x4::splat(dx2));
+    let vinv = f32x4::splat(inv_area);
+    let (vza, vzb, vzc) = (f32x4::splat(za), f32x4::splat(zb), f32x4::splat(zc));
+    let vid = u32x4::splat(id);
+    let mut first = lo;
+    for (((d, t), s0), s1) in depth
+        .iter_mut()
+        .zip(tris.iter_mut())
+        .zip(l0s.iter_mut())
+        .zip(l1s.iter_mut())
+    {
+        let di = f32x4::splat(first as f32) + lanes;
+        first += 4;
+        let e0 = vr0 + di * vdx0;
+        let e1 = vr1 + di * vdx1;
+        let e2 = vr2 + di * vdx2;
+        let l0 = e0 * vinv;
+        let l1 = e1 * vinv;
+        let l2 = one - l0 - l1;
+        let z = l0 * vza + l1 * vzb + l2 * vzc;
+        let old = f32x4::new(*d);
+        let win = e0.simd_ge(zero) & e1.simd_ge(zero) & e2.simd_ge(zero) & z.simd_gt(old);
+        *d = win.select(z, old).to_array();
+        let win_bits: u32x4 = wide::bytemuck::cast(win);
+        *t = win_bits.select(vid, u32x4::new(*t)).to_array();
+        *s0 = win.select(l0, f32x4::new(*s0)).to_array();
+        *s1 = win.select(l1, f32x4::new(*s1)).to_array();
+    }
+    for (k, (((d, t), s0), s1)) in rest_d
+        .iter_mut()
+        .zip(rest_t.iter_mut())
+        .zip(rest_0.iter_mut())
+        .zip(rest_1.iter_mut())
+        .enumerate()
+    {
+        let di = (first + k) as f32;
+        let e0 = r0 + di * dx0;
+        let e1 = r1 + di * dx1;
+        let e2 = r2 + di * dx2;
+        let l0 = e0 * inv_area;
+        let l1 = e1 * inv_area;
+        let l2 = 1.0 - l0 - l1;
+        let z = l0 * za + l1 * zb + l2 * zc;
+        let win = (e0 >= 0.0) & (e1 >= 0.0) & (e2 >= 0.0) & (z > *d);
+        if win {
+            *d = z;
+            *t = id;
+            *s0 = l0;
+            *s1 = l1;
         }
     }
 }
@@ -556,7 +617,9 @@ fn raster(size: (usize, usize), buf: &mut Buffers, q: &[[f32; 3]; 3], tri: u32) 
 #[inline]
 fn round_to_u8(v: f32) -> u8 {
     const BELOW_HALF: f32 = 0.499_999_97;
-    ((v + BELOW_HALF.copysign(v)) as i32).clamp(0, 255) as u8
+    // Clamped before the cast (NaN to 0 by `max`), which gives the same integer as clamping
+    // the saturated cast after it, and lets the cast compile without its range checks.
+    (v + BELOW_HALF.copysign(v)).max(0.0).min(255.0) as u8
 }
 
 /// The pixels `lo..=hi` (offsets from the row's first pixel, within `0..=span`) outside which
