@@ -617,9 +617,9 @@ fn raster_run(
 #[inline]
 fn round_to_u8(v: f32) -> u8 {
     const BELOW_HALF: f32 = 0.499_999_97;
-    // Clamped before the cast (NaN to 0 by `max`), which gives the same integer as clamping
-    // the saturated cast after it, and lets the cast compile without its range checks.
-    (v + BELOW_HALF.copysign(v)).max(0.0).min(255.0) as u8
+    // Clamped before the cast, which gives the same integer as clamping the saturated cast
+    // after it (NaN stays NaN and casts to 0), and lets the cast drop most of its range checks.
+    (v + BELOW_HALF.copysign(v)).clamp(0.0, 255.0) as u8
 }
 
 /// The pixels `lo..=hi` (offsets from the row's first pixel, within `0..=span`) outside which
