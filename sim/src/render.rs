@@ -766,4 +766,58 @@ mod tests {
             }
         }
     }
+
+    #[test]
+    fn a_run_four_pixels_at_a_time_fills_the_buffers_as_pixel_by_pixel() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
+        };
+        for case in 0..5_000 {
+            // Runs of every length around the four lanes, at offsets of every residue.
+            let len = case % 19;
+            let lo = (case / 19) % 7;
+            let n = lo + len + 3;
+            let edges: [(f32, f32); 3] = std::array::from_fn(|_| (next() * 4.0, next()));
+            let inv_area = 1.0 + next().abs();
+            let heights = [next(), next(), next()];
+            let mut simd = Buffers {
+                depth: (0..n).map(|_| next() * 0.5).collect(),
+                tri: (0..n as u32).collect(),
+                l0: (0..n).map(|_| next()).collect(),
+                l1: (0..n).map(|_| next()).collect(),
+            };
+            let mut scalar = Buffers {
+                depth: simd.depth.clone(),
+                tri: simd.tri.clone(),
+                l0: simd.l0.clone(),
+                l1: simd.l1.clone(),
+            };
+            raster_run(&mut simd, lo..lo + len, lo, edges, inv_area, heights, 7);
+            // The one-pixel reference: the tests and sums in the order the loop used to make
+            // them, the offset counted from the row start.
+            let [(r0, dx0), (r1, dx1), (r2, dx2)] = edges;
+            for k in lo..lo + len {
+                let di = k as f32;
+                let (e0, e1, e2) = (r0 + di * dx0, r1 + di * dx1, r2 + di * dx2);
+                let (l0, l1) = (e0 * inv_area, e1 * inv_area);
+                let l2 = 1.0 - l0 - l1;
+                let z = l0 * heights[0] + l1 * heights[1] + l2 * heights[2];
+                if e0 >= 0.0 && e1 >= 0.0 && e2 >= 0.0 && z > scalar.depth[k] {
+                    scalar.depth[k] = z;
+                    scalar.tri[k] = 7;
+                    scalar.l0[k] = l0;
+                    scalar.l1[k] = l1;
+                }
+            }
+            let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            assert_eq!(bits(&simd.depth), bits(&scalar.depth), "case {case}");
+            assert_eq!(simd.tri, scalar.tri, "case {case}");
+            assert_eq!(bits(&simd.l0), bits(&scalar.l0), "case {case}");
+            assert_eq!(bits(&simd.l1), bits(&scalar.l1), "case {case}");
+        }
+    }
 }
