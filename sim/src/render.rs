@@ -391,20 +391,27 @@ impl TopDownScene {
             }
         }
         let mut img = RgbImage::filled(frame.width, frame.height, self.background);
-        for k in 0..w * h {
-            let win = buffers.tri[k];
+        // Neighbouring pixels mostly show the same triangle: its corner colours are looked up
+        // again only when the winner changes.
+        let mut shown = NO_TRIANGLE;
+        let mut corners = [[0.0f32; 3]; 3];
+        let pixels = img.pixels.chunks_exact_mut(3);
+        let weights = buffers.l0.iter().zip(buffers.l1.iter());
+        for ((px, &win), (&l0, &l1)) in pixels.zip(buffers.tri.iter()).zip(weights) {
             if win == NO_TRIANGLE {
                 continue;
             }
-            let c = &self.tris[(win & !SWAPPED) as usize].c;
-            let (ca, cb, cc) = if win & SWAPPED != 0 {
-                (c[0], c[2], c[1])
-            } else {
-                (c[0], c[1], c[2])
-            };
-            let (l0, l1) = (buffers.l0[k], buffers.l1[k]);
+            if win != shown {
+                let c = &self.tris[(win & !SWAPPED) as usize].c;
+                corners = if win & SWAPPED != 0 {
+                    [c[0], c[2], c[1]]
+                } else {
+                    [c[0], c[1], c[2]]
+                };
+                shown = win;
+            }
+            let [ca, cb, cc] = &corners;
             let l2 = 1.0 - l0 - l1;
-            let px = &mut img.pixels[3 * k..3 * k + 3];
             for ch in 0..3 {
                 let v = l0 * ca[ch] + l1 * cb[ch] + l2 * cc[ch];
                 px[ch] = round_to_u8(v);
