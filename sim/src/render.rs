@@ -748,17 +748,22 @@ mod tests {
         }
     }
 
-    #[test]
-    fn a_row_span_holds_every_pixel_that_passes() {
-        // Edges of every slope, nearly horizontal ones included: no pixel that passes the exact
-        // tests lies outside the span.
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
+    /// A xorshift stream of numbers in [-1, 1) from a non-zero seed.
+    fn uniform(seed: u64) -> impl FnMut() -> f32 {
+        let mut state = seed;
+        move || {
             state ^= state << 13;
             state ^= state >> 7;
             state ^= state << 17;
             (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        }
+    }
+
+    #[test]
+    fn a_row_span_holds_every_pixel_that_passes() {
+        // Edges of every slope, nearly horizontal ones included: no pixel that passes the exact
+        // tests lies outside the span.
+        let mut next = uniform(0x2545_f491_4f6c_dd1d);
         let span = 223;
         for _ in 0..20_000 {
             let scale = [1e-6f32, 1e-3, 1.0, 300.0][(next().abs() * 3.99) as usize];
@@ -776,13 +781,7 @@ mod tests {
 
     #[test]
     fn a_run_four_pixels_at_a_time_fills_the_buffers_as_pixel_by_pixel() {
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 40) as f32 / (1u64 << 24) as f32 * 2.0 - 1.0
-        };
+        let mut next = uniform(0x9e37_79b9_7f4a_7c15);
         for case in 0..5_000 {
             // Runs of every length around the four lanes, at offsets of every residue.
             let len = case % 19;
