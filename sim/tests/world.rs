@@ -176,12 +176,16 @@ fn bad_configuration_is_an_error() {
     assert!(err.to_string().contains("band_min_m"), "{err}");
 }
 
+/// The bundled wheelchair's URDF.
+fn urdf() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf")
+}
+
 /// The chair's poses and the world's collision count over a drive that turns into a wall.
 fn drive_trace(mut world: SimWorld) -> (Vec<Pose2>, u64) {
-    let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf");
     world
         .spawn_wheelchair(
-            &urdf,
+            &urdf(),
             Pose2::new(1.5, 3.0, 0.0),
             &WheelchairConfig::default(),
         )
@@ -206,7 +210,7 @@ fn a_rebuilt_world_drives_as_one_built_from_scratch() {
     assert_eq!(drive_trace(kept.rebuilt()), fresh);
     // A copy is the world as built, whatever the kept world did since.
     kept.spawn_wheelchair(
-        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf"),
+        &urdf(),
         Pose2::new(6.0, 1.0, 0.0),
         &WheelchairConfig::default(),
     )
