@@ -7,6 +7,7 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::Arc;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use rapier3d::parry::query::ShapeCastOptions;
@@ -192,16 +193,68 @@ impl EventHandler for CollisionCounter {
     fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
 }
 
+/// What a world was built from and how it stood when built: shared by the world and every
+/// [`SimWorld::rebuilt`] copy of it.
+struct Built {
+    sets: WorldSets,
+    geometry: StaticGeometry,
+    regions: Vec<(usize, Vec<[f64; 2]>)>,
+}
+
+/// The state of a [`PhysicsWorld`]: everything but its pipelines and CCD solver, which are
+/// scratch space (a new world starts them empty, and stepping never reads what an earlier
+/// step left in them).
+struct WorldSets {
+    gravity: Vector,
+    integration_parameters: IntegrationParameters,
+    islands: IslandManager,
+    broad_phase: BroadPhaseBvh,
+    narrow_phase: NarrowPhase,
+    bodies: RigidBodySet,
+    colliders: ColliderSet,
+    impulse_joints: ImpulseJointSet,
+    multibody_joints: MultibodyJointSet,
+    soft_bodies: SoftBodySet,
+}
+
+impl WorldSets {
+    fn of(w: &PhysicsWorld) -> Self {
+        WorldSets {
+            gravity: w.gravity,
+            integration_parameters: w.integration_parameters,
+            islands: w.islands.clone(),
+            broad_phase: w.broad_phase.clone(),
+            narrow_phase: w.narrow_phase.clone(),
+            bodies: w.bodies.clone(),
+            colliders: w.colliders.clone(),
+            impulse_joints: w.impulse_joints.clone(),
+            multibody_joints: w.multibody_joints.clone(),
+            soft_bodies: w.soft_bodies.clone(),
+        }
+    }
+
+    /// Puts a copy of these sets into `w`, whose pipelines stay as they are.
+    fn restore(&self, w: &mut PhysicsWorld) {
+        w.gravity = self.gravity;
+        w.integration_parameters = self.integration_parameters;
+        w.islands = self.islands.clone();
+        w.broad_phase = self.broad_phase.clone();
+        w.narrow_phase = self.narrow_phase.clone();
+        w.bodies = self.bodies.clone();
+        w.colliders = self.colliders.clone();
+        w.impulse_joints = self.impulse_joints.clone();
+        w.multibody_joints = self.multibody_joints.clone();
+        w.soft_bodies = self.soft_bodies.clone();
+    }
+}
+
 /// A floor's physics world with (optionally) the wheelchair in it.
 pub struct SimWorld {
     physics: PhysicsWorld,
     config: WorldConfig,
-    geometry: StaticGeometry,
-    /// The static colliders in the order inserted, the ground first: their shapes (a region's
-    /// triangle mesh with its bounding-volume tree) are built once and shared by
-    /// [`SimWorld::rebuilt`] worlds.
-    statics: std::sync::Arc<[ColliderBuilder]>,
-    regions: Vec<(usize, Vec<[f64; 2]>)>,
+    /// The geometry, the region footprints and the world as built, shared by every
+    /// [`SimWorld::rebuilt`] copy.
+    built: Arc<Built>,
     ground: ColliderHandle,
     chair: Option<Wheelchair>,
     collisions: CollisionCounter,
@@ -212,7 +265,7 @@ impl std::fmt::Debug for SimWorld {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("SimWorld")
             .field("config", &self.config)
-            .field("ground_z_m", &self.geometry.ground_z_m)
+            .field("ground_z_m", &self.built.geometry.ground_z_m)
             .field("bodies", &self.physics.bodies.len())
             .field("colliders", &self.physics.colliders.len())
             .field("steps", &self.steps)
@@ -357,12 +410,7 @@ impl SimWorld {
     ) -> Result<Self, SimError> {
         config.validate()?;
         let statics = static_colliders(&geometry, config)?;
-        Ok(Self::from_statics(
-            geometry,
-            regions,
-            config,
-            statics.into(),
-        ))
+        Ok(Self::from_statics(geometry, regions, config, &statics))
     }
 
     /// A world of the given static colliders, inserted in order, with no chair, at time 0.
@@ -370,7 +418,7 @@ impl SimWorld {
         geometry: StaticGeometry,
         regions: Vec<(usize, Vec<[f64; 2]>)>,
         config: &WorldConfig,
-        statics: std::sync::Arc<[ColliderBuilder]>,
+        statics: &[ColliderBuilder],
     ) -> Self {
         let mut physics = PhysicsWorld::new();
         physics.gravity = Vector::new(0.0, 0.0, -(config.gravity_mps2 as f32));
@@ -391,12 +439,15 @@ impl SimWorld {
         }
         // Fill the broad phase so that ray casts work before the first step.
         physics.detect_collisions(&(), &());
+        let built = Arc::new(Built {
+            sets: WorldSets::of(&physics),
+            geometry,
+            regions,
+        });
         SimWorld {
             physics,
             config: config.clone(),
-            geometry,
-            statics,
-            regions,
+            built,
             ground,
             chair: None,
             collisions: CollisionCounter::default(),
@@ -406,14 +457,20 @@ impl SimWorld {
 
     /// This world as it was built: the same configuration, geometry and static colliders, with
     /// no chair, at time 0. Equal to building it again from the same geometry, and cheaper: the
-    /// shapes are shared, so no triangle mesh is built again.
+    /// world's sets as they stood when it was built (colliders, broad and narrow phase) are
+    /// copied, so no collider is built or inserted again (`sim/tests/world.rs`).
     pub fn rebuilt(&self) -> SimWorld {
-        Self::from_statics(
-            self.geometry.clone(),
-            self.regions.clone(),
-            &self.config,
-            self.statics.clone(),
-        )
+        let mut physics = PhysicsWorld::new();
+        self.built.sets.restore(&mut physics);
+        SimWorld {
+            physics,
+            config: self.config.clone(),
+            built: Arc::clone(&self.built),
+            ground: self.ground,
+            chair: None,
+            collisions: CollisionCounter::default(),
+            steps: 0,
+        }
     }
 
     /// Loads the wheelchair from a URDF file and places it at `pose` on the ground.
@@ -432,7 +489,7 @@ impl SimWorld {
         if self.chair.is_some() {
             return Err(SimError::WheelchairExists);
         }
-        let chair = model.insert(&mut self.physics, pose, self.geometry.ground_z_m)?;
+        let chair = model.insert(&mut self.physics, pose, self.built.geometry.ground_z_m)?;
         self.chair = Some(chair);
         Ok(())
     }
@@ -498,7 +555,7 @@ impl SimWorld {
     pub fn chair_height_m(&self) -> Option<f64> {
         let chair = self.chair.as_ref()?;
         let body = self.physics.bodies.get(chair.chassis)?;
-        Some(f64::from(body.translation().z) - self.geometry.ground_z_m)
+        Some(f64::from(body.translation().z) - self.built.geometry.ground_z_m)
     }
 
     /// How many times the chair started touching a wall or a piece of furniture.
@@ -523,17 +580,18 @@ impl SimWorld {
 
     /// The static geometry the world was built from (shared with the occupancy grid).
     pub fn geometry(&self) -> &StaticGeometry {
-        &self.geometry
+        &self.built.geometry
     }
 
     /// The z of the ground surface, metres.
     pub fn ground_z_m(&self) -> f64 {
-        self.geometry.ground_z_m
+        self.built.geometry.ground_z_m
     }
 
     /// The region whose footprint holds the point, the lowest index when footprints overlap.
     pub fn region_at(&self, x_m: f64, y_m: f64) -> Option<usize> {
-        self.regions
+        self.built
+            .regions
             .iter()
             .find(|(_, poly)| scenes::point_in_polygon([x_m, y_m], poly))
             .map(|(i, _)| *i)
@@ -589,7 +647,7 @@ impl SimWorld {
         if !(len.is_finite() && len > 0.0) {
             return None;
         }
-        let z = self.geometry.ground_z_m + lift_m + half_extents_m[2];
+        let z = self.built.geometry.ground_z_m + lift_m + half_extents_m[2];
         let pos = Pose::from_parts(
             Vector::new(pose.x_m as f32, pose.y_m as f32, z as f32),
             Rotation::from_rotation_z(pose.yaw_rad as f32),
