@@ -3,7 +3,7 @@
 use std::collections::VecDeque;
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
 use ort::session::Session;
 use ort::value::TensorRef;
@@ -48,12 +48,96 @@ struct CachedFloor {
     embeddings: Arc<Vec<Vec<f32>>>,
 }
 
+/// The sessions of one graph. A run takes an idle session; on tract, which runs a graph on the
+/// calling thread, a run that finds every session busy opens another, so that threads scoring
+/// at once do not queue behind one session. ONNX Runtime spreads one run over every core, so
+/// it keeps one session and runs wait for it. Every session runs the same graph on the same
+/// backend, so which one serves a run changes no output.
+struct Sessions {
+    path: PathBuf,
+    runtime: &'static super::runtime::Runtime,
+    config: ScorerConfig,
+    /// The most sessions to open.
+    most: usize,
+    /// The idle sessions, and how many are open.
+    state: Mutex<(Vec<Session>, usize)>,
+    returned: Condvar,
+}
+
+impl Sessions {
+    fn new(
+        first: Session,
+        runtime: &'static super::runtime::Runtime,
+        path: &Path,
+        config: &ScorerConfig,
+    ) -> Self {
+        let most = match runtime.info {
+            BackendInfo::Tract => usize::MAX,
+            BackendInfo::OnnxRuntime { .. } => 1,
+        };
+        Sessions {
+            path: path.to_path_buf(),
+            runtime,
+            config: config.clone(),
+            most,
+            state: Mutex::new((vec![first], 1)),
+            returned: Condvar::new(),
+        }
+    }
+
+    fn lock(&self) -> MutexGuard<'_, (Vec<Session>, usize)> {
+        // A session is taken out of the list while it runs, so a panic cannot leave one
+        // half-used in it.
+        self.state.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// How many sessions are open.
+    fn open(&self) -> usize {
+        self.lock().1
+    }
+
+    /// Runs `f` on an idle session (opening one when allowed and none is idle), then gives
+    /// the session back.
+    fn run<T>(
+        &self,
+        f: impl FnOnce(&mut Session) -> Result<T, ScorerError>,
+    ) -> Result<T, ScorerError> {
+        let mut session = {
+            let mut state = self.lock();
+            loop {
+                if let Some(s) = state.0.pop() {
+                    break s;
+                }
+                if state.1 < self.most {
+                    state.1 += 1;
+                    drop(state);
+                    match open_session(self.runtime, &self.path, &self.config) {
+                        Ok(s) => break s,
+                        Err(e) => {
+                            self.lock().1 -= 1;
+                            return Err(e);
+                        }
+                    }
+                }
+                state = self
+                    .returned
+                    .wait(state)
+                    .unwrap_or_else(PoisonError::into_inner);
+            }
+        };
+        let out = f(&mut session);
+        self.lock().0.push(session);
+        self.returned.notify_one();
+        out
+    }
+}
+
 /// A CLIP-style dual encoder exported to ONNX, as a [`Scorer`].
 pub struct OnnxScorer {
     manifest: Manifest,
     tokenizer: Tokenizer,
-    image: Mutex<Session>,
-    text: Mutex<Session>,
+    image: Sessions,
+    text: Sessions,
     backend: BackendInfo,
     config: ScorerConfig,
     cache: Mutex<VecDeque<CachedFloor>>,
@@ -160,15 +244,23 @@ impl OnnxScorer {
             &manifest.text.output,
         )?;
         check_shapes(&manifest, &image, &text)?;
+        let image = Sessions::new(image, rt, &manifest.image.onnx, &config);
+        let text = Sessions::new(text, rt, &manifest.text.onnx, &config);
         Ok(OnnxScorer {
             manifest,
             tokenizer,
-            image: Mutex::new(image),
-            text: Mutex::new(text),
+            image,
+            text,
             backend: rt.info.clone(),
             config,
             cache: Mutex::new(VecDeque::new()),
         })
+    }
+
+    /// How many sessions of the image graph and of the text graph are open: one each on ONNX
+    /// Runtime; on tract, as many as there were threads running that graph at once.
+    pub fn sessions_open(&self) -> (usize, usize) {
+        (self.image.open(), self.text.open())
     }
 
     /// The manifest.
@@ -212,11 +304,12 @@ impl OnnxScorer {
             let chunk = &pixels[start * per..(start + b) * per];
             let tensor = TensorRef::from_array_view(([b, 3, s, s], chunk))
                 .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
-            let mut session = self.image.lock().unwrap_or_else(|p| p.into_inner());
-            let outputs = session
-                .run(ort::inputs![spec.input.as_str() => tensor])
-                .map_err(|e| ort_error(&spec.onnx, "running the image encoder", e))?;
-            rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
+            self.image.run(|session| {
+                let outputs = session
+                    .run(ort::inputs![spec.input.as_str() => tensor])
+                    .map_err(|e| ort_error(&spec.onnx, "running the image encoder", e))?;
+                rows(&outputs, &spec.output, &spec.onnx, b, &mut out)
+            })?;
         }
         Ok(out)
     }
@@ -283,20 +376,24 @@ impl OnnxScorer {
             let b = batch.min(n - start);
             let id_t = TensorRef::from_array_view(([b, l], &ids[start * l..(start + b) * l]))
                 .map_err(|e| ort_error(&spec.onnx, "building the input tensor", e))?;
-            let mut session = self.text.lock().unwrap_or_else(|p| p.into_inner());
-            let outputs = match &spec.attention_mask {
-                Some(mask_name) => {
-                    let m_t =
-                        TensorRef::from_array_view(([b, l], &mask[start * l..(start + b) * l]))
-                            .map_err(|e| ort_error(&spec.onnx, "building the mask tensor", e))?;
-                    session.run(
-                        ort::inputs![spec.input_ids.as_str() => id_t, mask_name.as_str() => m_t],
-                    )
+            let m_t = match &spec.attention_mask {
+                Some(mask_name) => Some((
+                    mask_name.as_str(),
+                    TensorRef::from_array_view(([b, l], &mask[start * l..(start + b) * l]))
+                        .map_err(|e| ort_error(&spec.onnx, "building the mask tensor", e))?,
+                )),
+                None => None,
+            };
+            self.text.run(|session| {
+                let outputs = match m_t {
+                    Some((mask_name, m_t)) => {
+                        session.run(ort::inputs![spec.input_ids.as_str() => id_t, mask_name => m_t])
+                    }
+                    None => session.run(ort::inputs![spec.input_ids.as_str() => id_t]),
                 }
-                None => session.run(ort::inputs![spec.input_ids.as_str() => id_t]),
-            }
-            .map_err(|e| ort_error(&spec.onnx, "running the text encoder", e))?;
-            rows(&outputs, &spec.output, &spec.onnx, b, &mut out)?;
+                .map_err(|e| ort_error(&spec.onnx, "running the text encoder", e))?;
+                rows(&outputs, &spec.output, &spec.onnx, b, &mut out)
+            })?;
         }
         Ok(out)
     }

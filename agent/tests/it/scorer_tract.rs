@@ -56,6 +56,43 @@ fn tract_embeddings_equal_python_onnxruntime() {
 }
 
 #[test]
+fn threads_encoding_at_once_get_the_embeddings_of_one_thread() {
+    let s = scorer();
+    let images: Vec<_> = (0..3).map(|i| test_image(i, 224, 224)).collect();
+    let refs: Vec<_> = images.iter().collect();
+    let alone_txt = s.encode_texts(TEXTS).expect("texts");
+    let alone_img = s.encode_images(&refs).expect("images");
+    let threads = 4;
+    let start = std::sync::Barrier::new(threads);
+    std::thread::scope(|scope| {
+        let runs: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    start.wait();
+                    (0..3)
+                        .map(|_| {
+                            (
+                                s.encode_texts(TEXTS).expect("texts"),
+                                s.encode_images(&refs).expect("images"),
+                            )
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        for run in runs {
+            for (txt, img) in run.join().expect("a thread") {
+                assert_eq!(txt, alone_txt);
+                assert_eq!(img, alone_img);
+            }
+        }
+    });
+    let (image_sessions, text_sessions) = s.sessions_open();
+    assert!((1..=threads).contains(&image_sessions), "{image_sessions}");
+    assert!((1..=threads).contains(&text_sessions), "{text_sessions}");
+}
+
+#[test]
 fn batches_and_cache_give_the_same_probabilities() {
     let s = OnnxScorer::open(
         &bundled_manifest(),
