@@ -7,9 +7,11 @@
 //!   run once ([`DriveCache`]) and shared by every instruction, rule and alpha that ends there;
 //! - a dialogue depends on its rule only through the sets the rule forms on the rows it scores,
 //!   so when the next alpha forms the same sets on those rows, the dialogue (and its outcome)
-//!   is the one already run;
+//!   is the one already run (and a dialogue that stopped at a text not scored yet stops there
+//!   again, so a pass runs it once for all the alphas it serves);
 //! - the person's more detailed answers are scored in batches, each text once per floor: the
-//!   dialogues run in passes, a pass collecting the texts it could not score yet.
+//!   dialogues run in passes, a pass collecting the texts it could not score yet, and the next
+//!   pass running again only the dialogues that stopped at one (the finished ones are kept).
 //!
 //! Each outcome is built by the same code as [`super::run_episode`]'s
 //! (`decided_outcome`, `drive_episode`), with the instruction's first description scored as
@@ -294,19 +296,23 @@ impl InstructionParser for MemoParser<'_> {
     }
 }
 
-/// A finished dialogue and the rows and sets it formed.
+/// A dialogue and the rows and sets it formed: finished, or stopped at a text not scored yet.
 struct Traced {
     /// The dialogue, or why it could not run (its error chain).
     dialogue: Result<DialogueOutcome, String>,
+    /// Whether it stopped at a description not scored yet (then `dialogue` is that error).
+    stopped: bool,
     trace: Vec<(Arc<[f64]>, Vec<usize>)>,
 }
 
 impl Traced {
     /// Whether `set` forms the same set on every row this dialogue scored (then the dialogue
-    /// under `set` is this one).
+    /// under `set` is this one: it asks the same questions, hears the same answers, and ends
+    /// in the same room, or stops at the same text not scored yet). A dialogue that failed
+    /// otherwise is not shared.
     fn same_under(&self, set: &SetFn, rng: &mut ChaCha8Rng) -> bool {
         !set.is_randomized()
-            && self.dialogue.is_ok()
+            && (self.dialogue.is_ok() || self.stopped)
             && self
                 .trace
                 .iter()
@@ -323,6 +329,28 @@ struct RuleRuns {
     /// The descriptions a run could not score yet: the runs are to be made again once they
     /// are scored.
     missed: BTreeSet<String>,
+}
+
+impl RuleRuns {
+    /// The runs that did not stop at a text not scored yet, each at the point it was run for:
+    /// the next pass takes them instead of running them again.
+    fn finished_by_point(self, points: usize) -> Vec<Option<Traced>> {
+        let mut by_point: Vec<Option<Traced>> = (0..points).map(|_| None).collect();
+        let mut next_run = 0;
+        let mut runs = self.runs.into_iter();
+        for (p, &run) in self.of_point.iter().enumerate() {
+            // A run serves its first point and the points after it that share it.
+            if run == next_run {
+                next_run += 1;
+                if let Some((_, t)) = runs.next()
+                    && !t.stopped
+                {
+                    by_point[p] = Some(t);
+                }
+            }
+        }
+        by_point
+    }
 }
 
 /// What a floor's sweep shares between its dialogues.
@@ -372,6 +400,7 @@ impl Floor<'_> {
         Ok((
             Traced {
                 dialogue,
+                stopped: missed.is_some(),
                 trace: model.trace,
             },
             missed,
@@ -379,12 +408,14 @@ impl Floor<'_> {
     }
 
     /// The dialogues of `ins` under every point of `rule`: a point that forms the same sets as
-    /// the last run shares it.
+    /// the last run shares it, and a point whose dialogue an earlier pass finished (`kept`, by
+    /// point: it needed no text scored since, so it would run the same) takes that one.
     fn dialogues(
         &self,
         ins: &SweepInstruction<'_>,
         first: &Arc<[f64]>,
         rule: &SweepRule,
+        mut kept: Vec<Option<Traced>>,
     ) -> Result<RuleRuns, EpisodeError> {
         let scene = self.scene;
         let key = key_of(scene, ins.target, ins.setting);
@@ -401,15 +432,21 @@ impl Floor<'_> {
             runs: Vec::new(),
             missed: BTreeSet::new(),
         };
-        for (alpha, set) in &rule.points {
+        for (p, (alpha, set)) in rule.points.iter().enumerate() {
             if let Some((_, last)) = out.runs.last()
                 && last.same_under(set, &mut check_rng)
             {
                 out.of_point.push(out.runs.len() - 1);
                 continue;
             }
-            let (t, m) = self.dialogue(ins, &person, first, set)?;
-            out.missed.extend(m);
+            let t = match kept.get_mut(p).and_then(Option::take) {
+                Some(t) => t,
+                None => {
+                    let (t, m) = self.dialogue(ins, &person, first, set)?;
+                    out.missed.extend(m);
+                    t
+                }
+            };
             out.of_point.push(out.runs.len());
             out.runs.push((*alpha, t));
         }
@@ -510,14 +547,18 @@ pub fn sweep_floor(
     let mut todo: Vec<(usize, usize)> = (0..instructions.len())
         .flat_map(|i| (0..rules.len()).map(move |r| (i, r)))
         .collect();
+    // The dialogues an unfinished (instruction, rule) finished in the last pass, by point.
+    let mut kept: HashMap<(usize, usize), Vec<Option<Traced>>> = HashMap::new();
     while !todo.is_empty() {
         let mut pending: BTreeSet<String> = BTreeSet::new();
         let mut again = Vec::new();
         for &(i, r) in &todo {
             let (ins, rule) = (&instructions[i], &rules[r]);
-            let found = floor.dialogues(ins, &firsts[i], rule)?;
+            let earlier = kept.remove(&(i, r)).unwrap_or_default();
+            let mut found = floor.dialogues(ins, &firsts[i], rule, earlier)?;
             if !found.missed.is_empty() {
-                pending.extend(found.missed);
+                pending.append(&mut found.missed);
+                kept.insert((i, r), found.finished_by_point(rule.points.len()));
                 again.push((i, r));
                 continue;
             }
