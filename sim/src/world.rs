@@ -233,18 +233,21 @@ impl WorldSets {
         }
     }
 
-    /// Puts a copy of these sets into `w`, whose pipelines stay as they are.
-    fn restore(&self, w: &mut PhysicsWorld) {
-        w.gravity = self.gravity;
-        w.integration_parameters = self.integration_parameters;
-        w.islands = self.islands.clone();
-        w.broad_phase = self.broad_phase.clone();
-        w.narrow_phase = self.narrow_phase.clone();
-        w.bodies = self.bodies.clone();
-        w.colliders = self.colliders.clone();
-        w.impulse_joints = self.impulse_joints.clone();
-        w.multibody_joints = self.multibody_joints.clone();
-        w.soft_bodies = self.soft_bodies.clone();
+    /// A new world holding a copy of these sets, its pipelines empty.
+    fn world(&self) -> PhysicsWorld {
+        PhysicsWorld {
+            gravity: self.gravity,
+            integration_parameters: self.integration_parameters,
+            islands: self.islands.clone(),
+            broad_phase: self.broad_phase.clone(),
+            narrow_phase: self.narrow_phase.clone(),
+            bodies: self.bodies.clone(),
+            colliders: self.colliders.clone(),
+            impulse_joints: self.impulse_joints.clone(),
+            multibody_joints: self.multibody_joints.clone(),
+            soft_bodies: self.soft_bodies.clone(),
+            ..PhysicsWorld::new()
+        }
     }
 }
 
@@ -460,10 +463,8 @@ impl SimWorld {
     /// world's sets as they stood when it was built (colliders, broad and narrow phase) are
     /// copied, so no collider is built or inserted again (`sim/tests/world.rs`).
     pub fn rebuilt(&self) -> SimWorld {
-        let mut physics = PhysicsWorld::new();
-        self.built.sets.restore(&mut physics);
         SimWorld {
-            physics,
+            physics: self.built.sets.world(),
             config: self.config.clone(),
             built: Arc::clone(&self.built),
             ground: self.ground,

@@ -186,7 +186,7 @@ impl FloorScene {
 
     /// A physics world of the floor (without the chair), from the same geometry as the grid.
     /// The first world of a configuration is kept, and every later one is a copy of it as
-    /// built, equal to building it again but without building its triangle meshes again.
+    /// built, equal to building it again but without building or inserting its colliders again.
     ///
     /// # Errors
     ///

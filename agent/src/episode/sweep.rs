@@ -300,8 +300,8 @@ impl InstructionParser for MemoParser<'_> {
 struct Traced {
     /// The dialogue, or why it could not run (its error chain).
     dialogue: Result<DialogueOutcome, String>,
-    /// Whether it stopped at a description not scored yet (then `dialogue` is that error).
-    stopped: bool,
+    /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
+    stopped_at: Option<String>,
     trace: Vec<(Arc<[f64]>, Vec<usize>)>,
 }
 
@@ -312,7 +312,7 @@ impl Traced {
     /// otherwise is not shared.
     fn same_under(&self, set: &SetFn, rng: &mut ChaCha8Rng) -> bool {
         !set.is_randomized()
-            && (self.dialogue.is_ok() || self.stopped)
+            && (self.dialogue.is_ok() || self.stopped_at.is_some())
             && self
                 .trace
                 .iter()
@@ -343,7 +343,7 @@ impl RuleRuns {
             if run == next_run {
                 next_run += 1;
                 if let Some((_, t)) = runs.next()
-                    && !t.stopped
+                    && t.stopped_at.is_none()
                 {
                     by_point[p] = Some(t);
                 }
@@ -363,15 +363,15 @@ struct Floor<'a> {
 }
 
 impl Floor<'_> {
-    /// The dialogue of `ins` under `set`, and the description it could not score yet, if any
-    /// (the dialogue stopped there).
+    /// The dialogue of `ins` under `set` (stopped at the first description it could not score
+    /// yet, if any).
     fn dialogue(
         &self,
         ins: &SweepInstruction<'_>,
         person: &SimulatedUser<'_>,
         first: &Arc<[f64]>,
         set: &SetFn,
-    ) -> Result<(Traced, Option<String>), EpisodeError> {
+    ) -> Result<Traced, EpisodeError> {
         let key = key_of(self.scene, ins.target, ins.setting);
         // A copy of the person before a word is said: every dialogue starts from the same one.
         let mut user = person.clone();
@@ -392,19 +392,15 @@ impl Floor<'_> {
             &self.config.dialogue,
             false,
         );
-        let missed = model.missed.take();
         let dialogue = match result {
             Ok(d) => Ok(d),
             Err(e) => Err(crate::error_chain(&e)),
         };
-        Ok((
-            Traced {
-                dialogue,
-                stopped: missed.is_some(),
-                trace: model.trace,
-            },
-            missed,
-        ))
+        Ok(Traced {
+            dialogue,
+            stopped_at: model.missed.take(),
+            trace: model.trace,
+        })
     }
 
     /// The dialogues of `ins` under every point of `rule`: a point that forms the same sets as
@@ -442,8 +438,8 @@ impl Floor<'_> {
             let t = match kept.get_mut(p).and_then(Option::take) {
                 Some(t) => t,
                 None => {
-                    let (t, m) = self.dialogue(ins, &person, first, set)?;
-                    out.missed.extend(m);
+                    let t = self.dialogue(ins, &person, first, set)?;
+                    out.missed.extend(t.stopped_at.clone());
                     t
                 }
             };
