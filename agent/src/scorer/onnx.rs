@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 
 use ort::session::Session;
+use ort::session::builder::GraphOptimizationLevel;
 use ort::value::TensorRef;
 use serde::{Deserialize, Serialize};
 use tokenizers::{PaddingDirection, PaddingParams, PaddingStrategy, Tokenizer, TruncationParams};
@@ -540,6 +541,15 @@ fn open_session(
         let plain = ort::Error::new_with_code(e.code(), e.message());
         ort_error(path, "setting the session's threads", plain)
     };
+    // Every graph optimisation, ONNX Runtime's default; behind `ort`'s API tract evaluates the
+    // graph as written (its generic operators, no fused kernels) unless the session asks for
+    // it, which made its text encoder 2.3 times slower.
+    builder = builder
+        .with_optimization_level(GraphOptimizationLevel::Level3)
+        .map_err(|e| {
+            let plain = ort::Error::new_with_code(e.code(), e.message());
+            ort_error(path, "setting the session's optimisation level", plain)
+        })?;
     if matches!(rt.info, BackendInfo::OnnxRuntime { .. }) {
         // One inter-op thread, as sequential execution uses no more (Python's onnxruntime is
         // measured with the same options).
