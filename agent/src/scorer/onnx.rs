@@ -1,6 +1,6 @@
 //! The ONNX implementation of [`Scorer`]: a CLIP-style dual encoder run through `ort`.
 
-use std::collections::VecDeque;
+use std::collections::{HashMap, VecDeque};
 use std::hash::{Hash, Hasher};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
@@ -29,6 +29,9 @@ pub struct ScorerConfig {
     pub batch_size: usize,
     /// How many floors' image embeddings are kept. Default 32.
     pub cache_floors: usize,
+    /// How many texts' embeddings are kept (a text's embedding depends on the text alone, so
+    /// the instructions and answers of every floor share them). Default 65,536; 0 keeps none.
+    pub cache_texts: usize,
 }
 
 impl Default for ScorerConfig {
@@ -38,6 +41,7 @@ impl Default for ScorerConfig {
             intra_threads: 0,
             batch_size: 64,
             cache_floors: 32,
+            cache_texts: 65_536,
         }
     }
 }
@@ -47,6 +51,28 @@ struct CachedFloor {
     key: String,
     content: u64,
     embeddings: Arc<Vec<Vec<f32>>>,
+}
+
+/// The text encoder's raw outputs by text, the oldest dropped first past the bound.
+#[derive(Default)]
+struct TextCache {
+    by_text: HashMap<String, Arc<[f32]>>,
+    order: VecDeque<String>,
+}
+
+impl TextCache {
+    fn insert(&mut self, text: &str, embedding: Arc<[f32]>, most: usize) {
+        if most == 0 || self.by_text.contains_key(text) {
+            return;
+        }
+        while self.order.len() >= most {
+            if let Some(old) = self.order.pop_front() {
+                self.by_text.remove(&old);
+            }
+        }
+        self.by_text.insert(text.to_string(), embedding);
+        self.order.push_back(text.to_string());
+    }
 }
 
 /// The sessions of one graph. A run takes an idle session; on tract, which runs a graph on the
@@ -142,6 +168,7 @@ pub struct OnnxScorer {
     backend: BackendInfo,
     config: ScorerConfig,
     cache: Mutex<VecDeque<CachedFloor>>,
+    texts: Mutex<TextCache>,
 }
 
 impl std::fmt::Debug for OnnxScorer {
@@ -255,6 +282,7 @@ impl OnnxScorer {
             backend: rt.info.clone(),
             config,
             cache: Mutex::new(VecDeque::new()),
+            texts: Mutex::new(TextCache::default()),
         })
     }
 
@@ -399,10 +427,49 @@ impl OnnxScorer {
         Ok(out)
     }
 
-    /// The text encoder's raw output (not normalised) for `texts`.
+    /// The text encoder's raw output (not normalised) for `texts`. The texts seen before (up to
+    /// [`ScorerConfig::cache_texts`] of them) come from the cache, and a text given twice is
+    /// encoded once: a text's embedding does not depend on the texts batched with it
+    /// (`agent/tests/it/scorer_tract.rs`), so the cache changes no output.
     pub fn encode_texts(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
-        let (ids, mask) = self.tokenize(texts)?;
-        self.encode_tokens(&ids, &mask, texts.len())
+        let most = self.config.cache_texts;
+        let mut found: Vec<Option<Arc<[f32]>>> = {
+            let cache = self.texts.lock().unwrap_or_else(PoisonError::into_inner);
+            texts
+                .iter()
+                .map(|t| cache.by_text.get(*t).cloned())
+                .collect()
+        };
+        let mut missing: Vec<&str> = Vec::new();
+        let mut seen: HashMap<&str, usize> = HashMap::new();
+        for (t, f) in texts.iter().zip(&found) {
+            if f.is_none() && !seen.contains_key(t) {
+                seen.insert(t, missing.len());
+                missing.push(t);
+            }
+        }
+        if !missing.is_empty() {
+            let (ids, mask) = self.tokenize(&missing)?;
+            let encoded: Vec<Arc<[f32]>> = self
+                .encode_tokens(&ids, &mask, missing.len())?
+                .into_iter()
+                .map(Arc::from)
+                .collect();
+            let mut cache = self.texts.lock().unwrap_or_else(PoisonError::into_inner);
+            for (t, e) in missing.iter().zip(&encoded) {
+                cache.insert(t, Arc::clone(e), most);
+            }
+            drop(cache);
+            for (t, f) in texts.iter().zip(found.iter_mut()) {
+                if f.is_none() {
+                    *f = Some(Arc::clone(&encoded[seen[t]]));
+                }
+            }
+        }
+        Ok(found
+            .into_iter()
+            .map(|f| f.map_or_else(Vec::new, |e| e.to_vec()))
+            .collect())
     }
 
     /// The unit-length image embeddings of a floor's rooms, from the cache when the floor (its

@@ -149,6 +149,54 @@ fn batches_and_cache_give_the_same_probabilities() {
 }
 
 #[test]
+fn a_text_gets_the_same_embedding_alone_in_any_batch_and_from_the_cache() {
+    let uncached = OnnxScorer::open(
+        &bundled_manifest(),
+        ScorerConfig {
+            backend: BackendChoice::Tract,
+            batch_size: 3,
+            cache_texts: 0,
+            ..ScorerConfig::default()
+        },
+    )
+    .expect("opens");
+    // The encoder's own output, one text a run: nothing batched with it, nothing cached.
+    let alone: Vec<Vec<f32>> = TEXTS
+        .iter()
+        .map(|t| uncached.encode_texts(&[t]).expect("encodes").remove(0))
+        .collect();
+    // Batched with other texts, in another order and with a text given twice: bit for bit
+    // the same (what makes the cache exact).
+    let mut mixed: Vec<&str> = TEXTS.iter().rev().copied().collect();
+    mixed.push(TEXTS[1]);
+    let batched = uncached.encode_texts(&mixed).expect("encodes");
+    for (t, e) in mixed.iter().zip(&batched) {
+        let i = TEXTS.iter().position(|x| x == t).unwrap();
+        assert_eq!(e, &alone[i], "{t}");
+    }
+    // With a cache of two texts: the first call fills it, the second takes two texts from it
+    // and encodes the others again; every answer is the encoder's own.
+    let cached = OnnxScorer::open(
+        &bundled_manifest(),
+        ScorerConfig {
+            backend: BackendChoice::Tract,
+            cache_texts: 2,
+            ..ScorerConfig::default()
+        },
+    )
+    .expect("opens");
+    for _ in 0..2 {
+        let got = cached.encode_texts(&mixed).expect("encodes");
+        for (t, e) in mixed.iter().zip(&got) {
+            let i = TEXTS.iter().position(|x| x == t).unwrap();
+            assert_eq!(e, &alone[i], "{t}");
+        }
+    }
+    // Different texts get different embeddings: the comparisons above are not vacuous.
+    assert!(max_abs_diff(&alone[0], &alone[1]) > 1e-3);
+}
+
+#[test]
 fn text_longer_than_the_context_is_truncated() {
     let s = scorer();
     let long = "the bedroom with the green armchair ".repeat(40);
