@@ -29,8 +29,11 @@ pub struct ScorerConfig {
     pub batch_size: usize,
     /// How many floors' image embeddings are kept. Default 32.
     pub cache_floors: usize,
-    /// How many texts' embeddings are kept (a text's embedding depends on the text alone, so
-    /// the instructions and answers of every floor share them). Default 65,536; 0 keeps none.
+    /// How many texts' embeddings are kept on tract, where a text's embedding depends on the
+    /// text alone, so that the instructions and answers of every floor share them. Default
+    /// 65,536; 0 keeps none. ONNX Runtime keeps none: there a text's last bits depend on the
+    /// size of its batch, and a cache shared by threads would make them depend on which
+    /// floor's batch encoded it first.
     pub cache_texts: usize,
 }
 
@@ -427,12 +430,15 @@ impl OnnxScorer {
         Ok(out)
     }
 
-    /// The text encoder's raw output (not normalised) for `texts`. The texts seen before (up to
-    /// [`ScorerConfig::cache_texts`] of them) come from the cache, and a text given twice is
-    /// encoded once: a text's embedding does not depend on the texts batched with it
-    /// (`agent/tests/it/scorer_tract.rs`), so the cache changes no output.
+    /// The text encoder's raw output (not normalised) for `texts`. A text given twice is encoded
+    /// once, and on tract the texts seen before (up to [`ScorerConfig::cache_texts`] of them)
+    /// come from the cache: there a text's embedding does not depend on the texts batched with
+    /// it (`agent/tests/it/scorer_tract.rs`), so the cache changes no output.
     pub fn encode_texts(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
-        let most = self.config.cache_texts;
+        let most = match self.backend {
+            BackendInfo::Tract => self.config.cache_texts,
+            BackendInfo::OnnxRuntime { .. } => 0,
+        };
         let mut found: Vec<Option<Arc<[f32]>>> = {
             let cache = self.texts.lock().unwrap_or_else(PoisonError::into_inner);
             texts
