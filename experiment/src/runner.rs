@@ -443,6 +443,7 @@ pub fn run_shard(
         .enumerate()
         .filter(|(i, _)| options.shard.owns(*i))
         .collect();
+    let largest_first = largest_first(&dataset, &owned);
     let ep_config = episode_config(config);
     let chair = if config.episodes.enabled {
         Some(load_wheelchair(&ep_config)?)
@@ -494,46 +495,50 @@ pub fn run_shard(
     let bar = env
         .progress
         .bar("test floors and episodes", owned.len() as u64);
-    let results: Vec<Result<(bool, bool, FloorRun), ExperimentError>> = owned
-        .par_iter()
-        .map(|(_, id)| {
-            let key = FloorKey::from(*id);
-            let fresh;
-            let (rec, scene, scored) = match test_done.get(&key) {
-                Some(rec) => {
-                    if pending(rec).is_empty() && sweep_of(rec).is_none() {
-                        bar.inc();
-                        return Ok((false, false, FloorRun::default()));
-                    }
-                    (rec, FloorScene::load(&dataset, id, &view), false)
+    let test_floor = |id: &FloorId| -> Result<(bool, bool, FloorRun), ExperimentError> {
+        let key = FloorKey::from(id);
+        let fresh;
+        let (rec, scene, scored) = match test_done.get(&key) {
+            Some(rec) => {
+                if pending(rec).is_empty() && sweep_of(rec).is_none() {
+                    bar.inc();
+                    return Ok((false, false, FloorRun::default()));
                 }
-                None => {
-                    let scene = FloorScene::load(&dataset, id, &view);
-                    fresh = scene
-                        .as_ref()
-                        .map_err(|e| e.to_string())
-                        .and_then(|s| {
-                            score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref())
-                        })
-                        .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
-                    lock(&writer)?.append(&fresh)?;
-                    (&fresh, scene, true)
-                }
-            };
-            let keys = pending(rec);
-            let sweep = sweep_of(rec);
-            let ran = match (&scene, chair.as_ref()) {
-                (Ok(scene), Some(chair)) if !keys.is_empty() || sweep.is_some() => {
-                    episodes.run_floor(scene, chair, rec, &keys, sweep)?
-                }
-                _ => FloorRun::default(),
-            };
-            bar.inc();
-            Ok((scored, rec.error.is_some() && scored, ran))
-        })
+                (rec, FloorScene::load(&dataset, id, &view), false)
+            }
+            None => {
+                let scene = FloorScene::load(&dataset, id, &view);
+                fresh = scene
+                    .as_ref()
+                    .map_err(|e| e.to_string())
+                    .and_then(|s| score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref()))
+                    .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
+                lock(&writer)?.append(&fresh)?;
+                (&fresh, scene, true)
+            }
+        };
+        let keys = pending(rec);
+        let sweep = sweep_of(rec);
+        let ran = match (&scene, chair.as_ref()) {
+            (Ok(scene), Some(chair)) if !keys.is_empty() || sweep.is_some() => {
+                episodes.run_floor(scene, chair, rec, &keys, sweep)?
+            }
+            _ => FloorRun::default(),
+        };
+        bar.inc();
+        Ok((scored, rec.error.is_some() && scored, ran))
+    };
+    // The floors are taken largest first, each by the next thread to come free, so that the
+    // run does not end with one thread on a large floor; the results are put back in the
+    // split's order.
+    let mut results: Vec<(usize, Result<(bool, bool, FloorRun), ExperimentError>)> = largest_first
+        .into_iter()
+        .par_bridge()
+        .map(|k| (k, test_floor(owned[k].1)))
         .collect();
     bar.finish();
-    for r in results {
+    results.sort_by_key(|(k, _)| *k);
+    for (_, r) in results {
         let (scored, failed, ran) = r?;
         report.floors_scored.1 += usize::from(scored);
         report.floors_failed += usize::from(failed);
@@ -545,6 +550,23 @@ pub fn run_shard(
     }
     report.episodes_skipped = episodes_done.len();
     Ok(report)
+}
+
+/// The positions in `floors` ordered by the floor's room count, largest first (ties in the
+/// given order): the floor's work grows with its rooms. A floor whose house file does not
+/// load counts as empty; its error is reported when the floor itself is loaded.
+fn largest_first(dataset: &Dataset, floors: &[(usize, &FloorId)]) -> Vec<usize> {
+    let rooms: Vec<usize> = floors
+        .par_iter()
+        .map(|(_, id)| {
+            dataset.load_house(&id.scan_id).map_or(0, |house| {
+                house.regions.iter().filter(|r| r.level == id.level).count()
+            })
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..floors.len()).collect();
+    order.sort_by_key(|&k| std::cmp::Reverse(rooms[k]));
+    order
 }
 
 /// Prepares the run folder: refuses one of another configuration or shard when resuming
