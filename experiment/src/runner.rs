@@ -495,7 +495,7 @@ pub fn run_shard(
     let bar = env
         .progress
         .bar("test floors and episodes", owned.len() as u64);
-    let test_floor = |id: &FloorId| -> Result<(bool, bool, FloorRun), ExperimentError> {
+    let test_floor = |id: &FloorId| -> TestFloorResult {
         let key = FloorKey::from(id);
         let fresh;
         let (rec, scene, scored) = match test_done.get(&key) {
@@ -531,7 +531,7 @@ pub fn run_shard(
     // The floors are taken largest first, each by the next thread to come free, so that the
     // run does not end with one thread on a large floor; the results are put back in the
     // split's order.
-    let mut results: Vec<(usize, Result<(bool, bool, FloorRun), ExperimentError>)> = largest_first
+    let mut results: Vec<(usize, TestFloorResult)> = largest_first
         .into_iter()
         .par_bridge()
         .map(|k| (k, test_floor(owned[k].1)))
@@ -711,6 +711,10 @@ struct EpisodeStep<'a> {
     writer: Mutex<JsonlWriter>,
     sweep_writer: Mutex<JsonlWriter>,
 }
+
+/// What a test floor gave: whether it was scored in this call, whether it failed so, and
+/// what it ran.
+type TestFloorResult = Result<(bool, bool, FloorRun), ExperimentError>;
 
 /// What one test floor ran in this call.
 #[derive(Debug, Default)]
