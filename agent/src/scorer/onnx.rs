@@ -25,7 +25,9 @@ pub struct ScorerConfig {
     /// Threads ONNX Runtime may use inside one operator; 0 lets it choose (one per core).
     /// tract runs on one thread and ignores this. Default 0.
     pub intra_threads: usize,
-    /// The most images or texts sent to an encoder in one run. Default 64.
+    /// The most images or texts sent to an encoder in one run. Default 32: on tract the bundled
+    /// model encodes an image in about 1.8 ms in runs of 32 against 2.2 to 2.8 ms in runs of
+    /// 64, and a text in 0.9 against 1.0 ms; the embeddings are the same bit for bit.
     pub batch_size: usize,
     /// How many floors' image embeddings are kept. Default 32.
     pub cache_floors: usize,
@@ -42,7 +44,7 @@ impl Default for ScorerConfig {
         ScorerConfig {
             backend: BackendChoice::Auto,
             intra_threads: 0,
-            batch_size: 64,
+            batch_size: 32,
             cache_floors: 32,
             cache_texts: 65_536,
         }
