@@ -620,7 +620,7 @@ fn open_session(
     // graph as written (its generic operators, no fused kernels) unless the session asks for
     // it, which made its text encoder 2.3 times slower.
     builder = builder
-        .with_optimization_level(GraphOptimizationLevel::Level3)
+        .with_optimization_level(GraphOptimizationLevel::All)
         .map_err(|e| {
             let plain = ort::Error::new_with_code(e.code(), e.message());
             ort_error(path, "setting the session's optimisation level", plain)
