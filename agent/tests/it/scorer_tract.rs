@@ -9,11 +9,16 @@ use agent::scorer::{
 };
 
 fn scorer() -> OnnxScorer {
+    tract(ScorerConfig::default())
+}
+
+/// The bundled model on tract with `config`'s other settings.
+fn tract(config: ScorerConfig) -> OnnxScorer {
     OnnxScorer::open(
         &bundled_manifest(),
         ScorerConfig {
             backend: BackendChoice::Tract,
-            ..ScorerConfig::default()
+            ..config
         },
     )
     .expect("the bundled model opens on tract")
@@ -94,15 +99,10 @@ fn threads_encoding_at_once_get_the_embeddings_of_one_thread() {
 
 #[test]
 fn batches_and_cache_give_the_same_probabilities() {
-    let s = OnnxScorer::open(
-        &bundled_manifest(),
-        ScorerConfig {
-            backend: BackendChoice::Tract,
-            batch_size: 2,
-            ..ScorerConfig::default()
-        },
-    )
-    .expect("opens");
+    let s = tract(ScorerConfig {
+        batch_size: 2,
+        ..ScorerConfig::default()
+    });
     let floor = FloorViews {
         key: "test/level0".to_string(),
         rooms: (0..5)
@@ -150,16 +150,11 @@ fn batches_and_cache_give_the_same_probabilities() {
 
 #[test]
 fn a_text_gets_the_same_embedding_alone_in_any_batch_and_from_the_cache() {
-    let uncached = OnnxScorer::open(
-        &bundled_manifest(),
-        ScorerConfig {
-            backend: BackendChoice::Tract,
-            batch_size: 3,
-            cache_texts: 0,
-            ..ScorerConfig::default()
-        },
-    )
-    .expect("opens");
+    let uncached = tract(ScorerConfig {
+        batch_size: 3,
+        cache_texts: 0,
+        ..ScorerConfig::default()
+    });
     // The encoder's own output, one text a run: nothing batched with it, nothing cached.
     let alone: Vec<Vec<f32>> = TEXTS
         .iter()
@@ -176,15 +171,10 @@ fn a_text_gets_the_same_embedding_alone_in_any_batch_and_from_the_cache() {
     }
     // With a cache of two texts: the first call fills it, the second takes two texts from it
     // and encodes the others again; every answer is the encoder's own.
-    let cached = OnnxScorer::open(
-        &bundled_manifest(),
-        ScorerConfig {
-            backend: BackendChoice::Tract,
-            cache_texts: 2,
-            ..ScorerConfig::default()
-        },
-    )
-    .expect("opens");
+    let cached = tract(ScorerConfig {
+        cache_texts: 2,
+        ..ScorerConfig::default()
+    });
     for _ in 0..2 {
         let got = cached.encode_texts(&mixed).expect("encodes");
         for (t, e) in mixed.iter().zip(&got) {
