@@ -58,19 +58,33 @@ struct CachedFloor {
     embeddings: Arc<Vec<Vec<f32>>>,
 }
 
-/// The text encoder's raw outputs by text, the oldest dropped first past the bound.
-#[derive(Default)]
+/// The text encoder's raw outputs by text, at most `most` of them, the oldest dropped first.
 struct TextCache {
+    most: usize,
     by_text: HashMap<String, Arc<[f32]>>,
     order: VecDeque<String>,
 }
 
 impl TextCache {
-    fn insert(&mut self, text: &str, embedding: Arc<[f32]>, most: usize) {
-        if most == 0 || self.by_text.contains_key(text) {
+    /// The cache of a scorer on `backend`: `most` texts on tract, none on ONNX Runtime (see
+    /// [`ScorerConfig::cache_texts`]).
+    fn new(backend: &BackendInfo, most: usize) -> Self {
+        let most = match backend {
+            BackendInfo::Tract => most,
+            BackendInfo::OnnxRuntime { .. } => 0,
+        };
+        TextCache {
+            most,
+            by_text: HashMap::new(),
+            order: VecDeque::new(),
+        }
+    }
+
+    fn insert(&mut self, text: &str, embedding: Arc<[f32]>) {
+        if self.most == 0 || self.by_text.contains_key(text) {
             return;
         }
-        while self.order.len() >= most {
+        while self.order.len() >= self.most {
             if let Some(old) = self.order.pop_front() {
                 self.by_text.remove(&old);
             }
@@ -279,6 +293,7 @@ impl OnnxScorer {
         check_shapes(&manifest, &image, &text)?;
         let image = Sessions::new(image, rt, &manifest.image.onnx, &config);
         let text = Sessions::new(text, rt, &manifest.text.onnx, &config);
+        let texts = Mutex::new(TextCache::new(&rt.info, config.cache_texts));
         Ok(OnnxScorer {
             manifest,
             tokenizer,
@@ -287,7 +302,7 @@ impl OnnxScorer {
             backend: rt.info.clone(),
             config,
             cache: Mutex::new(VecDeque::new()),
-            texts: Mutex::new(TextCache::default()),
+            texts,
         })
     }
 
@@ -437,11 +452,7 @@ impl OnnxScorer {
     /// come from the cache: there a text's embedding does not depend on the texts batched with
     /// it (`agent/tests/it/scorer_tract.rs`), so the cache changes no output.
     pub fn encode_texts(&self, texts: &[&str]) -> Result<Vec<Vec<f32>>, ScorerError> {
-        let most = match self.backend {
-            BackendInfo::Tract => self.config.cache_texts,
-            BackendInfo::OnnxRuntime { .. } => 0,
-        };
-        let mut found: Vec<Option<Arc<[f32]>>> = {
+        let found: Vec<Option<Arc<[f32]>>> = {
             let cache = self.texts.lock().unwrap_or_else(PoisonError::into_inner);
             texts
                 .iter()
@@ -456,27 +467,23 @@ impl OnnxScorer {
                 missing.push(t);
             }
         }
+        let mut encoded: Vec<Arc<[f32]>> = Vec::new();
         if !missing.is_empty() {
             let (ids, mask) = self.tokenize(&missing)?;
-            let encoded: Vec<Arc<[f32]>> = self
+            encoded = self
                 .encode_tokens(&ids, &mask, missing.len())?
                 .into_iter()
                 .map(Arc::from)
                 .collect();
             let mut cache = self.texts.lock().unwrap_or_else(PoisonError::into_inner);
             for (t, e) in missing.iter().zip(&encoded) {
-                cache.insert(t, Arc::clone(e), most);
-            }
-            drop(cache);
-            for (t, f) in texts.iter().zip(found.iter_mut()) {
-                if f.is_none() {
-                    *f = Some(Arc::clone(&encoded[seen[t]]));
-                }
+                cache.insert(t, Arc::clone(e));
             }
         }
-        Ok(found
-            .into_iter()
-            .map(|f| f.map_or_else(Vec::new, |e| e.to_vec()))
+        Ok(texts
+            .iter()
+            .zip(found)
+            .map(|(t, f)| f.as_deref().unwrap_or_else(|| &*encoded[seen[t]]).to_vec())
             .collect())
     }
 
