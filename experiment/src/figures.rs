@@ -1,7 +1,8 @@
 //! The paper's figures as PNG files, drawn with `plotters` into memory and encoded with `png`.
 //!
 //! - Fig. 3a: success against normalized set size, conformal methods and Simple Set as curves
-//!   over alpha, the set baselines as points;
+//!   over alpha (alpha = 1, where most rules form empty sets, as an open circle apart from the
+//!   curve), the set baselines as points;
 //! - Fig. 3b: success against help rate, the same curves, every baseline as a point;
 //! - coverage against 1 - alpha for the conformal methods, with the guarantee's band
 //!   [1 - alpha, 1 - alpha + 1/(n + 1)];
@@ -113,6 +114,34 @@ fn swept(method: &str) -> bool {
     CONFORMAL_METHODS.contains(&method) || method == SIMPLE_SET
 }
 
+/// A point of a chart, (x, y).
+type Point = (f64, f64);
+
+/// A swept method's points as drawn: the curve, joined in alpha's order (so that a method whose
+/// x is not monotone in alpha, with empty sets at large alpha, is not zig-zagged), and apart
+/// from it the points at alpha = 1, drawn as open circles. At alpha = 1 no coverage is asked
+/// for, and most rules form empty sets there (Simple Set's set jumps from the top room at
+/// alpha = 0.99 to no room): a line to that point would show operating points that do not
+/// exist.
+fn swept_curve(
+    rows: &[&CurveRow],
+    x_of: fn(&CurveRow) -> f64,
+) -> (Vec<Point>, Vec<Point>) {
+    let mut rows = rows.to_vec();
+    rows.sort_by(|a, b| {
+        let (a, b) = (a.alpha.unwrap_or(0.0), b.alpha.unwrap_or(0.0));
+        a.total_cmp(&b)
+    });
+    let (ends, line): (Vec<&CurveRow>, Vec<&CurveRow>) = rows
+        .into_iter()
+        .partition(|r| r.alpha.is_some_and(|a| a >= 1.0));
+    let point = |r: &CurveRow| (x_of(r), r.success);
+    (
+        line.into_iter().map(point).collect(),
+        ends.into_iter().map(point).collect(),
+    )
+}
+
 /// Methods with rows in the `average` setting, in first-appearance order.
 fn methods_of(curves: &[CurveRow]) -> Vec<String> {
     let mut out: Vec<String> = Vec::new();
@@ -217,24 +246,23 @@ fn success_chart(
             let c = colour(m);
             let name = display_name(m);
             if swept(m) {
-                // A parametric curve in alpha: drawn in alpha's order, so that a method whose
-                // x is not monotone in alpha (empty sets at large alpha) is not zig-zagged.
-                let mut rows = rows.clone();
-                rows.sort_by(|a, b| {
-                    let (a, b) = (a.alpha.unwrap_or(0.0), b.alpha.unwrap_or(0.0));
-                    a.total_cmp(&b)
-                });
-                let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
+                let (line, ends) = swept_curve(&rows, x_of);
                 let style = if m == SIMPLE_SET {
                     c.stroke_width(2)
                 } else {
                     c.stroke_width(3)
                 };
                 chart
-                    .draw_series(LineSeries::new(pts, style))
+                    .draw_series(LineSeries::new(line, style))
                     .map_err(fig_err)?
                     .label(name)
                     .legend(line_key(c, 3));
+                chart
+                    .draw_series(
+                        ends.into_iter()
+                            .map(|p| Circle::new(p, 5, c.stroke_width(2))),
+                    )
+                    .map_err(fig_err)?;
             } else if points_for.contains(&m.as_str()) {
                 let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
                 chart
@@ -570,6 +598,22 @@ mod tests {
             empty_rate: 0.0,
             unassisted_error: 0.0,
         }
+    }
+
+    #[test]
+    fn a_swept_curve_joins_its_points_in_alpha_order_and_leaves_alpha_one_apart() {
+        // Simple Set's shape: the set shrinks with alpha to the top room, then at alpha = 1
+        // empties (help 1, success 0).
+        let rows = [
+            curve(SIMPLE_SET, Some(0.99), 0.27, 0.0, 0.02),
+            curve(SIMPLE_SET, Some(1.0), 0.0, 1.0, 0.0),
+            curve(SIMPLE_SET, Some(0.0), 1.0, 1.0, 1.0),
+            curve(SIMPLE_SET, Some(0.5), 0.6, 0.5, 0.1),
+        ];
+        let refs: Vec<&CurveRow> = rows.iter().collect();
+        let (line, ends) = swept_curve(&refs, |r| r.help_rate);
+        assert_eq!(line, vec![(1.0, 1.0), (0.5, 0.6), (0.0, 0.27)]);
+        assert_eq!(ends, vec![(1.0, 0.0)]);
     }
 
     fn png_size(bytes: &[u8]) -> (u32, u32) {
