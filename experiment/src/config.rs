@@ -11,6 +11,8 @@ use agent::dialogue::DialogueConfig;
 use agent::split::SplitConfig;
 use agent::user::{UserConfig, stable_hash};
 
+use sim::{SimError, WorldConfig};
+
 use crate::ExperimentError;
 
 /// Where the scenes come from.
@@ -217,6 +219,50 @@ impl Default for EpisodesConfig {
     }
 }
 
+/// The physics of the drives: the rapier world's time step and solver. The defaults are
+/// converged: halving the step and doubling the solver iterations changes 0.14% of the
+/// sweep's drive outcomes, while every cheaper setting measured changes 1% to 9% of them
+/// (README, "Physics settings"). A cheaper setting is for a quick look, not for reported
+/// figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// The fixed time step, seconds (the drive controller runs every step). Default 1/60.
+    pub dt_s: f64,
+    /// Solver iterations (substeps) per step. Default 4.
+    pub solver_iterations: usize,
+    /// PGS iterations inside each solver iteration. Default 2.
+    pub pgs_iterations: usize,
+    /// Whether rapier's continuous collision detection sweeps fast bodies between steps.
+    /// Default false.
+    pub continuous_collision: bool,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        let w = WorldConfig::default();
+        PhysicsConfig {
+            dt_s: w.dt_s,
+            solver_iterations: w.solver_iterations,
+            pgs_iterations: w.pgs_iterations,
+            continuous_collision: w.continuous_collision,
+        }
+    }
+}
+
+impl PhysicsConfig {
+    /// The world configuration of the drives: the defaults with these settings.
+    pub fn world(&self) -> WorldConfig {
+        WorldConfig {
+            dt_s: self.dt_s,
+            solver_iterations: self.solver_iterations,
+            pgs_iterations: self.pgs_iterations,
+            continuous_collision: self.continuous_collision,
+            ..WorldConfig::default()
+        }
+    }
+}
+
 /// Every knob of `swpc experiment`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -244,6 +290,8 @@ pub struct ExperimentConfig {
     pub dialogue: DialogueConfig,
     /// The embodied episodes.
     pub episodes: EpisodesConfig,
+    /// The physics of the drives.
+    pub physics: PhysicsConfig,
 }
 
 impl Default for ExperimentConfig {
@@ -259,6 +307,7 @@ impl Default for ExperimentConfig {
             user: UserConfig::default(),
             dialogue: DialogueConfig::default(),
             episodes: EpisodesConfig::default(),
+            physics: PhysicsConfig::default(),
         }
     }
 }
@@ -397,6 +446,15 @@ impl ExperimentConfig {
                 "episodes.max_sim_time_s: must be a finite number of seconds > 0, got {}",
                 self.episodes.max_sim_time_s
             ));
+        }
+        if let Err(SimError::BadConfig {
+            field,
+            value,
+            expected,
+        }) = self.physics.world().validate()
+        {
+            let key = field.replacen("WorldConfig::", "physics.", 1);
+            return bad(format!("{key}: expected {expected}, got {value}"));
         }
         if !(self.baselines.llm_timeout_s.is_finite() && self.baselines.llm_timeout_s > 0.0) {
             return bad(format!(
@@ -549,6 +607,13 @@ mod tests {
                 "[baselines]\nllm_timeout_s = 0.0\n",
                 "baselines.llm_timeout_s",
             ),
+            ("[physics]\ndt_s = 0.5\n", "physics.dt_s"),
+            ("[physics]\ndt_s = nan\n", "physics.dt_s"),
+            (
+                "[physics]\nsolver_iterations = 0\n",
+                "physics.solver_iterations",
+            ),
+            ("[physics]\npgs_iterations = 0\n", "physics.pgs_iterations"),
         ] {
             let err = ExperimentConfig::from_toml(text, "x.toml").unwrap_err();
             assert!(err.to_string().contains(key), "{text}: {err}");
@@ -556,6 +621,31 @@ mod tests {
         // Real scans need no generated houses.
         ExperimentConfig::from_toml("[data]\nhouses = 0\ngenerate = false\n", "x.toml")
             .expect("valid");
+    }
+
+    #[test]
+    fn the_physics_table_sets_the_drives_world_and_keeps_the_rest() {
+        assert_eq!(
+            ExperimentConfig::default().physics.world(),
+            WorldConfig::default()
+        );
+        let c = ExperimentConfig::from_toml(
+            "[physics]\ndt_s = 0.025\nsolver_iterations = 8\n",
+            "x.toml",
+        )
+        .expect("valid");
+        let w = c.physics.world();
+        assert_eq!((w.dt_s, w.solver_iterations), (0.025, 8));
+        let d = WorldConfig::default();
+        assert_eq!(w.pgs_iterations, d.pgs_iterations);
+        assert_eq!(w.band_max_m, d.band_max_m);
+        assert_ne!(c.fingerprint(), ExperimentConfig::default().fingerprint());
+        let err = ExperimentConfig::from_toml("[physics]\ndt_s = 0.5\n", "x.toml").unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("physics.dt_s: expected a time step in (0, 0.1] seconds, got 0.5"),
+            "{err}"
+        );
     }
 
     #[test]

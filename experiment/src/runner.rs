@@ -460,13 +460,14 @@ pub fn run_shard(
     } else {
         None
     };
+    let world = config.physics.world();
     let episodes = EpisodeStep {
         config,
         env,
         out,
         predictor: &predictor,
         ep_config: &ep_config,
-        world: &WorldConfig::default(),
+        world: &world,
         recorded: split
             .test
             .iter()
