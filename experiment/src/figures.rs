@@ -123,10 +123,7 @@ type Point = (f64, f64);
 /// for, and most rules form empty sets there (Simple Set's set jumps from the top room at
 /// alpha = 0.99 to no room): a line to that point would show operating points that do not
 /// exist.
-fn swept_curve(
-    rows: &[&CurveRow],
-    x_of: fn(&CurveRow) -> f64,
-) -> (Vec<Point>, Vec<Point>) {
+fn swept_curve(rows: &[&CurveRow], x_of: fn(&CurveRow) -> f64) -> (Vec<Point>, Vec<Point>) {
     let mut rows = rows.to_vec();
     rows.sort_by(|a, b| {
         let (a, b) = (a.alpha.unwrap_or(0.0), b.alpha.unwrap_or(0.0));
