@@ -447,14 +447,17 @@ impl ExperimentConfig {
                 self.episodes.max_sim_time_s
             ));
         }
-        if let Err(SimError::BadConfig {
-            field,
-            value,
-            expected,
-        }) = self.physics.world().validate()
-        {
-            let key = field.replacen("WorldConfig::", "physics.", 1);
-            return bad(format!("{key}: expected {expected}, got {value}"));
+        match self.physics.world().validate() {
+            Ok(()) => {}
+            Err(SimError::BadConfig {
+                field,
+                value,
+                expected,
+            }) => {
+                let key = field.replacen("WorldConfig::", "physics.", 1);
+                return bad(format!("{key}: expected {expected}, got {value}"));
+            }
+            Err(other) => return bad(format!("physics: {other}")),
         }
         if !(self.baselines.llm_timeout_s.is_finite() && self.baselines.llm_timeout_s > 0.0) {
             return bad(format!(
