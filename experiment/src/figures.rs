@@ -261,7 +261,7 @@ fn success_chart(
                     )
                     .map_err(fig_err)?;
             } else if points_for.contains(&m.as_str()) {
-                let pts: Vec<(f64, f64)> = rows.iter().map(|r| (x_of(r), r.success)).collect();
+                let pts: Vec<Point> = rows.iter().map(|r| (x_of(r), r.success)).collect();
                 chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, 7, c.filled())))
                     .map_err(fig_err)?
