@@ -450,8 +450,15 @@ fn embodied_lines(e: &crate::embodied::EmbodiedResults) -> String {
     let w = &e.work;
     s.push_str(&format!(
         "\nEmbodied sweep (every test instruction, person and chair in the loop; {} floors, {} \
-         episodes from {} dialogues and {} drives, {} drives reused):\n",
-        e.floors, w.episodes, w.dialogues_run, w.drives.drives_run, w.drives.drives_reused
+         episodes from {} dialogues and {} drives, {} drives reused; {} physics steps simulated, \
+         {} replayed from an earlier drive from the same start with the same commands):\n",
+        e.floors,
+        w.episodes,
+        w.dialogues_run,
+        w.drives.drives_run,
+        w.drives.drives_reused,
+        w.drives.steps_run,
+        w.drives.steps_replayed
     ));
     s.push_str(
         "method            task at alpha  collision-free  SPL    questions  task, help <= 15%  \

@@ -32,4 +32,4 @@ pub use render::{
 pub use wheelchair::{
     DriveCommand, DriveGeometry, DriveLimits, Pose2, WheelchairConfig, WheelchairModel,
 };
-pub use world::{RayHit, SimWorld, WorldConfig};
+pub use world::{RayHit, SimWorld, WorldConfig, WorldSnapshot};

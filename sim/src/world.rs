@@ -204,6 +204,7 @@ struct Built {
 /// The state of a [`PhysicsWorld`]: everything but its pipelines and CCD solver, which are
 /// scratch space (a new world starts them empty, and stepping never reads what an earlier
 /// step left in them).
+#[derive(Clone)]
 struct WorldSets {
     gravity: Vector,
     integration_parameters: IntegrationParameters,
@@ -247,6 +248,51 @@ impl WorldSets {
             multibody_joints: self.multibody_joints.clone(),
             soft_bodies: self.soft_bodies.clone(),
             ..PhysicsWorld::new()
+        }
+    }
+}
+
+/// A world as it stood after some step, chair included ([`SimWorld::snapshot`]): a world
+/// restored from it ([`WorldSnapshot::world`]) steps on exactly as the world it was taken from
+/// would have (`sim/tests/world.rs`).
+#[derive(Clone)]
+pub struct WorldSnapshot {
+    sets: WorldSets,
+    config: WorldConfig,
+    built: Arc<Built>,
+    ground: ColliderHandle,
+    chair: Option<Wheelchair>,
+    collisions: u64,
+    steps: u64,
+}
+
+impl std::fmt::Debug for WorldSnapshot {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WorldSnapshot")
+            .field("steps", &self.steps)
+            .field("collisions", &self.collisions)
+            .finish_non_exhaustive()
+    }
+}
+
+impl WorldSnapshot {
+    /// The step the world had taken when the snapshot was taken.
+    pub fn steps(&self) -> u64 {
+        self.steps
+    }
+
+    /// A world in this state, with its pipelines empty.
+    pub fn world(&self) -> SimWorld {
+        SimWorld {
+            physics: self.sets.world(),
+            config: self.config.clone(),
+            built: Arc::clone(&self.built),
+            ground: self.ground,
+            chair: self.chair.clone(),
+            collisions: CollisionCounter {
+                started: AtomicU64::new(self.collisions),
+            },
+            steps: self.steps,
         }
     }
 }
@@ -471,6 +517,20 @@ impl SimWorld {
             chair: None,
             collisions: CollisionCounter::default(),
             steps: 0,
+        }
+    }
+
+    /// This world's state now, chair, collision count and step included: cheaper than
+    /// stepping again to it, since only the sets are copied (the shapes are shared).
+    pub fn snapshot(&self) -> WorldSnapshot {
+        WorldSnapshot {
+            sets: WorldSets::of(&self.physics),
+            config: self.config.clone(),
+            built: Arc::clone(&self.built),
+            ground: self.ground,
+            chair: self.chair.clone(),
+            collisions: self.collisions(),
+            steps: self.steps,
         }
     }
 

@@ -220,3 +220,58 @@ fn a_rebuilt_world_drives_as_one_built_from_scratch() {
     assert_eq!((copy.pose(), copy.steps(), copy.collisions()), (None, 0, 0));
     assert_eq!(drive_trace(copy), fresh);
 }
+
+#[test]
+fn a_world_restored_from_a_snapshot_steps_on_as_the_world_it_was_taken_from() {
+    let (floor, meshes) = two_room_floor(0.9);
+    let config = WorldConfig::default();
+    let mut world = SimWorld::from_floor(&floor, &meshes, &config).unwrap();
+    world
+        .spawn_wheelchair(
+            &urdf(),
+            Pose2::new(1.5, 3.0, 0.0),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+    // Commands that change along the drive, so that the rate limiter and the motors carry
+    // state across the snapshot; the drive meets a wall after the last snapshot.
+    let command = |k: usize| {
+        DriveCommand::new(
+            1.0 - (k / 90) as f64 * 0.3,
+            0.4 * ((k / 45) % 3) as f64 - 0.2,
+        )
+    };
+    let state = |w: &SimWorld| {
+        (
+            w.pose().unwrap(),
+            w.odometry().unwrap(),
+            w.wheel_velocity().unwrap(),
+            w.collisions(),
+            w.steps(),
+        )
+    };
+    let mut snapshots = Vec::new();
+    let mut states = Vec::new();
+    for k in 0..360 {
+        if k % 40 == 0 {
+            snapshots.push(world.snapshot());
+        }
+        world.set_command(command(k)).unwrap();
+        world.step();
+        states.push(state(&world));
+    }
+    assert!(world.collisions() >= 1, "the drive should meet a wall");
+    for snap in &snapshots {
+        let mut restored = snap.world();
+        let from = snap.steps() as usize;
+        for (k, expected) in states.iter().enumerate().skip(from) {
+            restored.set_command(command(k)).unwrap();
+            restored.step();
+            assert_eq!(
+                &state(&restored),
+                expected,
+                "step {k} from the snapshot of step {from}"
+            );
+        }
+    }
+}

@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use serde::{Deserialize, Serialize};
 use sim::Pose2;
 
-use crate::nav::{DriveOutcome, GridClearance, PlannerConfig};
+use crate::nav::{DriveOutcome, DriveTree, GridClearance, PlannerConfig};
 
 /// A start pose as a key: the bits of x, y and yaw.
 type StartKey = [u64; 3];
@@ -33,6 +33,13 @@ pub struct DriveStats {
     pub references_run: usize,
     /// Shortest-path references taken from the cache.
     pub references_reused: usize,
+    /// Physics steps the drives run simulated ([`DriveTree`]).
+    #[serde(default)]
+    pub steps_run: u64,
+    /// Physics steps the drives run replayed from an earlier drive from the same start that
+    /// gave the same commands.
+    #[serde(default)]
+    pub steps_replayed: u64,
 }
 
 #[derive(Default)]
@@ -43,6 +50,8 @@ struct Kept {
     references: HashMap<(StartKey, usize), Option<f64>>,
     /// Per (start, region, time limit bits): the drive.
     drives: HashMap<(StartKey, usize, u64), Arc<DriveOutcome>>,
+    /// Per start: the drives from it, step by step.
+    trees: HashMap<StartKey, Arc<DriveTree>>,
     /// The grid's clearance for the planner configuration it was computed for.
     clearance: Option<(PlannerConfig, Option<GridClearance>)>,
     stats: DriveStats,
@@ -71,7 +80,30 @@ impl DriveCache {
 
     /// How often work was computed and reused so far.
     pub fn stats(&self) -> DriveStats {
-        self.lock().stats
+        let kept = self.lock();
+        let mut stats = kept.stats;
+        for tree in kept.trees.values() {
+            let t = tree.stats();
+            stats.steps_run += t.steps_run;
+            stats.steps_replayed += t.steps_replayed;
+        }
+        stats
+    }
+
+    /// The tree of drives from `start`, made by `make` the first time (an error is returned and
+    /// not kept).
+    pub(crate) fn tree<E>(
+        &self,
+        start: &Pose2,
+        make: impl FnOnce() -> Result<DriveTree, E>,
+    ) -> Result<Arc<DriveTree>, E> {
+        let key = start_key(start);
+        if let Some(t) = self.lock().trees.get(&key) {
+            return Ok(Arc::clone(t));
+        }
+        let t = Arc::new(make()?);
+        self.lock().trees.insert(key, Arc::clone(&t));
+        Ok(t)
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Kept> {

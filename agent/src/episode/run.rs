@@ -6,14 +6,16 @@ use std::path::PathBuf;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
-use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+use sim::{
+    GridConfig, OccupancyGrid, SimWorld, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig,
+};
 
 use crate::conformal::{ConformalError, PredictionSet, Predictor};
 use crate::describe::Setting;
 use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
 use crate::instruct::InstructionParser;
 use crate::nav::{
-    DriveConfig, DriveFailure, DriveOutcome, Footprint, RoomGoal, drive_to_room_with,
+    DriveConfig, DriveFailure, DriveOutcome, DriveTree, Footprint, RoomGoal, drive_to_room_with,
     grid_clearance, shortest_path_m,
 };
 use crate::scorer::{Scorer, ScorerError};
@@ -417,26 +419,42 @@ pub(crate) fn drive_episode(
         Some(cache) => cache.clearance(&drive_cfg.planner, clearance),
         None => clearance(),
     };
-    let run = || -> Result<DriveOutcome, EpisodeError> {
+    let placed = || -> Result<SimWorld, EpisodeError> {
         let mut world = scene.world(ctx.world)?;
         world
             .spawn_model(ctx.chair, start)
             .map_err(|e| scene.sim_err("placing the wheelchair", e))?;
-        // The episode's reference is the intended room's, planned above: the drive's own (into
-        // the chosen room) is not needed.
-        Ok(drive_to_room_with(
-            &mut world, grid, clearance, &footprint, &drive_cfg, false,
-        )?)
+        Ok(world)
     };
+    // The episode's reference is the intended room's, planned above: the drive's own (into the
+    // chosen room) is not needed.
     let kept;
     let fresh;
     let drive: &DriveOutcome = match ctx.drives {
         Some(cache) => {
-            kept = cache.drive(&start, chosen, drive_cfg.time_limit_s, run)?;
+            kept = cache.drive(&start, chosen, drive_cfg.time_limit_s, || {
+                // The drives from one start share the steps they take with the same commands.
+                let tree = cache.tree(&start, || {
+                    DriveTree::new(&placed()?)
+                        .map_err(|e| scene.sim_err("placing the wheelchair", e))
+                })?;
+                let mut world = tree.world();
+                let d = drive_to_room_with(
+                    &mut world,
+                    grid,
+                    clearance.clone(),
+                    &footprint,
+                    &drive_cfg,
+                    false,
+                )?;
+                world.finish();
+                Ok::<_, EpisodeError>(d)
+            })?;
             &kept
         }
         None => {
-            fresh = run()?;
+            let mut world = placed()?;
+            fresh = drive_to_room_with(&mut world, grid, clearance, &footprint, &drive_cfg, false)?;
             &fresh
         }
     };

@@ -220,6 +220,8 @@ impl SweepWork {
         self.drives.drives_reused += other.drives.drives_reused;
         self.drives.references_run += other.drives.references_run;
         self.drives.references_reused += other.drives.references_reused;
+        self.drives.steps_run += other.drives.steps_run;
+        self.drives.steps_replayed += other.drives.steps_replayed;
     }
 }
 
@@ -619,6 +621,8 @@ pub fn sweep_floor(
         drives_reused: after.drives_reused - before.drives_reused,
         references_run: after.references_run - before.references_run,
         references_reused: after.references_reused - before.references_reused,
+        steps_run: after.steps_run - before.steps_run,
+        steps_replayed: after.steps_replayed - before.steps_replayed,
     };
     Ok(FloorSweep { tallies, work })
 }

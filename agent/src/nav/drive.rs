@@ -3,7 +3,7 @@
 //! happened with the pose trace for recording.
 
 use serde::{Deserialize, Serialize};
-use sim::{DriveCommand, Pose2, SimWorld};
+use sim::{DriveCommand, Pose2, SimError, SimWorld};
 
 use super::NavError;
 use super::follow::{FollowMode, FollowerConfig, PathFollower};
@@ -171,6 +171,50 @@ impl DriveOutcome {
     }
 }
 
+/// What the drive loop reads of and does to a world with a chair in it: [`SimWorld`] itself, or
+/// a [`super::tree::TreeWorld`] that replays the steps an earlier drive from the same start
+/// already took with the same commands.
+pub trait DriveWorld {
+    /// The chair's pose ([`SimWorld::pose`]).
+    fn pose(&self) -> Option<Pose2>;
+    /// The chair's wheel speeds as a drive command ([`SimWorld::wheel_velocity`]).
+    fn wheel_velocity(&self) -> Option<DriveCommand>;
+    /// Collisions so far ([`SimWorld::collisions`]).
+    fn collisions(&self) -> u64;
+    /// Simulated time, seconds ([`SimWorld::time_s`]).
+    fn time_s(&self) -> f64;
+    /// Sets the command of the next steps ([`SimWorld::set_command`]).
+    fn set_command(&mut self, command: DriveCommand) -> Result<(), SimError>;
+    /// Advances one time step ([`SimWorld::step`]).
+    fn step(&mut self);
+}
+
+impl DriveWorld for SimWorld {
+    fn pose(&self) -> Option<Pose2> {
+        SimWorld::pose(self)
+    }
+
+    fn wheel_velocity(&self) -> Option<DriveCommand> {
+        SimWorld::wheel_velocity(self)
+    }
+
+    fn collisions(&self) -> u64 {
+        SimWorld::collisions(self)
+    }
+
+    fn time_s(&self) -> f64 {
+        SimWorld::time_s(self)
+    }
+
+    fn set_command(&mut self, command: DriveCommand) -> Result<(), SimError> {
+        SimWorld::set_command(self, command)
+    }
+
+    fn step(&mut self) {
+        SimWorld::step(self);
+    }
+}
+
 enum Phase {
     Following,
     BackingOff { until_s: f64 },
@@ -195,8 +239,8 @@ pub fn drive_to_room<G: GridMap + ?Sized>(
 /// [`drive_to_room`] with the grid's clearance already computed for `config.planner`
 /// ([`grid_clearance`]), and the shortest-path reference only when `reference` is true (else
 /// `shortest_path_m` is `None`): the drive itself is the same.
-pub fn drive_to_room_with<G: GridMap + ?Sized>(
-    world: &mut SimWorld,
+pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
+    world: &mut W,
     grid: &G,
     clearance: Option<GridClearance>,
     footprint: &Footprint,

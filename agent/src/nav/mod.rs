@@ -14,17 +14,20 @@ pub mod grid;
 pub mod plan;
 pub mod room;
 pub mod smooth;
+pub mod tree;
 
 pub use astar::{AStar, GoalSet, GridPath};
 pub use clearance::{CellPenalties, ClearanceMap};
 pub use drive::{
-    DriveConfig, DriveFailure, DriveOutcome, TracePoint, drive_to_room, drive_to_room_with,
+    DriveConfig, DriveFailure, DriveOutcome, DriveWorld, TracePoint, drive_to_room,
+    drive_to_room_with,
 };
 pub use follow::{FollowMode, FollowStep, FollowerConfig, PathFollower};
 pub use grid::{GridMap, OccupancyMap};
 pub use plan::{GridClearance, Plan, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 pub use room::{Footprint, GoalKind, RoomGoal};
 pub use smooth::{line_of_sight, polyline_length_m, smooth_path, smooth_path_with_clearance};
+pub use tree::{DriveTree, TreeStats, TreeWorld};
 
 /// What can go wrong while planning or driving.
 #[derive(Debug, thiserror::Error)]

@@ -18,6 +18,9 @@ use agent::episode::{
     run_episode,
 };
 use agent::instruct::{InstructionParser, RuleParser};
+use agent::nav::{
+    DriveConfig, DriveTree, DriveWorld, Footprint, drive_to_room_with, grid_clearance,
+};
 use agent::scorer::{BackendChoice, FloorViews, OnnxScorer, Scorer, ScorerConfig, ScorerError};
 use agent::user::User;
 use episode_events::NullSink;
@@ -159,6 +162,8 @@ fn an_episode_from_a_kept_drive_equals_the_episode_run_from_scratch() {
     }
     let stats = cache.stats();
     assert!(stats.drives_reused > 0, "{stats:?}");
+    // The drives from the episodes' shared starts replayed the steps they had in common.
+    assert!(stats.steps_replayed > 0, "{stats:?}");
     assert!(stats.references_reused > 0, "{stats:?}");
     assert!(
         stats.drives_run + stats.drives_reused <= compared,
@@ -342,4 +347,51 @@ fn sharing_dialogues_between_alphas_changes_no_tally() {
     assert_eq!(t[1][0].questions, 0);
     assert_eq!(t[2][0].helps, t[2][0].n, "top-3 always asks");
     assert!(t[0].iter().all(|x| x.n == rows.len()));
+}
+
+#[test]
+fn drives_from_one_start_through_a_tree_equal_the_drives_run_from_scratch() {
+    let f = fixture();
+    let world = WorldConfig::default();
+    let first = f.scene.floor.regions[0].index;
+    let (_, start) = f.scene.start_pose(&f.grid, first).unwrap();
+    let placed = || {
+        let mut w = f.scene.world(&world).unwrap();
+        w.spawn_model(&f.chair, start).unwrap();
+        w
+    };
+    let config = DriveConfig::default();
+    let clearance = grid_clearance(&f.grid, &config.planner);
+    let drive = |w: &mut dyn DriveWorld, room: usize| {
+        let r = f.scene.floor.region(room).unwrap();
+        let footprint = Footprint::new(&r.footprint).unwrap();
+        drive_to_room_with(w, &f.grid, clearance.clone(), &footprint, &config, true).unwrap()
+    };
+    let tree = DriveTree::new(&placed()).unwrap();
+    let rooms: Vec<usize> = f.scene.floor.regions.iter().map(|r| r.index).collect();
+    let mut reached = 0;
+    for &room in &rooms {
+        let scratch = drive(&mut placed(), room);
+        let mut shared = tree.world();
+        let replayed = drive(&mut shared, room);
+        shared.finish();
+        assert_eq!(replayed, scratch, "room {room}");
+        reached += usize::from(scratch.reached);
+    }
+    assert!(
+        reached >= rooms.len() / 2,
+        "{reached} of {} rooms reached",
+        rooms.len()
+    );
+    let stats = tree.stats();
+    assert!(
+        stats.steps_replayed > 0 && stats.steps_run > 0,
+        "the drives should share their first steps: {stats:?}"
+    );
+    // A drive taken again is replayed whole: no step is simulated.
+    let mut again = tree.world();
+    let d = drive(&mut again, rooms[rooms.len() / 2]);
+    assert_eq!(again.stats().steps_run, 0, "{:?}", again.stats());
+    assert!(again.stats().steps_replayed > 0);
+    assert_eq!(d, drive(&mut placed(), rooms[rooms.len() / 2]));
 }
