@@ -78,7 +78,7 @@ mod mondrian;
 mod sweep;
 
 pub use calibrate::{Quantile, SortedScores, conformal_rank, quantile, quantile_in_place};
-pub use methods::{Calibration, Method, Predictor, nonconformity_scores};
+pub use methods::{Calibration, Method, Predictor, RankedProbs, nonconformity_scores};
 pub use metrics::{
     CoverageSpread, GroupCoverage, SetMetrics, SetSizes, SetTally, SizeBucket, SplitConfig,
     StratumCoverage, coverage_by_group, coverage_by_set_size, coverage_over_splits,

@@ -548,6 +548,93 @@ impl Predictor {
     }
 }
 
+/// A row ranked once for one non-randomised method ([`Predictor::rank`]): the set that method
+/// forms at any q_hat is a prefix of the rank order, found without sorting the row again
+/// ([`Predictor::ranked_rooms`]).
+#[derive(Debug, Clone)]
+pub struct RankedProbs {
+    method: Method,
+    probs: Vec<f64>,
+    row: RankedRow,
+}
+
+impl RankedProbs {
+    /// The rooms, most likely first (ties: lower index).
+    pub fn order(&self) -> &[usize] {
+        &self.row.order
+    }
+
+    /// How many of the first rooms [`Predictor::predict`] would keep at q_hat = `q` (`None`
+    /// when its set is not a prefix of the rank order: see [`Predictor::ranked_rooms`]).
+    fn set_len(&self, q: f64, offer: Option<Quantile>) -> Option<usize> {
+        let k = self.row.len();
+        Some(match self.method {
+            Method::Lac | Method::LacPlus1 | Method::LacNonEmpty => {
+                let len = self.row.prefix_len(q);
+                if !(self.method.adds_next_room(len) && len < k) {
+                    return Some(len);
+                }
+                // The most likely room left out, ties to the lower index as in `predict`
+                // (which compares probabilities with `>=`, so a -0 ties with a +0 too).
+                (self.next_outside(len) == self.row.order[len]).then_some(len + 1)?
+            }
+            Method::Aps { .. } | Method::Raps { .. } => self.row.prefix_len(q),
+            Method::AskWhenUnsure { .. } => {
+                let offer = offer.map_or(f64::INFINITY, |o| o.qhat);
+                ask_size(self.probs[self.row.order[0]], q, &self.row, offer)
+            }
+        })
+    }
+
+    /// The room `most_likely_outside` picks when the first `len` rooms are in the set.
+    fn next_outside(&self, len: usize) -> usize {
+        let top = self.probs[self.row.order[len]];
+        self.row.order[len..]
+            .iter()
+            .take_while(|&&j| self.probs[j] == top)
+            .copied()
+            .min()
+            .unwrap_or(self.row.order[len])
+    }
+}
+
+impl Predictor {
+    /// Ranks a row for this predictor's method, once for every q_hat of that method.
+    ///
+    /// # Errors
+    ///
+    /// [`ConformalError`] for a row that is not a probability vector, or for a randomised
+    /// method (its sets draw a uniform per row, so a ranking holds for one set only).
+    pub fn rank(&self, probs: &[f64]) -> Result<RankedProbs, ConformalError> {
+        validate_probs(0, probs)?;
+        if self.method.is_randomized() {
+            return Err(ConformalError::InvalidParameter {
+                name: "rank",
+                reason: format!(
+                    "{} is randomised: its sets cannot be formed from a shared ranking",
+                    self.method.name()
+                ),
+            });
+        }
+        Ok(RankedProbs {
+            method: self.method,
+            probs: probs.to_vec(),
+            row: RankedRow::new(&self.method, probs, 0.0),
+        })
+    }
+
+    /// The rooms of the set [`Predictor::predict`] forms on the row `ranked` was made of, most
+    /// likely first; `None` when `ranked` was made for another method, or when its row ties
+    /// rooms in a way only `predict` resolves (a +0 and a -0 probability at the set's edge).
+    pub fn ranked_rooms<'r>(&self, ranked: &'r RankedProbs) -> Option<&'r [usize]> {
+        if ranked.method != self.method || ranked.row.len() == 0 {
+            return None;
+        }
+        let len = ranked.set_len(self.quantile.qhat, self.offer)?;
+        ranked.row.order.get(..len)
+    }
+}
+
 /// The size of [`Method::AskWhenUnsure`]'s set of a ranked row whose top room has probability
 /// `top`: 1 when `top` exceeds the threshold `t`, else the LAC + 1 set of `offer` with at least
 /// two rooms (one on a floor of one room).
@@ -604,6 +691,85 @@ mod tests {
             },
         )
         .unwrap()
+    }
+
+    #[test]
+    fn a_ranked_row_gives_the_set_predict_forms_at_every_qhat() {
+        use rand::Rng;
+        let mut r = rng();
+        let q = |qhat| Quantile {
+            alpha: 0.1,
+            n: 10,
+            k: 5,
+            qhat,
+        };
+        let methods = [
+            Method::Lac,
+            Method::LacPlus1,
+            Method::LacNonEmpty,
+            Method::Aps { randomized: false },
+            Method::Raps {
+                lambda: 0.05,
+                k_reg: 2,
+                randomized: false,
+            },
+        ];
+        let mut rows: Vec<Vec<f64>> = (0..200)
+            .map(|i| {
+                // Rows with ties (a few distinct values) and rows without.
+                let k = 1 + i % 9;
+                let w: Vec<f64> = (0..k)
+                    .map(|_| {
+                        if i % 2 == 0 {
+                            f64::from(r.random_range(0..3u8))
+                        } else {
+                            r.random::<f64>()
+                        }
+                    })
+                    .collect();
+                let s: f64 = w.iter().sum();
+                if s > 0.0 {
+                    w.iter().map(|x| x / s).collect()
+                } else {
+                    vec![1.0 / k as f64; k]
+                }
+            })
+            .collect();
+        // A -0 beside a +0 at the edge: `predict` ties them, the rank order does not.
+        rows.push(vec![0.5, 0.5, -0.0, 0.0]);
+        let mut compared = 0;
+        for probs in &rows {
+            for qhat in (0..=40).map(|i| f64::from(i) / 40.0) {
+                let mut predictors: Vec<Predictor> =
+                    methods.iter().map(|&m| predictor(m, qhat)).collect();
+                predictors.push(Predictor::asking(q(qhat), q(0.6)));
+                for p in &predictors {
+                    let ranked = p.rank(probs).unwrap();
+                    let set = p.predict(probs, &mut rng()).unwrap();
+                    match p.ranked_rooms(&ranked) {
+                        Some(rooms) => {
+                            assert_eq!(rooms, set.rooms(), "{:?} at {qhat} on {probs:?}", p.method);
+                            compared += 1;
+                        }
+                        // Only the -0 row may fall back to `predict`.
+                        None => assert!(probs.iter().any(|x| x.is_sign_negative())),
+                    }
+                }
+            }
+        }
+        assert!(compared > 10_000, "{compared}");
+        // Another method's ranking is refused, and so is a randomised method.
+        let lac = predictor(Method::Lac, 0.5).rank(&[0.6, 0.4]).unwrap();
+        assert!(
+            predictor(Method::LacPlus1, 0.5)
+                .ranked_rooms(&lac)
+                .is_none()
+        );
+        assert!(
+            predictor(Method::Aps { randomized: true }, 0.5)
+                .rank(&[0.6, 0.4])
+                .is_err()
+        );
     }
 
     #[test]

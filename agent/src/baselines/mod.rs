@@ -64,6 +64,45 @@ pub fn simple_set(probs: &[f64], alpha: f64) -> Result<PredictionSet, ConformalE
     PredictionSet::new(rooms, probs.len())
 }
 
+/// A row ranked once for Simple Set: its set at any alpha is a prefix of the rank order, found
+/// from the running totals [`simple_set`] adds up, in the same order (so the same sums).
+#[derive(Debug, Clone)]
+pub struct SimpleRanked {
+    order: Vec<usize>,
+    /// `before[r]`: the total of the first r rooms.
+    before: Vec<f64>,
+}
+
+impl SimpleRanked {
+    /// Ranks a row.
+    ///
+    /// # Errors
+    ///
+    /// [`ConformalError`] for a row that is not a probability vector.
+    pub fn new(probs: &[f64]) -> Result<Self, ConformalError> {
+        let order = ranked(probs)?;
+        let mut before = Vec::with_capacity(order.len());
+        let mut total = 0.0;
+        for &j in &order {
+            before.push(total);
+            total += probs[j];
+        }
+        Ok(Self { order, before })
+    }
+
+    /// The rooms of [`simple_set`] at `alpha` (`None` for an alpha it refuses).
+    pub fn rooms(&self, alpha: f64) -> Option<&[usize]> {
+        check_alpha(alpha).ok()?;
+        let target = 1.0 - alpha;
+        let len = self
+            .before
+            .iter()
+            .position(|&t| t >= target)
+            .unwrap_or(self.order.len());
+        Some(&self.order[..len])
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,6 +120,29 @@ mod tests {
         assert_eq!(top_k(&p, 2).unwrap().rooms(), &[1, 3]);
         assert_eq!(top_k(&p, 9).unwrap().len(), 4);
         assert!(top_k(&p, 0).unwrap().is_empty());
+    }
+
+    #[test]
+    fn a_ranked_row_gives_simple_sets_at_every_alpha() {
+        let rows = [
+            vec![0.1, 0.4, 0.2, 0.3],
+            vec![0.25; 4],
+            vec![1.0],
+            vec![0.7, 0.1, 0.1, 0.1],
+            vec![0.0, 0.5, 0.0, 0.5],
+        ];
+        for probs in &rows {
+            let ranked = SimpleRanked::new(probs).unwrap();
+            for alpha in (0..=100).map(|i| f64::from(i) / 100.0) {
+                let set = simple_set(probs, alpha).unwrap();
+                assert_eq!(
+                    ranked.rooms(alpha),
+                    Some(set.rooms()),
+                    "{probs:?} at {alpha}"
+                );
+            }
+            assert_eq!(ranked.rooms(1.5), None);
+        }
     }
 
     #[test]

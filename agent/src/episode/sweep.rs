@@ -17,14 +17,15 @@
 //! (`decided_outcome`, `drive_episode`), with the instruction's first description scored as
 //! the experiment scored it for its recognition curves.
 
+use std::cell::OnceCell;
 use std::collections::{BTreeMap, BTreeSet, HashMap};
 use std::sync::Arc;
 
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::baselines::{simple_set, top_k, top_room};
-use crate::conformal::{ConformalError, PredictionSet, Predictor, SetTally};
+use crate::baselines::{SimpleRanked, simple_set, top_k, top_room};
+use crate::conformal::{ConformalError, PredictionSet, Predictor, RankedProbs, SetTally};
 use crate::describe::Setting;
 use crate::dialogue::{DialogueModel, DialogueOutcome, run_dialogue_with};
 use crate::instruct::InstructionParser;
@@ -305,6 +306,44 @@ struct Traced {
     /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
     stopped_at: Option<String>,
     trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+    /// The trace's rows ranked for the rule of the first check, so that the checks at the
+    /// rule's other points do not sort them again.
+    ranked: OnceCell<Ranked>,
+}
+
+/// A trace's rows ranked for one kind of set rule.
+enum Ranked {
+    Conformal(Vec<RankedProbs>),
+    Simple(Vec<SimpleRanked>),
+    /// Rows no ranking serves (a randomised rule, a rule of one point, a row refused).
+    Unranked,
+}
+
+impl Ranked {
+    fn of(set: &SetFn, trace: &[(Arc<[f64]>, Vec<usize>)]) -> Self {
+        let rows = trace.iter().map(|(p, _)| p);
+        let ranked = match set {
+            SetFn::Conformal(predictor) => rows
+                .map(|p| predictor.rank(p).ok())
+                .collect::<Option<Vec<_>>>()
+                .map(Ranked::Conformal),
+            SetFn::SimpleSet(_) => rows
+                .map(|p| SimpleRanked::new(p).ok())
+                .collect::<Option<Vec<_>>>()
+                .map(Ranked::Simple),
+            SetFn::NoHelp | SetFn::TopK(_) => None,
+        };
+        ranked.unwrap_or(Ranked::Unranked)
+    }
+
+    /// The rooms `set` forms on trace row `i` when this ranking serves it.
+    fn rooms(&self, set: &SetFn, i: usize) -> Option<&[usize]> {
+        match (self, set) {
+            (Ranked::Conformal(rows), SetFn::Conformal(p)) => p.ranked_rooms(rows.get(i)?),
+            (Ranked::Simple(rows), SetFn::SimpleSet(alpha)) => rows.get(i)?.rooms(*alpha),
+            _ => None,
+        }
+    }
 }
 
 impl Traced {
@@ -312,13 +351,22 @@ impl Traced {
     /// under `set` is this one: it asks the same questions, hears the same answers, and ends
     /// in the same room, or stops at the same text not scored yet). A dialogue that failed
     /// otherwise is not shared.
+    ///
+    /// The rows are ranked once for the rule (a set is a prefix of its row's rank order), and
+    /// a row no ranking serves is formed anew; a non-randomised rule draws nothing from `rng`
+    /// either way.
     fn same_under(&self, set: &SetFn, rng: &mut ChaCha8Rng) -> bool {
-        !set.is_randomized()
-            && (self.dialogue.is_ok() || self.stopped_at.is_some())
-            && self
-                .trace
-                .iter()
-                .all(|(p, rooms)| set.set(p, rng).is_ok_and(|s| s.rooms() == rooms.as_slice()))
+        if set.is_randomized() || !(self.dialogue.is_ok() || self.stopped_at.is_some()) {
+            return false;
+        }
+        let ranked = self.ranked.get_or_init(|| Ranked::of(set, &self.trace));
+        self.trace
+            .iter()
+            .enumerate()
+            .all(|(i, (p, rooms))| match ranked.rooms(set, i) {
+                Some(r) => r == rooms.as_slice(),
+                None => set.set(p, rng).is_ok_and(|s| s.rooms() == rooms.as_slice()),
+            })
     }
 }
 
@@ -402,6 +450,7 @@ impl Floor<'_> {
             dialogue,
             stopped_at: model.missed.take(),
             trace: model.trace,
+            ranked: OnceCell::new(),
         })
     }
 
@@ -446,7 +495,14 @@ impl Floor<'_> {
                 }
             };
             out.of_point.push(out.runs.len());
+            // Only the last run is checked again: the ranking of the one before is done with.
+            if let Some((_, last)) = out.runs.last_mut() {
+                last.ranked.take();
+            }
             out.runs.push((*alpha, t));
+        }
+        if let Some((_, last)) = out.runs.last_mut() {
+            last.ranked.take();
         }
         Ok(out)
     }
