@@ -163,12 +163,88 @@ fn open_entry(key: u128) -> (u64, u64, u32) {
     ((key >> 64) as u64, ((key >> 32) as u32).into(), key as u32)
 }
 
+/// The open list: keys from [`open_key`], popped smallest first, exactly as one binary heap of
+/// all of them would pop them.
+///
+/// Keys whose f is at most `last_f` (the f of the last bucket taken) wait in a binary heap;
+/// the others wait unordered in radix buckets by f, bucket b holding the f whose highest bit
+/// differing from `last_f` is bit b - 1, which costs nothing to push. When the heap runs out,
+/// the lowest non-empty bucket's smallest f becomes `last_f`: its keys of that f go to the heap
+/// and the rest to lower buckets. A* pushes no f below the one it last popped (the heuristic is
+/// consistent and penalties only add cost), so the heap holds about one f's keys and stays
+/// small; a key below `last_f` would still go to the heap and be popped in order.
+#[derive(Debug)]
+struct OpenList {
+    near: BinaryHeap<Reverse<u128>>,
+    last_f: u64,
+    buckets: [Vec<u128>; 65],
+    far: usize,
+}
+
+impl Default for OpenList {
+    fn default() -> Self {
+        Self {
+            near: BinaryHeap::new(),
+            last_f: 0,
+            buckets: std::array::from_fn(|_| Vec::new()),
+            far: 0,
+        }
+    }
+}
+
+impl OpenList {
+    fn clear(&mut self) {
+        self.near.clear();
+        for b in &mut self.buckets {
+            b.clear();
+        }
+        self.last_f = 0;
+        self.far = 0;
+    }
+
+    fn bucket_of(&self, f: u64) -> usize {
+        (64 - (f ^ self.last_f).leading_zeros()) as usize
+    }
+
+    fn push(&mut self, key: u128) {
+        let f = (key >> 64) as u64;
+        if f <= self.last_f {
+            self.near.push(Reverse(key));
+        } else {
+            let b = self.bucket_of(f);
+            self.buckets[b].push(key);
+            self.far += 1;
+        }
+    }
+
+    fn pop(&mut self) -> Option<u128> {
+        if let Some(Reverse(key)) = self.near.pop() {
+            return Some(key);
+        }
+        if self.far == 0 {
+            return None;
+        }
+        // Bucket 0 would hold f == last_f, which go to the heap: it is always empty.
+        let b = (1..self.buckets.len()).find(|&b| !self.buckets[b].is_empty())?;
+        let mut bucket = std::mem::take(&mut self.buckets[b]);
+        self.far -= bucket.len();
+        self.last_f = bucket.iter().map(|&k| (k >> 64) as u64).min()?;
+        for key in bucket.drain(..) {
+            // Every key of this bucket is at least the new last_f and differs from it below
+            // bit b - 1, so it goes to the heap or to a lower bucket.
+            self.push(key);
+        }
+        self.buckets[b] = bucket;
+        self.near.pop().map(|Reverse(key)| key)
+    }
+}
+
 /// A search's buffers.
 #[derive(Debug, Default)]
 struct Buffers {
     nodes: Vec<Node>,
     generation: u32,
-    heap: BinaryHeap<Reverse<u128>>,
+    heap: OpenList,
 }
 
 thread_local! {
@@ -300,10 +376,10 @@ impl AStar {
             stamp: seen,
         };
         let h0 = goals.heuristic(sx, sy);
-        heap.push(Reverse(open_key(h0, h0, start_i)));
+        heap.push(open_key(h0, h0, start_i));
         let mut expanded = 0usize;
 
-        while let Some(Reverse(key)) = heap.pop() {
+        while let Some(key) = heap.pop() {
             let (f, hh, i) = open_entry(key);
             let iu = i as usize;
             let here = nodes[iu];
@@ -356,7 +432,7 @@ impl AStar {
                     stamp: seen,
                 };
                 let hn = goals.heuristic(nx, ny);
-                heap.push(Reverse(open_key(g_new.saturating_add(hn), hn, ni as u32)));
+                heap.push(open_key(g_new.saturating_add(hn), hn, ni as u32));
             }
         }
         Err(NavError::NoPath { expanded })
@@ -428,6 +504,48 @@ pub fn nearest_free_cell<G: GridMap + ?Sized>(
 mod tests {
     use super::*;
     use crate::nav::grid::OccupancyMap;
+
+    #[test]
+    fn the_open_list_pops_as_one_binary_heap_does() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for round in 0..200 {
+            let mut open = OpenList::default();
+            let mut heap = BinaryHeap::new();
+            let mut f_min = 0u64;
+            for _ in 0..2_000 {
+                if rng.random_bool(0.55) {
+                    // Mostly an A*'s pushes (f at least the last popped), sometimes any f, and
+                    // duplicates; f spans small and huge values.
+                    let f = if round % 4 == 0 || rng.random_bool(0.05) {
+                        let bits = rng.random_range(1..64);
+                        rng.random_range(0..1u64 << bits)
+                    } else {
+                        f_min + rng.random_range(0..3_000)
+                    };
+                    let key = open_key(f, rng.random_range(0..5), rng.random_range(0..9));
+                    open.push(key);
+                    heap.push(Reverse(key));
+                } else {
+                    let popped = open.pop();
+                    assert_eq!(popped, heap.pop().map(|Reverse(k)| k), "round {round}");
+                    if let Some(k) = popped {
+                        f_min = open_entry(k).0;
+                    }
+                }
+            }
+            while let Some(Reverse(k)) = heap.pop() {
+                assert_eq!(open.pop(), Some(k));
+            }
+            assert_eq!(open.pop(), None);
+            // A cleared list is empty and takes new keys from f = 0.
+            open.push(open_key(5, 0, 0));
+            open.clear();
+            assert_eq!(open.pop(), None);
+            open.push(open_key(1, 0, 0));
+            assert_eq!(open.pop(), Some(open_key(1, 0, 0)));
+        }
+    }
 
     #[test]
     fn open_grid_path_costs_the_octile_distance() {
