@@ -181,8 +181,8 @@ fn urdf() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/wheelchair.urdf")
 }
 
-/// The chair's poses and the world's collision count over a drive that turns into a wall.
-fn drive_trace(mut world: SimWorld) -> (Vec<Pose2>, u64) {
+/// Places the bundled chair in the first room of `two_room_floor`, facing +x.
+fn spawn_chair(world: &mut SimWorld) {
     world
         .spawn_wheelchair(
             &urdf(),
@@ -190,6 +190,11 @@ fn drive_trace(mut world: SimWorld) -> (Vec<Pose2>, u64) {
             &WheelchairConfig::default(),
         )
         .unwrap();
+}
+
+/// The chair's poses and the world's collision count over a drive that turns into a wall.
+fn drive_trace(mut world: SimWorld) -> (Vec<Pose2>, u64) {
+    spawn_chair(&mut world);
     world.set_command(DriveCommand::new(1.0, 0.4)).unwrap();
     let poses = (0..360)
         .map(|_| {
@@ -226,15 +231,9 @@ fn a_world_restored_from_a_snapshot_steps_on_as_the_world_it_was_taken_from() {
     let (floor, meshes) = two_room_floor(0.9);
     let config = WorldConfig::default();
     let mut world = SimWorld::from_floor(&floor, &meshes, &config).unwrap();
-    world
-        .spawn_wheelchair(
-            &urdf(),
-            Pose2::new(1.5, 3.0, 0.0),
-            &WheelchairConfig::default(),
-        )
-        .unwrap();
+    spawn_chair(&mut world);
     // Commands that change along the drive, so that the rate limiter and the motors carry
-    // state across the snapshot; the drive meets a wall after the last snapshot.
+    // state across the snapshots; the drive meets a wall.
     let command = |k: usize| {
         DriveCommand::new(
             1.0 - (k / 90) as f64 * 0.3,
