@@ -391,32 +391,7 @@ impl TopDownScene {
             }
         }
         let mut img = RgbImage::filled(frame.width, frame.height, self.background);
-        // Neighbouring pixels mostly show the same triangle: its corner colours are looked up
-        // again only when the winner changes.
-        let mut shown = NO_TRIANGLE;
-        let mut corners = [[0.0f32; 3]; 3];
-        let pixels = img.pixels.chunks_exact_mut(3);
-        let weights = buffers.l0.iter().zip(buffers.l1.iter());
-        for ((px, &win), (&l0, &l1)) in pixels.zip(buffers.tri.iter()).zip(weights) {
-            if win == NO_TRIANGLE {
-                continue;
-            }
-            if win != shown {
-                let c = &self.tris[(win & !SWAPPED) as usize].c;
-                corners = if win & SWAPPED != 0 {
-                    [c[0], c[2], c[1]]
-                } else {
-                    [c[0], c[1], c[2]]
-                };
-                shown = win;
-            }
-            let [ca, cb, cc] = &corners;
-            let l2 = 1.0 - l0 - l1;
-            for ch in 0..3 {
-                let v = l0 * ca[ch] + l1 * cb[ch] + l2 * cc[ch];
-                px[ch] = round_to_u8(v);
-            }
-        }
+        shade(&self.tris, buffers, &mut img.pixels);
         img
     }
 
@@ -616,6 +591,86 @@ fn raster_run(
     }
 }
 
+/// Colours the pixels a triangle won (the rest keep the background already in `pixels`, RGB
+/// bytes): each interpolates its triangle's corner colours with the weights the rasteriser kept.
+/// Four pixels that show the same triangle are shaded together, with the same operations in
+/// the same order on each lane as one pixel alone, so the bytes are the same.
+fn shade(tris: &[Tri], buffers: &Buffers, pixels: &mut [u8]) {
+    // Neighbouring pixels mostly show the same triangle: its corner colours are looked up again
+    // only when the winner changes.
+    let mut shown = NO_TRIANGLE;
+    let mut corners = [[0.0f32; 3]; 3];
+    let mut corners_of = |win: u32| {
+        if win != shown {
+            let c = &tris[(win & !SWAPPED) as usize].c;
+            corners = if win & SWAPPED != 0 {
+                [c[0], c[2], c[1]]
+            } else {
+                [c[0], c[1], c[2]]
+            };
+            shown = win;
+        }
+        corners
+    };
+    let (quads, rest) = pixels.as_chunks_mut::<12>();
+    let (wins, rest_w) = buffers.tri[..quads.len() * 4 + rest.len() / 3].as_chunks::<4>();
+    let (l0s, rest_0) = buffers.l0[..wins.len() * 4 + rest_w.len()].as_chunks::<4>();
+    let (l1s, rest_1) = buffers.l1[..wins.len() * 4 + rest_w.len()].as_chunks::<4>();
+    for (((px, win), l0), l1) in quads.iter_mut().zip(wins).zip(l0s).zip(l1s) {
+        let w0 = win[0];
+        if w0 != NO_TRIANGLE && win.iter().all(|&w| w == w0) {
+            let [ca, cb, cc] = corners_of(w0);
+            let (l0, l1) = (f32x4::new(*l0), f32x4::new(*l1));
+            let l2 = f32x4::splat(1.0) - l0 - l1;
+            for ch in 0..3 {
+                let v = l0 * f32x4::splat(ca[ch])
+                    + l1 * f32x4::splat(cb[ch])
+                    + l2 * f32x4::splat(cc[ch]);
+                for (k, byte) in round_to_u8x4(v).into_iter().enumerate() {
+                    px[3 * k + ch] = byte;
+                }
+            }
+        } else {
+            let one = px.as_chunks_mut::<3>().0;
+            for (((px, &win), &l0), &l1) in one.iter_mut().zip(win).zip(l0).zip(l1) {
+                if win != NO_TRIANGLE {
+                    shade_pixel(px, corners_of(win), l0, l1);
+                }
+            }
+        }
+    }
+    let rest = rest.as_chunks_mut::<3>().0;
+    for (((px, &win), &l0), &l1) in rest.iter_mut().zip(rest_w).zip(rest_0).zip(rest_1) {
+        if win != NO_TRIANGLE {
+            shade_pixel(px, corners_of(win), l0, l1);
+        }
+    }
+}
+
+/// One pixel's colour from its triangle's corner colours and weights.
+#[inline]
+fn shade_pixel(px: &mut [u8; 3], [ca, cb, cc]: [[f32; 3]; 3], l0: f32, l1: f32) {
+    let l2 = 1.0 - l0 - l1;
+    for ch in 0..3 {
+        let v = l0 * ca[ch] + l1 * cb[ch] + l2 * cc[ch];
+        px[ch] = round_to_u8(v);
+    }
+}
+
+/// [`round_to_u8`] of four values, to the bit: the clamp is two compares and selects, so NaN
+/// stays NaN through it, and the truncation sends NaN to 0 as the scalar cast does.
+#[inline]
+fn round_to_u8x4(v: f32x4) -> [u8; 4] {
+    const BELOW_HALF: f32 = 0.499_999_97;
+    let half = (v & f32x4::splat(-0.0)) | f32x4::splat(BELOW_HALF);
+    let s = v + half;
+    let zero = f32x4::splat(0.0);
+    let top = f32x4::splat(255.0);
+    let s = s.simd_lt(zero).select(zero, s);
+    let s = s.simd_gt(top).select(top, s);
+    s.trunc_int().to_array().map(|i| i as u8)
+}
+
 /// `v.round().clamp(0.0, 255.0) as u8` to the bit, without a call into libm or a branch: the
 /// default x86-64 target has no rounding instruction, and `roundf` took a quarter of a view's
 /// time. Adding the largest f32 below one half, with `v`'s sign, and truncating rounds half
@@ -706,8 +761,9 @@ pub fn render_floor_map(
 mod tests {
     use super::*;
 
-    #[test]
-    fn round_to_u8_is_round_then_clamp_to_the_bit() {
+    /// The edge values of the colour rounding: specials, every f32 near the half-integers of
+    /// the colour range, and a sweep of the range.
+    fn rounding_inputs() -> Vec<f32> {
         let mut specials = vec![
             0.0f32,
             -0.0,
@@ -743,8 +799,85 @@ mod tests {
             }
         }
         specials.extend((0..100_000).map(|i| -10.0 + i as f32 * 0.0027));
-        for v in specials {
+        specials
+    }
+
+    #[test]
+    fn round_to_u8_is_round_then_clamp_to_the_bit() {
+        for v in rounding_inputs() {
             assert_eq!(round_to_u8(v), v.round().clamp(0.0, 255.0) as u8, "{v:?}");
+        }
+    }
+
+    #[test]
+    fn four_lanes_round_as_one_does() {
+        let inputs = rounding_inputs();
+        // Every input in every lane, beside the others.
+        for offset in 0..4 {
+            for quad in inputs[offset..].chunks_exact(4) {
+                let lanes = [quad[0], quad[1], quad[2], quad[3]];
+                assert_eq!(
+                    round_to_u8x4(f32x4::new(lanes)),
+                    lanes.map(round_to_u8),
+                    "{lanes:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn shading_four_pixels_at_a_time_gives_the_bytes_of_one_at_a_time() {
+        let mut next = uniform(0x5851_f42d_4c95_7f2d);
+        let tris: Vec<Tri> = (0..5)
+            .map(|_| Tri {
+                p: [[0.0; 3]; 3],
+                c: std::array::from_fn(|_| std::array::from_fn(|_| (next() + 1.0) * 128.0)),
+            })
+            .collect();
+        for case in 0..400 {
+            // Runs of one winner of every length, background and swapped corners among them,
+            // over images whose pixel count is not a multiple of four.
+            let n = 37 + case % 11;
+            let mut tri = Vec::with_capacity(n);
+            while tri.len() < n {
+                let run = 1 + (next().abs() * 9.0) as usize;
+                let pick = (next().abs() * 6.0) as u32;
+                let win = match pick {
+                    5.. => NO_TRIANGLE,
+                    t if next() < 0.0 => t | SWAPPED,
+                    t => t,
+                };
+                tri.extend(std::iter::repeat_n(win, run.min(n - tri.len())));
+            }
+            let buffers = Buffers {
+                depth: vec![0.0; n],
+                tri,
+                l0: (0..n).map(|_| next() * 1.2).collect(),
+                l1: (0..n).map(|_| next() * 1.2).collect(),
+            };
+            let mut fast = vec![7u8; 3 * n];
+            shade(&tris, &buffers, &mut fast);
+            let mut slow = vec![7u8; 3 * n];
+            for (k, px) in slow.chunks_exact_mut(3).enumerate() {
+                let win = buffers.tri[k];
+                if win == NO_TRIANGLE {
+                    continue;
+                }
+                let c = &tris[(win & !SWAPPED) as usize].c;
+                let [ca, cb, cc] = if win & SWAPPED != 0 {
+                    [c[0], c[2], c[1]]
+                } else {
+                    [c[0], c[1], c[2]]
+                };
+                let (l0, l1) = (buffers.l0[k], buffers.l1[k]);
+                let l2 = 1.0 - l0 - l1;
+                for ch in 0..3 {
+                    px[ch] = (l0 * ca[ch] + l1 * cb[ch] + l2 * cc[ch])
+                        .round()
+                        .clamp(0.0, 255.0) as u8;
+                }
+            }
+            assert_eq!(fast, slow, "case {case}");
         }
     }
 
