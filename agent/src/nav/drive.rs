@@ -251,7 +251,15 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
     let room = RoomGoal::new(grid, footprint.clone(), config.room_margin_m)?;
     // The reference length ends where success is declared (at the arrival depth), not at the
     // deeper goal cells the plan aims for so that arrival is certain to trigger.
-    let reference_room = RoomGoal::new(grid, footprint.clone(), config.arrive_depth_m)?;
+    let reference_room = if reference {
+        Some(RoomGoal::new(
+            grid,
+            footprint.clone(),
+            config.arrive_depth_m,
+        )?)
+    } else {
+        None
+    };
     let start = world.pose().ok_or(NavError::NoWheelchair)?;
     let t0 = world.time_s();
     let c0 = world.collisions();
@@ -262,9 +270,8 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         failure: None,
         path_length_m: 0.0,
         planned_length_m: 0.0,
-        shortest_path_m: reference
-            .then(|| shortest_path_m(grid, [start.x_m, start.y_m], &reference_room).ok())
-            .flatten(),
+        shortest_path_m: reference_room
+            .and_then(|goal| shortest_path_m(grid, [start.x_m, start.y_m], &goal).ok()),
         collisions: 0,
         sim_time_s: 0.0,
         replans: 0,
