@@ -559,11 +559,6 @@ pub struct RankedProbs {
 }
 
 impl RankedProbs {
-    /// The rooms, most likely first (ties: lower index).
-    pub fn order(&self) -> &[usize] {
-        &self.row.order
-    }
-
     /// How many of the first rooms [`Predictor::predict`] would keep at q_hat = `q` (`None`
     /// when its set is not a prefix of the rank order: see [`Predictor::ranked_rooms`]).
     fn set_len(&self, q: f64, offer: Option<Quantile>) -> Option<usize> {

@@ -612,10 +612,11 @@ fn shade(tris: &[Tri], buffers: &Buffers, pixels: &mut [u8]) {
         }
         corners
     };
+    let n = pixels.len() / 3;
     let (quads, rest) = pixels.as_chunks_mut::<12>();
-    let (wins, rest_w) = buffers.tri[..quads.len() * 4 + rest.len() / 3].as_chunks::<4>();
-    let (l0s, rest_0) = buffers.l0[..wins.len() * 4 + rest_w.len()].as_chunks::<4>();
-    let (l1s, rest_1) = buffers.l1[..wins.len() * 4 + rest_w.len()].as_chunks::<4>();
+    let (wins, rest_w) = buffers.tri[..n].as_chunks::<4>();
+    let (l0s, rest_0) = buffers.l0[..n].as_chunks::<4>();
+    let (l1s, rest_1) = buffers.l1[..n].as_chunks::<4>();
     for (((px, win), l0), l1) in quads.iter_mut().zip(wins).zip(l0s).zip(l1s) {
         let w0 = win[0];
         if w0 != NO_TRIANGLE && win.iter().all(|&w| w == w0) {
@@ -661,7 +662,6 @@ fn shade_pixel(px: &mut [u8; 3], [ca, cb, cc]: [[f32; 3]; 3], l0: f32, l1: f32) 
 /// stays NaN through it, and the truncation sends NaN to 0 as the scalar cast does.
 #[inline]
 fn round_to_u8x4(v: f32x4) -> [u8; 4] {
-    const BELOW_HALF: f32 = 0.499_999_97;
     let half = (v & f32x4::splat(-0.0)) | f32x4::splat(BELOW_HALF);
     let s = v + half;
     let zero = f32x4::splat(0.0);
@@ -671,6 +671,10 @@ fn round_to_u8x4(v: f32x4) -> [u8; 4] {
     s.trunc_int().to_array().map(|i| i as u8)
 }
 
+/// The largest f32 below one half: added with a value's sign and truncated, it rounds half away
+/// from zero ([`round_to_u8`]).
+const BELOW_HALF: f32 = 0.499_999_97;
+
 /// `v.round().clamp(0.0, 255.0) as u8` to the bit, without a call into libm or a branch: the
 /// default x86-64 target has no rounding instruction, and `roundf` took a quarter of a view's
 /// time. Adding the largest f32 below one half, with `v`'s sign, and truncating rounds half
@@ -678,7 +682,6 @@ fn round_to_u8x4(v: f32x4) -> [u8; 4] {
 /// above to the next integer); the saturating cast sends NaN to 0 as the cast of NaN does.
 #[inline]
 fn round_to_u8(v: f32) -> u8 {
-    const BELOW_HALF: f32 = 0.499_999_97;
     // Clamped before the cast, which gives the same integer as clamping the saturated cast
     // after it (NaN stays NaN and casts to 0), and lets the cast drop most of its range checks.
     (v + BELOW_HALF.copysign(v)).clamp(0.0, 255.0) as u8

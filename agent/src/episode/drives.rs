@@ -42,6 +42,30 @@ pub struct DriveStats {
     pub steps_replayed: u64,
 }
 
+impl DriveStats {
+    /// Adds the work counted in `other`.
+    pub fn add(&mut self, other: &DriveStats) {
+        self.drives_run += other.drives_run;
+        self.drives_reused += other.drives_reused;
+        self.references_run += other.references_run;
+        self.references_reused += other.references_reused;
+        self.steps_run += other.steps_run;
+        self.steps_replayed += other.steps_replayed;
+    }
+
+    /// The work counted since `before` (an earlier count of the same cache).
+    pub fn since(&self, before: &DriveStats) -> DriveStats {
+        DriveStats {
+            drives_run: self.drives_run - before.drives_run,
+            drives_reused: self.drives_reused - before.drives_reused,
+            references_run: self.references_run - before.references_run,
+            references_reused: self.references_reused - before.references_reused,
+            steps_run: self.steps_run - before.steps_run,
+            steps_replayed: self.steps_replayed - before.steps_replayed,
+        }
+    }
+}
+
 #[derive(Default)]
 struct Kept {
     /// Per target region: the start region and pose (`None`: no free cell to start from).
@@ -91,7 +115,8 @@ impl DriveCache {
     }
 
     /// The tree of drives from `start`, made by `make` the first time (an error is returned and
-    /// not kept).
+    /// not kept). A tree once kept is never replaced, so its recorded drives and their step
+    /// counts stay.
     pub(crate) fn tree<E>(
         &self,
         start: &Pose2,
@@ -102,8 +127,7 @@ impl DriveCache {
             return Ok(Arc::clone(t));
         }
         let t = Arc::new(make()?);
-        self.lock().trees.insert(key, Arc::clone(&t));
-        Ok(t)
+        Ok(Arc::clone(self.lock().trees.entry(key).or_insert(t)))
     }
 
     fn lock(&self) -> std::sync::MutexGuard<'_, Kept> {

@@ -217,12 +217,7 @@ impl SweepWork {
         self.episodes += other.episodes;
         self.dialogues_run += other.dialogues_run;
         self.texts_scored += other.texts_scored;
-        self.drives.drives_run += other.drives.drives_run;
-        self.drives.drives_reused += other.drives.drives_reused;
-        self.drives.references_run += other.drives.references_run;
-        self.drives.references_reused += other.drives.references_reused;
-        self.drives.steps_run += other.drives.steps_run;
-        self.drives.steps_replayed += other.drives.steps_replayed;
+        self.drives.add(&other.drives);
     }
 }
 
@@ -306,9 +301,6 @@ struct Traced {
     /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
     stopped_at: Option<String>,
     trace: Vec<(Arc<[f64]>, Vec<usize>)>,
-    /// The trace's rows ranked for the rule of the first check, so that the checks at the
-    /// rule's other points do not sort them again.
-    ranked: OnceCell<Ranked>,
 }
 
 /// A trace's rows ranked for one kind of set rule.
@@ -352,14 +344,15 @@ impl Traced {
     /// in the same room, or stops at the same text not scored yet). A dialogue that failed
     /// otherwise is not shared.
     ///
-    /// The rows are ranked once for the rule (a set is a prefix of its row's rank order), and
-    /// a row no ranking serves is formed anew; a non-randomised rule draws nothing from `rng`
-    /// either way.
-    fn same_under(&self, set: &SetFn, rng: &mut ChaCha8Rng) -> bool {
+    /// `ranked` holds this trace's rows ranked for the rule, made at the first check (a set is
+    /// a prefix of its row's rank order), so that the checks at the rule's other points do not
+    /// sort them again; a row no ranking serves is formed anew. A non-randomised rule draws
+    /// nothing from `rng` either way.
+    fn same_under(&self, set: &SetFn, ranked: &OnceCell<Ranked>, rng: &mut ChaCha8Rng) -> bool {
         if set.is_randomized() || !(self.dialogue.is_ok() || self.stopped_at.is_some()) {
             return false;
         }
-        let ranked = self.ranked.get_or_init(|| Ranked::of(set, &self.trace));
+        let ranked = ranked.get_or_init(|| Ranked::of(set, &self.trace));
         self.trace
             .iter()
             .enumerate()
@@ -450,7 +443,6 @@ impl Floor<'_> {
             dialogue,
             stopped_at: model.missed.take(),
             trace: model.trace,
-            ranked: OnceCell::new(),
         })
     }
 
@@ -479,9 +471,11 @@ impl Floor<'_> {
             runs: Vec::new(),
             missed: BTreeSet::new(),
         };
+        // The last run's rows ranked for the rule: only the last run is checked again.
+        let mut ranked = OnceCell::new();
         for (p, (alpha, set)) in rule.points.iter().enumerate() {
             if let Some((_, last)) = out.runs.last()
-                && last.same_under(set, &mut check_rng)
+                && last.same_under(set, &ranked, &mut check_rng)
             {
                 out.of_point.push(out.runs.len() - 1);
                 continue;
@@ -495,14 +489,8 @@ impl Floor<'_> {
                 }
             };
             out.of_point.push(out.runs.len());
-            // Only the last run is checked again: the ranking of the one before is done with.
-            if let Some((_, last)) = out.runs.last_mut() {
-                last.ranked.take();
-            }
             out.runs.push((*alpha, t));
-        }
-        if let Some((_, last)) = out.runs.last_mut() {
-            last.ranked.take();
+            ranked = OnceCell::new();
         }
         Ok(out)
     }
@@ -672,13 +660,6 @@ pub fn sweep_floor(
         }
     }
     let after = cache.stats();
-    work.drives = DriveStats {
-        drives_run: after.drives_run - before.drives_run,
-        drives_reused: after.drives_reused - before.drives_reused,
-        references_run: after.references_run - before.references_run,
-        references_reused: after.references_reused - before.references_reused,
-        steps_run: after.steps_run - before.steps_run,
-        steps_replayed: after.steps_replayed - before.steps_replayed,
-    };
+    work.drives = after.since(&before);
     Ok(FloorSweep { tallies, work })
 }

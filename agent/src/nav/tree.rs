@@ -204,10 +204,10 @@ impl TreeWorld<'_> {
     /// The simulated world before step `i`, restored from the last snapshot on the path this
     /// drive shares with a recorded one and stepped with the shared commands up to step `i`.
     fn restored_before(&mut self, i: usize) -> SimWorld {
+        let base = self.tree.base.steps();
         let mut best = &self.tree.base;
         for b in &self.known {
             let shared = b.shared(&self.mine.commands[..i]) as u64;
-            let base = self.tree.base.steps();
             if let Some(s) = b
                 .snapshots
                 .iter()
@@ -219,7 +219,7 @@ impl TreeWorld<'_> {
             }
         }
         let mut world = best.world();
-        let from = (best.steps() - self.tree.base.steps()) as usize;
+        let from = (best.steps() - base) as usize;
         for &c in &self.mine.commands[from..i] {
             step_live(&mut world, c);
             self.stats.steps_run += 1;
