@@ -98,12 +98,14 @@ pub struct RegionScore {
 pub struct ConformalSet<'a> {
     /// The region indices in the set, in the order the method ranks them.
     pub regions: &'a [usize],
-    /// The name of the method that built the set ("conformal", "no-help", ...).
+    /// The name of the method that built the set ("lac-plus1", "no-help", ...).
     pub method: &'a str,
-    /// The miscoverage level alpha, in [0, 1].
-    pub alpha: f64,
-    /// The calibrated non-conformity threshold q_hat, in [0, 1].
-    pub q_hat: f64,
+    /// The miscoverage level alpha, in [0, 1] (`None` for a rule without one, such as No
+    /// Help).
+    pub alpha: Option<f64>,
+    /// The calibrated non-conformity threshold q_hat, in [0, 1] (`None` for a rule that is not
+    /// calibrated, a baseline).
+    pub q_hat: Option<f64>,
 }
 
 /// Who speaks in a dialogue turn.
@@ -599,11 +601,11 @@ impl EventChecker {
                         return Err(format!("region {r} is in the set twice"));
                     }
                 }
-                if !(0.0..=1.0).contains(&set.alpha) {
-                    return Err(format!("alpha must lie in [0, 1], got {}", set.alpha));
+                if let Some(alpha) = set.alpha.filter(|a| !(0.0..=1.0).contains(a)) {
+                    return Err(format!("alpha must lie in [0, 1], got {alpha}"));
                 }
-                if !(0.0..=1.0).contains(&set.q_hat) {
-                    return Err(format!("q_hat must lie in [0, 1], got {}", set.q_hat));
+                if let Some(q) = set.q_hat.filter(|q| !(0.0..=1.0).contains(q)) {
+                    return Err(format!("q_hat must lie in [0, 1], got {q}"));
                 }
             }
             EpisodeEvent::Plan { path_m, .. } => {
@@ -802,8 +804,8 @@ mod tests {
         let set = ConformalSet {
             regions: &[0, 0],
             method: "conformal",
-            alpha: 0.1,
-            q_hat: 0.5,
+            alpha: Some(0.1),
+            q_hat: Some(0.5),
         };
         let err = c.check(&EpisodeEvent::Set { t_s: 0.0, set }).unwrap_err();
         assert!(err.to_string().contains("twice"), "{err}");

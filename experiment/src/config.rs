@@ -6,10 +6,14 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use agent::conformal::Method;
-use agent::describe::Setting;
+use agent::scorer::ScorerConfig;
+
+use crate::contender::Contender;
 use agent::dialogue::DialogueConfig;
-use agent::split::SplitConfig;
-use agent::user::{UserConfig, stable_hash};
+use benchmark::describe::Setting;
+use benchmark::person::UserConfig;
+use benchmark::seed::stable_hash;
+use benchmark::split::SplitConfig;
 
 use sim::{SimError, WorldConfig};
 
@@ -67,9 +71,9 @@ impl Default for ModelConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ConformalConfig {
-    /// The methods, by name: `lac-plus1` (the paper's rule, the headline), `lac`, `lac-nonempty`,
-    /// `aps`, `raps`. Default all five.
-    pub methods: Vec<String>,
+    /// The conformal methods, by name: `lac-plus1` (the paper's rule, the headline), `lac`,
+    /// `lac-nonempty`, `aps`, `raps`, `ask-when-unsure`. Default all six.
+    pub methods: Vec<Contender>,
     /// Step of the alpha grid from 0 to 1. Default 0.01.
     pub alpha_step: f64,
     /// Whether APS and RAPS randomise (exact coverage) or include the crossing room
@@ -90,21 +94,10 @@ pub struct ConformalConfig {
     pub resplits: usize,
 }
 
-/// The conformal methods the experiment knows, by name, in the order of its tables and legends:
-/// the paper's rule first (the default of `conformal.methods`).
-pub const CONFORMAL_METHODS: [&str; 6] = [
-    "lac-plus1",
-    "lac",
-    "lac-nonempty",
-    "aps",
-    "raps",
-    "ask-when-unsure",
-];
-
 impl Default for ConformalConfig {
     fn default() -> Self {
         ConformalConfig {
-            methods: CONFORMAL_METHODS.map(String::from).to_vec(),
+            methods: Contender::conformal().collect(),
             alpha_step: 0.01,
             randomized: false,
             raps_lambda: 0.01,
@@ -116,32 +109,10 @@ impl Default for ConformalConfig {
 }
 
 impl ConformalConfig {
-    /// The methods, parsed.
-    pub fn parsed_methods(&self) -> Result<Vec<Method>, ExperimentError> {
-        self.methods.iter().map(|m| self.method(m)).collect()
-    }
-
-    /// One method by name, with this configuration's parameters.
-    pub fn method(&self, name: &str) -> Result<Method, ExperimentError> {
-        let randomized = self.randomized;
-        match name {
-            "lac" => Ok(Method::Lac),
-            "lac-plus1" => Ok(Method::LacPlus1),
-            "lac-nonempty" => Ok(Method::LacNonEmpty),
-            "ask-when-unsure" => Ok(Method::AskWhenUnsure {
-                offer_alpha: self.ask_offer_alpha,
-            }),
-            "aps" => Ok(Method::Aps { randomized }),
-            "raps" => Ok(Method::Raps {
-                lambda: self.raps_lambda,
-                k_reg: self.raps_k_reg,
-                randomized,
-            }),
-            other => Err(ExperimentError::Config(format!(
-                "conformal.methods: unknown method {other:?} (expected lac-plus1, lac, lac-nonempty, \
-                 aps, raps or ask-when-unsure)"
-            ))),
-        }
+    /// The conformal methods with this configuration's parameters, in the configuration's
+    /// order (each is checked to be a conformal method by [`ExperimentConfig::validate`]).
+    pub fn parsed_methods(&self) -> Vec<Method> {
+        self.methods.iter().filter_map(|c| c.method(self)).collect()
     }
 }
 
@@ -179,8 +150,10 @@ pub struct EpisodesConfig {
     pub enabled: bool,
     /// The error rate of the episodes' conformal sets. Default 0.1.
     pub alpha: f64,
-    /// The conformal method of the episodes. Default `lac-plus1`, the paper's rule.
-    pub method: String,
+    /// The set rule of the episodes: a conformal method (with the pooled calibration) or a
+    /// baseline (`simple-set`, `no-help`, `top-k`; `prompt-set` and `binary-set` with an LLM
+    /// server). Default `lac-plus1`, the paper's rule.
+    pub method: Contender,
     /// Episodes per test floor, drawn without replacement from its (room, setting) pairs by a
     /// seeded shuffle; 0 runs every pair. Default 4. Each is written to `episodes.jsonl` with
     /// its transcript, and the first of a recorded floor to Rerun and MCAP.
@@ -208,7 +181,7 @@ impl Default for EpisodesConfig {
         EpisodesConfig {
             enabled: true,
             alpha: 0.1,
-            method: "lac-plus1".into(),
+            method: Contender::LacPlus1,
             per_floor: 4,
             sweep: true,
             sweep_alpha_step: 0.01,
@@ -331,6 +304,26 @@ impl ExperimentConfig {
         c
     }
 
+    /// The conformal method that the coverage diagnostics and the qualitative figure describe:
+    /// the episodes' method when it is a conformal one, else the paper's rule.
+    pub fn diagnosed_method(&self) -> Method {
+        let c = if self.episodes.method.is_conformal() {
+            self.episodes.method
+        } else {
+            Contender::LacPlus1
+        };
+        c.method(&self.conformal).unwrap_or(Method::LacPlus1)
+    }
+
+    /// How the experiment's scorer runs: one thread per operator, as floors run in parallel
+    /// instead, and results must not depend on how many threads an operator used.
+    pub fn scorer_config(&self) -> ScorerConfig {
+        ScorerConfig {
+            intra_threads: 1,
+            ..ScorerConfig::default()
+        }
+    }
+
     /// Parses TOML; missing fields take their defaults.
     pub fn from_toml(text: &str, origin: &str) -> Result<ExperimentConfig, ExperimentError> {
         ExperimentConfig::from_toml_over(&ExperimentConfig::default(), text, origin)
@@ -404,7 +397,23 @@ impl ExperimentConfig {
         if self.settings.is_empty() {
             return bad("settings: at least one setting is needed".into());
         }
-        for method in self.conformal.parsed_methods()? {
+        for &c in &self.conformal.methods {
+            if !c.is_conformal() {
+                return bad(format!(
+                    "conformal.methods: {c} is a baseline, not a conformal method (expected {})",
+                    Contender::names(Contender::conformal())
+                ));
+            }
+        }
+        if self.episodes.method.needs_llm() {
+            return bad(format!(
+                "episodes.method: {} forms its sets from the LLM server's answers, not from the \
+                 scores, so episodes cannot run it (expected a conformal method, simple-set, \
+                 no-help or top-k)",
+                self.episodes.method
+            ));
+        }
+        for method in self.conformal.parsed_methods() {
             let field = match method {
                 Method::AskWhenUnsure { .. } => "conformal.ask_offer_alpha",
                 _ => "conformal.raps_lambda",
@@ -413,14 +422,6 @@ impl ExperimentConfig {
                 .validate()
                 .map_err(|source| ExperimentError::Parameter { field, source })?;
         }
-        self.conformal
-            .method(&self.episodes.method)
-            .map_err(|e| match e {
-                ExperimentError::Config(m) => {
-                    ExperimentError::Config(m.replacen("conformal.methods", "episodes.method", 1))
-                }
-                other => other,
-            })?;
         agent::conformal::alpha_grid(self.conformal.alpha_step).map_err(|source| {
             ExperimentError::Parameter {
                 field: "conformal.alpha_step",
@@ -509,7 +510,7 @@ fn overlay(base: &mut toml::Table, top: toml::Table) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use agent::describe::Wording;
+    use benchmark::describe::Wording;
 
     #[test]
     fn defaults_round_trip_through_toml() {

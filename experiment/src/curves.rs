@@ -13,7 +13,7 @@ use std::path::Path;
 
 use crate::ExperimentError;
 use crate::journal::write_atomic;
-use crate::results::CurveRow;
+use crate::report::CurveRow;
 
 /// The header line of `curves.csv` (without its newline).
 pub const HEADER: &str = "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate,\
@@ -70,7 +70,7 @@ pub fn parse_csv(text: &str) -> Result<Vec<CurveRow>, ExperimentError> {
                 .map_err(|e| bad(i + 2, format!("{s:?} is not a number: {e}")))
         };
         rows.push(CurveRow {
-            method: f[0].into(),
+            method: f[0].parse().map_err(|e: String| bad(i + 2, e))?,
             setting: f[1].into(),
             alpha: if f[2].is_empty() {
                 None
@@ -92,12 +92,13 @@ pub fn parse_csv(text: &str) -> Result<Vec<CurveRow>, ExperimentError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contender::Contender;
 
     #[test]
     fn csv_round_trips_with_exact_header() {
         let rows = vec![
             CurveRow {
-                method: "lac".into(),
+                method: Contender::Lac,
                 setting: "brief".into(),
                 alpha: Some(0.07),
                 success: 0.93,
@@ -109,7 +110,7 @@ mod tests {
                 unassisted_error: 0.07,
             },
             CurveRow {
-                method: "no-help".into(),
+                method: Contender::NoHelp,
                 setting: "average".into(),
                 alpha: None,
                 success: 1.0 / 3.0,

@@ -9,66 +9,18 @@ use std::collections::BTreeMap;
 use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 
 use agent::conformal::{
     Calibration, ConformalError, Method, PreparedPairs, SetMetrics, SizeBucket, SplitConfig,
     coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
-use agent::describe::Setting;
+use benchmark::describe::Setting;
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
+use crate::draws::{rng_for, seed_for_group};
 use crate::journal::FloorRecord;
-use crate::results::*;
-
-/// Coverage diagnostics at one alpha: how far the fixed split's coverage is from its mean over
-/// random re-splits (pairs are clustered by floor, so the fixed split is one draw of many), and
-/// where the sets of the episodes' method cover (per setting, by room type, by set size).
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Diagnostics {
-    /// The episodes' method (`episodes.method`), which `settings` describes.
-    pub method: String,
-    /// The error rate (the results' `alpha`).
-    pub alpha: f64,
-    /// Re-splits of each kind asked for (`conformal.resplits`; 0: none were run).
-    pub resplits: usize,
-    /// Per conformal method, by name: its coverage with the agent's calibration (every
-    /// setting's pairs pooled) on every setting's test pairs.
-    pub coverage: BTreeMap<String, MethodCoverage>,
-    /// The episodes' method per setting, by name.
-    pub settings: BTreeMap<String, SettingDiagnostics>,
-    /// The episodes' method and LAC with Mondrian calibration by floor size, against the
-    /// marginal calibration, on the fixed split (every setting pooled); by method name.
-    #[serde(default)]
-    pub by_floor_size: BTreeMap<String, FloorSizeCoverage>,
-}
-
-/// Coverage on the fixed split with one q_hat per floor-size group (Mondrian), against the
-/// marginal q_hat: whether calibrating by floor size closes the gap that larger test floors
-/// open.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FloorSizeCoverage {
-    /// Coverage with the marginal (pooled) calibration.
-    pub marginal_coverage: f64,
-    /// Coverage with a q_hat per floor-size group.
-    pub mondrian_coverage: f64,
-    /// Per group (`<= 30 rooms`, `31-45 rooms`, `> 45 rooms`).
-    pub groups: BTreeMap<String, FloorSizeGroup>,
-}
-
-/// One floor-size group of [`FloorSizeCoverage`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FloorSizeGroup {
-    /// Calibration pairs in the group.
-    pub calibration_pairs: usize,
-    /// Test pairs in the group.
-    pub test_pairs: usize,
-    /// Their coverage with the marginal calibration.
-    pub marginal_coverage: f64,
-    /// Their coverage with the group's own q_hat.
-    pub mondrian_coverage: f64,
-}
+use crate::report::*;
 
 /// Every row of `floors` with its floor-size group.
 fn group_rows(floors: &[FloorRows]) -> (Vec<&[f64]>, Vec<usize>, Vec<&'static str>) {
@@ -155,117 +107,6 @@ fn floor_size_coverage(
             })
             .collect(),
     })
-}
-
-/// One method's coverage over every setting's pairs, with the pooled calibration.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct MethodCoverage {
-    /// Calibration pairs of the fixed split, every setting.
-    pub calibration_pairs: usize,
-    /// Test pairs of the fixed split, every setting.
-    pub test_pairs: usize,
-    /// Coverage on the fixed split's test floors (the mean over the settings of the
-    /// per-method results).
-    pub fixed_coverage: f64,
-    /// Coverage over random re-splits of the calibration and test floors into parts of the
-    /// real split's floor counts; absent when re-splits are disabled.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub floor_resplits: Option<FloorResplits>,
-    /// Coverage over random re-splits of the pairs (calibration pairs as many as in the real
-    /// split), ignoring floors; absent when re-splits are disabled.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub pair_resplits: Option<PairResplits>,
-}
-
-/// The diagnostics of the episodes' method in one setting.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SettingDiagnostics {
-    /// Test pairs of the fixed split in this setting.
-    pub test_pairs: usize,
-    /// Coverage on this setting's test pairs with the agent's (pooled) calibration, as in the
-    /// per-method results.
-    pub fixed_coverage: f64,
-    /// Diagnostic only: the coverage with a calibration on this setting's pairs alone, which
-    /// the agent cannot choose (it is not told the setting).
-    pub own_calibration_coverage: f64,
-    /// Coverage on the fixed split's test pairs by the intended room's type code.
-    pub by_room_type: BTreeMap<String, GroupStat>,
-    /// Coverage on the fixed split's test pairs by set size (sizes 0, 1, 2, 3, 4-5, 6-10, 11+).
-    pub by_set_size: Vec<SizeStat>,
-}
-
-/// Coverage over re-splits of the floors.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct FloorResplits {
-    /// Re-splits evaluated.
-    pub repeats: usize,
-    /// Floors calibrated on in each re-split (the real split's calibration floors).
-    pub calibration_floors: usize,
-    /// Floors tested on in each re-split (the real split's test floors).
-    pub test_floors: usize,
-    /// Mean coverage.
-    pub mean: f64,
-    /// Sample standard deviation of the coverage (divisor repeats - 1; 0 for one re-split).
-    pub sd: f64,
-    /// Smallest coverage.
-    pub min: f64,
-    /// Largest coverage.
-    pub max: f64,
-    /// Mean unassisted error: the share of test pairs on which the agent acts alone on a wrong
-    /// room (the loss `ask-when-unsure` keeps under alpha).
-    pub unassisted_error_mean: f64,
-    /// Largest unassisted error of a re-split.
-    pub unassisted_error_max: f64,
-}
-
-/// Coverage over re-splits of the pairs (`conformal::coverage_over_splits`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct PairResplits {
-    /// Re-splits evaluated.
-    pub repeats: usize,
-    /// Calibration pairs in each re-split.
-    pub n_calib: usize,
-    /// Test pairs in each re-split.
-    pub n_test: usize,
-    /// Mean coverage.
-    pub mean: f64,
-    /// Sample variance of the coverage.
-    pub variance: f64,
-    /// Its square root.
-    pub sd: f64,
-    /// Smallest coverage.
-    pub min: f64,
-    /// Largest coverage.
-    pub max: f64,
-    /// The variance theory predicts for exchangeable pairs (Beta of the calibration draw plus
-    /// the binomial noise of the test pairs).
-    pub expected_variance: f64,
-    /// Its square root.
-    pub expected_sd: f64,
-}
-
-/// Coverage of one group of test pairs.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct GroupStat {
-    /// Test pairs in the group.
-    pub n: usize,
-    /// Share whose set holds the intended room.
-    pub coverage: f64,
-    /// Mean set size.
-    pub avg_set_size: f64,
-}
-
-/// Coverage of the test sets whose size lies in one range.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SizeStat {
-    /// Smallest size of the range.
-    pub min_size: usize,
-    /// Largest size of the range (`null`: no upper end).
-    pub max_size: Option<usize>,
-    /// Test sets of these sizes.
-    pub n: usize,
-    /// Their coverage (`null` when there are none).
-    pub coverage: Option<f64>,
 }
 
 /// One floor's rows of one setting: probabilities, intended rooms and their type codes.
@@ -437,7 +278,7 @@ pub(crate) fn diagnostics(
     let (cal_floors, _) = pooled.split_at(n_cal_floors);
     let (cal_probs, _) = flatten(cal_floors);
     let n_cal_pairs = cal_probs.len();
-    let methods = config.conformal.parsed_methods()?;
+    let methods = config.conformal.parsed_methods();
     let coverage = methods
         .par_iter()
         .map(
@@ -471,7 +312,7 @@ pub(crate) fn diagnostics(
         )
         .collect::<Result<BTreeMap<_, _>, _>>()?;
 
-    let method = config.conformal.method(&config.episodes.method)?;
+    let method = config.diagnosed_method();
     let name = method.name();
     let predictor = calibration.calibration(method)?.predictor(alpha)?;
     let mut settings = BTreeMap::new();

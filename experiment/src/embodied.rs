@@ -1,6 +1,6 @@
 //! The embodied curves: the paper's Fig. 3 with the person and the chair in the loop.
 //!
-//! Every test floor's sweep ([`agent::episode::sweep`]) tallies, for every rule, point and
+//! Every test floor's sweep ([`benchmark::episode::sweep`]) tallies, for every rule, point and
 //! setting, the episodes of its instructions: the first set (by the one accounting of sets, so
 //! the x axes are the recognition curves' help rate and normalized set size) and what the
 //! dialogue and the drive made of it. The merge adds the floors' tallies in floor order, and
@@ -11,91 +11,20 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use agent::describe::Setting;
-use agent::episode::sweep::{EmbodiedTally, SweepWork};
+use benchmark::describe::Setting;
+use benchmark::episode::sweep::EmbodiedTally;
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
+use crate::contender::Contender;
 use crate::journal::{SweepRecord, write_atomic};
-use crate::results::{AVERAGE, CurveRow, NO_HELP};
+use crate::report::{AVERAGE, CurveRow, EmbodiedResults, EmbodiedRow};
 
 /// The header line of `embodied_curves.csv` (without its newline): the columns of `curves.csv`
 /// for the first sets, then the embodied ones.
 pub const HEADER: &str = "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate,\
      unassisted_error,recognition_success,task_success,collision_free_task_success,spl,\
      questions_per_instruction,options_per_instruction,error_rate";
-
-/// One row of `embodied_curves.csv`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct EmbodiedRow {
-    /// The first sets' metrics, as a row of `curves.csv`.
-    pub first: CurveRow,
-    /// Share of dialogues that ended on the intended room.
-    pub recognition_success: f64,
-    /// Share of episodes whose chair reached the intended room.
-    pub task_success: f64,
-    /// Share whose chair reached it without a collision.
-    pub collision_free_task_success: f64,
-    /// Mean SPL.
-    pub spl: f64,
-    /// Mean questions per instruction.
-    pub questions_per_instruction: f64,
-    /// Mean options read out per instruction.
-    pub options_per_instruction: f64,
-    /// Share of episodes that could not run (counted as failures).
-    pub error_rate: f64,
-}
-
-impl EmbodiedRow {
-    fn of(
-        method: &str,
-        setting: &str,
-        alpha: Option<f64>,
-        t: &EmbodiedTally,
-    ) -> Result<Self, ExperimentError> {
-        let first = t.first_sets().finish("embodied sweep")?;
-        let n = t.n as f64;
-        Ok(EmbodiedRow {
-            first: CurveRow::new(method, setting, alpha, &first),
-            recognition_success: t.recognized as f64 / n,
-            task_success: t.task_successes as f64 / n,
-            collision_free_task_success: t.collision_free_successes as f64 / n,
-            spl: t.spl_sum / n,
-            questions_per_instruction: t.questions as f64 / n,
-            options_per_instruction: t.options_read as f64 / n,
-            error_rate: t.errors as f64 / n,
-        })
-    }
-
-    /// The row as a row of `curves.csv` whose success is the task success (what the embodied
-    /// figures draw).
-    pub fn as_task_curve(&self) -> CurveRow {
-        CurveRow {
-            success: self.task_success,
-            ..self.first.clone()
-        }
-    }
-}
-
-/// What `results.json` says of the embodied sweep.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct EmbodiedResults {
-    /// Test floors swept.
-    pub floors: usize,
-    /// Floors whose sweep failed, with the reason.
-    pub failed_floors: BTreeMap<String, String>,
-    /// The work of every floor's sweep, summed.
-    pub work: SweepWork,
-    /// Per method (average over the settings), the row at the experiment's alpha, or its one
-    /// operating point.
-    pub at_alpha: BTreeMap<String, EmbodiedRow>,
-    /// Per method: the best task success with help rate at most 0.15.
-    pub task_success_at_help_rate_0_15: BTreeMap<String, f64>,
-    /// Per method: the best task success with normalized set size at most 0.13.
-    pub task_success_at_normalized_size_0_13: BTreeMap<String, f64>,
-}
 
 /// A point of a rule, merged over the floors: its alpha and its tallies by setting.
 type MergedPoint = (Option<f64>, BTreeMap<Setting, EmbodiedTally>);
@@ -108,7 +37,7 @@ pub fn embodied_curves(
 ) -> Result<(Vec<EmbodiedRow>, EmbodiedResults), ExperimentError> {
     let mut results = EmbodiedResults::default();
     // Per rule, in the rules' order: its method and, per point, its alpha and tallies.
-    let mut merged: Vec<(String, Vec<MergedPoint>)> = Vec::new();
+    let mut merged: Vec<(Contender, Vec<MergedPoint>)> = Vec::new();
     for rec in records {
         if let Some(e) = &rec.error {
             results
@@ -123,18 +52,26 @@ pub fn embodied_curves(
                 .rules
                 .iter()
                 .map(|r| {
+                    let method = Contender::from_name(&r.method).ok_or_else(|| {
+                        ExperimentError::Mismatch(format!(
+                            "sweep record of {} names an unknown method {:?} (expected one of {})",
+                            rec.floor,
+                            r.method,
+                            Contender::names(Contender::ALL.iter().copied())
+                        ))
+                    })?;
                     let points = r
                         .points
                         .iter()
                         .map(|p| (p.alpha, BTreeMap::new()))
                         .collect();
-                    (r.method.clone(), points)
+                    Ok((method, points))
                 })
-                .collect();
+                .collect::<Result<_, ExperimentError>>()?;
         }
         let same_shape = rec.rules.len() == merged.len()
             && rec.rules.iter().zip(&merged).all(|(r, (m, pts))| {
-                &r.method == m
+                r.method == m.name()
                     && r.points.len() == pts.len()
                     && r.points
                         .iter()
@@ -164,12 +101,12 @@ pub fn embodied_curves(
                 let Some(t) = tallies.get(setting).filter(|t| t.n > 0) else {
                     continue;
                 };
-                let row = EmbodiedRow::of(method, setting.name(), *alpha, t)?;
+                let row = EmbodiedRow::of(*method, setting.name(), *alpha, t)?;
                 per_setting.push(row.clone());
                 rows.push(row);
             }
             if per_setting.len() == config.settings.len() && !per_setting.is_empty() {
-                average.push(mean_row(method, *alpha, &per_setting));
+                average.push(mean_row(*method, *alpha, &per_setting));
             }
         }
     }
@@ -179,11 +116,13 @@ pub fn embodied_curves(
         if at {
             results
                 .at_alpha
-                .entry(row.first.method.clone())
+                .entry(row.first.method.name().to_string())
                 .or_insert_with(|| row.clone());
         }
         let best = |map: &mut BTreeMap<String, f64>, ok: bool| {
-            let e = map.entry(row.first.method.clone()).or_insert(0.0);
+            let e = map
+                .entry(row.first.method.name().to_string())
+                .or_insert(0.0);
             if ok {
                 *e = e.max(row.task_success);
             }
@@ -202,12 +141,12 @@ pub fn embodied_curves(
 }
 
 /// The mean over the settings' rows of one method and alpha.
-fn mean_row(method: &str, alpha: Option<f64>, rows: &[EmbodiedRow]) -> EmbodiedRow {
+fn mean_row(method: Contender, alpha: Option<f64>, rows: &[EmbodiedRow]) -> EmbodiedRow {
     let n = rows.len() as f64;
     let mean = |f: fn(&EmbodiedRow) -> f64| rows.iter().map(f).sum::<f64>() / n;
     EmbodiedRow {
         first: CurveRow {
-            method: method.into(),
+            method,
             setting: AVERAGE.into(),
             alpha,
             success: mean(|r| r.first.success),
@@ -268,7 +207,7 @@ pub fn write_csv(path: &Path, rows: &[EmbodiedRow]) -> Result<(), ExperimentErro
 /// No Help's task success (average), the base of the bound task success <= it + help rate.
 pub fn no_help_task_success(rows: &[EmbodiedRow]) -> Option<f64> {
     rows.iter()
-        .find(|r| r.first.setting == AVERAGE && r.first.method == NO_HELP)
+        .find(|r| r.first.setting == AVERAGE && r.first.method == Contender::NoHelp)
         .map(|r| r.task_success)
 }
 
@@ -276,6 +215,7 @@ pub fn no_help_task_success(rows: &[EmbodiedRow]) -> Option<f64> {
 mod tests {
     use super::*;
     use crate::journal::{FloorKey, SweepPointRecord, SweepRuleRecord};
+    use benchmark::episode::sweep::SweepWork;
 
     fn tally(n: usize, task: usize, spl: f64) -> EmbodiedTally {
         EmbodiedTally {
@@ -312,7 +252,7 @@ mod tests {
                     points: vec![point(Some(0.1)), point(Some(0.2))],
                 },
                 SweepRuleRecord {
-                    method: NO_HELP.into(),
+                    method: Contender::NoHelp.name().into(),
                     points: vec![point(None)],
                 },
             ],

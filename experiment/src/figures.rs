@@ -19,9 +19,9 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::ExperimentError;
-use crate::config::CONFORMAL_METHODS;
+use crate::contender::Contender;
 use crate::journal::write_atomic;
-use crate::results::{AVERAGE, BINARY_SET, CurveRow, NO_HELP, PROMPT_SET, SIMPLE_SET, TOP_K};
+use crate::report::{AVERAGE, CurveRow};
 
 /// Width and height of a chart figure, pixels.
 pub const FIGURE_PX: (u32, u32) = (800, 600);
@@ -71,47 +71,10 @@ fn render_png(
     write_atomic(path, &png)
 }
 
-/// The name of the risk-control method, whose coverage figure line is 1 - unassisted error.
-const ASK_WHEN_UNSURE: &str = "ask-when-unsure";
-
-/// A fixed colour per method, so that a method looks the same in every figure.
-fn colour(method: &str) -> RGBColor {
-    match method {
-        "lac" => RGBColor(31, 119, 180),
-        "lac-plus1" => RGBColor(23, 190, 207),
-        "lac-nonempty" => RGBColor(188, 189, 34),
-        "aps" => RGBColor(44, 160, 44),
-        "raps" => RGBColor(148, 103, 189),
-        ASK_WHEN_UNSURE => RGBColor(0, 0, 128),
-        SIMPLE_SET => RGBColor(255, 127, 14),
-        NO_HELP => RGBColor(214, 39, 40),
-        TOP_K => RGBColor(140, 86, 75),
-        PROMPT_SET => RGBColor(227, 119, 194),
-        BINARY_SET => RGBColor(127, 127, 127),
-        _ => RGBColor(0, 0, 0),
-    }
-}
-
-/// The label a method carries in the legends.
-fn display_name(method: &str) -> String {
-    match method {
-        "lac" => "CP (LAC)".into(),
-        "lac-plus1" => "CP (paper's rule, LAC+1)".into(),
-        "lac-nonempty" => "CP (LAC, never empty)".into(),
-        "aps" => "CP (APS)".into(),
-        "raps" => "CP (RAPS)".into(),
-        ASK_WHEN_UNSURE => "Risk control (ask when unsure)".into(),
-        SIMPLE_SET => "Simple Set".into(),
-        NO_HELP => "No Help".into(),
-        TOP_K => "Top-k".into(),
-        PROMPT_SET => "Prompt Set".into(),
-        BINARY_SET => "Binary Set".into(),
-        other => other.into(),
-    }
-}
-
-fn swept(method: &str) -> bool {
-    CONFORMAL_METHODS.contains(&method) || method == SIMPLE_SET
+/// A contender's colour in the figures.
+fn colour(method: Contender) -> RGBColor {
+    let [r, g, b] = method.colour();
+    RGBColor(r, g, b)
 }
 
 /// A point of a chart, (x, y).
@@ -140,11 +103,11 @@ fn swept_curve(rows: &[&CurveRow], x_of: fn(&CurveRow) -> f64) -> (Vec<Point>, V
 }
 
 /// Methods with rows in the `average` setting, in first-appearance order.
-fn methods_of(curves: &[CurveRow]) -> Vec<String> {
-    let mut out: Vec<String> = Vec::new();
+fn methods_of(curves: &[CurveRow]) -> Vec<Contender> {
+    let mut out: Vec<Contender> = Vec::new();
     for r in curves.iter().filter(|r| r.setting == AVERAGE) {
         if !out.contains(&r.method) {
-            out.push(r.method.clone());
+            out.push(r.method);
         }
     }
     out
@@ -209,14 +172,14 @@ fn success_chart(
     x_desc: &str,
     y_desc: &str,
     x_of: fn(&CurveRow) -> f64,
-    points_for: &[&str],
+    points_for: &[Contender],
     curves: &[CurveRow],
     bound: bool,
 ) -> Result<(), ExperimentError> {
     let methods = methods_of(curves);
     let no_help = curves
         .iter()
-        .find(|r| r.setting == AVERAGE && r.method == NO_HELP)
+        .find(|r| r.setting == AVERAGE && r.method == Contender::NoHelp)
         .map(|r| r.success);
     render_png(path, FIGURE_PX, |root| {
         let mut chart = unit_chart(root, title, x_desc, y_desc)?;
@@ -235,16 +198,16 @@ fn success_chart(
                 .label("bound: No Help + help rate")
                 .legend(line_key(grey, 2));
         }
-        for m in &methods {
+        for &m in &methods {
             let rows: Vec<&CurveRow> = curves
                 .iter()
-                .filter(|r| r.setting == AVERAGE && &r.method == m)
+                .filter(|r| r.setting == AVERAGE && r.method == m)
                 .collect();
             let c = colour(m);
-            let name = display_name(m);
-            if swept(m) {
+            let name = m.legend();
+            if m.swept() {
                 let (line, ends) = swept_curve(&rows, x_of);
-                let style = if m == SIMPLE_SET {
+                let style = if m == Contender::SimpleSet {
                     c.stroke_width(2)
                 } else {
                     c.stroke_width(3)
@@ -260,7 +223,7 @@ fn success_chart(
                             .map(|p| Circle::new(p, 5, c.stroke_width(2))),
                     )
                     .map_err(fig_err)?;
-            } else if points_for.contains(&m.as_str()) {
+            } else if points_for.contains(&m) {
                 let pts: Vec<Point> = rows.iter().map(|r| (x_of(r), r.success)).collect();
                 chart
                     .draw_series(pts.into_iter().map(|p| Circle::new(p, 7, c.filled())))
@@ -288,7 +251,7 @@ pub fn fig3a(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         "Normalized prediction set size",
         "Success rate",
         |r| r.normalized_set_size,
-        &[TOP_K, PROMPT_SET],
+        &[Contender::TopK, Contender::PromptSet],
         curves,
         false,
     )
@@ -303,7 +266,12 @@ pub fn fig3b(path: &Path, curves: &[CurveRow]) -> Result<(), ExperimentError> {
         "Human help rate",
         "Success rate",
         |r| r.help_rate,
-        &[NO_HELP, TOP_K, PROMPT_SET, BINARY_SET],
+        &[
+            Contender::NoHelp,
+            Contender::TopK,
+            Contender::PromptSet,
+            Contender::BinarySet,
+        ],
         curves,
         true,
     )
@@ -319,7 +287,7 @@ pub fn fig3a_embodied(path: &Path, curves: &[CurveRow]) -> Result<(), Experiment
         "Normalized prediction set size",
         "Task success rate",
         |r| r.normalized_set_size,
-        &[TOP_K],
+        &[Contender::TopK],
         curves,
         false,
     )
@@ -335,7 +303,7 @@ pub fn fig3b_embodied(path: &Path, curves: &[CurveRow]) -> Result<(), Experiment
         "Human help rate",
         "Task success rate",
         |r| r.help_rate,
-        &[NO_HELP, TOP_K],
+        &[Contender::NoHelp, Contender::TopK],
         curves,
         true,
     )
@@ -346,9 +314,9 @@ pub fn fig3b_embodied(path: &Path, curves: &[CurveRow]) -> Result<(), Experiment
 /// the unassisted error rather than on coverage, the line is 1 - its unassisted error, which
 /// the guarantee keeps at or above 1 - alpha.
 pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(), ExperimentError> {
-    let methods: Vec<String> = methods_of(curves)
+    let methods: Vec<Contender> = methods_of(curves)
         .into_iter()
-        .filter(|m| swept(m) && m != SIMPLE_SET)
+        .filter(|m| m.is_conformal())
         .collect();
     render_png(path, FIGURE_PX, |root| {
         let mut chart = unit_chart(
@@ -376,11 +344,11 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             .map_err(fig_err)?
             .label(format!("1 - alpha + 1/(n+1), n = {n}"))
             .legend(line_key(light, 2));
-        for m in &methods {
-            let risk = m == ASK_WHEN_UNSURE;
+        for &m in &methods {
+            let risk = m == Contender::AskWhenUnsure;
             let mut pts: Vec<(f64, f64)> = curves
                 .iter()
-                .filter(|r| r.setting == AVERAGE && &r.method == m)
+                .filter(|r| r.setting == AVERAGE && r.method == m)
                 .filter_map(|r| {
                     let y = if risk {
                         1.0 - r.unassisted_error
@@ -393,9 +361,9 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let c = colour(m);
             let name = if risk {
-                format!("{}: 1 - unassisted error", display_name(m))
+                format!("{}: 1 - unassisted error", m.legend())
             } else {
-                display_name(m)
+                m.legend().to_string()
             };
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(3)))
@@ -578,13 +546,78 @@ pub fn qualitative_figure(path: &Path, case: &QualitativeCase) -> Result<(), Exp
     })
 }
 
+/// A label drawn on a rendered floor map, centred on a pixel.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MapLabel {
+    /// The pixel (column, row) the label is centred on.
+    pub at_px: (i32, i32),
+    /// The text, one or more lines ("4\nbedroom").
+    pub text: String,
+}
+
+/// A rendered floor map with `labels` written on it (dark text on a light box, so that it
+/// reads on any floor finish), for a person looking for a room.
+///
+/// # Errors
+///
+/// [`ExperimentError::Figure`] when the font cannot be loaded, [`ExperimentError::Plot`] when
+/// drawing fails.
+pub fn label_map(
+    map: &sim::RgbImage,
+    labels: &[MapLabel],
+) -> Result<sim::RgbImage, ExperimentError> {
+    register_fonts()?;
+    let size = (map.width, map.height);
+    let mut pixels = map.pixels.clone();
+    {
+        let root = BitMapBackend::with_buffer(&mut pixels, size).into_drawing_area();
+        let px = (f64::from(map.width.max(map.height)) / 70.0).clamp(10.0, 28.0);
+        let style = TextStyle::from((FONT, px).into_font()).color(&BLACK).pos(
+            plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Center,
+                plotters::style::text_anchor::VPos::Center,
+            ),
+        );
+        for l in labels {
+            // One line above the other ("4" over "bedroom"), so that labels of small rooms
+            // side by side do not run into each other.
+            let lines: Vec<&str> = l.text.lines().collect();
+            let mut w = 0;
+            let mut line_h = 0;
+            for line in &lines {
+                let (lw, lh) = root.estimate_text_size(line, &style).map_err(fig_err)?;
+                w = w.max(lw as i32);
+                line_h = line_h.max(lh as i32);
+            }
+            let n = lines.len() as i32;
+            let (x, y) = l.at_px;
+            let (half_w, half_h) = (w / 2 + 3, n * line_h / 2 + 2);
+            root.draw(&Rectangle::new(
+                [(x - half_w, y - half_h), (x + half_w, y + half_h)],
+                RGBColor(255, 255, 235).mix(0.85).filled(),
+            ))
+            .map_err(fig_err)?;
+            for (i, line) in lines.iter().enumerate() {
+                let row = y - (n - 1) * line_h / 2 + i as i32 * line_h;
+                root.draw_text(line, &style, (x, row)).map_err(fig_err)?;
+            }
+        }
+        root.present().map_err(fig_err)?;
+    }
+    Ok(sim::RgbImage {
+        width: map.width,
+        height: map.height,
+        pixels,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
-    fn curve(method: &str, alpha: Option<f64>, s: f64, h: f64, n: f64) -> CurveRow {
+    fn curve(method: Contender, alpha: Option<f64>, s: f64, h: f64, n: f64) -> CurveRow {
         CurveRow {
-            method: method.into(),
+            method,
             setting: AVERAGE.into(),
             alpha,
             success: s,
@@ -602,10 +635,10 @@ mod tests {
         // Simple Set's shape: the set shrinks with alpha to the top room, then at alpha = 1
         // empties (help 1, success 0).
         let rows = [
-            curve(SIMPLE_SET, Some(0.99), 0.27, 0.0, 0.02),
-            curve(SIMPLE_SET, Some(1.0), 0.0, 1.0, 0.0),
-            curve(SIMPLE_SET, Some(0.0), 1.0, 1.0, 1.0),
-            curve(SIMPLE_SET, Some(0.5), 0.6, 0.5, 0.1),
+            curve(Contender::SimpleSet, Some(0.99), 0.27, 0.0, 0.02),
+            curve(Contender::SimpleSet, Some(1.0), 0.0, 1.0, 0.0),
+            curve(Contender::SimpleSet, Some(0.0), 1.0, 1.0, 1.0),
+            curve(Contender::SimpleSet, Some(0.5), 0.6, 0.5, 0.1),
         ];
         let refs: Vec<&CurveRow> = rows.iter().collect();
         let (line, ends) = swept_curve(&refs, |r| r.help_rate);
@@ -627,22 +660,22 @@ mod tests {
         for i in 0..=10 {
             let a = f64::from(i) / 10.0;
             curves.push(curve(
-                "lac",
+                Contender::Lac,
                 Some(a),
                 1.0 - 0.8 * a,
                 1.0 - a,
                 0.5 * (1.0 - a),
             ));
             curves.push(curve(
-                SIMPLE_SET,
+                Contender::SimpleSet,
                 Some(a),
                 0.9 - 0.8 * a,
                 0.9 - a * 0.9,
                 0.4 * (1.0 - a),
             ));
         }
-        curves.push(curve(NO_HELP, None, 0.12, 0.0, 0.05));
-        curves.push(curve(TOP_K, None, 0.3, 1.0, 0.1));
+        curves.push(curve(Contender::NoHelp, None, 0.12, 0.0, 0.05));
+        curves.push(curve(Contender::TopK, None, 0.3, 1.0, 0.1));
         for (name, f) in [
             (
                 "a.png",

@@ -3,7 +3,7 @@
 //!
 //! - `floors.jsonl`: one [`FloorRecord`] per floor scored (calibration and test floors), with
 //!   every instruction's probabilities over the floor's rooms, or the error that stopped it.
-//! - `episodes.jsonl`: one [`agent::episode::EpisodeOutcome`] per embodied episode.
+//! - `episodes.jsonl`: one [`benchmark::episode::EpisodeOutcome`] per embodied episode.
 //! - `sweep.jsonl`: one [`SweepRecord`] per test floor, the tallies of its embodied sweep.
 //!
 //! Lines are appended and flushed one at a time, so a killed run leaves every finished record
@@ -19,9 +19,9 @@ use scenes::FloorId;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
-use agent::describe::Setting;
-use agent::episode::sweep::{EmbodiedTally, SweepWork};
-use agent::split::SplitPart;
+use benchmark::describe::Setting;
+use benchmark::episode::sweep::{EmbodiedTally, SweepWork};
+use benchmark::split::SplitPart;
 
 use crate::ExperimentError;
 

@@ -11,15 +11,17 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use agent::describe::Setting;
-use agent::episode::EpisodeOutcome;
-use agent::split::SplitPart;
+use benchmark::describe::Setting;
+use benchmark::episode::EpisodeOutcome;
+use benchmark::split::SplitPart;
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
 use crate::figures::{self, MapPanel, MapRoom, QualitativeCase};
 use crate::journal::{FloorRecord, SweepRecord, read_jsonl, write_atomic};
-use crate::results::{self, CalibrationFile, CurveRow, Results};
+use crate::layout::{RunManifest, files, read_manifest, write_json};
+use crate::report::{CalibrationFile, CurveRow, Results};
+use crate::results;
 
 /// Part K of N of a batch.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -68,75 +70,6 @@ impl std::fmt::Display for ShardSpec {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}/{}", self.index, self.count)
     }
-}
-
-/// The `run.json` of a run folder.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct RunManifest {
-    /// The configuration fingerprint.
-    pub config_fingerprint: String,
-    /// The configuration, as TOML.
-    pub config: String,
-    /// The shard.
-    pub shard: ShardSpec,
-    /// The scorer's name.
-    pub model: String,
-    /// Test floors of the whole split, sorted (every shard lists all of them).
-    pub test_floors: Vec<String>,
-}
-
-/// The file names of a run folder.
-pub mod files {
-    /// The run manifest.
-    pub const RUN: &str = "run.json";
-    /// Scored floors.
-    pub const FLOORS: &str = "floors.jsonl";
-    /// Episode outcomes.
-    pub const EPISODES: &str = "episodes.jsonl";
-    /// The embodied sweep's tallies, one line per test floor.
-    pub const SWEEP: &str = "sweep.jsonl";
-    /// The embodied curves.
-    pub const EMBODIED_CURVES: &str = "embodied_curves.csv";
-    /// Fig. 3a with the person and the chair in the loop.
-    pub const FIG3A_EMBODIED: &str = "fig3a_embodied_task_success_vs_set_size.png";
-    /// Fig. 3b with the person and the chair in the loop.
-    pub const FIG3B_EMBODIED: &str = "fig3b_embodied_task_success_vs_help_rate.png";
-    /// The results.
-    pub const RESULTS: &str = "results.json";
-    /// The curves.
-    pub const CURVES: &str = "curves.csv";
-    /// The calibration scores.
-    pub const CALIBRATION: &str = "calibration.json";
-    /// The printed summary.
-    pub const SUMMARY: &str = "summary.txt";
-    /// Fig. 3a.
-    pub const FIG3A: &str = "fig3a_success_vs_set_size.png";
-    /// Fig. 3b.
-    pub const FIG3B: &str = "fig3b_success_vs_help_rate.png";
-    /// Coverage against 1 - alpha.
-    pub const COVERAGE: &str = "coverage_vs_alpha.png";
-    /// Fig. 4.
-    pub const FIG4: &str = "fig4_qualitative.png";
-}
-
-/// Reads a run folder's manifest.
-pub fn read_manifest(dir: &Path) -> Result<RunManifest, ExperimentError> {
-    let path = dir.join(files::RUN);
-    let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;
-    serde_json::from_str(&text).map_err(|e| ExperimentError::Format {
-        path,
-        message: e.to_string(),
-    })
-}
-
-/// Writes a value as pretty JSON (with a final newline) atomically.
-pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<(), ExperimentError> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|e| ExperimentError::Format {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    text.push('\n');
-    write_atomic(path, text.as_bytes())
 }
 
 /// What a merge wrote.
@@ -315,7 +248,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     }
     write_atomic(&path, text.as_bytes())?;
     written.push(path);
-    let summary = results::summary_table(&results);
+    let summary = crate::summary::summary_table(&results);
     let path = out.join(files::SUMMARY);
     write_atomic(&path, summary.as_bytes())?;
     written.push(path);
@@ -332,7 +265,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     ];
     let task_curves: Vec<CurveRow> = embodied_rows
         .iter()
-        .map(crate::embodied::EmbodiedRow::as_task_curve)
+        .map(crate::report::EmbodiedRow::as_task_curve)
         .collect();
     let mut embodied_figs: Vec<(&str, Draw<'_>)> = Vec::new();
     if !task_curves.is_empty() {
@@ -387,7 +320,7 @@ fn qualitative_case(
         .into_iter()
         .find(|s| config.settings.contains(s))
         .unwrap_or(Setting::Ambiguous);
-    let method = config.conformal.method(&config.episodes.method)?;
+    let method = config.diagnosed_method();
     let predictor = calibration
         .calibration(method)?
         .predictor(config.episodes.alpha)?;

@@ -3,11 +3,11 @@
 
 use std::collections::BTreeMap;
 
-use agent::describe::Setting;
-use agent::episode::{EpisodeOutcome, FailureReason};
+use benchmark::describe::Setting;
+use benchmark::episode::EpisodeOutcome;
 
-use crate::config::CONFORMAL_METHODS;
-use crate::results::*;
+use crate::contender::Contender;
+use crate::report::*;
 
 fn summary_of(eps: &[&EpisodeOutcome]) -> EpisodeSummary {
     let n = eps.len();
@@ -76,14 +76,6 @@ pub fn summarize_episodes(episodes: &[EpisodeOutcome]) -> BTreeMap<String, Episo
     out
 }
 
-/// Whether an episode's failure is one of navigation (the drive, not the decision).
-pub fn is_navigation_failure(reason: FailureReason) -> bool {
-    matches!(
-        reason,
-        FailureReason::NoPath | FailureReason::CollisionStop | FailureReason::Timeout
-    )
-}
-
 fn pct(x: f64) -> String {
     if x.is_finite() {
         format!("{:5.1}%", 100.0 * x)
@@ -100,32 +92,16 @@ fn num(x: f64) -> String {
     }
 }
 
-/// How a method is named in the summary's tables.
+/// How a method is named in the summary's tables: its contender's label (the tables are
+/// keyed by the names the contenders gave them).
 fn label(method: &str) -> &str {
-    match method {
-        "lac-plus1" => "paper's rule",
-        "lac" => "LAC",
-        "lac-nonempty" => "LAC never empty",
-        "aps" => "APS",
-        "raps" => "RAPS",
-        "ask-when-unsure" => "ask when unsure",
-        SIMPLE_SET => "Simple Set",
-        NO_HELP => "No Help",
-        TOP_K => "top-k",
-        PROMPT_SET => "Prompt Set",
-        BINARY_SET => "Binary Set",
-        other => other,
-    }
+    Contender::from_name(method).map_or(method, |c| c.label())
 }
 
-/// The order of the methods in the tables: the paper's rule first, then the other conformal
-/// methods, then the baselines.
+/// The order of the methods in the tables: the contenders' order (the paper's rule first, then
+/// the other conformal methods, then the baselines).
 fn rank(method: &str) -> usize {
-    CONFORMAL_METHODS
-        .iter()
-        .chain(&[SIMPLE_SET, NO_HELP, TOP_K, PROMPT_SET, BINARY_SET])
-        .position(|m| *m == method)
-        .unwrap_or(usize::MAX)
+    Contender::from_name(method).map_or(usize::MAX, |c| c as usize)
 }
 
 fn ordered<V>(map: &BTreeMap<String, V>) -> Vec<(&String, &V)> {
@@ -189,7 +165,7 @@ fn beside_the_paper(r: &Results) -> String {
 /// What `ask-when-unsure` guarantees and what it gives: its unassisted error at alpha on the
 /// fixed split and over floor re-splits, beside the other methods'.
 fn ask_when_unsure_lines(r: &Results) -> String {
-    let name = "ask-when-unsure";
+    let name = Contender::AskWhenUnsure.name();
     let Some(avg) = r.settings.get(AVERAGE) else {
         return String::new();
     };
@@ -445,7 +421,7 @@ pub fn summary_table(r: &Results) -> String {
 
 /// The embodied sweep: per method, the task at the experiment's alpha and at the paper's two
 /// operating points, with the work it took.
-fn embodied_lines(e: &crate::embodied::EmbodiedResults) -> String {
+fn embodied_lines(e: &EmbodiedResults) -> String {
     let mut s = String::new();
     let w = &e.work;
     s.push_str(&format!(
@@ -477,7 +453,7 @@ fn embodied_lines(e: &crate::embodied::EmbodiedResults) -> String {
             at(&e.task_success_at_normalized_size_0_13)
         ));
     }
-    if let Some(base) = e.at_alpha.get(NO_HELP) {
+    if let Some(base) = e.at_alpha.get(Contender::NoHelp.name()) {
         s.push_str(&format!(
             "  bound: task success <= No Help's {} + help rate (a question turns at most one \
              failure into a success)\n",

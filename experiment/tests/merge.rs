@@ -7,12 +7,14 @@
 
 use std::path::{Path, PathBuf};
 
-use agent::describe::Setting;
-use agent::split::SplitPart;
+use benchmark::describe::Setting;
+use benchmark::split::SplitPart;
+use experiment::Contender;
 use experiment::ExperimentConfig;
 use experiment::curves::{HEADER, parse_csv};
 use experiment::journal::{FloorKey, FloorRecord, InstructionRow, JsonlWriter};
-use experiment::shard::{RunManifest, ShardSpec, files, merge, write_json};
+use experiment::layout::{RunManifest, files, write_json};
+use experiment::shard::{ShardSpec, merge};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -195,13 +197,13 @@ fn curves_have_every_method_and_coverage_holds() {
     ] {
         for s in ["detailed", "brief", "ambiguous", "average"] {
             assert!(
-                rows.iter().any(|r| r.method == m && r.setting == s),
+                rows.iter().any(|r| r.method.name() == m && r.setting == s),
                 "{m} {s}"
             );
         }
     }
     // Without an LLM server the LLM baselines have no rows and say why in results.json.
-    assert!(!rows.iter().any(|r| r.method == "prompt-set"));
+    assert!(!rows.iter().any(|r| r.method == Contender::PromptSet));
     let avg = &report.results.settings["average"];
     assert_eq!(avg["prompt-set"].status, "not_run");
     assert_eq!(report.results.data.failed_floors.len(), 1);
@@ -230,7 +232,7 @@ fn curves_have_every_method_and_coverage_holds() {
     for alpha in [0.1, 0.2] {
         let at = |s: &str| {
             rows.iter()
-                .find(|r| r.method == "lac" && r.setting == s && r.alpha == Some(alpha))
+                .find(|r| r.method == Contender::Lac && r.setting == s && r.alpha == Some(alpha))
                 .unwrap()
                 .coverage
         };
@@ -255,10 +257,10 @@ fn curves_have_every_method_and_coverage_holds() {
     // counted as help, need help for about 60% of the descriptions at alpha 0.1).
     let no_help = rows
         .iter()
-        .find(|r| r.method == "no-help" && r.setting == "average")
+        .find(|r| r.method == Contender::NoHelp && r.setting == "average")
         .unwrap();
     assert_eq!(no_help.help_rate, 0.0);
-    let cp = experiment::results::best_success(&rows, "lac", |r| r.help_rate <= 0.65);
+    let cp = experiment::results::best_success(&rows, Contender::Lac, |r| r.help_rate <= 0.65);
     assert!(cp > no_help.success, "{cp} vs {}", no_help.success);
 }
 

@@ -65,7 +65,7 @@ pub fn ply(data: &[u8]) {
 /// The score-file reader: every row it accepts is a valid probability row with its label in
 /// range, and conformal sets can be formed on the rows.
 pub fn scorefile(data: &[u8]) {
-    let Ok(rows) = agent::scorefile::parse(data, Path::new("fuzz.jsonl")) else {
+    let Ok(rows) = benchmark::scorefile::parse(data, Path::new("fuzz.jsonl")) else {
         return;
     };
     assert_eq!(rows.probs.len(), rows.labels.len());

@@ -188,8 +188,8 @@ fn json_schema(name: &str) -> Value {
             "regions": {"type": "array", "items": index},
             "labels": {"type": "array", "items": {"type": "string"}},
             "method": {"type": "string"},
-            "alpha": number,
-            "q_hat": number
+            "alpha": {"type": ["number", "null"]},
+            "q_hat": {"type": ["number", "null"]}
         }),
         _ => json!({
             "t_s": t,

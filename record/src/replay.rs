@@ -80,10 +80,10 @@ pub struct SetSummary {
     pub labels: Vec<String>,
     /// The method that built it.
     pub method: String,
-    /// The miscoverage level.
-    pub alpha: f64,
-    /// The calibrated threshold.
-    pub q_hat: f64,
+    /// The miscoverage level (`None` for a rule without one).
+    pub alpha: Option<f64>,
+    /// The calibrated threshold (`None` for a rule that is not calibrated).
+    pub q_hat: Option<f64>,
 }
 
 /// One recorded dialogue turn.
@@ -169,12 +169,12 @@ impl fmt::Display for EpisodeSummary {
                 let rooms: Vec<String> = s.regions.iter().map(|&r| self.room(r)).collect();
                 writeln!(
                     f,
-                    "set: {{{}}} (size {}, method {}, alpha {}, q_hat {:.4})",
+                    "set: {{{}}} (size {}, method {}, alpha {}, q_hat {})",
                     rooms.join(", "),
                     s.regions.len(),
                     s.method,
-                    s.alpha,
-                    s.q_hat
+                    s.alpha.map_or_else(|| "none".into(), |a| a.to_string()),
+                    s.q_hat.map_or_else(|| "none".into(), |q| format!("{q:.4}"))
                 )?;
             }
             None => writeln!(f, "set: (none recorded)")?,

@@ -387,12 +387,14 @@ impl RerunSink {
     fn set(&mut self, set: &ConformalSet<'_>) -> Result<(), SinkError> {
         self.set_regions = set.regions.to_vec();
         let rooms: Vec<String> = set.regions.iter().map(|&r| self.label(r)).collect();
+        let alpha = set.alpha.map_or_else(|| "none".into(), |a| a.to_string());
+        let q_hat = set
+            .q_hat
+            .map_or_else(|| "none".into(), |q| format!("{q:.4}"));
         let mut md = format!(
-            "### Prediction set\n\n{} room(s), method `{}`, alpha = {}, q_hat = {:.4}\n\n",
+            "### Prediction set\n\n{} room(s), method `{}`, alpha = {alpha}, q_hat = {q_hat}\n\n",
             set.regions.len(),
             set.method,
-            set.alpha,
-            set.q_hat
         );
         for r in &rooms {
             let _ = writeln!(md, "- {r}");
@@ -427,7 +429,7 @@ impl RerunSink {
             format!(
                 "set ({}, alpha {}): {}",
                 set.method,
-                set.alpha,
+                set.alpha.map_or_else(|| "none".into(), |a| a.to_string()),
                 rooms.join(", ")
             ),
         )

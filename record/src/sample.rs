@@ -312,8 +312,8 @@ impl SampleEpisode {
                 set: ConformalSet {
                     regions: &self.set_regions,
                     method: "conformal",
-                    alpha: 0.1,
-                    q_hat: 0.72,
+                    alpha: Some(0.1),
+                    q_hat: Some(0.72),
                 },
             },
         ];

@@ -7,6 +7,11 @@
 //! frames the whole floor and keeps its aspect. Output is deterministic to the byte: each view is
 //! drawn by one thread in a fixed triangle order (ties in depth keep the first triangle drawn),
 //! so the thread count changes nothing.
+//!
+//! Its shortcuts change no byte (this module's tests): rows are walked only over the span the
+//! exact edge tests can pass, four pixels of a row are tested at a time with the same
+//! operations per lane as one pixel alone, shading is deferred and done four pixels at a time
+//! where they show one triangle, and colours are rounded without libm.
 
 use std::collections::BTreeMap;
 

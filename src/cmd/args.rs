@@ -4,10 +4,13 @@
 
 use std::path::{Path, PathBuf};
 
-use agent::conformal::Method;
-use agent::describe::{Setting, Wording};
-use agent::split::SplitPart;
+use std::sync::LazyLock;
+
+use benchmark::describe::{Setting, Wording};
+use benchmark::split::SplitPart;
+use clap::builder::PossibleValue;
 use clap::{Args, ValueEnum};
+use experiment::Contender;
 
 /// One floor of one scan.
 #[derive(Debug, Clone, Args)]
@@ -102,57 +105,40 @@ impl WordingName {
     }
 }
 
-/// The conformal method (`--method`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MethodName {
-    /// Least ambiguous sets: every room with 1 - p <= q_hat (the paper's score).
-    Lac,
-    /// The paper's rule as written: the LAC set plus the next most likely room (never empty).
-    #[value(name = "lac-plus1")]
-    LacPlus1,
-    /// LAC with the most likely room in place of an empty set.
-    #[value(name = "lac-nonempty")]
-    LacNonEmpty,
-    /// Adaptive prediction sets.
-    Aps,
-    /// Regularised adaptive prediction sets.
-    Raps,
-    /// Conformal risk control of the unassisted error: act alone when the top room is likely
-    /// enough, else ask with the paper's rule's set at alpha 0.1.
-    #[value(name = "ask-when-unsure")]
-    AskWhenUnsure,
+/// Declares a `--method` value type over the contenders `$of` yields: each value is a
+/// contender's name, with its legend as help, so the command line takes its vocabulary from
+/// the one registry ([`Contender`]).
+macro_rules! contender_arg {
+    ($(#[$doc:meta])* $name:ident, $of:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        pub struct $name(pub Contender);
+
+        impl ValueEnum for $name {
+            fn value_variants<'a>() -> &'a [Self] {
+                static VARIANTS: LazyLock<Vec<$name>> =
+                    LazyLock::new(|| ($of).map($name).collect());
+                VARIANTS.as_slice()
+            }
+
+            fn to_possible_value(&self) -> Option<PossibleValue> {
+                Some(PossibleValue::new(self.0.name()).help(self.0.legend()))
+            }
+        }
+    };
 }
 
-impl MethodName {
-    /// The library's name of the method (`lac`, `lac-plus1`, `lac-nonempty`, `aps`, `raps`,
-    /// `ask-when-unsure`).
-    pub fn name(self) -> &'static str {
-        match self {
-            MethodName::Lac => "lac",
-            MethodName::LacPlus1 => "lac-plus1",
-            MethodName::LacNonEmpty => "lac-nonempty",
-            MethodName::Aps => "aps",
-            MethodName::Raps => "raps",
-            MethodName::AskWhenUnsure => "ask-when-unsure",
-        }
-    }
+contender_arg!(
+    /// The set rule of an episode (`--method`): any conformal method or baseline.
+    MethodArg,
+    Contender::ALL.iter().copied()
+);
 
-    /// The method with its parameters.
-    pub fn method(self, randomized: bool, lambda: f64, k_reg: usize) -> Method {
-        match self {
-            MethodName::Lac => Method::Lac,
-            MethodName::LacPlus1 => Method::LacPlus1,
-            MethodName::LacNonEmpty => Method::LacNonEmpty,
-            MethodName::Aps => Method::Aps { randomized },
-            MethodName::Raps => Method::Raps {
-                lambda,
-                k_reg,
-                randomized,
-            },
-            MethodName::AskWhenUnsure => Method::AskWhenUnsure { offer_alpha: 0.1 },
-        }
-    }
-}
+contender_arg!(
+    /// A conformal method (`--method` of `swpc conformal`).
+    ConformalMethodArg,
+    Contender::conformal()
+);
 
 /// The part of the floor split (`--split`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]

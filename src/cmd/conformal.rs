@@ -19,14 +19,17 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use agent::conformal::{Calibration, Method, PredictionSet, SetMetrics, SetSizes};
-use agent::scorefile;
 use anyhow::{Context, Result, bail};
+use benchmark::scorefile;
 use clap::Args;
 use rand_chacha::ChaCha8Rng;
 use rand_chacha::rand_core::SeedableRng;
 use serde::Serialize;
 
-use super::args::{MethodName, OutputArgs};
+use experiment::Contender;
+use experiment::config::ConformalConfig;
+
+use super::args::{ConformalMethodArg, OutputArgs};
 
 /// Arguments of `swpc conformal`.
 #[derive(Debug, Args)]
@@ -42,7 +45,7 @@ pub struct ConformalArgs {
     alpha: f64,
     /// Score function and set rule.
     #[arg(long, value_enum)]
-    method: MethodName,
+    method: ConformalMethodArg,
     #[command(flatten)]
     output: OutputArgs,
     /// RAPS penalty per room beyond the first k-reg, a finite number >= 0 (default 0.01).
@@ -61,21 +64,23 @@ pub struct ConformalArgs {
 }
 
 fn method_of(args: &ConformalArgs) -> Result<Method> {
-    if args.method != MethodName::Raps && (args.lambda.is_some() || args.k_reg.is_some()) {
+    let c = args.method.0;
+    if c != Contender::Raps && (args.lambda.is_some() || args.k_reg.is_some()) {
         bail!("--lambda and --k-reg apply to --method raps only");
     }
-    if matches!(
-        args.method,
-        MethodName::Lac | MethodName::LacPlus1 | MethodName::LacNonEmpty
-    ) && args.randomized
-    {
+    if !matches!(c, Contender::Aps | Contender::Raps) && args.randomized {
         bail!("--randomized applies to --method aps and raps only");
     }
-    let method = args.method.method(
-        args.randomized,
-        args.lambda.unwrap_or(0.01),
-        args.k_reg.unwrap_or(2),
-    );
+    let defaults = ConformalConfig::default();
+    let params = ConformalConfig {
+        randomized: args.randomized,
+        raps_lambda: args.lambda.unwrap_or(defaults.raps_lambda),
+        raps_k_reg: args.k_reg.unwrap_or(defaults.raps_k_reg),
+        ..defaults
+    };
+    let method = c
+        .method(&params)
+        .with_context(|| format!("--method {c}: not a conformal method"))?;
     method.validate().context("--lambda")?;
     Ok(method)
 }

@@ -5,13 +5,13 @@ use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::PathBuf;
 
-use agent::describe::{
+use agent::scorer::{FloorViews, Scorer, ScorerConfig, render_floor_views};
+use anyhow::{Context, Result, bail};
+use benchmark::describe::{
     Annotations, Describer, RoomFacts, Setting, TemplateDescriber, Wording, floor_facts, room_rng,
 };
-use agent::retrieval::RetrievalMetrics;
-use agent::scorer::{FloorViews, Scorer, ScorerConfig, render_floor_views};
-use agent::split::{SplitConfig, split_floors};
-use anyhow::{Context, Result, bail};
+use benchmark::retrieval::RetrievalMetrics;
+use benchmark::split::{SplitConfig, split_floors};
 use clap::{Args, Subcommand};
 use experiment::journal::write_atomic;
 use scenes::{Dataset, Floor, FloorId};
@@ -42,7 +42,7 @@ pub struct SplitArgs {
     /// The part of the split.
     #[arg(long, value_enum)]
     pub split: SplitName,
-    /// The seed of the floor split (agent::split).
+    /// The seed of the floor split (benchmark::split).
     #[arg(long, default_value_t = 0, value_parser = super::args::whole::<u64>)]
     pub split_seed: u64,
     /// Floors in the test split.

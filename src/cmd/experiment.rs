@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::Instant;
 
-use agent::scorer::{OnnxScorer, ScorerConfig};
 use anyhow::{Context, Result};
 use clap::Args;
 use episode_events::{EpisodeSink, SinkError};
+use experiment::layout::files;
 use experiment::lock::RunLock;
 use experiment::runner::{self, Progress, ProgressBar, RunEnv, RunOptions};
-use experiment::shard::{self, files};
+use experiment::shard;
 use experiment::{ExperimentConfig, ShardSpec};
 
 use super::resolve;
@@ -198,17 +198,6 @@ pub fn progress_on_stderr() -> &'static dyn Progress {
     }
 }
 
-/// Opens the scorer of `config`.
-pub fn open_scorer(config: &ExperimentConfig) -> Result<OnnxScorer> {
-    let scorer_config = ScorerConfig {
-        // One thread per operator: the experiment runs floors in parallel instead, and results
-        // must not depend on how many threads an operator used.
-        intra_threads: 1,
-        ..ScorerConfig::default()
-    };
-    super::open_scorer(&config.model.manifest, scorer_config)
-}
-
 /// Opens the recorders of an episode at `base` + `.rrd` / `.mcap`.
 pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
     if let Some(dir) = base.parent() {
@@ -260,7 +249,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
             out.display()
         );
     }
-    let scorer = open_scorer(&config)?;
+    let scorer = super::open_scorer(&config.model.manifest, config.scorer_config())?;
     let progress = progress_on_stderr();
     let opener = open_recorders;
     let env = RunEnv {

@@ -24,11 +24,11 @@ pub fn run(args: MergeArgs) -> Result<()> {
         if !dir.is_dir() {
             anyhow::bail!("{}: no such run folder", dir.display());
         }
-        if !dir.join(shard::files::RUN).is_file() {
+        if !dir.join(experiment::layout::files::RUN).is_file() {
             anyhow::bail!(
                 "{}: not a run folder of `swpc experiment` (it has no {})",
                 dir.display(),
-                shard::files::RUN
+                experiment::layout::files::RUN
             );
         }
     }

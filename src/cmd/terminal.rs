@@ -6,8 +6,8 @@ use std::cell::Cell;
 use std::io::{BufRead, Write};
 use std::path::PathBuf;
 
-use agent::episode::{FloorScene, OptionsMap};
-use agent::user::{Answer, Question, User};
+use agent::dialogue::{Answer, Question, User};
+use benchmark::episode::{FloorScene, OptionsMap};
 use experiment::figures::{MapPanel, MapRoom, QualitativeCase, qualitative_figure};
 
 /// A person who reads the agent's words from `output` and types on `input`. The end of the
@@ -174,7 +174,7 @@ impl OptionsMap for LetteredMap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use agent::user::Choice;
+    use agent::dialogue::Choice;
 
     fn ask(input: &str, question: &Question) -> (Answer, String) {
         let mut out = Vec::new();

@@ -77,7 +77,7 @@ fn the_well_formed_seeds_read() {
         "scorefile/labelled.jsonl",
         "scorefile/unlabelled.jsonl",
     ] {
-        agent::scorefile::parse(&bytes(f), Path::new(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
+        benchmark::scorefile::parse(&bytes(f), Path::new(f)).unwrap_or_else(|e| panic!("{f}: {e}"));
     }
     for f in [
         "config/conformal.toml",

@@ -16,6 +16,7 @@
 use thiserror::Error;
 
 use crate::conformal::{Decision, PredictionSet};
+use crate::dialogue::{parse_room_letter, room_letter};
 
 /// Where and how to reach the chat-completions server.
 #[derive(Debug, Clone, PartialEq)]
@@ -107,30 +108,6 @@ fn open_client(config: &LlmConfig) -> Result<Option<OpenAiChatClient>, LlmError>
     };
     let url = format!("{}/v1/chat/completions", base.trim_end_matches('/'));
     Ok(Some(OpenAiChatClient::new(url, options)?))
-}
-
-/// The letter of room `index`: A..Z, then AA, AB, ... (bijective base 26).
-pub fn room_letter(index: usize) -> String {
-    let mut n = index + 1;
-    let mut out = Vec::new();
-    while n > 0 {
-        let d = (n - 1) % 26;
-        out.push(b'A' + d as u8);
-        n = (n - 1) / 26;
-    }
-    out.reverse();
-    String::from_utf8(out).unwrap_or_default()
-}
-
-/// The room index of a letter label (uppercase A-Z only), the inverse of [`room_letter`].
-pub fn parse_room_letter(label: &str) -> Option<usize> {
-    if label.is_empty() || label.len() > 4 || !label.bytes().all(|b| b.is_ascii_uppercase()) {
-        return None;
-    }
-    let n = label
-        .bytes()
-        .fold(0usize, |acc, b| acc * 26 + usize::from(b - b'A') + 1);
-    Some(n - 1)
 }
 
 /// A room as shown to the model.
@@ -414,22 +391,6 @@ fn not_run() -> LlmOutcome {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn letters_round_trip() {
-        assert_eq!(room_letter(0), "A");
-        assert_eq!(room_letter(25), "Z");
-        assert_eq!(room_letter(26), "AA");
-        assert_eq!(room_letter(27), "AB");
-        assert_eq!(room_letter(701), "ZZ");
-        assert_eq!(room_letter(702), "AAA");
-        for i in 0..2000 {
-            assert_eq!(parse_room_letter(&room_letter(i)), Some(i));
-        }
-        assert_eq!(parse_room_letter("b"), None);
-        assert_eq!(parse_room_letter(""), None);
-        assert_eq!(parse_room_letter("A1"), None);
-    }
 
     #[test]
     fn prediction_sets_parse_strictly() {

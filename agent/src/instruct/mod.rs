@@ -5,15 +5,11 @@
 //! Two [`InstructionParser`]s: [`RuleParser`], deterministic and the default, strips greetings,
 //! politeness and the request framing and keeps the room phrase; [`ChatParser`] asks a local
 //! OpenAI-compatible chat server (`POST {base_url}/chat/completions`) to do the same, for use
-//! with a local LLM. [`wrap_request`] goes the other way: it wraps a room description in a
-//! request phrasing, as the simulated user speaks.
+//! with a local LLM.
 
 mod chat;
 
 pub use chat::{ChatConfig, ChatParser};
-
-use rand::seq::IndexedRandom;
-use rand_chacha::ChaCha8Rng;
 
 /// An error turning an instruction into a description.
 #[derive(Debug, thiserror::Error)]
@@ -34,33 +30,6 @@ pub enum InstructError {
 pub trait InstructionParser {
     /// The room description in `instruction`.
     fn room_description(&self, instruction: &str) -> Result<String, InstructError>;
-}
-
-/// The request phrasings a person wraps a description in; `{}` is the description.
-pub const REQUEST_TEMPLATES: &[&str] = &[
-    "Could you take me to {}?",
-    "Can you take me to {}, please?",
-    "Please take me to {}.",
-    "Take me to {}.",
-    "I'd like to go to {}.",
-    "I want to go to {}.",
-    "Could you bring me to {}?",
-    "Would you drive me to {}, please?",
-    "Let's go to {}.",
-    "I need to get to {}.",
-    "Hi, can we head to {}?",
-    "Please go to {}, thank you.",
-    "Bring me to {} please.",
-    "Can you help me get to {}?",
-];
-
-/// Wraps a room description in a request phrasing chosen by `rng`.
-pub fn wrap_request(description: &str, rng: &mut ChaCha8Rng) -> String {
-    let t = REQUEST_TEMPLATES
-        .choose(rng)
-        .copied()
-        .unwrap_or("Take me to {}.");
-    t.replacen("{}", description, 1)
 }
 
 /// The deterministic parser: lowercases, strips greetings and politeness, the request verb
@@ -212,7 +181,6 @@ impl InstructionParser for RuleParser {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use rand::SeedableRng;
 
     #[test]
     fn strips_request_framing() {
@@ -244,32 +212,5 @@ mod tests {
             p.room_description("Please, thank you."),
             Err(InstructError::Empty { .. })
         ));
-    }
-
-    #[test]
-    fn wrapped_descriptions_come_back() {
-        let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let descriptions = [
-            "the bedroom with the green armchair",
-            "a large kitchen with a black metal fridge and a wooden table, next to the dining room",
-            "somewhere to sleep",
-            "the toilet",
-        ];
-        for _ in 0..30 {
-            for d in descriptions {
-                let inst = wrap_request(d, &mut rng);
-                let got = RuleParser.room_description(&inst).expect("a phrase");
-                // Punctuation inside the description ("room, next") is dropped by the parser.
-                assert_eq!(got, d.replace(',', ""), "{inst}");
-            }
-        }
-        for t in REQUEST_TEMPLATES {
-            let inst = t.replacen("{}", "the garage", 1);
-            assert_eq!(
-                RuleParser.room_description(&inst).expect("a phrase"),
-                "the garage",
-                "{t}"
-            );
-        }
     }
 }

@@ -139,10 +139,10 @@ pub struct Provenance {
     pub training_floors: PathBuf,
     /// The SHA-256 of that file, lower-case hex.
     pub training_floors_sha256: String,
-    /// The wording family of its training texts (`training` for the bundled model), when
-    /// they came from this project's describer.
+    /// The name of the wording family of its training texts (`training` for the bundled
+    /// model), when they came from the benchmark's describer; the benchmark checks it.
     #[serde(default)]
-    pub wording: Option<crate::describe::Wording>,
+    pub wording: Option<String>,
 }
 
 impl Provenance {

@@ -8,8 +8,6 @@
 mod scorer_common;
 
 mod conformal_llm;
-mod drive_cache;
 mod nav_drive;
 mod nav_plan;
-mod scorer_floor;
 mod scorer_tract;

@@ -3,7 +3,7 @@
 //! and the summary of the conformal sets formed on them.
 //!
 //! Lines may differ in length; blank lines are skipped. Probabilities must be finite,
-//! non-negative and sum to 1 within [`crate::conformal::PROB_SUM_TOLERANCE`]; a label counts
+//! non-negative and sum to 1 within [`agent::conformal::PROB_SUM_TOLERANCE`]; a label counts
 //! from 0 and must name one of the line's rooms. Every error names the file and the line, and
 //! says what was expected in the words of the file (`probs[2]`, `"label"`).
 
@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::conformal::{ConformalError, validate_probs};
+use agent::conformal::{ConformalError, validate_probs};
 
 /// Why a score file cannot be used.
 #[derive(Debug, thiserror::Error)]
@@ -200,7 +200,7 @@ mod tests {
 
     /// The error with its causes, as the command line prints them.
     fn err(text: &str) -> String {
-        crate::error_chain(&parse(text.as_bytes(), Path::new("s.jsonl")).unwrap_err())
+        agent::error_chain(&parse(text.as_bytes(), Path::new("s.jsonl")).unwrap_err())
     }
 
     #[test]

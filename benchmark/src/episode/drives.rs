@@ -13,7 +13,7 @@ use std::sync::{Arc, Mutex, PoisonError};
 use serde::{Deserialize, Serialize};
 use sim::Pose2;
 
-use crate::nav::{DriveOutcome, DriveTree, GridClearance, PlannerConfig};
+use agent::nav::{DriveOutcome, DriveTree, GridClearance, PlannerConfig};
 
 /// A start pose as a key: the bits of x, y and yaw.
 type StartKey = [u64; 3];

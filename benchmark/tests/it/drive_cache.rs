@@ -10,22 +10,22 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use agent::conformal::{Calibration, Method, Predictor};
-use agent::describe::Setting;
-use agent::episode::sweep::{EmbodiedTally, SetFn, SweepInstruction, SweepRule, sweep_floor};
-use agent::episode::{
-    DriveCache, DriveContext, EpisodeConfig, EpisodeOutcome, FloorScene, SetRule, grid_config,
-    run_episode,
-};
+use agent::conformal::{Calibration, Method};
+use agent::dialogue::User;
 use agent::instruct::{InstructionParser, RuleParser};
 use agent::nav::{
     DriveConfig, DriveTree, DriveWorld, Footprint, drive_to_room_with, grid_clearance,
 };
 use agent::scorer::{BackendChoice, FloorViews, OnnxScorer, Scorer, ScorerConfig, ScorerError};
-use agent::user::User;
+use benchmark::describe::Setting;
+use benchmark::episode::sweep::{EmbodiedTally, SweepInstruction, SweepRule};
+use benchmark::episode::{
+    Agent, EpisodeConfig, EpisodeKey, EpisodeOutcome, EpisodeSetup, FloorEpisodes, FloorScene,
+    SetFn, SetRule,
+};
 use episode_events::NullSink;
 use scenes::Dataset;
-use sim::{OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+use sim::{GridConfig, OccupancyGrid, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
 use crate::scorer_common::bundled_manifest;
 
@@ -63,6 +63,7 @@ struct Fixture {
     chair: WheelchairModel,
     scorer: OneByOne,
     calibration: Calibration,
+    setup: EpisodeSetup,
 }
 
 /// A generated floor of a seed no training house used, the bundled model and a calibration.
@@ -75,7 +76,9 @@ fn fixture() -> &'static Fixture {
         let id = dataset.floors().unwrap().into_iter().next().unwrap();
         let scene = FloorScene::load(&dataset, &id, &ViewConfig::default()).unwrap();
         assert!(scene.rooms() >= 6, "{} rooms", scene.rooms());
-        let grid = scene.grid(&WorldConfig::default(), &grid_config()).unwrap();
+        let grid = scene
+            .grid(&WorldConfig::default(), &GridConfig::default())
+            .unwrap();
         let chair = WheelchairModel::from_file(
             &repo("models/wheelchair.urdf"),
             &WheelchairConfig::default(),
@@ -101,6 +104,7 @@ fn fixture() -> &'static Fixture {
             chair,
             scorer,
             calibration,
+            setup: EpisodeSetup::new(config()).unwrap(),
         }
     })
 }
@@ -112,54 +116,69 @@ fn config() -> EpisodeConfig {
     }
 }
 
+fn agent(f: &Fixture) -> Agent<'_> {
+    Agent {
+        scorer: &f.scorer,
+        parser: &RuleParser,
+    }
+}
+
+/// The episode of `target` at `setting` under the paper's rule at `alpha`, on `floor`'s
+/// episodes, or on episodes of their own with every drive from scratch when `floor` is `None`.
 fn episode(
     f: &Fixture,
     target: usize,
     setting: Setting,
-    predictor: &Predictor,
     alpha: f64,
-    drives: Option<&DriveCache>,
+    floor: Option<&FloorEpisodes<'_>>,
 ) -> EpisodeOutcome {
-    let world = WorldConfig::default();
-    let ctx = DriveContext {
-        grid: &f.grid,
-        chair: &f.chair,
-        world: &world,
-        drives,
+    let set = SetFn::Conformal(f.calibration.predictor(alpha).unwrap());
+    let rule = SetRule {
+        name: "lac-plus1",
+        alpha: Some(alpha),
+        set: &set,
     };
-    run_episode(
-        &f.scene,
+    let key = EpisodeKey {
+        scan: f.scene.id.scan_id.clone(),
+        level: f.scene.id.level,
         target,
         setting,
-        &f.scorer,
-        &RuleParser,
-        SetRule { predictor, alpha },
-        Some(&ctx),
-        &config(),
-        &mut NullSink,
-    )
-    .unwrap()
+    };
+    let scratch;
+    let floor = match floor {
+        Some(floor) => floor,
+        None => {
+            scratch = f.setup.floor_from_scratch(&f.scene).unwrap();
+            &scratch
+        }
+    };
+    floor
+        .run(&key, agent(f), rule, None, &mut NullSink)
+        .unwrap()
 }
 
 #[test]
 fn an_episode_from_a_kept_drive_equals_the_episode_run_from_scratch() {
     let f = fixture();
-    let cache = DriveCache::new();
+    let kept = f.setup.floor(&f.scene).unwrap();
     let targets: Vec<usize> = f.scene.floor.regions.iter().map(|r| r.index).collect();
     let mut compared = 0;
     // Two alphas: at the larger one the agent mostly acts alone, at the smaller it asks, so
     // many episodes end in a room an earlier episode already drove to.
     for alpha in [0.5, 0.2] {
-        let predictor = f.calibration.predictor(alpha).unwrap();
         for &target in targets.iter().take(8) {
             for setting in [Setting::Ambiguous, Setting::Detailed] {
-                let scratch = episode(f, target, setting, &predictor, alpha, None);
-                let kept = episode(f, target, setting, &predictor, alpha, Some(&cache));
-                assert_eq!(kept, scratch, "target {target}, {setting:?}, alpha {alpha}");
+                let scratch = episode(f, target, setting, alpha, None);
+                let from_kept = episode(f, target, setting, alpha, Some(&kept));
+                assert_eq!(
+                    from_kept, scratch,
+                    "target {target}, {setting:?}, alpha {alpha}"
+                );
                 compared += 1;
             }
         }
     }
+    let cache = kept.drives().unwrap();
     let stats = cache.stats();
     assert!(stats.drives_reused > 0, "{stats:?}");
     // The drives from the episodes' shared starts replayed the steps they had in common.
@@ -171,11 +190,10 @@ fn an_episode_from_a_kept_drive_equals_the_episode_run_from_scratch() {
     );
     // A second pass drives nothing: every episode is assembled from kept drives.
     let before = cache.stats();
-    let predictor = f.calibration.predictor(0.2).unwrap();
     for &target in targets.iter().take(8) {
-        let scratch = episode(f, target, Setting::Brief, &predictor, 0.2, None);
-        let first = episode(f, target, Setting::Brief, &predictor, 0.2, Some(&cache));
-        let again = episode(f, target, Setting::Brief, &predictor, 0.2, Some(&cache));
+        let scratch = episode(f, target, Setting::Brief, 0.2, None);
+        let first = episode(f, target, Setting::Brief, 0.2, Some(&kept));
+        let again = episode(f, target, Setting::Brief, 0.2, Some(&kept));
         assert_eq!(first, scratch);
         assert_eq!(again, scratch);
     }
@@ -212,13 +230,6 @@ fn sweep(
     rows: &[(usize, Setting, String, Vec<f64>)],
     rules: &[SweepRule],
 ) -> Vec<Vec<EmbodiedTally>> {
-    let world = WorldConfig::default();
-    let ctx = DriveContext {
-        grid: &f.grid,
-        chair: &f.chair,
-        world: &world,
-        drives: None,
-    };
     let ins: Vec<SweepInstruction<'_>> = rows
         .iter()
         .map(|(target, setting, d, p)| SweepInstruction {
@@ -228,16 +239,9 @@ fn sweep(
             probs: p,
         })
         .collect();
-    let swept = sweep_floor(
-        &f.scene,
-        &ctx,
-        &f.scorer,
-        &RuleParser,
-        &ins,
-        rules,
-        &config(),
-    )
-    .unwrap();
+    // Episodes of their own: the sweep shares drives among its own episodes only.
+    let floor = f.setup.floor(&f.scene).unwrap();
+    let swept = floor.sweep(agent(f), &ins, rules).unwrap();
     swept
         .tallies
         .into_iter()
@@ -275,12 +279,11 @@ fn the_sweep_tallies_exactly_the_episodes_run_one_by_one() {
     };
     let swept = sweep(f, &rows, std::slice::from_ref(&rule));
     for (p, &alpha) in alphas.iter().enumerate() {
-        let predictor = f.calibration.predictor(alpha).unwrap();
         // The sweep tallies by setting (each in instruction order), then the test merges the
         // settings: the same order of sums here.
         let mut by_setting: BTreeMap<Setting, EmbodiedTally> = BTreeMap::new();
         for (target, setting, _, _) in &rows {
-            let o = episode(f, *target, *setting, &predictor, alpha, None);
+            let o = episode(f, *target, *setting, alpha, None);
             by_setting.entry(*setting).or_default().add(&o);
         }
         let mut by_hand = EmbodiedTally::default();

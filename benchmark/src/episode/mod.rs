@@ -2,23 +2,26 @@
 //! drive of the wheelchair into the chosen room, and its outcome.
 //!
 //! A [`FloorScene`] is loaded once per floor (rooms, facts, meshes, rendered views) and shared
-//! by the floor's episodes; [`run_episode`] runs one. The chair starts at a deterministic free
+//! by the floor's episodes. Episodes are built in one place: an [`EpisodeSetup`] (the run's
+//! configuration and chair) gives the [`FloorEpisodes`] of a floor, which run its episodes
+//! ([`FloorEpisodes::run`]) and its sweep ([`FloorEpisodes::sweep`]). The chair starts at a deterministic free
 //! cell ([`FloorScene::start_pose`]: the entryway or hallway nearest the level's centre), so an
 //! episode depends only on the floor, the target room, the setting and the seed.
 
 mod drives;
 mod outcome;
+mod rule;
 mod run;
 mod scene;
+mod setup;
 pub mod sweep;
 
 pub use drives::{DriveCache, DriveStats};
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
-pub use run::{
-    DriveContext, EpisodeConfig, OptionsMap, Person, SetRule, failed_outcome, grid_config,
-    load_wheelchair, run_episode, run_episode_with,
-};
+pub use rule::{SetFn, SetRule};
+pub use run::{Agent, EpisodeConfig, OptionsMap, Person};
 pub use scene::FloorScene;
+pub use setup::{EpisodeSetup, FloorEpisodes};
 
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).
 #[derive(Debug, thiserror::Error)]
@@ -75,10 +78,10 @@ pub enum EpisodeError {
     },
     /// The dialogue failed (the scorer or the set).
     #[error("dialogue")]
-    Dialogue(#[from] crate::dialogue::DialogueError),
+    Dialogue(#[from] agent::dialogue::DialogueError),
     /// The drive could not run.
     #[error("drive")]
-    Drive(#[from] crate::nav::NavError),
+    Drive(#[from] agent::nav::NavError),
     /// A recorder rejected an event or could not write.
     #[error("recording")]
     Record(#[from] episode_events::SinkError),

@@ -2,20 +2,22 @@
 //! (the same, then planning and driving the chair in the physics world), on one generated
 //! synthetic floor with the bundled room-CLIP model.
 //!
-//! `cargo bench -p agent --bench episode`. The throughput is printed by criterion as
+//! `cargo bench -p benchmark --bench episode`. The throughput is printed by criterion as
 //! elements per second (one element is one episode).
 
 use std::path::PathBuf;
 
 use agent::conformal::{Calibration, Method};
-use agent::describe::Setting;
-use agent::episode::{DriveContext, EpisodeConfig, FloorScene, SetRule, grid_config, run_episode};
 use agent::instruct::RuleParser;
 use agent::scorer::{OnnxScorer, ScorerConfig};
+use benchmark::describe::Setting;
+use benchmark::episode::{
+    Agent, EpisodeConfig, EpisodeKey, EpisodeSetup, FloorEpisodes, FloorScene, SetFn, SetRule,
+};
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use episode_events::NullSink;
 use scenes::Dataset;
-use sim::{ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
+use sim::ViewConfig;
 
 fn repo(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -37,74 +39,58 @@ fn bench(c: &mut Criterion) {
     // A calibration typical of the brief setting: most scores small, a tail of large ones.
     let scores: Vec<f64> = (0..200).map(|i| (f64::from(i) / 200.0).powi(3)).collect();
     let cal = Calibration::from_scores(Method::Lac, scores).expect("scores");
-    let predictor = cal.predictor(0.1).expect("a predictor");
+    let set = SetFn::Conformal(cal.predictor(0.1).expect("a predictor"));
     let rule = SetRule {
-        predictor: &predictor,
-        alpha: 0.1,
+        name: "lac",
+        alpha: Some(0.1),
+        set: &set,
     };
-    let chair = WheelchairModel::from_file(
-        &repo("models/wheelchair.urdf"),
-        &WheelchairConfig::default(),
-    )
-    .expect("the wheelchair");
-    let world = WorldConfig::default();
-    let grid = scene.grid(&world, &grid_config()).expect("the grid");
-    let ctx = DriveContext {
-        grid: &grid,
-        chair: &chair,
-        world: &world,
-        drives: None,
+    let agent = Agent {
+        scorer: &scorer,
+        parser: &RuleParser,
+    };
+    let key = |target| EpisodeKey {
+        scan: id.scan_id.clone(),
+        level: id.level,
+        target,
+        setting: Setting::Brief,
+    };
+    let run = |floor: &FloorEpisodes<'_>, target| {
+        floor
+            .run(&key(target), agent, rule, None, &mut NullSink)
+            .expect("an episode")
     };
     let targets: Vec<usize> = scene.floor.regions.iter().map(|r| r.index).collect();
 
     let mut g = c.benchmark_group("episode");
     g.sample_size(10);
     g.throughput(Throughput::Elements(targets.len() as u64));
-    let recognition = EpisodeConfig {
+    let recognition = EpisodeSetup::new(EpisodeConfig {
         drive: false,
         ..EpisodeConfig::default()
-    };
+    })
+    .expect("the setup");
+    let recognition = recognition.floor(&scene).expect("the floor's episodes");
     g.bench_function("recognition_only_all_rooms", |b| {
         b.iter(|| {
             for &t in &targets {
-                let o = run_episode(
-                    &scene,
-                    t,
-                    Setting::Brief,
-                    &scorer,
-                    &RuleParser,
-                    rule,
-                    None,
-                    &recognition,
-                    &mut NullSink,
-                )
-                .expect("an episode");
-                std::hint::black_box(o);
+                std::hint::black_box(run(&recognition, t));
             }
         });
     });
-    let embodied = EpisodeConfig {
+    let embodied = EpisodeSetup::new(EpisodeConfig {
         urdf: repo("models/wheelchair.urdf"),
         ..EpisodeConfig::default()
-    };
+    })
+    .expect("the wheelchair");
     let few: Vec<usize> = targets.iter().copied().take(4).collect();
     g.throughput(Throughput::Elements(few.len() as u64));
     g.bench_function("embodied_4_rooms", |b| {
         b.iter(|| {
+            // Every drive from scratch, as the episodes of a new floor run.
+            let floor = embodied.floor_from_scratch(&scene).expect("the grid");
             for &t in &few {
-                let o = run_episode(
-                    &scene,
-                    t,
-                    Setting::Brief,
-                    &scorer,
-                    &RuleParser,
-                    rule,
-                    Some(&ctx),
-                    &embodied,
-                    &mut NullSink,
-                )
-                .expect("an episode");
-                std::hint::black_box(o);
+                std::hint::black_box(run(&floor, t));
             }
         });
     });

@@ -2,12 +2,12 @@
 //!
 //! A [`SimulatedUser`] has one intended room on one floor and speaks at one of the three levels
 //! of detail of [`Setting`]. Its instruction is a room description from [`crate::describe`]
-//! wrapped in a request phrasing ([`crate::instruct::wrap_request`]); calibration and test floors
+//! wrapped in a request phrasing ([`wrap_request`]); calibration and test floors
 //! go through exactly this process, so their instructions are exchangeable, which is what the
 //! conformal guarantee needs.
 //!
 //! Answers come from what the agent says, never from which room of the floor an option is: the
-//! agent reads out lettered options, each in its own words ([`Choice`]), and the person keeps
+//! agent reads out lettered options, each in its own words ([`Choice`], the agent's side of the seam), and the person keeps
 //! the options whose every word is true of the room they mean ([`RoomKnowledge::fits`]). One
 //! such option is named; of several that the words cannot tell apart, a seeded random one (as a
 //! person who cannot tell them apart would guess); with none, the person says it is not among
@@ -28,9 +28,10 @@ use rand_chacha::ChaCha8Rng;
 use scenes::FloorId;
 use serde::{Deserialize, Serialize};
 
-use crate::baselines::llm::room_letter;
+use agent::dialogue::{Answer, Choice, Question, User};
+
 use crate::describe::{Describer, RoomFacts, Setting, TemplateConfig, TemplateDescriber};
-use crate::instruct::wrap_request;
+use crate::seed::stable_hash;
 
 /// How the simulated user behaves.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -67,57 +68,31 @@ pub fn user_seed(seed: u64, floor: &FloorId, region: usize, setting: Setting) ->
     ])
 }
 
-/// FNV-1a over parts (each followed by a 0xff separator so that ("ab", "c") and ("a", "bc")
-/// differ), finished with SplitMix64.
-pub fn stable_hash(parts: &[&[u8]]) -> u64 {
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    for part in parts {
-        for &b in part.iter().chain(std::iter::once(&0xff)) {
-            h ^= u64::from(b);
-            h = h.wrapping_mul(0x0000_0100_0000_01b3);
-        }
-    }
-    splitmix64(h)
-}
+/// The request phrasings a person wraps a description in; `{}` is the description.
+pub const REQUEST_TEMPLATES: &[&str] = &[
+    "Could you take me to {}?",
+    "Can you take me to {}, please?",
+    "Please take me to {}.",
+    "Take me to {}.",
+    "I'd like to go to {}.",
+    "I want to go to {}.",
+    "Could you bring me to {}?",
+    "Would you drive me to {}, please?",
+    "Let's go to {}.",
+    "I need to get to {}.",
+    "Hi, can we head to {}?",
+    "Please go to {}, thank you.",
+    "Bring me to {} please.",
+    "Can you help me get to {}?",
+];
 
-fn splitmix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
-}
-
-/// One option the agent reads out when it asks: a letter and the agent's words for the room.
-/// The person hears nothing else (not which room of the floor it is).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
-pub struct Choice {
-    /// The letter it is read out with ("A", "B", ...).
-    pub letter: String,
-    /// The agent's short description of the room.
-    pub description: String,
-}
-
-impl Choice {
-    /// Options for `descriptions`, lettered in order.
-    pub fn lettered(descriptions: impl IntoIterator<Item = String>) -> Vec<Choice> {
-        descriptions
-            .into_iter()
-            .enumerate()
-            .map(|(i, description)| Choice {
-                letter: room_letter(i),
-                description,
-            })
-            .collect()
-    }
-}
-
-/// A question of the agent.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Question {
-    /// "Which of these rooms do you mean?", with the options as the agent words them.
-    Choose(Vec<Choice>),
-    /// "Which room do you mean? Tell me more." (the set was empty).
-    Open,
+/// Wraps a room description in a request phrasing chosen by `rng`.
+pub fn wrap_request(description: &str, rng: &mut ChaCha8Rng) -> String {
+    let t = REQUEST_TEMPLATES
+        .choose(rng)
+        .copied()
+        .unwrap_or("Take me to {}.");
+    t.replacen("{}", description, 1)
 }
 
 /// What the person who means one room knows of it, in words: the nouns for its type, each
@@ -258,53 +233,6 @@ impl RoomKnowledge {
         }
         true
     }
-}
-
-/// What the user means by an answer, with the words said.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub enum Answer {
-    /// The user names a candidate by its letter.
-    Pick {
-        /// The letter said.
-        letter: String,
-        /// The words said ("B, please.").
-        text: String,
-    },
-    /// The user says the room is not among the candidates, or answers an open question, and
-    /// says a new, more detailed request.
-    MoreDetail {
-        /// The new request, a full instruction the agent parses as it parsed the first one.
-        request: String,
-        /// The words said ("None of those. Take me to ...").
-        text: String,
-    },
-    /// The person asks to see the options on the floor map before answering (a person at the
-    /// keyboard; the simulated person never asks).
-    ShowMap {
-        /// The words said ("map").
-        text: String,
-    },
-}
-
-impl Answer {
-    /// The words said.
-    pub fn text(&self) -> &str {
-        match self {
-            Answer::Pick { text, .. }
-            | Answer::MoreDetail { text, .. }
-            | Answer::ShowMap { text } => text,
-        }
-    }
-}
-
-/// The person the agent talks to: they give the instruction and answer the agent's questions.
-/// The dialogue sees a person only through this trait, so it cannot learn which room they mean
-/// other than by asking.
-pub trait User {
-    /// The first instruction ("Could you take me to the bedroom with the green armchair?").
-    fn instruction(&mut self) -> String;
-    /// The answer to a question of the agent.
-    fn answer(&mut self, question: &Question) -> Answer;
 }
 
 /// What the person knows of the intended room, shared by the copies of one person (a sweep
@@ -481,6 +409,7 @@ impl User for SimulatedUser<'_> {
 mod tests {
     use super::*;
     use crate::describe::fixtures::room;
+    use agent::instruct::{InstructionParser, RuleParser};
     use scenes::RegionLabel;
 
     fn facts() -> Vec<RoomFacts> {
@@ -518,10 +447,6 @@ mod tests {
         assert_ne!(a, user_seed(1, &f, 4, Setting::Brief));
         assert_ne!(a, user_seed(0, &f, 5, Setting::Brief));
         assert_ne!(a, user_seed(0, &f, 4, Setting::Detailed));
-        assert_ne!(stable_hash(&[b"ab", b"c"]), stable_hash(&[b"a", b"bc"]));
-        // A fixed value (FNV-1a with a 0xff separator, then SplitMix64, computed by hand): a
-        // change of the hash would silently change every experiment.
-        assert_eq!(stable_hash(&[b"swpc"]), 0xbaaa_f45e_c876_6b0f);
     }
 
     #[test]
@@ -647,6 +572,33 @@ mod tests {
                 other => panic!("{other:?}"),
             }
             assert!(matches!(u.answer(&options(&[0, 2])), Answer::Pick { .. }));
+        }
+    }
+
+    #[test]
+    fn wrapped_descriptions_come_back() {
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let descriptions = [
+            "the bedroom with the green armchair",
+            "a large kitchen with a black metal fridge and a wooden table, next to the dining room",
+            "somewhere to sleep",
+            "the toilet",
+        ];
+        for _ in 0..30 {
+            for d in descriptions {
+                let inst = wrap_request(d, &mut rng);
+                let got = RuleParser.room_description(&inst).expect("a phrase");
+                // Punctuation inside the description ("room, next") is dropped by the parser.
+                assert_eq!(got, d.replace(',', ""), "{inst}");
+            }
+        }
+        for t in REQUEST_TEMPLATES {
+            let inst = t.replacen("{}", "the garage", 1);
+            assert_eq!(
+                RuleParser.room_description(&inst).expect("a phrase"),
+                "the garage",
+                "{t}"
+            );
         }
     }
 }

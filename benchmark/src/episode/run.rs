@@ -5,21 +5,22 @@ use std::path::PathBuf;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use serde::{Deserialize, Serialize};
 use sim::{
     GridConfig, OccupancyGrid, SimWorld, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig,
 };
 
-use crate::conformal::{ConformalError, PredictionSet, Predictor};
-use crate::describe::Setting;
-use crate::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, run_dialogue};
-use crate::instruct::InstructionParser;
-use crate::nav::{
+use agent::conformal::{ConformalError, PredictionSet};
+use agent::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, User, run_dialogue};
+use agent::instruct::InstructionParser;
+use agent::nav::{
     DriveConfig, DriveFailure, DriveOutcome, DriveTree, Footprint, RoomGoal, drive_to_room_with,
     grid_clearance, shortest_path_m,
 };
-use crate::scorer::{Scorer, ScorerError};
-use crate::user::{User, UserConfig, stable_hash};
+use agent::scorer::{Scorer, ScorerError};
+
+use crate::describe::Setting;
+use crate::person::UserConfig;
+use crate::seed::stable_hash;
 use episode_events::{
     ChairShape, ConformalSet, DialogueTurn, EpisodeEvent, EpisodeSink, FloorMap, Outcome, Pose,
     RegionScore, RoomView,
@@ -28,11 +29,11 @@ use episode_events::{
 use super::EpisodeError;
 use super::drives::DriveCache;
 use super::outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
+use super::rule::{SetFn, SetRule};
 use super::scene::FloorScene;
 
-/// How episodes run.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+/// How episodes run: the person, the dialogue, the drive and its physics.
+#[derive(Debug, Clone, PartialEq)]
 pub struct EpisodeConfig {
     /// The experiment's seed (with the floor, room and setting it seeds the user). Default 0.
     pub seed: u64,
@@ -48,6 +49,11 @@ pub struct EpisodeConfig {
     pub turn_time_s: f64,
     /// The wheelchair URDF. Default `models/wheelchair.urdf`.
     pub urdf: PathBuf,
+    /// The physics world the chair drives in (time step, solver). Default
+    /// [`WorldConfig::default`].
+    pub world: WorldConfig,
+    /// The occupancy grid the chair plans on. Default [`GridConfig::default`].
+    pub grid: GridConfig,
 }
 
 impl Default for EpisodeConfig {
@@ -60,13 +66,15 @@ impl Default for EpisodeConfig {
             max_sim_time_s: 180.0,
             turn_time_s: 2.0,
             urdf: PathBuf::from("models/wheelchair.urdf"),
+            world: WorldConfig::default(),
+            grid: GridConfig::default(),
         }
     }
 }
 
 /// What an embodied episode drives in: the floor's grid and the chair model, built once per
 /// floor and shared by its episodes.
-pub struct DriveContext<'a> {
+pub(crate) struct DriveContext<'a> {
     /// The occupancy grid of the floor.
     pub grid: &'a OccupancyGrid,
     /// The wheelchair model.
@@ -85,15 +93,6 @@ impl std::fmt::Debug for DriveContext<'_> {
     }
 }
 
-/// The conformal predictor of the episode with its names.
-#[derive(Debug, Clone, Copy)]
-pub struct SetRule<'a> {
-    /// The predictor (calibrated for the episode's setting).
-    pub predictor: &'a Predictor,
-    /// The error rate.
-    pub alpha: f64,
-}
-
 /// Draws the floor map with the offered rooms lettered, for a person who asks to see it (a
 /// person at the keyboard; the simulated person never asks).
 pub trait OptionsMap {
@@ -106,7 +105,7 @@ pub trait OptionsMap {
 struct AgentModel<'a> {
     scene: &'a FloorScene,
     scorer: &'a dyn Scorer,
-    predictor: &'a Predictor,
+    set: &'a SetFn,
     rng: ChaCha8Rng,
     map: Option<&'a dyn OptionsMap>,
 }
@@ -118,7 +117,7 @@ impl DialogueModel for AgentModel<'_> {
     }
 
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-        self.predictor.predict(probs, &mut self.rng)
+        self.set.set(probs, &mut self.rng)
     }
 
     fn describe_room(&self, room: usize) -> String {
@@ -161,38 +160,6 @@ pub(crate) fn key_of(scene: &FloorScene, target: usize, setting: Setting) -> Epi
     }
 }
 
-/// Runs one episode on `scene`: the user means region `target` and speaks at `setting`; the
-/// agent decides with `rule` and, with `drive`, the chair drives to the chosen room. Events go
-/// to `sink`. Failures of the task are data in the outcome; an error is returned only when the
-/// episode could not run at all.
-///
-/// # Errors
-///
-/// [`EpisodeError`] when the target is not a room of the floor, scoring fails, the chair
-/// cannot be placed, or a recorder rejects an event.
-#[allow(clippy::too_many_arguments)]
-pub fn run_episode(
-    scene: &FloorScene,
-    target: usize,
-    setting: Setting,
-    scorer: &dyn Scorer,
-    parser: &dyn InstructionParser,
-    rule: SetRule<'_>,
-    drive: Option<&DriveContext<'_>>,
-    config: &EpisodeConfig,
-    sink: &mut dyn EpisodeSink,
-) -> Result<EpisodeOutcome, EpisodeError> {
-    let room = position(scene, target)?;
-    let mut user = scene.person(room, setting, &config.user, config.seed);
-    let person = Person {
-        user: &mut user,
-        map: None,
-    };
-    run_episode_with(
-        scene, target, setting, person, scorer, parser, rule, drive, config, sink,
-    )
-}
-
 /// The person of an episode and what the agent can show them.
 pub struct Person<'a> {
     /// Who gives the instruction and answers (the simulated person, or one at the keyboard).
@@ -201,7 +168,25 @@ pub struct Person<'a> {
     pub map: Option<&'a dyn OptionsMap>,
 }
 
-fn position(scene: &FloorScene, target: usize) -> Result<usize, EpisodeError> {
+/// The agent's side of an episode: its scorer and its instruction parser (its set rule is
+/// given per episode).
+#[derive(Clone, Copy)]
+pub struct Agent<'a> {
+    /// Scores a description against the floor's room views.
+    pub scorer: &'a dyn Scorer,
+    /// Turns what the person says into the description the scorer takes.
+    pub parser: &'a dyn InstructionParser,
+}
+
+impl std::fmt::Debug for Agent<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Agent")
+            .field("scorer", &self.scorer.name())
+            .finish_non_exhaustive()
+    }
+}
+
+pub(crate) fn position(scene: &FloorScene, target: usize) -> Result<usize, EpisodeError> {
     scene
         .position_of(target)
         .ok_or_else(|| EpisodeError::Floor {
@@ -210,28 +195,46 @@ fn position(scene: &FloorScene, target: usize) -> Result<usize, EpisodeError> {
         })
 }
 
-/// [`run_episode`] with a given person: `target` is the room they mean, which only the
-/// benchmark's figures use (whether the task succeeded, SPL); the agent learns it only from
-/// what `person.user` says.
-///
-/// # Errors
-///
-/// As [`run_episode`].
-#[allow(clippy::too_many_arguments)]
-pub fn run_episode_with(
+/// Runs one episode on `scene`: `person` (the simulated person who means `key.target` and
+/// speaks at `key.setting` when `None`) gives the instruction; the agent decides with `rule`
+/// and, with `drive`, the chair drives to the chosen room. `key.target` is the room the person
+/// means, which only the benchmark's figures use (whether the task succeeded, SPL); the agent
+/// learns it only from what the person says. Events go to `sink`. Failures of the task are
+/// data in the outcome; an error is returned only when the episode could not run at all.
+pub(crate) fn run_one(
     scene: &FloorScene,
-    target: usize,
-    setting: Setting,
-    person: Person<'_>,
-    scorer: &dyn Scorer,
-    parser: &dyn InstructionParser,
-    rule: SetRule<'_>,
     drive: Option<&DriveContext<'_>>,
     config: &EpisodeConfig,
+    key: &EpisodeKey,
+    episode: (Agent<'_>, SetRule<'_>, Option<Person<'_>>),
     sink: &mut dyn EpisodeSink,
 ) -> Result<EpisodeOutcome, EpisodeError> {
-    let key = key_of(scene, target, setting);
-    position(scene, target)?;
+    let (agent, rule, person) = episode;
+    let room = position(scene, key.target)?;
+    match person {
+        Some(person) => run_with(scene, drive, config, key, (agent, rule, person), sink),
+        None => {
+            let mut simulated = scene.person(room, key.setting, &config.user, config.seed);
+            let person = Person {
+                user: &mut simulated,
+                map: None,
+            };
+            run_with(scene, drive, config, key, (agent, rule, person), sink)
+        }
+    }
+}
+
+/// [`run_one`] with its person.
+fn run_with(
+    scene: &FloorScene,
+    drive: Option<&DriveContext<'_>>,
+    config: &EpisodeConfig,
+    key: &EpisodeKey,
+    episode: (Agent<'_>, SetRule<'_>, Person<'_>),
+    sink: &mut dyn EpisodeSink,
+) -> Result<EpisodeOutcome, EpisodeError> {
+    let (agent, rule, person) = episode;
+    let target = key.target;
     let recording = sink.is_recording();
     if recording {
         record_static(scene, sink)?;
@@ -239,25 +242,18 @@ pub fn run_episode_with(
     let user = person.user;
     let mut model = AgentModel {
         scene,
-        scorer,
-        predictor: rule.predictor,
-        rng: episode_set_rng(&key, config),
+        scorer: agent.scorer,
+        set: rule.set,
+        rng: episode_set_rng(key, config),
         map: person.map,
     };
-    let dialogue = run_dialogue(user, parser, &mut model, &config.dialogue)?;
+    let dialogue = run_dialogue(user, agent.parser, &mut model, &config.dialogue)?;
     let t_decided = if recording {
         record_decision(scene, &dialogue, rule, config.turn_time_s, sink)?
     } else {
         0.0
     };
-    let mut out = decided_outcome(
-        scene,
-        &key,
-        &dialogue,
-        rule.predictor.method().name(),
-        rule.alpha,
-        config,
-    );
+    let mut out = decided_outcome(scene, key, &dialogue, rule.name, rule.alpha, config);
     let chosen_region = out.chosen;
     if let (true, Some(ctx)) = (config.drive, drive) {
         drive_episode(
@@ -318,7 +314,7 @@ pub(crate) fn decided_outcome(
     key: &EpisodeKey,
     dialogue: &DialogueOutcome,
     method: &str,
-    alpha: f64,
+    alpha: Option<f64>,
     config: &EpisodeConfig,
 ) -> EpisodeOutcome {
     let room = scene.position_of(key.target);
@@ -557,7 +553,7 @@ fn record_decision(
         t_s: t,
         views: &views,
     })?;
-    let q = rule.predictor.quantile().qhat.clamp(0.0, 1.0);
+    let q = rule.set.q_hat();
     let region_of = |pos: usize| scene.floor.regions.get(pos).map_or(pos, |r| r.index);
     for round in &dialogue.rounds {
         t += 0.5 * turn_time_s;
@@ -581,7 +577,7 @@ fn record_decision(
             t_s: t,
             set: ConformalSet {
                 regions: &regions,
-                method: rule.predictor.method().name(),
+                method: rule.name,
                 alpha: rule.alpha,
                 q_hat: q,
             },
@@ -611,9 +607,9 @@ pub fn failed_outcome(
         key,
         config.seed,
         rule.alpha,
-        rule.predictor.method().name(),
+        rule.name,
         // The error and its causes on one line, as the episode's record keeps it.
-        crate::error_chain(e),
+        agent::error_chain(e),
     )
 }
 
@@ -622,16 +618,11 @@ pub fn failed_outcome(
 /// # Errors
 ///
 /// [`EpisodeError::Wheelchair`] naming the file.
-pub fn load_wheelchair(config: &EpisodeConfig) -> Result<WheelchairModel, EpisodeError> {
+pub(crate) fn load_wheelchair(config: &EpisodeConfig) -> Result<WheelchairModel, EpisodeError> {
     WheelchairModel::from_file(&config.urdf, &WheelchairConfig::default()).map_err(|source| {
         EpisodeError::Wheelchair {
             path: config.urdf.clone(),
             source: Box::new(source),
         }
     })
-}
-
-/// The grid configuration episodes use.
-pub fn grid_config() -> GridConfig {
-    GridConfig::default()
 }

@@ -24,60 +24,24 @@ use std::sync::Arc;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use crate::baselines::{SimpleRanked, simple_set, top_k, top_room};
-use crate::conformal::{ConformalError, PredictionSet, Predictor, RankedProbs, SetTally};
-use crate::describe::Setting;
-use crate::dialogue::{DialogueModel, DialogueOutcome, run_dialogue_with};
-use crate::instruct::InstructionParser;
-use crate::scorer::{Scorer, ScorerError};
-use crate::user::SimulatedUser;
+use agent::baselines::SimpleRanked;
+use agent::conformal::{ConformalError, PredictionSet, RankedProbs, SetTally};
+use agent::dialogue::{DialogueModel, DialogueOutcome, run_dialogue};
+use agent::instruct::InstructionParser;
+use agent::scorer::ScorerError;
 use episode_events::NullSink;
+
+use crate::describe::Setting;
+use crate::person::SimulatedUser;
 
 use super::drives::{DriveCache, DriveStats};
 use super::outcome::{EpisodeOutcome, FailureReason};
+use super::rule::SetFn;
 use super::run::{
-    DriveContext, EpisodeConfig, agent_caption, decided_outcome, drive_episode, episode_set_rng,
-    key_of, normalized_probs,
+    Agent, DriveContext, EpisodeConfig, agent_caption, decided_outcome, drive_episode,
+    episode_set_rng, key_of, normalized_probs,
 };
 use super::{EpisodeError, FloorScene};
-
-/// How the agent forms its set at one point of a sweep.
-#[derive(Debug, Clone)]
-pub enum SetFn {
-    /// A calibrated conformal predictor (at one alpha).
-    Conformal(Predictor),
-    /// Simple Set: the most likely rooms until their mass reaches 1 - alpha.
-    SimpleSet(f64),
-    /// No Help: the most likely room, never a question.
-    NoHelp,
-    /// The k most likely rooms.
-    TopK(usize),
-}
-
-impl SetFn {
-    /// The set of a row of probabilities (rooms most likely first).
-    ///
-    /// # Errors
-    ///
-    /// [`ConformalError`] for a row that is not a probability vector.
-    pub fn set(
-        &self,
-        probs: &[f64],
-        rng: &mut ChaCha8Rng,
-    ) -> Result<PredictionSet, ConformalError> {
-        match self {
-            SetFn::Conformal(p) => p.predict(probs, rng),
-            SetFn::SimpleSet(alpha) => simple_set(probs, *alpha),
-            SetFn::NoHelp => PredictionSet::new(vec![top_room(probs)?], probs.len()),
-            SetFn::TopK(k) => top_k(probs, *k),
-        }
-    }
-
-    /// Whether the set depends on random draws (then no dialogue is shared between points).
-    fn is_randomized(&self) -> bool {
-        matches!(self, SetFn::Conformal(p) if p.method().is_randomized())
-    }
-}
 
 /// One rule of the sweep: a name and its points.
 #[derive(Debug, Clone)]
@@ -268,6 +232,11 @@ impl DialogueModel for SweepModel<'_> {
     fn describe_room(&self, room: usize) -> String {
         self.captions.get(room).cloned().unwrap_or_default()
     }
+
+    /// The sweep's words are never read: its dialogues keep no transcript.
+    fn transcribe(&self) -> bool {
+        false
+    }
 }
 
 /// A parser that parses each text once per floor (the sweep hears the same instructions and
@@ -282,7 +251,7 @@ impl InstructionParser for MemoParser<'_> {
     fn room_description(
         &self,
         instruction: &str,
-    ) -> Result<String, crate::instruct::InstructError> {
+    ) -> Result<String, agent::instruct::InstructError> {
         if let Some(d) = self.parsed.borrow().get(instruction) {
             return Ok(d.clone());
         }
@@ -428,16 +397,10 @@ impl Floor<'_> {
             last: None,
             trace: Vec::new(),
         };
-        let result = run_dialogue_with(
-            &mut user,
-            &self.parser,
-            &mut model,
-            &self.config.dialogue,
-            false,
-        );
+        let result = run_dialogue(&mut user, &self.parser, &mut model, &self.config.dialogue);
         let dialogue = match result {
             Ok(d) => Ok(d),
-            Err(e) => Err(crate::error_chain(&e)),
+            Err(e) => Err(agent::error_chain(&e)),
         };
         Ok(Traced {
             dialogue,
@@ -507,7 +470,6 @@ impl Floor<'_> {
         let scene = self.scene;
         let config = self.config;
         let key = key_of(scene, ins.target, ins.setting);
-        let alpha = alpha.unwrap_or(f64::NAN);
         let dialogue = match &traced.dialogue {
             Ok(d) => d,
             Err(e) => return EpisodeOutcome::failed(&key, config.seed, alpha, rule, e.clone()),
@@ -531,7 +493,7 @@ impl Floor<'_> {
         ) {
             Ok(()) => out,
             Err(e) => {
-                EpisodeOutcome::failed(&key, config.seed, alpha, rule, crate::error_chain(&e))
+                EpisodeOutcome::failed(&key, config.seed, alpha, rule, agent::error_chain(&e))
             }
         }
     }
@@ -550,11 +512,10 @@ type RuleEpisodes = (Vec<usize>, Vec<EmbodiedTally>);
 ///
 /// [`EpisodeError`] when a target is not a room of the floor, or scoring the person's answers
 /// fails.
-pub fn sweep_floor(
+pub(crate) fn sweep_floor(
     scene: &FloorScene,
     ctx: &DriveContext<'_>,
-    scorer: &dyn Scorer,
-    parser: &dyn InstructionParser,
+    agent: Agent<'_>,
     instructions: &[SweepInstruction<'_>],
     rules: &[SweepRule],
     config: &EpisodeConfig,
@@ -569,7 +530,7 @@ pub fn sweep_floor(
     let mut floor = Floor {
         scene,
         parser: MemoParser {
-            inner: parser,
+            inner: agent.parser,
             parsed: std::cell::RefCell::new(HashMap::new()),
         },
         config,
@@ -618,12 +579,13 @@ pub fn sweep_floor(
         }
         if !pending.is_empty() {
             let batch: Vec<&str> = pending.iter().map(String::as_str).collect();
-            let scored = scorer.score_batch(&scene.views, &batch).map_err(|source| {
-                crate::dialogue::DialogueError::Score {
+            let scored = agent
+                .scorer
+                .score_batch(&scene.views, &batch)
+                .map_err(|source| agent::dialogue::DialogueError::Score {
                     description: batch[0].to_string(),
                     source: Box::new(source),
-                }
-            })?;
+                })?;
             work.texts_scored += batch.len();
             for (text, p) in batch.iter().zip(scored) {
                 floor

@@ -11,8 +11,8 @@ use sim::{
 };
 
 use crate::describe::{Annotations, RoomFacts, floor_facts};
-use crate::nav::GridMap;
-use crate::scorer::{FloorViews, RgbImage, RoomView};
+use agent::nav::GridMap;
+use agent::scorer::{FloorViews, RgbImage, RoomView};
 
 use super::EpisodeError;
 
@@ -38,16 +38,16 @@ pub struct FloorScene {
 
 impl FloorScene {
     /// The simulated person who means room `room` (a position on the floor) and speaks at
-    /// `setting`, seeded by [`crate::user::user_seed`] from `seed` and this floor: the same person
+    /// `setting`, seeded by [`crate::person::user_seed`] from `seed` and this floor: the same person
     /// for the instruction a run scores and for the episode it drives.
     pub fn person(
         &self,
         room: usize,
         setting: crate::describe::Setting,
-        config: &crate::user::UserConfig,
+        config: &crate::person::UserConfig,
         seed: u64,
-    ) -> crate::user::SimulatedUser<'_> {
-        crate::user::SimulatedUser::seeded(&self.facts, room, setting, config, seed, &self.id)
+    ) -> crate::person::SimulatedUser<'_> {
+        crate::person::SimulatedUser::seeded(&self.facts, room, setting, config, seed, &self.id)
     }
 
     /// The floor as its recorders draw it: each room's outline and label.

@@ -14,13 +14,15 @@
 //! questions without an answer the agent stops asking and takes its most likely remaining
 //! room; the outcome says so. Every turn is kept in a [`Transcript`].
 
+mod user;
+
+pub use user::{Answer, Choice, Question, User, parse_room_letter, room_letter};
+
 use serde::{Deserialize, Serialize};
 
-use crate::baselines::llm::parse_room_letter;
 use crate::conformal::{ConformalError, Decision, PredictionSet};
 use crate::instruct::InstructionParser;
 use crate::scorer::ScorerError;
-use crate::user::{Answer, Choice, Question, User};
 use episode_events::Speaker;
 
 /// How the agent runs the dialogue.
@@ -163,6 +165,12 @@ pub trait DialogueModel {
     fn show_options(&mut self, _options: &[(String, usize)]) -> Option<String> {
         None
     }
+    /// Whether the dialogue keeps its words in the outcome's transcript. Default true; a batch
+    /// that runs hundreds of thousands of dialogues whose words nobody reads says false, and the
+    /// text of a turn is then never made (everything else is the same).
+    fn transcribe(&self) -> bool {
+        true
+    }
 }
 
 /// How many times a person may ask for the map before answering one question.
@@ -220,21 +228,6 @@ fn top_remaining(probs: &[f64], excluded: &[usize]) -> Option<usize> {
     best
 }
 
-/// Runs the dialogue between the agent (`parser` and `model`) and `user`.
-///
-/// # Errors
-///
-/// [`DialogueError`] when scoring or the set fails; a request without a room phrase is not an
-/// error (the agent asks an open question).
-pub fn run_dialogue(
-    user: &mut dyn User,
-    parser: &dyn InstructionParser,
-    model: &mut dyn DialogueModel,
-    config: &DialogueConfig,
-) -> Result<DialogueOutcome, DialogueError> {
-    run_dialogue_with(user, parser, model, config, true)
-}
-
 /// The turns of a dialogue as they are spoken, or nothing when `on` is false (the text of a turn
 /// is then never made).
 struct Scribe {
@@ -250,20 +243,23 @@ impl Scribe {
     }
 }
 
-/// [`run_dialogue`], keeping the transcript only when `transcribe` is true (else the outcome's
-/// transcript is empty and everything else is the same): the embodied sweep runs hundreds of
-/// thousands of dialogues whose words nobody reads.
-pub(crate) fn run_dialogue_with(
+/// Runs the dialogue between the agent (`parser` and `model`) and `user`.
+///
+/// # Errors
+///
+/// [`DialogueError`] when scoring or the set fails; a request without a room phrase is not an
+/// error (the agent asks an open question).
+pub fn run_dialogue(
     user: &mut dyn User,
     parser: &dyn InstructionParser,
     model: &mut dyn DialogueModel,
     config: &DialogueConfig,
-    transcribe: bool,
 ) -> Result<DialogueOutcome, DialogueError> {
     let mut scribe = Scribe {
         transcript: Transcript::default(),
-        on: transcribe,
+        on: model.transcribe(),
     };
+
     let instruction = user.instruction();
     scribe.say(Speaker::User, || instruction.clone());
     let mut rounds = Vec::new();
@@ -408,155 +404,171 @@ fn score_round(
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-    use crate::conformal::Method;
-    use crate::describe::fixtures::room;
-    use crate::describe::{RoomFacts, Setting};
-    use crate::instruct::RuleParser;
-    use crate::user::{SimulatedUser, UserConfig};
-    use scenes::{FloorId, RegionLabel};
+    use std::collections::{HashMap, VecDeque};
 
-    /// A scorer for the seam: a word-overlap softmax between the description and each room's
-    /// facts, enough to exercise the dialogue's branches.
-    struct OverlapModel {
-        facts: Vec<RoomFacts>,
-        qhat: f64,
+    use super::*;
+    use crate::conformal::{Method, Predictor, Quantile};
+    use crate::instruct::RuleParser;
+
+    /// A person who says a fixed instruction and then the scripted answers, in order; it keeps
+    /// every question it hears.
+    struct Script {
+        instruction: String,
+        answers: VecDeque<Answer>,
+        heard: Vec<Question>,
     }
 
-    impl DialogueModel for OverlapModel {
-        fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
-            let words: Vec<&str> = description.split_whitespace().collect();
-            let logits: Vec<f64> = self
-                .facts
-                .iter()
-                .map(|f| {
-                    let mut s = 0.0;
-                    let noun = f.label.name().to_lowercase();
-                    if noun.split_whitespace().any(|n| words.contains(&n)) {
-                        s += 2.0;
-                    }
-                    for o in &f.objects {
-                        if words.contains(&o.name.as_str()) {
-                            s += 1.5;
-                        }
-                        if let Some(c) = &o.attributes.colour
-                            && words.contains(&c.as_str())
-                        {
-                            s += 1.0;
-                        }
-                    }
-                    s
-                })
-                .collect();
-            let max = logits.iter().copied().fold(f64::MIN, f64::max);
-            let e: Vec<f64> = logits.iter().map(|l| (2.0 * (l - max)).exp()).collect();
-            let z: f64 = e.iter().sum();
-            Ok(e.iter().map(|x| x / z).collect())
+    impl Script {
+        fn new(instruction: &str, answers: Vec<Answer>) -> Script {
+            Script {
+                instruction: instruction.into(),
+                answers: answers.into(),
+                heard: Vec::new(),
+            }
         }
+    }
 
+    impl User for Script {
+        fn instruction(&mut self) -> String {
+            self.instruction.clone()
+        }
+        fn answer(&mut self, question: &Question) -> Answer {
+            self.heard.push(question.clone());
+            self.answers.pop_front().unwrap_or(Answer::MoreDetail {
+                request: "the room".into(),
+                text: "the room".into(),
+            })
+        }
+    }
+
+    /// Fixed probabilities per description (uniform for any other), LAC sets at a fixed q_hat,
+    /// and rooms worded by their position.
+    struct Fixed {
+        rows: HashMap<&'static str, Vec<f64>>,
+        rooms: usize,
+        qhat: f64,
+        words: bool,
+    }
+
+    impl DialogueModel for Fixed {
+        fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
+            Ok(self
+                .rows
+                .get(description)
+                .cloned()
+                .unwrap_or_else(|| vec![1.0 / self.rooms as f64; self.rooms]))
+        }
         fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-            let q = crate::conformal::Quantile {
+            let q = Quantile {
                 alpha: 0.1,
                 n: 10,
                 k: 9,
                 qhat: self.qhat,
             };
-            let p = crate::conformal::Predictor::new(Method::Lac, q)?;
-            p.predict(probs, &mut rand::rng())
+            Predictor::new(Method::Lac, q)?.predict(probs, &mut rand::rng())
         }
-
         fn describe_room(&self, room: usize) -> String {
-            let f = &self.facts[room];
-            match f.objects.first() {
-                Some(o) => format!(
-                    "the {} with the {} {}",
-                    f.label.name().to_lowercase(),
-                    o.attributes.colour.as_deref().unwrap_or(""),
-                    o.name
-                ),
-                None => format!("the {}", f.label.name().to_lowercase()),
-            }
+            format!("room {room}")
+        }
+        fn transcribe(&self) -> bool {
+            self.words
         }
     }
 
-    fn facts() -> Vec<RoomFacts> {
-        vec![
-            room(
-                0,
-                RegionLabel::Bedroom,
-                12.0,
-                &[("bed", "white"), ("armchair", "green")],
-                &[RegionLabel::Hallway],
-            ),
-            room(
-                1,
-                RegionLabel::Bedroom,
-                10.0,
-                &[("desk", "brown"), ("lamp", "black")],
-                &[RegionLabel::Bathroom],
-            ),
-            room(2, RegionLabel::Kitchen, 14.0, &[("fridge", "silver")], &[]),
-        ]
-    }
-
-    fn run(setting: Setting, intended: usize, qhat: f64, seed: u64) -> DialogueOutcome {
-        let f = facts();
-        let floor = FloorId {
-            scan_id: "scan".into(),
-            level: 0,
-        };
-        let mut user =
-            SimulatedUser::seeded(&f, intended, setting, &UserConfig::default(), seed, &floor);
-        let mut model = OverlapModel {
-            facts: f.clone(),
+    fn model(qhat: f64) -> Fixed {
+        Fixed {
+            rows: HashMap::from([
+                ("the bedroom", vec![0.45, 0.45, 0.05, 0.05]),
+                ("the bedroom with the desk", vec![0.3, 0.05, 0.15, 0.5]),
+                ("the kitchen", vec![0.02, 0.02, 0.94, 0.02]),
+            ]),
+            rooms: 4,
             qhat,
-        };
-        run_dialogue(
-            &mut user,
-            &RuleParser,
-            &mut model,
-            &DialogueConfig::default(),
-        )
-        .expect("the dialogue runs")
+            words: true,
+        }
+    }
+
+    fn pick(letter: &str) -> Answer {
+        Answer::Pick {
+            letter: letter.into(),
+            text: format!("{letter}, please."),
+        }
+    }
+
+    fn run(user: &mut Script, model: &mut Fixed) -> DialogueOutcome {
+        run_dialogue(user, &RuleParser, model, &DialogueConfig::default()).expect("runs")
     }
 
     #[test]
-    fn ambiguous_bedroom_asks_and_the_user_picks() {
-        // A q_hat of 0.9 keeps every room with probability >= 0.1: both bedrooms.
-        let out = run(Setting::Ambiguous, 1, 0.9, 5);
-        assert!(out.asked_help(), "{}", out.transcript.to_text());
-        assert!(out.first_set().len() >= 2, "{:?}", out.rounds);
-        assert_eq!(out.chosen, Some(1), "{}", out.transcript.to_text());
-        assert_eq!(out.end, DialogueEnd::Picked);
-        assert_eq!(out.questions, 1);
-    }
-
-    #[test]
-    fn a_clear_request_needs_no_question() {
-        let out = run(Setting::Brief, 2, 0.5, 1);
-        assert_eq!(out.chosen, Some(2), "{}", out.transcript.to_text());
-        assert!(!out.asked_help());
-        assert_eq!(out.end, DialogueEnd::Decided);
+    fn one_room_is_chosen_without_a_word() {
+        let mut user = Script::new("Take me to the kitchen.", vec![]);
+        let out = run(&mut user, &mut model(0.5));
+        assert_eq!(
+            (out.chosen, out.end, out.questions),
+            (Some(2), DialogueEnd::Decided, 0)
+        );
+        assert!(user.heard.is_empty());
         assert_eq!(out.transcript.turns.len(), 1);
     }
 
     #[test]
-    fn empty_sets_ask_open_questions_and_give_up_after_the_limit() {
-        // q_hat below 0 empties every set: the agent asks open questions, then guesses.
-        let out = run(Setting::Ambiguous, 0, -1.0, 2);
-        assert_eq!(out.questions, DialogueConfig::default().max_questions);
-        assert_eq!(out.end, DialogueEnd::GaveUp);
-        assert!(out.chosen.is_some());
-        assert!(
-            out.transcript.turns[1].text.contains("tell me more"),
-            "{}",
-            out.transcript.to_text()
-        );
+    fn a_set_of_several_rooms_is_read_out_and_the_named_one_chosen() {
+        let mut user = Script::new("Take me to the bedroom.", vec![pick("B")]);
+        let out = run(&mut user, &mut model(0.6));
+        assert_eq!(out.first_set(), [0, 1]);
+        assert_eq!((out.chosen, out.end), (Some(1), DialogueEnd::Picked));
+        assert_eq!((out.questions, out.options_read), (1, 2));
+        let Question::Choose(options) = &user.heard[0] else {
+            panic!("{:?}", user.heard)
+        };
+        let words: Vec<&str> = options.iter().map(|c| c.description.as_str()).collect();
+        assert_eq!(words, ["room 0", "room 1"]);
     }
 
     #[test]
-    fn transcript_snapshot() {
-        let out = run(Setting::Ambiguous, 1, 0.9, 11);
-        insta::assert_snapshot!(out.transcript.to_text());
+    fn none_of_these_rules_the_offered_rooms_out_of_the_next_set() {
+        let more = Answer::MoreDetail {
+            request: "the bedroom with the desk".into(),
+            text: "None of those. The bedroom with the desk.".into(),
+        };
+        // q_hat 0.9 keeps every room with p >= 0.1: rooms 0 and 1 first, then 3, 0 and 2 of
+        // the answer, less room 0, which the person ruled out.
+        let mut user = Script::new("the bedroom", vec![more, pick("A")]);
+        let out = run(&mut user, &mut model(0.9));
+        assert_eq!(out.rounds.len(), 2);
+        assert_eq!(out.rounds[1].set, [3, 2], "rooms 0 and 1 were ruled out");
+        assert!(out.rounds[0].calibrated && !out.rounds[1].calibrated);
+        assert_eq!((out.chosen, out.questions), (Some(3), 2));
+    }
+
+    #[test]
+    fn empty_sets_ask_open_questions_until_the_limit_then_take_the_top_room() {
+        let mut user = Script::new("the bedroom", vec![]);
+        let out = run(&mut user, &mut model(-1.0));
+        assert_eq!(out.questions, DialogueConfig::default().max_questions);
+        assert_eq!(out.end, DialogueEnd::GaveUp);
+        assert!(user.heard.iter().all(|q| *q == Question::Open));
+        assert!(out.chosen.is_some());
+    }
+
+    #[test]
+    fn a_letter_that_names_no_option_is_asked_again() {
+        let mut user = Script::new("the bedroom", vec![pick("Q"), pick("A")]);
+        let out = run(&mut user, &mut model(0.6));
+        assert_eq!((out.chosen, out.questions), (Some(0), 2));
+    }
+
+    #[test]
+    fn a_dialogue_without_words_ends_the_same() {
+        let answers = || vec![pick("B")];
+        let spoken = run(&mut Script::new("the bedroom", answers()), &mut model(0.6));
+        let mut quiet_model = model(0.6);
+        quiet_model.words = false;
+        let quiet = run(&mut Script::new("the bedroom", answers()), &mut quiet_model);
+        assert!(quiet.transcript.turns.is_empty());
+        assert_eq!(
+            (quiet.chosen, quiet.questions, quiet.rounds),
+            (spoken.chosen, spoken.questions, spoken.rounds)
+        );
     }
 }

@@ -5,8 +5,10 @@
 #![allow(clippy::unwrap_used)]
 
 use crate::scorer_common::bundled_manifest;
-use agent::describe::{Annotations, Describer, Setting, TemplateDescriber, floor_facts, room_rng};
 use agent::scorer::{BackendChoice, OnnxScorer, Scorer, ScorerConfig, render_floor_views};
+use benchmark::describe::{
+    Annotations, Describer, Setting, TemplateDescriber, floor_facts, room_rng,
+};
 use scenes::Dataset;
 use scenes::synth::{SynthConfig, generate_dataset};
 

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::describe::Setting;
-use crate::dialogue::{DialogueEnd, Turn};
+use agent::dialogue::{DialogueEnd, Turn};
 
 /// Why an episode did not reach the intended room.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
@@ -87,9 +87,9 @@ pub struct EpisodeOutcome {
     pub setting: Setting,
     /// The experiment's seed.
     pub seed: u64,
-    /// The error rate of the conformal set.
-    pub alpha: f64,
-    /// The conformal method.
+    /// The error rate of the set rule (`null` for a rule without one, such as No Help).
+    pub alpha: Option<f64>,
+    /// The set rule: a conformal method or a baseline (`lac-plus1`, `no-help`, ...).
     pub method: String,
     /// The first instruction said.
     pub instruction: String,
@@ -152,7 +152,13 @@ impl EpisodeOutcome {
     }
 
     /// An episode that could not run: every success false, `failure_reason` `error`.
-    pub fn failed(key: &EpisodeKey, seed: u64, alpha: f64, method: &str, error: String) -> Self {
+    pub fn failed(
+        key: &EpisodeKey,
+        seed: u64,
+        alpha: Option<f64>,
+        method: &str,
+        error: String,
+    ) -> Self {
         EpisodeOutcome {
             scan: key.scan.clone(),
             level: key.level,
@@ -226,7 +232,7 @@ mod tests {
             setting: Setting::Brief,
         };
         assert_eq!(key.file_stem(), "a_b_level1_region3_brief");
-        let o = EpisodeOutcome::failed(&key, 0, 0.1, "lac", "boom".into());
+        let o = EpisodeOutcome::failed(&key, 0, Some(0.1), "lac", "boom".into());
         let text = serde_json::to_string(&o).unwrap();
         assert!(text.contains("\"failure_reason\":\"error\""), "{text}");
         let back: EpisodeOutcome = serde_json::from_str(&text).unwrap();
