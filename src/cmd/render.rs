@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result, bail};
 use clap::Args;
+use experiment::figures::{MapLabel, label_map};
 use sim::{TopDownScene, ViewConfig};
 
 use super::args::SceneArgs;
@@ -27,6 +28,10 @@ pub struct RenderArgs {
     /// longer side (default 1024).
     #[arg(long, value_parser = super::args::pixels)]
     pub size: Option<u32>,
+    /// With `--map`: leave out the labels (each room's region number and type, written at its
+    /// centre), as the agent's recordings show the map.
+    #[arg(long, requires = "map")]
+    pub no_labels: bool,
 }
 
 /// Runs `swpc render`.
@@ -73,7 +78,28 @@ pub fn run(args: RenderArgs) -> Result<()> {
         Some(region) => scene
             .render_region(region)
             .with_context(|| format!("region {region} has no view"))?,
-        None => scene.render_map(),
+        None if args.no_labels => scene.render_map(),
+        None => {
+            let frame = scene.map_frame();
+            let labels: Vec<MapLabel> = floor
+                .regions
+                .iter()
+                .filter_map(|r| {
+                    let c = r.centroid_xy();
+                    let (col, row) = frame.world_to_pixel(c[0], c[1])?;
+                    Some(MapLabel {
+                        at_px: (col as i32, row as i32),
+                        // The first of a label's names ("porch" of "porch/terrace/deck/driveway").
+                        text: format!(
+                            "{}\n{}",
+                            r.index,
+                            r.label.name().split('/').next().unwrap_or_default()
+                        ),
+                    })
+                })
+                .collect();
+            label_map(&scene.render_map(), &labels).context("labelling the map")?
+        }
     };
     image
         .write_png(&args.out)

@@ -63,6 +63,30 @@ struct RegionInfo {
     area_m2: f64,
     objects: usize,
     height_m: f64,
+    /// The names of its objects' categories, most frequent first ("chair x4", "table").
+    object_names: Vec<String>,
+}
+
+/// The category names of `objects`, each once with its count, most frequent first (ties by
+/// name); objects without a category are left out.
+fn object_names<'a>(objects: impl Iterator<Item = &'a scenes::Object>) -> Vec<String> {
+    let mut counts: std::collections::BTreeMap<&str, usize> = std::collections::BTreeMap::new();
+    for o in objects {
+        if let Some(c) = &o.category {
+            *counts.entry(c.name.as_str()).or_default() += 1;
+        }
+    }
+    let mut v: Vec<(&str, usize)> = counts.into_iter().collect();
+    v.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    v.into_iter()
+        .map(|(name, n)| {
+            if n > 1 {
+                format!("{name} x{n}")
+            } else {
+                name.to_string()
+            }
+        })
+        .collect()
 }
 
 /// Loads the house a path names: a `.house` file, or a folder holding exactly one scan.
@@ -103,6 +127,9 @@ fn summarise(house: &House) -> Info {
                     area_m2: r.area_m2(),
                     objects: floor.objects.iter().filter(|o| o.region == r.index).count(),
                     height_m: r.height_m,
+                    object_names: object_names(
+                        floor.objects.iter().filter(|o| o.region == r.index),
+                    ),
                 })
                 .collect(),
             portals: floor.portals.len(),
@@ -141,14 +168,20 @@ fn text(info: &Info) -> String {
         );
         let _ = writeln!(
             s,
-            "  {:>6}  {:<5}  {:<28}  {:>9}  {:>8}  {:>7}",
+            "  {:>6}  {:<5}  {:<28}  {:>9}  {:>8}  {:>7}  what is in it",
             "region", "label", "name", "area_m2", "height_m", "objects"
         );
         for r in &level.regions {
             let _ = writeln!(
                 s,
-                "  {:>6}  {:<5}  {:<28}  {:>9.2}  {:>8.2}  {:>7}",
-                r.index, r.label, r.label_name, r.area_m2, r.height_m, r.objects
+                "  {:>6}  {:<5}  {:<28}  {:>9.2}  {:>8.2}  {:>7}  {}",
+                r.index,
+                r.label,
+                r.label_name,
+                r.area_m2,
+                r.height_m,
+                r.objects,
+                r.object_names.join(", ")
             );
         }
     }
