@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Regenerates every file under docs/ from the code as it stands: the experiment on the bundled
-# defaults (summary and figures), three room views and the map of the first generated floor, and
-# the recorded episode shown in the README; and the bundled model's calibration
-# (models/roomclip/calibration.json, the experiment's pooled calibration on the model's
-# calibration floors, which `swpc episode` uses by default). Run it whenever results change:
+# defaults (summary, figures and the tables of docs/results.md, timed for docs/performance.md),
+# the same experiment under other [physics] settings (docs/physics.md), three room views and the
+# map of the first generated floor, and the recorded episode shown in the README; the README's
+# results block; and the bundled model's calibration (models/roomclip/calibration.json, the
+# experiment's pooled calibration on the model's calibration floors, which `swpc episode` uses
+# by default). Run it whenever results change (about six default runs' time):
 #
 #     scripts/make_docs.sh
 set -euo pipefail
@@ -12,7 +14,29 @@ cargo build --release
 swpc=target/release/swpc
 scene=runs/data/synth-s0-h0000
 
-"$swpc" experiment
+# The dataset first, so that the timed run measures the experiment alone.
+if [ ! -f runs/data/swpc-dataset.json ]; then
+  mkdir -p runs
+  printf '[episodes]\nenabled = false\n' >runs/docs-warmup.toml
+  "$swpc" experiment --config runs/docs-warmup.toml --out runs/docs-warmup >/dev/null
+fi
+/usr/bin/time -v -o runs/experiment-time.txt "$swpc" experiment
+
+# The drives under other physics settings, each against the same floors and instructions.
+physics=runs/physics
+rm -rf "$physics"
+variant() {
+  local name=$1 label=$2 toml=$3
+  mkdir -p "$physics/$name"
+  printf '%s\n' "$label" >"$physics/$name/label.txt"
+  printf '%b' "$toml" >"$physics/$name/config.toml"
+  /usr/bin/time -v -o "$physics/$name/time.txt" \
+    "$swpc" experiment --config "$physics/$name/config.toml" --out "$physics/$name" >/dev/null
+}
+variant reference 'reference: `dt_s = 1/120`, `solver_iterations = 8`' '[physics]\ndt_s = 0.008333333333333333\nsolver_iterations = 8\n'
+variant dt30 '`dt_s = 1/30`' '[physics]\ndt_s = 0.03333333333333333\n'
+variant solver2 '`solver_iterations = 2`' '[physics]\nsolver_iterations = 2\n'
+variant pgs1 '`pgs_iterations = 1`' '[physics]\npgs_iterations = 1\n'
 for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha fig4_qualitative \
   fig3a_embodied_task_success_vs_set_size fig3b_embodied_task_success_vs_help_rate; do
   cp "runs/experiment/$fig.png" "docs/$fig.png"
@@ -39,3 +63,6 @@ done
 # The Rerun viewer's own screenshot of the README's episode, on the bundled calibration.
 scripts/setup.sh
 CALIBRATION=models/roomclip/calibration.json scripts/viewer_screenshot.sh docs/viewer_episode.png
+
+# The tables of docs/ and the README's results block, from the runs above.
+python3 scripts/docs_tables.py runs/experiment runs/experiment-time.txt "$physics"
