@@ -1,9 +1,14 @@
 //! The errors of the `scenes` crate: each names the file, and for `.house` files the 1-based
 //! line, the record kind and the field, with what was expected and what was found.
+//!
+//! This module sits below every module that returns its errors: it names nothing of the crate
+//! but the record kinds (the `record_kind` module, which depends on nothing), so that the
+//! `.house`, PLY, floor and dataset modules use it without any of them depending on each other
+//! through it.
 
 use std::path::PathBuf;
 
-use crate::house::RecordKind;
+use crate::record_kind::RecordKind;
 
 /// Everything that can go wrong reading, checking or writing scenes.
 #[derive(Debug, thiserror::Error)]

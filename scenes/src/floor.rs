@@ -6,18 +6,7 @@ use std::collections::BTreeSet;
 use crate::error::Error;
 use crate::mesh::RegionMesh;
 use crate::model::{Aabb, DoorGraph, Floor, House, OrientedBox, Portal, Region};
-
-/// Twice the signed area of a polygon: positive when it runs counter-clockwise.
-pub(crate) fn signed_area2(poly: &[[f64; 2]]) -> f64 {
-    let n = poly.len();
-    (0..n)
-        .map(|i| {
-            let a = poly[i];
-            let b = poly[(i + 1) % n];
-            a[0] * b[1] - b[0] * a[1]
-        })
-        .sum()
-}
+use crate::planar::signed_area2;
 
 fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [

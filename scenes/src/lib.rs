@@ -14,6 +14,7 @@ pub mod mesh;
 pub mod model;
 pub mod planar;
 pub mod ply;
+mod record_kind;
 pub mod synth;
 pub mod taxonomy;
 

@@ -1,6 +1,18 @@
 //! Plan-view geometry that the floor model, the house generator, the simulator and the planner
-//! share: whether a point lies in a polygon, and the exact Euclidean distance transform of a
-//! grid of cells.
+//! share: a polygon's signed area, whether a point lies in a polygon, and the exact Euclidean
+//! distance transform of a grid of cells.
+
+/// Twice the signed area of a polygon: positive when it runs counter-clockwise.
+pub(crate) fn signed_area2(poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    (0..n)
+        .map(|i| {
+            let a = poly[i];
+            let b = poly[(i + 1) % n];
+            a[0] * b[1] - b[0] * a[1]
+        })
+        .sum()
+}
 
 /// Whether the point lies inside the polygon (even-odd rule, either winding, the closing edge
 /// implied; points exactly on an edge may fall either way). A polygon of fewer than three

@@ -7,8 +7,8 @@ use super::records::{
 };
 use super::validate::{IN_MEMORY, Locator, validate, written_line};
 use crate::error::Error;
-use crate::floor::signed_area2;
 use crate::model::{Aabb, Category, House, Level, Object, OrientedBox, Portal, Region};
+use crate::planar::signed_area2;
 use crate::taxonomy::{Mpcat40, RegionLabel};
 
 /// The label of the floor surfaces this crate writes; any case is read as a floor.
