@@ -15,6 +15,7 @@ use crate::house::HouseFile;
 use crate::mesh::RegionMesh;
 use crate::model::{Floor, House};
 use crate::ply::{PlyEncoding, region_mesh_file_name, write_region_mesh_to};
+use crate::warning::Loaded;
 
 /// The folder under a scan holding its `.house` file.
 pub const HOUSE_DIR: &str = "house_segmentations";
@@ -156,20 +157,31 @@ impl Dataset {
     }
 
     /// Reads and converts a scan's `.house` file. The house's `scan_id` is the scan's id and
-    /// its `region_dir` the scan's `region_segmentations/` folder; no mesh is read.
+    /// its `region_dir` the scan's `region_segmentations/` folder; no mesh is read. The
+    /// warnings of [`Dataset::load_house_with_warnings`] are dropped.
     ///
     /// # Errors
     ///
     /// [`Error::UnknownScan`], and the errors of [`HouseFile::read`].
     pub fn load_house(&self, scan_id: &str) -> Result<House, Error> {
+        Ok(self.load_house_with_warnings(scan_id)?.value)
+    }
+
+    /// [`Dataset::load_house`], with the warnings of what the `.house` file holds that the
+    /// reader accepts but leaves out or fills in, in line order, naming the file's lines.
+    ///
+    /// # Errors
+    ///
+    /// The errors of [`Dataset::load_house`].
+    pub fn load_house_with_warnings(&self, scan_id: &str) -> Result<Loaded<House>, Error> {
         let scan = self.scan(scan_id).ok_or_else(|| Error::UnknownScan {
             root: self.root.clone(),
             scan_id: scan_id.to_owned(),
         })?;
-        let mut house = HouseFile::read_house(&scan.house_path)?;
-        house.scan_id = scan.id.clone();
-        house.region_dir = Some(scan.region_dir.clone());
-        Ok(house)
+        let mut loaded = HouseFile::read_house(&scan.house_path)?;
+        loaded.value.scan_id = scan.id.clone();
+        loaded.value.region_dir = Some(scan.region_dir.clone());
+        Ok(loaded)
     }
 
     /// Every floor of every scan, sorted: each level that holds at least one region.
@@ -194,30 +206,59 @@ impl Dataset {
         Ok(out)
     }
 
-    /// One floor of a scan (see [`House::floor`]).
+    /// One floor of a scan (see [`House::floor`]). The warnings of
+    /// [`Dataset::load_floor_with_warnings`] are dropped.
     ///
     /// # Errors
     ///
     /// The errors of [`Dataset::load_house`], and [`Error::NoSuchLevel`].
     pub fn load_floor(&self, id: &FloorId) -> Result<Floor, Error> {
-        let house = self.load_house(&id.scan_id)?;
-        house.floor(id.level).ok_or_else(|| Error::NoSuchLevel {
+        Ok(self.load_floor_with_warnings(id)?.value)
+    }
+
+    /// [`Dataset::load_floor`], with the warnings of the scan's `.house` file (all of them: a
+    /// record left out may be on no floor).
+    ///
+    /// # Errors
+    ///
+    /// The errors of [`Dataset::load_floor`].
+    pub fn load_floor_with_warnings(&self, id: &FloorId) -> Result<Loaded<Floor>, Error> {
+        let Loaded {
+            value: house,
+            warnings,
+        } = self.load_house_with_warnings(&id.scan_id)?;
+        let floor = house.floor(id.level).ok_or_else(|| Error::NoSuchLevel {
             scan_id: id.scan_id.clone(),
             level: id.level,
-        })
+        })?;
+        Ok(Loaded::new(floor, warnings))
     }
 }
 
 /// Reads a `.house` file on its own. The scan id is the H record's name, or the file's stem
 /// when the name is null; `region_dir` is the `region_segmentations/` folder beside the
-/// file's `house_segmentations/` folder, when it exists.
+/// file's `house_segmentations/` folder, when it exists. The warnings of
+/// [`load_house_file_with_warnings`] are dropped.
 ///
 /// # Errors
 ///
 /// The errors of [`HouseFile::read`].
 pub fn load_house_file(path: impl AsRef<Path>) -> Result<House, Error> {
+    Ok(load_house_file_with_warnings(path)?.value)
+}
+
+/// [`load_house_file`], with the warnings of what the file holds that the reader accepts but
+/// leaves out or fills in, in line order.
+///
+/// # Errors
+///
+/// The errors of [`HouseFile::read`].
+pub fn load_house_file_with_warnings(path: impl AsRef<Path>) -> Result<Loaded<House>, Error> {
     let path = path.as_ref();
-    let mut house = HouseFile::read_house(path)?;
+    let Loaded {
+        value: mut house,
+        warnings,
+    } = HouseFile::read_house(path)?;
     if house.scan_id.is_empty() {
         house.scan_id = path
             .file_stem()
@@ -230,7 +271,7 @@ pub fn load_house_file(path: impl AsRef<Path>) -> Result<House, Error> {
         .map(|scan| scan.join(REGION_DIR))
         .filter(|d| d.is_dir());
     house.region_dir = region_dir;
-    Ok(house)
+    Ok(Loaded::new(house, warnings))
 }
 
 /// Whether a scan id can name a folder of a dataset.

@@ -33,8 +33,8 @@ pub enum Error {
         line: usize,
     },
 
-    /// The first line of a `.house` file is not `ASCII 1.1`.
-    #[error("{}:{line}: expected the version line `ASCII 1.1`, found `{found}`", file.display())]
+    /// The first line of a `.house` file is not `ASCII <version>`.
+    #[error("{}:{line}: expected the version line `ASCII <version>` (`ASCII 1.1` in the released files), found `{found}`", file.display())]
     BadVersion {
         /// The file.
         file: PathBuf,
@@ -113,23 +113,6 @@ pub enum Error {
         found: String,
     },
 
-    /// A record's own index is not its position among the records of its kind.
-    #[error("{}:{line}: {kind} record: field `{field}`: expected {expected} (records are numbered in file order), found {found}", file.display())]
-    UnexpectedIndex {
-        /// The file.
-        file: PathBuf,
-        /// The line.
-        line: usize,
-        /// The record kind.
-        kind: RecordKind,
-        /// The index field.
-        field: &'static str,
-        /// The record's position among its kind.
-        expected: usize,
-        /// The index the record holds.
-        found: usize,
-    },
-
     /// A reference to another record is out of range.
     #[error("{}:{line}: {kind} record: field `{field}`: expected {expected}, found {index}", file.display())]
     IndexOutOfRange {
@@ -143,12 +126,12 @@ pub enum Error {
         field: &'static str,
         /// The index found.
         index: i64,
-        /// The range allowed ("an index in 0..3", "-1 or an index in 0..3").
+        /// The range allowed ("-1 or an index in 0..3").
         expected: String,
     },
 
-    /// A region lies on a level the house does not have.
-    #[error("{}:{line}: R (region) record: region {region} lies on level {level}, but the house has {levels} level(s) (expected an index in 0..{levels})", file.display())]
+    /// A region lies on a level the house does not have (-1, no level, is accepted).
+    #[error("{}:{line}: R (region) record: region {region} lies on level {level}, but the house has {levels} level(s) (expected -1 or an index in 0..{levels})", file.display())]
     MissingLevel {
         /// The file.
         file: PathBuf,
@@ -160,32 +143,6 @@ pub enum Error {
         level: i64,
         /// How many levels the house has.
         levels: usize,
-    },
-
-    /// A region's label code is no Matterport3D region label.
-    #[error("{}:{line}: R (region) record: region {region}: unknown region label code `{code}` (expected one of a b c d e f g h i j k l m n o p r s t u v w x y z B C D S Z -)", file.display())]
-    UnknownRegionLabel {
-        /// The file.
-        file: PathBuf,
-        /// The line.
-        line: usize,
-        /// The region index.
-        region: usize,
-        /// The code found.
-        code: String,
-    },
-
-    /// A category's `mpcat40_index` is no mpcat40 category.
-    #[error("{}:{line}: C (category) record: category {category}: field `mpcat40_index`: expected an mpcat40 index in 0..=41, found {index}", file.display())]
-    UnknownMpcat40 {
-        /// The file.
-        file: PathBuf,
-        /// The line.
-        line: usize,
-        /// The category index.
-        category: usize,
-        /// The index found.
-        index: i64,
     },
 
     /// A PLY file is malformed or lacks the properties of a region mesh.

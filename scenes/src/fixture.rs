@@ -110,6 +110,7 @@ pub fn floor(
         regions,
         portals,
         objects,
+        categories: Vec::new(),
         region_dir: None,
     }
 }

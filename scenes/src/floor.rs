@@ -1,7 +1,7 @@
 //! Geometry and floor construction on the domain model: a house's floors, a floor's door
 //! graph and region meshes, region areas and containment, door widths, box corners.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use crate::error::Error;
 use crate::mesh::RegionMesh;
@@ -122,8 +122,8 @@ impl Portal {
 
 impl House {
     /// Level `level` as a floor: the regions on it, the portals whose two regions both lie on
-    /// it, the objects in its regions, and the house's `region_dir`. `None` when the house has
-    /// no level with that index.
+    /// it, the objects in its regions, and the house's categories and `region_dir`. `None` when
+    /// the house has no level with that index.
     pub fn floor(&self, level: usize) -> Option<Floor> {
         let lvl = self.levels.iter().find(|l| l.index == level)?;
         let regions: Vec<Region> = self
@@ -151,6 +151,7 @@ impl House {
             regions,
             portals,
             objects,
+            categories: self.categories.clone(),
             region_dir: self.region_dir.clone(),
         })
     }
@@ -192,7 +193,17 @@ impl Floor {
         graph
     }
 
-    /// Reads the mesh of region `region_index` from `region_dir/region<k>.ply`.
+    /// Reads the mesh of region `region_index` from `region_dir/region<k>.ply`, each face's
+    /// `category_id` made an mpcat40 index.
+    ///
+    /// A region mesh's faces name their category by its raw category index
+    /// (`category_mapping.tsv`'s `index` column, the C records' `category_mapping_index`), as
+    /// Matterport3D's `data_organization.md` documents `face_category`; the floor's C records
+    /// map each to its mpcat40 category. An id that no C record lists is kept as it is (the
+    /// files this crate writes list only their objects' categories and give walls, floors and
+    /// ceilings their mpcat40 index there), and -1 stays -1. Files this crate writes give every
+    /// category `category_mapping_index` equal to its mpcat40 index, so for them nothing
+    /// changes.
     ///
     /// # Errors
     ///
@@ -218,7 +229,27 @@ impl Floor {
                 region: region_index,
             });
         }
-        crate::ply::read_region_mesh(&path)
+        let mut mesh = crate::ply::read_region_mesh(&path)?;
+        self.face_categories_to_mpcat40(&mut mesh);
+        Ok(mesh)
+    }
+
+    /// Maps each face's raw category id to its mpcat40 index through the floor's categories.
+    fn face_categories_to_mpcat40(&self, mesh: &mut RegionMesh) {
+        let mut mpcat40_of: BTreeMap<i64, i32> = BTreeMap::new();
+        for c in self.categories.iter().filter(|c| c.mapping_index >= 0) {
+            // The mpcat40 indices run 0..=41, so they always fit.
+            let m = i32::try_from(c.mpcat40.index()).unwrap_or(-1);
+            mpcat40_of.entry(c.mapping_index).or_insert(m);
+        }
+        if mpcat40_of.iter().all(|(&raw, &m)| raw == i64::from(m)) {
+            return;
+        }
+        for face in &mut mesh.faces {
+            if let Some(&m) = mpcat40_of.get(&i64::from(face.category_id)) {
+                face.category_id = m;
+            }
+        }
     }
 }
 

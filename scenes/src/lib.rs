@@ -17,6 +17,7 @@ pub mod ply;
 mod record_kind;
 pub mod synth;
 pub mod taxonomy;
+pub mod warning;
 
 pub use dataset::{Dataset, FloorId, ScanInfo};
 pub use error::Error;
@@ -28,3 +29,4 @@ pub use model::{
 };
 pub use planar::{point_in_polygon, squared_distance_transform};
 pub use taxonomy::{Mpcat40, RegionLabel};
+pub use warning::{Loaded, Warning, WarningKind};

@@ -20,13 +20,16 @@ pub struct MeshVertex {
 pub struct MeshFace {
     /// Indices into the mesh's vertices, counter-clockwise seen from the side the normal faces.
     pub vertices: [u32; 3],
-    /// Matterport3D's material id.
+    /// `face_material` in Matterport3D's documentation: the id of the segment (the E record's
+    /// `id`) the face belongs to, or -1.
     pub material_id: i32,
-    /// The segment (E record) the face belongs to, or -1.
+    /// `face_segment`: the id of the object instance the face belongs to, or -1.
     pub segment_id: i32,
-    /// The face's category: an index of the house's C records (`category_index`), or -1. The
-    /// synthetic generator writes one C record per mpcat40 category with `category_index` equal
-    /// to the mpcat40 index, so for synthetic houses this is also the mpcat40 index.
+    /// The face's category, or -1. In a file (`face_category`), the raw category index of
+    /// `category_mapping.tsv`, which the C records list as `category_mapping_index`; in a mesh
+    /// from [`crate::Floor::region_mesh`], the mpcat40 index it maps to. The synthetic generator
+    /// writes one C record per mpcat40 category with both indices equal to the mpcat40 index,
+    /// so for synthetic houses the two are the same.
     pub category_id: i32,
 }
 

@@ -61,8 +61,8 @@ pub struct Region {
     pub bbox: Aabb,
     /// The R record's height, metres.
     pub height_m: f64,
-    /// The floor footprint: the polygon of the V vertices of its floor S surfaces (x, y),
-    /// counter-clockwise. Empty when the region has no floor surface.
+    /// The floor footprint: the polygon (x, y) of the V vertices of its largest floor S
+    /// surface, counter-clockwise. Empty when the region has no floor polygon.
     pub footprint: Vec<[f64; 2]>,
     /// The z of the region's floor, metres.
     pub floor_z: f64,
@@ -77,7 +77,8 @@ pub struct Portal {
     pub regions: [usize; 2],
     /// The P record's label (often `door`).
     pub label: String,
-    /// The opening's box: its horizontal extent along the wall is the door's width.
+    /// The opening's box: its horizontal extent along the wall is the door's width. The file
+    /// holds the two ends of the opening's span; the box spans them, whichever end is larger.
     pub bbox: Aabb,
 }
 
@@ -140,6 +141,9 @@ pub struct Floor {
     pub portals: Vec<Portal>,
     /// The objects in this level's regions.
     pub objects: Vec<Object>,
+    /// The house's categories (C records), by index: what a region mesh's face category ids
+    /// name.
+    pub categories: Vec<Category>,
     /// The folder holding `region<k>.ply`, when known.
     pub region_dir: Option<PathBuf>,
 }

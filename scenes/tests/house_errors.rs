@@ -5,8 +5,8 @@
 
 use std::path::Path;
 
-use scenes::Error;
 use scenes::house::{HouseFile, RecordKind};
+use scenes::{Error, WarningKind};
 
 const GOLDEN: &str = include_str!("data/golden.house");
 const FILE: &str = "broken/scan.house";
@@ -61,17 +61,22 @@ fn wrong_header_counts() {
     assert_names(&err, 5);
     assert!(err.to_string().contains("#levels"), "{err}");
 
-    // One segment too few announced: the last E line is left over.
+    // One segment too few announced: the last E line is left over. The official reader reads
+    // the counted records and stops, so the line is not read, with a warning.
     let text = with_line(
         2,
         "H golden1 - 2 2 13 4 2 3 3 4 2 2  0 0 0 0 0  0 0 0 4 3 5.5  0 0 0 0 0",
     );
-    let err = parse(&text);
+    let read = HouseFile::parse_with_warnings(&text, Path::new(FILE)).unwrap();
+    assert_eq!(read.value.segments.len(), 2);
+    assert_eq!(read.warnings.len(), 1, "{:?}", read.warnings);
+    let w = &read.warnings[0];
+    assert_eq!(w.line, 40);
     assert!(
-        matches!(err, Error::CountMismatch { line: 40, .. }),
-        "{err:?}"
+        matches!(w.kind, WarningKind::LinesAfterLastRecord { lines: 1 }),
+        "{w}"
     );
-    assert_names(&err, 40);
+    assert!(w.to_string().starts_with(&format!("{FILE}:40:")), "{w}");
 }
 
 #[test]
@@ -151,21 +156,27 @@ fn index_out_of_range() {
 }
 
 #[test]
-fn own_index_out_of_order() {
-    let err = parse(&with_line(16, "V 5 0 -  0.0 3.0 0.0  0 0 1  0 0 0"));
+fn an_own_index_that_is_not_the_position_is_read_as_the_position() {
+    let text = with_line(16, "V 5 0 -  0.0 3.0 0.0  0 0 1  0 0 0");
+    let read = HouseFile::parse_with_warnings(&text, Path::new(FILE)).unwrap();
+    assert_eq!(read.warnings.len(), 1, "{:?}", read.warnings);
+    let w = &read.warnings[0];
+    assert_eq!(w.line, 16);
     assert!(
         matches!(
-            err,
-            Error::UnexpectedIndex {
-                line: 16,
-                expected: 1,
+            w.kind,
+            WarningKind::IndexNotPosition {
+                kind: RecordKind::Vertex,
+                position: 1,
                 found: 5,
                 ..
             }
         ),
-        "{err:?}"
+        "{w}"
     );
-    assert_names(&err, 16);
+    // The vertex is still the second of region 0's floor.
+    let house = read.value.to_house().unwrap();
+    assert_eq!(house.regions[0].footprint.len(), 4);
 }
 
 #[test]
@@ -176,11 +187,22 @@ fn unknown_record() {
         "{err:?}"
     );
     assert_names(&err, 12);
-    // After the last announced record too.
-    let err = parse(&format!("{GOLDEN}Q 1 2 3\n"));
+    // After the last announced record, lines are not read (as the official reader does not
+    // read them), with a warning.
+    let read =
+        HouseFile::parse_with_warnings(&format!("{GOLDEN}Q 1 2 3\n\nR 9\n"), Path::new(FILE))
+            .unwrap();
+    assert_eq!(
+        read.value,
+        HouseFile::parse(GOLDEN, Path::new(FILE)).unwrap()
+    );
     assert!(
-        matches!(err, Error::UnknownRecord { line: 41, .. }),
-        "{err:?}"
+        matches!(
+            read.warnings.as_slice(),
+            [w] if w.line == 41 && w.kind == WarningKind::LinesAfterLastRecord { lines: 2 }
+        ),
+        "{:?}",
+        read.warnings
     );
 }
 
@@ -204,41 +226,42 @@ fn region_on_a_missing_level() {
         "{err:?}"
     );
     assert_names(&err, 7);
+    assert!(
+        err.to_string().contains("expected -1 or an index in 0..2"),
+        "{err}"
+    );
     let err = parse(&with_line(
         7,
-        "R 2 -1 0 0 -  1.0 1.5 4.2  0.0 0.0 3.0 2.0 3.0 5.5  2.5 0 0 0 0",
+        "R 2 -2 0 0 -  1.0 1.5 4.2  0.0 0.0 3.0 2.0 3.0 5.5  2.5 0 0 0 0",
     ));
     assert!(
-        matches!(err, Error::MissingLevel { level: -1, .. }),
+        matches!(err, Error::MissingLevel { level: -2, .. }),
         "{err:?}"
     );
+    // -1 is no level, as the official reader reads it: accepted.
+    HouseFile::parse(
+        &with_line(
+            7,
+            "R 2 -1 0 0 -  1.0 1.5 4.2  0.0 0.0 3.0 2.0 3.0 5.5  2.5 0 0 0 0",
+        ),
+        Path::new(FILE),
+    )
+    .unwrap();
 }
 
 #[test]
-fn unknown_region_label_code() {
+fn a_negative_reference_other_than_minus_one_is_refused() {
     let err = parse(&with_line(
-        5,
-        "R 0 0 0 0 q  1.0 1.5 1.2  0.0 0.0 0.0 2.0 3.0 2.5  2.5 0 0 0 0",
-    ));
-    assert!(
-        matches!(&err, Error::UnknownRegionLabel { line: 5, code, .. } if code == "q"),
-        "{err:?}"
-    );
-    assert!(err.to_string().contains("`q`"), "{err}");
-}
-
-#[test]
-fn unknown_mpcat40_index() {
-    let err = parse(&with_line(
-        33,
-        "C 1 40 kitchen#cabinet 42 cabinet 0 0 0 0 0",
+        35,
+        "O 0 -3 0  0.5 0.5 0.45  1 0 0  0 1 0  0.25 0.25 0.45  0 0 0 0 0 0 0 0",
     ));
     assert!(
         matches!(
-            err,
-            Error::UnknownMpcat40 {
-                line: 33,
-                index: 42,
+            &err,
+            Error::IndexOutOfRange {
+                line: 35,
+                field: "region_index",
+                index: -3,
                 ..
             }
         ),
@@ -268,9 +291,26 @@ fn missing_field() {
 
 #[test]
 fn bad_version_line() {
-    let err = parse(&with_line(1, "ASCII 2.0"));
-    assert!(matches!(&err, Error::BadVersion { line: 1, found, .. } if found == "ASCII 2.0"));
-    assert_names(&err, 1);
+    for line in ["PLY 1.1", "ASCII", "ASCII 1.1 extra", "ascii 1.1"] {
+        let err = parse(&with_line(1, line));
+        assert!(
+            matches!(&err, Error::BadVersion { line: 1, found, .. } if found == line),
+            "{err:?}"
+        );
+        assert_names(&err, 1);
+    }
+    // Another version is read in 1.1's layout, as the official reader reads it, with a warning.
+    let read = HouseFile::parse_with_warnings(&with_line(1, "ASCII 2.0"), Path::new(FILE)).unwrap();
+    assert_eq!(read.value.version, "2.0");
+    assert!(
+        matches!(
+            read.warnings.as_slice(),
+            [w] if w.line == 1 && matches!(&w.kind, WarningKind::OtherVersion { found } if found == "2.0")
+        ),
+        "{:?}",
+        read.warnings
+    );
+    assert!(read.value.write().starts_with("ASCII 2.0\n"));
 }
 
 #[test]

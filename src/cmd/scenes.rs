@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
 use clap::Subcommand;
-use scenes::House;
+use scenes::{House, Loaded};
 use serde::Serialize;
 
 mod generate;
@@ -46,6 +46,15 @@ struct Info {
     categories: usize,
     regions: usize,
     portals: usize,
+    /// What the `.house` file holds that the reader accepted but left out or filled in.
+    warnings: Vec<WarningInfo>,
+}
+
+/// One warning of the reader: the `.house` file's line and what (the file is the one given).
+#[derive(Debug, Serialize)]
+struct WarningInfo {
+    line: usize,
+    message: String,
 }
 
 #[derive(Debug, Serialize)]
@@ -65,19 +74,20 @@ struct RegionInfo {
     height_m: f64,
 }
 
-/// Loads the house a path names: a `.house` file, or a folder holding exactly one scan.
-fn load(path: &Path) -> Result<House> {
+/// Loads the house a path names, with the reader's warnings: a `.house` file, or a folder
+/// holding exactly one scan.
+fn load(path: &Path) -> Result<Loaded<House>> {
     if !path.exists() {
         bail!("{}: no such file or folder", path.display());
     }
     if path.is_file() {
-        return scenes::dataset::load_house_file(path)
+        return scenes::dataset::load_house_file_with_warnings(path)
             .with_context(|| format!("reading {}", path.display()));
     }
     let dataset = scenes::Dataset::open(path)?;
     let scans = dataset.scans();
     match scans {
-        [scan] => Ok(dataset.load_house(&scan.id)?),
+        [scan] => Ok(dataset.load_house_with_warnings(&scan.id)?),
         _ => bail!(
             "{} holds {} scans ({}, ...); give one scan folder or .house file",
             path.display(),
@@ -87,7 +97,7 @@ fn load(path: &Path) -> Result<House> {
     }
 }
 
-fn summarise(house: &House) -> Info {
+fn summarise(house: &House, warnings: Vec<WarningInfo>) -> Info {
     let levels = house
         .floors()
         .into_iter()
@@ -115,6 +125,7 @@ fn summarise(house: &House) -> Info {
         categories: house.categories.len(),
         regions: house.regions.len(),
         portals: house.portals.len(),
+        warnings,
     }
 }
 
@@ -156,8 +167,23 @@ fn text(info: &Info) -> String {
 }
 
 fn info(args: &InfoArgs) -> Result<()> {
-    let house = load(&args.path)?;
-    let info = summarise(&house);
+    let Loaded {
+        value: house,
+        warnings,
+    } = load(&args.path)?;
+    // Warnings go to stderr, so that the summary on stdout stays what it was; JSON holds them
+    // too, by line (the file is the one given).
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
+    let warnings = warnings
+        .iter()
+        .map(|w| WarningInfo {
+            line: w.line,
+            message: w.kind.to_string(),
+        })
+        .collect();
+    let info = summarise(&house, warnings);
     if args.json {
         super::println(&serde_json::to_string_pretty(&info)?)
     } else {

@@ -9,6 +9,7 @@ mod episode;
 mod experiment;
 mod fuzz_seeds;
 mod kills;
+mod real_scans;
 mod render;
 mod replay;
 mod scenes_generate;

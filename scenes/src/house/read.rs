@@ -1,16 +1,19 @@
 //! The `.house` parser: lines to typed records, with the H record's counts deciding how many
-//! records of each kind follow (portals and panoramas share the tag `P`).
+//! records of each kind follow (portals and panoramas share the tag `P`). Versions 1.0 and 1.1
+//! are read in their own header layouts; any other `ASCII <version>` in 1.1's, with a warning,
+//! as the official reader reads it.
 
 use std::path::{Path, PathBuf};
 
-use super::HouseFile;
 use super::records::{
     CategoryRecord, HeaderRecord, ImageRecord, LevelRecord, ObjectRecord, PanoramaRecord,
     PortalRecord, RecordKind, RegionRecord, SegmentRecord, SurfaceRecord, VertexRecord,
 };
 use super::validate::{Locator, validate};
+use super::{HouseFile, VERSION_1_0, VERSION_1_1};
 use crate::error::Error;
 use crate::model::Aabb;
+use crate::warning::{Warning, WarningKind};
 
 /// The tags a record line may start with.
 const TAGS: [&str; 10] = ["H", "L", "R", "P", "S", "V", "I", "C", "O", "E"];
@@ -115,7 +118,18 @@ impl<'a, 'f> Fields<'a, 'f> {
         file: &'f Path,
         line: usize,
     ) -> Result<Self, Error> {
-        let names = kind.required_fields();
+        Self::with_names(tokens, kind, kind.required_fields(), file, line)
+    }
+
+    /// Checks that the line has every field of `names`, the required fields of a record of
+    /// `kind` in a layout other than version 1.1's.
+    fn with_names(
+        tokens: &'f [&'a str],
+        kind: RecordKind,
+        names: &'static [&'static str],
+        file: &'f Path,
+        line: usize,
+    ) -> Result<Self, Error> {
         if tokens.len() < names.len() {
             return Err(Error::MissingField {
                 file: file.to_path_buf(),
@@ -232,12 +246,42 @@ impl<'a, 'f> Fields<'a, 'f> {
     }
 }
 
+/// A file parsed and checked: its records, the line of each, and the warnings of reading it.
+pub(crate) struct Parsed {
+    /// The records.
+    pub file: HouseFile,
+    /// The 1-based line of each record.
+    pub lines: RecordLines,
+    /// What the parser and the checks accepted but would not take as written.
+    pub warnings: Vec<Warning>,
+}
+
+/// The fields of version 1.0's H record: no segment, object, category or portal counts and no
+/// reserved fields before the box (niessner/Matterport, `mpview/mp.cpp`, `ReadAsciiFile`).
+const HEADER_1_0_FIELDS: &[&str] = &[
+    "name",
+    "label",
+    "#images",
+    "#panoramas",
+    "#vertices",
+    "#surfaces",
+    "#regions",
+    "#levels",
+    "xlo",
+    "ylo",
+    "zlo",
+    "xhi",
+    "yhi",
+    "zhi",
+];
+
 /// Parses and checks a whole file.
-pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
+pub(crate) fn parse(text: &str, file: &Path) -> Result<Parsed, Error> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut lines = Lines::new(text);
+    let mut warnings = Vec::new();
 
-    match lines.next_record() {
+    let version = match lines.next_record() {
         None => {
             return Err(Error::Truncated {
                 file: file.to_path_buf(),
@@ -245,16 +289,28 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
                 expected: "the version line `ASCII 1.1`".to_owned(),
             });
         }
-        Some((n, tokens)) => {
-            if tokens != ["ASCII", "1.1"] {
+        Some((n, tokens)) => match tokens.as_slice() {
+            ["ASCII", version] => {
+                if *version != VERSION_1_0 && *version != VERSION_1_1 {
+                    warnings.push(Warning {
+                        file: file.to_path_buf(),
+                        line: n,
+                        kind: WarningKind::OtherVersion {
+                            found: quote(version),
+                        },
+                    });
+                }
+                (*version).to_owned()
+            }
+            _ => {
                 return Err(Error::BadVersion {
                     file: file.to_path_buf(),
                     line: n,
                     found: quote(&tokens.join(" ")),
                 });
             }
-        }
-    }
+        },
+    };
 
     let mut record_lines = RecordLines::default();
     let header = match lines.next_record() {
@@ -275,11 +331,22 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
                 |found| format!("a {found} record"),
             )?;
             record_lines.header = n;
-            parse_header(Fields::new(&tokens[1..], RecordKind::Header, file, n)?)?
+            if version == VERSION_1_0 {
+                parse_header_1_0(Fields::with_names(
+                    &tokens[1..],
+                    RecordKind::Header,
+                    HEADER_1_0_FIELDS,
+                    file,
+                    n,
+                )?)?
+            } else {
+                parse_header(Fields::new(&tokens[1..], RecordKind::Header, file, n)?)?
+            }
         }
     };
 
     let mut hf = HouseFile {
+        version,
         header,
         levels: Vec::new(),
         regions: Vec::new(),
@@ -321,19 +388,25 @@ pub(crate) fn parse(text: &str, file: &Path) -> Result<HouseFile, Error> {
         }
     }
 
-    if let Some((n, tokens)) = lines.next_record() {
-        let found = tokens.first().copied().unwrap_or_default();
-        return Err(wrong_record(
-            found,
-            file,
-            n,
-            || "the end of the file (every count of the H record is used up)".to_owned(),
-            |found| format!("another {found} record"),
-        ));
+    // The official reader reads the counted records and stops; what follows is not read.
+    if let Some((n, _)) = lines.next_record() {
+        let mut more = 1;
+        while lines.next_record().is_some() {
+            more += 1;
+        }
+        warnings.push(Warning {
+            file: file.to_path_buf(),
+            line: n,
+            kind: WarningKind::LinesAfterLastRecord { lines: more },
+        });
     }
 
-    validate(&hf, &Locator::parsed(file, &record_lines))?;
-    Ok(hf)
+    warnings.extend(validate(&hf, &Locator::parsed(file, &record_lines))?);
+    Ok(Parsed {
+        file: hf,
+        lines: record_lines,
+        warnings,
+    })
 }
 
 /// Checks that a line starts with `kind`'s tag (see [`wrong_record`] for the error).
@@ -375,6 +448,31 @@ fn wrong_record(
         expected: expected(),
         found: found(&quote(tag)),
     }
+}
+
+/// A version 1.0 H record, with the counts it lacks zero and the reserved fields `0`.
+fn parse_header_1_0(mut f: Fields<'_, '_>) -> Result<HeaderRecord, Error> {
+    let (name, label) = (f.text()?, f.text()?);
+    let (num_images, num_panoramas) = (f.count()?, f.count()?);
+    let (num_vertices, num_surfaces) = (f.count()?, f.count()?);
+    let (num_regions, num_levels) = (f.count()?, f.count()?);
+    Ok(HeaderRecord {
+        name,
+        label,
+        num_images,
+        num_panoramas,
+        num_vertices,
+        num_surfaces,
+        num_segments: 0,
+        num_objects: 0,
+        num_categories: 0,
+        num_regions,
+        num_portals: 0,
+        num_levels,
+        reserved: std::array::from_fn(|_| "0".to_owned()),
+        bbox: f.aabb()?,
+        trailing: f.trailing(),
+    })
 }
 
 fn parse_header(mut f: Fields<'_, '_>) -> Result<HeaderRecord, Error> {

@@ -1,5 +1,11 @@
 //! The checks of a [`HouseFile`] beyond its syntax: the H record's counts, each record's own
-//! index, every reference to another record, region label codes and mpcat40 indices.
+//! index, and every reference to another record.
+//!
+//! They refuse what no reader can make sense of (counts that do not match the records, a
+//! reference to a record that does not exist) and accept what the official reader accepts: a
+//! reference of -1 ("none") in any reference field, and an own index that is not the record's
+//! position (read as the position, with a warning). Region label codes and mpcat40 indices are
+//! read, with warnings where unknown, when the records are converted.
 //!
 //! The same checks run after parsing (errors name the file's lines) and before converting
 //! records built in memory (errors name the lines [`HouseFile::write`] would give them).
@@ -10,7 +16,7 @@ use super::HouseFile;
 use super::read::{RecordLines, body_slot};
 use super::records::RecordKind;
 use crate::error::Error;
-use crate::taxonomy::{Mpcat40, RegionLabel};
+use crate::warning::{Warning, WarningKind};
 
 /// How the file named `<house records>` stands for records that were built in memory.
 pub(crate) const IN_MEMORY: &str = "<house records>";
@@ -38,10 +44,26 @@ impl<'a> Locator<'a> {
         }
     }
 
-    fn line(&self, hf: &HouseFile, kind: RecordKind, ordinal: usize) -> usize {
+    /// The line of record `ordinal` of `kind`.
+    pub fn line(&self, hf: &HouseFile, kind: RecordKind, ordinal: usize) -> usize {
         self.lines
             .and_then(|l| l.get(kind, ordinal))
             .unwrap_or_else(|| written_line(hf, kind, ordinal))
+    }
+
+    /// A warning about record `ordinal` of `kind`.
+    pub fn warning(
+        &self,
+        hf: &HouseFile,
+        kind: RecordKind,
+        ordinal: usize,
+        what: WarningKind,
+    ) -> Warning {
+        Warning {
+            file: self.file.to_path_buf(),
+            line: self.line(hf, kind, ordinal),
+            kind: what,
+        }
     }
 }
 
@@ -58,17 +80,14 @@ pub(crate) fn written_line(hf: &HouseFile, kind: RecordKind, ordinal: usize) -> 
 }
 
 /// A reference field's allowed range in words.
-fn range_text(count: usize, nullable: bool) -> String {
-    if nullable {
-        format!("-1 or an index in 0..{count}")
-    } else {
-        format!("an index in 0..{count}")
-    }
+fn range_text(count: usize) -> String {
+    format!("-1 or an index in 0..{count}")
 }
 
 struct Checker<'a> {
     hf: &'a HouseFile,
     loc: &'a Locator<'a>,
+    warnings: Vec<Warning>,
 }
 
 impl Checker<'_> {
@@ -76,24 +95,22 @@ impl Checker<'_> {
         self.loc.line(self.hf, kind, ordinal)
     }
 
-    fn own_index(
-        &self,
-        kind: RecordKind,
-        ordinal: usize,
-        field: &'static str,
-        found: usize,
-    ) -> Result<(), Error> {
-        if found == ordinal {
-            return Ok(());
+    /// A record's own index that is not its position is read as its position, with a warning.
+    fn own_index(&mut self, kind: RecordKind, ordinal: usize, field: &'static str, found: usize) {
+        if found != ordinal {
+            let w = self.loc.warning(
+                self.hf,
+                kind,
+                ordinal,
+                WarningKind::IndexNotPosition {
+                    kind,
+                    field,
+                    position: ordinal,
+                    found,
+                },
+            );
+            self.warnings.push(w);
         }
-        Err(Error::UnexpectedIndex {
-            file: self.loc.file.to_path_buf(),
-            line: self.line(kind, ordinal),
-            kind,
-            field,
-            expected: ordinal,
-            found,
-        })
     }
 
     fn reference(
@@ -103,9 +120,9 @@ impl Checker<'_> {
         field: &'static str,
         index: i64,
         count: usize,
-        nullable: bool,
     ) -> Result<(), Error> {
-        let ok = (nullable && index == -1) || usize::try_from(index).is_ok_and(|i| i < count);
+        // Every reference may be -1 ("none"), as the official reader takes it.
+        let ok = index == -1 || usize::try_from(index).is_ok_and(|i| i < count);
         if ok {
             return Ok(());
         }
@@ -115,7 +132,7 @@ impl Checker<'_> {
             kind,
             field,
             index,
-            expected: range_text(count, nullable),
+            expected: range_text(count),
         })
     }
 
@@ -138,7 +155,7 @@ impl Checker<'_> {
         Ok(())
     }
 
-    fn all(&self) -> Result<(), Error> {
+    fn all(&mut self) -> Result<(), Error> {
         use RecordKind as K;
         let hf = self.hf;
         self.counts()?;
@@ -148,129 +165,68 @@ impl Checker<'_> {
             (hf.panoramas.len(), hf.categories.len(), hf.objects.len());
 
         for (i, r) in hf.levels.iter().enumerate() {
-            self.own_index(K::Level, i, "level_index", r.level_index)?;
+            self.own_index(K::Level, i, "level_index", r.level_index);
         }
         for (i, r) in hf.regions.iter().enumerate() {
-            self.own_index(K::Region, i, "region_index", r.region_index)?;
-            if !usize::try_from(r.level_index).is_ok_and(|l| l < n_levels) {
+            self.own_index(K::Region, i, "region_index", r.region_index);
+            let on_level = usize::try_from(r.level_index).is_ok_and(|l| l < n_levels);
+            if !on_level && r.level_index != -1 {
                 return Err(Error::MissingLevel {
                     file: self.loc.file.to_path_buf(),
                     line: self.line(K::Region, i),
-                    region: r.region_index,
+                    region: i,
                     level: r.level_index,
                     levels: n_levels,
                 });
             }
-            if RegionLabel::from_code(&r.label).is_none() {
-                return Err(Error::UnknownRegionLabel {
-                    file: self.loc.file.to_path_buf(),
-                    line: self.line(K::Region, i),
-                    region: r.region_index,
-                    code: super::read::quote(&r.label),
-                });
-            }
         }
         for (i, r) in hf.portals.iter().enumerate() {
-            self.own_index(K::Portal, i, "portal_index", r.portal_index)?;
-            self.reference(
-                K::Portal,
-                i,
-                "region0_index",
-                r.region0_index,
-                n_regions,
-                false,
-            )?;
-            self.reference(
-                K::Portal,
-                i,
-                "region1_index",
-                r.region1_index,
-                n_regions,
-                false,
-            )?;
+            self.own_index(K::Portal, i, "portal_index", r.portal_index);
+            self.reference(K::Portal, i, "region0_index", r.region0_index, n_regions)?;
+            self.reference(K::Portal, i, "region1_index", r.region1_index, n_regions)?;
         }
         for (i, r) in hf.surfaces.iter().enumerate() {
-            self.own_index(K::Surface, i, "surface_index", r.surface_index)?;
-            self.reference(
-                K::Surface,
-                i,
-                "region_index",
-                r.region_index,
-                n_regions,
-                true,
-            )?;
+            self.own_index(K::Surface, i, "surface_index", r.surface_index);
+            self.reference(K::Surface, i, "region_index", r.region_index, n_regions)?;
         }
         for (i, r) in hf.vertices.iter().enumerate() {
-            self.own_index(K::Vertex, i, "vertex_index", r.vertex_index)?;
-            self.reference(
-                K::Vertex,
-                i,
-                "surface_index",
-                r.surface_index,
-                n_surfaces,
-                true,
-            )?;
+            self.own_index(K::Vertex, i, "vertex_index", r.vertex_index);
+            self.reference(K::Vertex, i, "surface_index", r.surface_index, n_surfaces)?;
         }
         for (i, r) in hf.panoramas.iter().enumerate() {
-            self.own_index(K::Panorama, i, "panorama_index", r.panorama_index)?;
-            self.reference(
-                K::Panorama,
-                i,
-                "region_index",
-                r.region_index,
-                n_regions,
-                true,
-            )?;
+            self.own_index(K::Panorama, i, "panorama_index", r.panorama_index);
+            self.reference(K::Panorama, i, "region_index", r.region_index, n_regions)?;
         }
         for (i, r) in hf.images.iter().enumerate() {
-            self.own_index(K::Image, i, "image_index", r.image_index)?;
+            self.own_index(K::Image, i, "image_index", r.image_index);
             let n = n_panoramas;
-            self.reference(K::Image, i, "panorama_index", r.panorama_index, n, true)?;
+            self.reference(K::Image, i, "panorama_index", r.panorama_index, n)?;
         }
         for (i, r) in hf.categories.iter().enumerate() {
-            self.own_index(K::Category, i, "category_index", r.category_index)?;
-            let known = u32::try_from(r.mpcat40_index)
-                .ok()
-                .and_then(Mpcat40::from_index)
-                .is_some();
-            if !known {
-                return Err(Error::UnknownMpcat40 {
-                    file: self.loc.file.to_path_buf(),
-                    line: self.line(K::Category, i),
-                    category: r.category_index,
-                    index: r.mpcat40_index,
-                });
-            }
+            self.own_index(K::Category, i, "category_index", r.category_index);
         }
         for (i, r) in hf.objects.iter().enumerate() {
-            self.own_index(K::Object, i, "object_index", r.object_index)?;
-            self.reference(
-                K::Object,
-                i,
-                "region_index",
-                r.region_index,
-                n_regions,
-                false,
-            )?;
+            self.own_index(K::Object, i, "object_index", r.object_index);
+            self.reference(K::Object, i, "region_index", r.region_index, n_regions)?;
             let n = n_categories;
-            self.reference(K::Object, i, "category_index", r.category_index, n, true)?;
+            self.reference(K::Object, i, "category_index", r.category_index, n)?;
         }
         for (i, r) in hf.segments.iter().enumerate() {
-            self.own_index(K::Segment, i, "segment_index", r.segment_index)?;
-            self.reference(
-                K::Segment,
-                i,
-                "object_index",
-                r.object_index,
-                n_objects,
-                true,
-            )?;
+            self.own_index(K::Segment, i, "segment_index", r.segment_index);
+            self.reference(K::Segment, i, "object_index", r.object_index, n_objects)?;
         }
         Ok(())
     }
 }
 
-/// Runs every check, in file order, and reports the first problem.
-pub(crate) fn validate(hf: &HouseFile, loc: &Locator<'_>) -> Result<(), Error> {
-    Checker { hf, loc }.all()
+/// Runs every check, in file order: the first problem is the error; what is accepted but not
+/// as written comes back as warnings.
+pub(crate) fn validate(hf: &HouseFile, loc: &Locator<'_>) -> Result<Vec<Warning>, Error> {
+    let mut checker = Checker {
+        hf,
+        loc,
+        warnings: Vec::new(),
+    };
+    checker.all()?;
+    Ok(checker.warnings)
 }

@@ -2,7 +2,7 @@
 
 use std::fmt::Write as _;
 
-use super::HouseFile;
+use super::{HouseFile, VERSION_1_0};
 use crate::model::Aabb;
 
 /// One record line being built: fields separated by single spaces.
@@ -92,26 +92,44 @@ pub(crate) fn write(hf: &HouseFile) -> String {
                 + hf.segments.len())
             + 400 * hf.images.len(),
     );
-    out.push_str("ASCII 1.1\n");
+    out.push_str("ASCII");
+    Line { out: &mut out }.text(&hf.version).end();
 
     let h = &hf.header;
-    Line::start(&mut out, "H")
-        .text(&h.name)
-        .text(&h.label)
-        .int(h.num_images)
-        .int(h.num_panoramas)
-        .int(h.num_vertices)
-        .int(h.num_surfaces)
-        .int(h.num_segments)
-        .int(h.num_objects)
-        .int(h.num_categories)
-        .int(h.num_regions)
-        .int(h.num_portals)
-        .int(h.num_levels)
-        .texts(&h.reserved)
-        .aabb(&h.bbox)
-        .texts(&h.trailing)
-        .end();
+    if hf.version == VERSION_1_0 {
+        // Version 1.0's header has no segment, object, category or portal counts and no
+        // reserved fields before the box.
+        Line::start(&mut out, "H")
+            .text(&h.name)
+            .text(&h.label)
+            .int(h.num_images)
+            .int(h.num_panoramas)
+            .int(h.num_vertices)
+            .int(h.num_surfaces)
+            .int(h.num_regions)
+            .int(h.num_levels)
+            .aabb(&h.bbox)
+            .texts(&h.trailing)
+            .end();
+    } else {
+        Line::start(&mut out, "H")
+            .text(&h.name)
+            .text(&h.label)
+            .int(h.num_images)
+            .int(h.num_panoramas)
+            .int(h.num_vertices)
+            .int(h.num_surfaces)
+            .int(h.num_segments)
+            .int(h.num_objects)
+            .int(h.num_categories)
+            .int(h.num_regions)
+            .int(h.num_portals)
+            .int(h.num_levels)
+            .texts(&h.reserved)
+            .aabb(&h.bbox)
+            .texts(&h.trailing)
+            .end();
+    }
 
     for r in &hf.levels {
         Line::start(&mut out, "L")
