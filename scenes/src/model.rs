@@ -1,8 +1,11 @@
 //! The domain model built from a `.house` file: houses, levels, floors, regions (rooms),
 //! portals (doors) and objects, in metres with z up.
 //!
-//! Indices are the ones of the `.house` file (`region_index`, `portal_index`, ...), so that a
-//! region keeps its number from the file to the experiment's output.
+//! Indices are the ones of the `.house` file: a record's position among the records of its kind,
+//! which is what its own index field (`region_index`, `portal_index`, ...) holds and what every
+//! reference to it means, so that a region keeps its number from the file (and its mesh
+//! `region<k>.ply`) to the experiment's output. A record left out on reading (a region on no
+//! level) leaves a gap in the numbers.
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -36,7 +39,7 @@ pub struct OrientedBox {
 /// A level (storey) of a house: an L record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Level {
-    /// The L record's `level_index`.
+    /// The L record's position (its `level_index`).
     pub index: usize,
     /// The L record's label (often `-`).
     pub label: String,
@@ -49,7 +52,7 @@ pub struct Level {
 /// A region (room) of a house: an R record with its floor footprint.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Region {
-    /// The R record's `region_index`.
+    /// The R record's position (its `region_index`).
     pub index: usize,
     /// The level it lies on (`level_index`).
     pub level: usize,
@@ -71,7 +74,7 @@ pub struct Region {
 /// A portal (door or opening) between two regions: a P record of the portal kind.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Portal {
-    /// The P record's `portal_index`.
+    /// The P record's position (its `portal_index`).
     pub index: usize,
     /// The two regions it joins (`region0_index`, `region1_index`).
     pub regions: [usize; 2],
@@ -85,11 +88,11 @@ pub struct Portal {
 /// An object category: a C record.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Category {
-    /// The C record's `category_index`.
+    /// The C record's position (its `category_index`).
     pub index: usize,
     /// The raw category's mapping index (`category_mapping_index`).
     pub mapping_index: i64,
-    /// The raw category name, with `#` turned back into spaces.
+    /// The raw category name, with `#` turned back into spaces (empty for the file's null, `-`).
     pub name: String,
     /// The mpcat40 category it maps to.
     pub mpcat40: Mpcat40,
@@ -98,7 +101,7 @@ pub struct Category {
 /// An object: an O record, resolved through its C record to mpcat40.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Object {
-    /// The O record's `object_index`.
+    /// The O record's position (its `object_index`).
     pub index: usize,
     /// The region it lies in.
     pub region: usize,

@@ -8,6 +8,8 @@ It rewrites `fixtureMP3D/` beside this script: the official layout
     fixtureMP3D/house_segmentations/panorama_to_region.txt
     fixtureMP3D/region_segmentations/region<k>.ply
 
+and copies the `.house` file to `fuzz/seeds/house/released.house`, a seed for the fuzzers.
+
 Nothing in it is copied from a released file: it is made from the documented facts, listed here
 with their sources.
 
@@ -41,6 +43,7 @@ import struct
 SCAN = "fixtureMP3D"
 HERE = os.path.dirname(os.path.abspath(__file__))
 OUT = os.path.join(HERE, SCAN)
+SEED = os.path.join(HERE, "..", "..", "..", "..", "fuzz", "seeds", "house", "released.house")
 H = 2.5
 DOOR_Y = (1.5, 2.5)
 DOOR_TOP = 2.1
@@ -285,8 +288,9 @@ def main():
     for i, (obj, seg_id, area, lo, hi) in enumerate(segments):
         centre = tuple(0.5 * (lo[k] + hi[k]) for k in range(3))
         house.append(line("E", i, obj, seg_id, float(area), centre, (*lo, *hi), (0, 0, 0, 0, 0)))
-    with open(os.path.join(OUT, "house_segmentations", SCAN + ".house"), "w") as f:
-        f.write("".join(house))
+    for path in [os.path.join(OUT, "house_segmentations", SCAN + ".house"), SEED]:
+        with open(path, "w") as f:
+            f.write("".join(house))
 
     labels = {0: "h", 1: "k", 2: "b", -1: "-"}
     with open(os.path.join(OUT, "house_segmentations", "panorama_to_region.txt"), "w") as f:
