@@ -126,6 +126,40 @@ def embodied_rows(r: dict) -> list:
     return rows
 
 
+def strategy_rows(r: dict) -> list:
+    e = r.get("embodied") or {}
+    rows = []
+    for name, row in sorted((e.get("strategies") or {}).items()):
+        rows.append(
+            f"| {name} | {pct(row['recognition_when_covered'])} | {pct(row['task_success'])} "
+            f"| {row['questions_per_instruction']:.2f} | {row['options_per_instruction']:.1f} "
+            f"| {row['words_per_instruction']:.1f} | {row['max_options_read']} |"
+        )
+    return rows
+
+
+STRATEGY_HEADER = [
+    "| strategy | ends in the room when the set held it | task success | questions | options read | words heard | most options in a question |",
+    "| --- | --- | --- | --- | --- | --- | --- |",
+]
+
+
+def perception_rows(r: dict) -> list:
+    p = r.get("perception") or {}
+    rows = []
+    for key, label in (
+        ("room_type", "room type (likeliest)"),
+        ("object", "object named"),
+        ("colour", "colour of a true object"),
+        ("material", "material of a true object"),
+    ):
+        t = p.get(key) or {}
+        said = t.get("said", 0)
+        share = t.get("true_", 0) / said if said else None
+        rows.append(f"| {label} | {said:,} | {pct(share)} |")
+    return rows
+
+
 def results_md(r: dict, summary: str) -> str:
     d = r["data"]
     e = r.get("embodied") or {}
@@ -176,6 +210,25 @@ def results_md(r: dict, summary: str) -> str:
         "![Task success against normalized set size](fig3a_embodied_task_success_vs_set_size.png)",
         "![Task success against help rate](fig3b_embodied_task_success_vs_help_rate.png)",
         "",
+        "## The question: two strategies on the same instructions and sets",
+        "",
+        f"The paper's rule at alpha = {r['alpha']}: `narrow` (short questions, at most four "
+        "options, each worded apart) against `read-all` (every room of the set read out at once, "
+        "the old behaviour). See [dialogue.md](dialogue.md).",
+        "",
+        *STRATEGY_HEADER,
+        *strategy_rows(r),
+        "",
+        "## The agent's words for what it saw",
+        "",
+        "Every room of the test floors read from its view by the agent's own model; the share of "
+        "the words it would say that are true of the room (checked against the annotations, "
+        "which the agent never reads).",
+        "",
+        "| word | said | true |",
+        "| --- | --- | --- |",
+        *perception_rows(r),
+        "",
         "## The run's summary",
         "",
         "```text",
@@ -206,6 +259,14 @@ def readme_block(r: dict) -> str:
             f"| {pct(row['collision_free_task_success'])} | {row['questions_per_instruction']:.2f} "
             f"| {no_point(e.get('task_success_at_help_rate_0_15', {}).get(name))} |"
         )
+    if (e.get("strategies") or {}):
+        lines += [
+            "",
+            "The question, the paper's rule at the same alpha (see [docs/dialogue.md](docs/dialogue.md)):",
+            "",
+            *STRATEGY_HEADER,
+            *strategy_rows(r),
+        ]
     return "\n".join(lines)
 
 

@@ -15,6 +15,7 @@ pub mod chat;
 pub mod dialogue;
 pub mod instruct;
 pub mod nav;
+pub mod perceive;
 pub mod scorer;
 
 pub use episode_events::error_chain;

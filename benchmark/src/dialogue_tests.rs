@@ -8,6 +8,9 @@ use agent::conformal::Method;
 use agent::conformal::{ConformalError, PredictionSet};
 use agent::dialogue::{DialogueConfig, DialogueEnd, DialogueModel, DialogueOutcome, run_dialogue};
 use agent::instruct::RuleParser;
+use agent::perceive::{
+    COLOURS, FloorPercept, OBJECTS, ROOM_TYPES, RoomPercept, Seen, SeenObject, SizeWord,
+};
 use agent::scorer::ScorerError;
 use scenes::{FloorId, RegionLabel};
 
@@ -59,19 +62,66 @@ impl DialogueModel for OverlapModel {
         let p = agent::conformal::Predictor::new(Method::Lac, q)?;
         p.predict(probs, &mut rand::rng())
     }
+}
 
-    fn describe_room(&self, room: usize) -> String {
-        let f = &self.facts[room];
-        match f.objects.first() {
-            Some(o) => format!(
-                "the {} with the {} {}",
-                f.label.name().to_lowercase(),
-                o.attributes.colour.as_deref().unwrap_or(""),
-                o.name
-            ),
-            None => format!("the {}", f.label.name().to_lowercase()),
-        }
-    }
+/// A reading of the floor as good as perception gets: every room's type read with confidence
+/// 0.9 and its first two objects named (with their colour where the agent has the word).
+fn percept(facts: &[RoomFacts]) -> FloorPercept {
+    let rooms = facts
+        .iter()
+        .map(|f| {
+            let kind = crate::describe::room_nouns(f.label)
+                .into_iter()
+                .find_map(|n| ROOM_TYPES.iter().copied().find(|t| *t == n))
+                .unwrap_or("extra room");
+            let rest = 0.1 / (ROOM_TYPES.len() - 1) as f64;
+            let mut types: Vec<Seen> = ROOM_TYPES
+                .iter()
+                .map(|&word| Seen {
+                    word,
+                    confidence: if word == kind { 0.9 } else { rest },
+                })
+                .collect();
+            types.sort_by(|a, b| b.confidence.total_cmp(&a.confidence));
+            let objects = f
+                .objects
+                .iter()
+                .take(2)
+                .filter_map(|o| {
+                    let word = OBJECTS.iter().copied().find(|w| *w == o.name)?;
+                    let colour = o
+                        .attributes
+                        .colour
+                        .as_deref()
+                        .and_then(|c| COLOURS.iter().copied().find(|w| *w == c))
+                        .unwrap_or("white");
+                    Some(SeenObject {
+                        object: Seen {
+                            word,
+                            confidence: 0.8,
+                        },
+                        colour: Seen {
+                            word: colour,
+                            confidence: 0.7,
+                        },
+                        material: Seen {
+                            word: "wood",
+                            confidence: 0.2,
+                        },
+                    })
+                })
+                .collect();
+            RoomPercept {
+                types,
+                objects,
+                glimpsed: Vec::new(),
+                unseen_object: 0.03,
+                size: SizeWord::of_area(f.area_m2),
+                neighbours: Vec::new(),
+            }
+        })
+        .collect();
+    FloorPercept { rooms }
 }
 
 fn facts() -> Vec<RoomFacts> {
@@ -110,6 +160,7 @@ fn run(setting: Setting, intended: usize, qhat: f64, seed: u64) -> DialogueOutco
         &mut user,
         &RuleParser,
         &mut model,
+        &percept(&f),
         &DialogueConfig::default(),
     )
     .expect("the dialogue runs")

@@ -17,6 +17,7 @@
 
 pub mod describe;
 pub mod episode;
+pub mod perception;
 pub mod person;
 pub mod retrieval;
 pub mod scorefile;

@@ -28,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use scenes::FloorId;
 use serde::{Deserialize, Serialize};
 
-use agent::dialogue::{Answer, Choice, Question, User};
+use agent::dialogue::{Answer, Choice, Feature, Question, User};
 
 use crate::describe::{Describer, RoomFacts, Setting, TemplateConfig, TemplateDescriber};
 use crate::seed::stable_hash;
@@ -97,7 +97,8 @@ pub fn wrap_request(description: &str, rng: &mut ChaCha8Rng) -> String {
 
 /// What the person who means one room knows of it, in words: the nouns for its type, each
 /// object's name with its attributes (colour, material, size), its floor's colour and material,
-/// and its size word.
+/// its size, and the types of the rooms that share a door with it (as anyone knows their own
+/// home).
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub struct RoomKnowledge {
     /// The nouns for the room's type, as word lists ("living room").
@@ -106,8 +107,11 @@ pub struct RoomKnowledge {
     objects: Vec<(Vec<String>, BTreeSet<String>)>,
     /// The floor's colour and material words.
     floor: BTreeSet<String>,
-    /// The room's size word, if any.
+    /// The words that are true of the room's size ("small"; "large" and "big" of any room over
+    /// 16 m2, "spacious" too over 25 m2; "medium-sized" between).
     size: BTreeSet<String>,
+    /// The nouns of the types of the rooms it shares a door with.
+    neighbours: Vec<Vec<String>>,
     /// Every word above.
     all: BTreeSet<String>,
 }
@@ -134,6 +138,21 @@ fn starts_with(tokens: &[String], phrase: &[String]) -> bool {
     !phrase.is_empty() && tokens.len() >= phrase.len() && tokens[..phrase.len()] == *phrase
 }
 
+/// The size words true of a room of `area_m2`: a person's idea of small, medium and large.
+fn size_words(area_m2: f64) -> &'static [&'static str] {
+    if area_m2 <= 0.0 {
+        &[]
+    } else if area_m2 < 8.0 {
+        &["small"]
+    } else if area_m2 > 25.0 {
+        &["large", "big", "spacious"]
+    } else if area_m2 > 16.0 {
+        &["large", "big"]
+    } else {
+        &["medium-sized"]
+    }
+}
+
 impl RoomKnowledge {
     /// What the person who means `facts` knows of it.
     pub fn of(facts: &RoomFacts) -> RoomKnowledge {
@@ -144,27 +163,32 @@ impl RoomKnowledge {
                 .flat_map(|w| words(w))
                 .collect()
         };
-        let mut k = RoomKnowledge {
-            nouns: crate::describe::room_nouns(facts.label)
+        let nouns_of = |label| -> Vec<Vec<String>> {
+            let mut n: Vec<Vec<String>> = crate::describe::room_nouns(label)
                 .into_iter()
                 .map(words)
-                .collect(),
+                .collect();
+            // Longest nouns first, so that "living room" is read before "room".
+            n.sort_by_key(|n| std::cmp::Reverse(n.len()));
+            n
+        };
+        let mut k = RoomKnowledge {
+            nouns: nouns_of(facts.label),
             objects: facts
                 .objects
                 .iter()
                 .map(|o| (words(&o.name), attributes(&o.attributes)))
                 .collect(),
             floor: attributes(&facts.floor),
-            size: facts
-                .size_word()
-                .map(words)
-                .unwrap_or_default()
-                .into_iter()
+            size: size_words(facts.area_m2)
+                .iter()
+                .map(|w| (*w).to_string())
                 .collect(),
+            neighbours: facts.neighbours.iter().flat_map(|&l| nouns_of(l)).collect(),
             all: BTreeSet::new(),
         };
+        k.neighbours.sort_by_key(|n| std::cmp::Reverse(n.len()));
         // Longest names first, so that "coffee table" is read before "table".
-        k.nouns.sort_by_key(|n| std::cmp::Reverse(n.len()));
         k.objects.sort_by_key(|o| std::cmp::Reverse(o.0.len()));
         let mut all: BTreeSet<String> = k.nouns.iter().flatten().cloned().collect();
         for (name, attrs) in &k.objects {
@@ -178,17 +202,61 @@ impl RoomKnowledge {
         k
     }
 
+    /// Whether the room's type is called `noun` ("bedroom", "a guest room").
+    pub fn is_a(&self, noun: &str) -> bool {
+        let w = words(noun);
+        self.nouns.iter().any(|n| *n == w)
+    }
+
+    /// Whether the room has the object `phrase` says ("a desk", "a green armchair"): an object
+    /// of that name whose attributes include the words before it.
+    pub fn has(&self, phrase: &str) -> bool {
+        let tokens = words(phrase);
+        (0..tokens.len()).any(|i| {
+            let (attrs, name) = tokens.split_at(i);
+            !name.is_empty()
+                && self
+                    .objects
+                    .iter()
+                    .any(|(n, a)| *n == name && attrs.iter().all(|w| a.contains(w)))
+        })
+    }
+
+    /// Whether the room shares a door with a room called `noun` ("a kitchen").
+    pub fn is_next_to(&self, noun: &str) -> bool {
+        let w = words(noun);
+        self.neighbours.iter().any(|n| *n == w)
+    }
+
     /// Whether what `description` says is true of the room, so that the agent could be
-    /// speaking of it: every word is one the person knows of the room, and the words before an
-    /// object's name are attributes of such an object of the room ("the white bed" does not fit
-    /// a room whose bed is blue and whose chair is white), those before a room noun its size,
-    /// those before "floors" its floor's.
+    /// speaking of it (see [`RoomKnowledge::fit`]).
     pub fn fits(&self, description: &str) -> bool {
+        self.fit(description).is_some()
+    }
+
+    /// How well `description` fits the room: `None` when any of it is false, else how many of
+    /// its words are true of the room. Every word must be one the person knows of the room; the
+    /// words before an object's name are attributes of such an object of the room ("the white
+    /// bed" does not fit a room whose bed is blue and whose chair is white), those before a
+    /// room noun its size, those before "floors" its floor's, and "next to" is followed by the
+    /// type of a room that shares a door with it.
+    pub fn fit(&self, description: &str) -> Option<usize> {
         let tokens = words(description);
         let mut pending: Vec<&String> = Vec::new();
+        let mut true_words = 0;
         let mut i = 0;
         while i < tokens.len() {
             let rest = &tokens[i..];
+            if rest.len() >= 2 && rest[0] == "next" && rest[1] == "to" {
+                if !pending.is_empty() {
+                    return None;
+                }
+                let after = &rest[2..];
+                let noun = self.neighbours.iter().find(|n| starts_with(after, n))?;
+                true_words += noun.len();
+                i += 2 + noun.len();
+                continue;
+            }
             // The longest object name read here: the words before it must describe one object
             // of that name.
             let longest = self
@@ -203,57 +271,60 @@ impl RoomKnowledge {
                     .filter(|(name, _)| name.len() == len && starts_with(rest, name))
                     .any(|(_, attrs)| pending.iter().all(|w| attrs.contains(*w)));
                 if !described {
-                    return false;
+                    return None;
                 }
+                true_words += pending.len() + len;
                 pending.clear();
                 i += len;
                 continue;
             }
             if let Some(noun) = self.nouns.iter().find(|n| starts_with(rest, n)) {
                 if !pending.iter().all(|w| self.size.contains(*w)) {
-                    return false;
+                    return None;
                 }
+                true_words += pending.len() + noun.len();
                 pending.clear();
                 i += noun.len();
                 continue;
             }
             if tokens[i] == "floors" {
                 if !pending.iter().all(|w| self.floor.contains(*w)) {
-                    return false;
+                    return None;
                 }
+                true_words += pending.len() + 1;
                 pending.clear();
                 i += 1;
                 continue;
             }
             if !self.all.contains(&tokens[i]) {
-                return false;
+                return None;
             }
             pending.push(&tokens[i]);
             i += 1;
         }
-        true
+        Some(true_words + pending.len())
     }
 }
 
 /// What the person knows of the intended room, shared by the copies of one person (a sweep
 /// starts every dialogue of an instruction from a copy), with what each option's words were
-/// found to say of it: [`RoomKnowledge::fits`] is a pure function of the words, and the same
+/// found to say of it: [`RoomKnowledge::fit`] is a pure function of the words, and the same
 /// options come back in question after question.
 #[derive(Debug)]
 struct KnownRoom {
     knowledge: RoomKnowledge,
-    fits: Mutex<HashMap<String, bool>>,
+    fits: Mutex<HashMap<String, Option<usize>>>,
 }
 
 impl KnownRoom {
-    fn fits(&self, description: &str) -> bool {
+    fn fit(&self, description: &str) -> Option<usize> {
         let mut memo = self.fits.lock().unwrap_or_else(PoisonError::into_inner);
-        if let Some(&fits) = memo.get(description) {
-            return fits;
+        if let Some(&fit) = memo.get(description) {
+            return fit;
         }
-        let fits = self.knowledge.fits(description);
-        memo.insert(description.to_string(), fits);
-        fits
+        let fit = self.knowledge.fit(description);
+        memo.insert(description.to_string(), fit);
+        fit
     }
 }
 
@@ -268,6 +339,9 @@ pub struct SimulatedUser<'a> {
     describer: TemplateDescriber,
     error_rate: f64,
     rng: ChaCha8Rng,
+    /// The words the person has said so far: of several options that fit, they prefer the one
+    /// that says what they said.
+    said: BTreeSet<String>,
 }
 
 const PICK_PHRASES: &[&str] = &[
@@ -283,9 +357,21 @@ const NOT_LISTED: &[&str] = &[
     "None of those.",
     "No, it's not one of these.",
     "It's not any of those.",
-    "Neither, actually.",
+    "Something else.",
     "None of them.",
 ];
+
+const KIND_PHRASES: &[&str] = &["{}.", "It's {}.", "Yes, {}.", "{}, I think."];
+
+const YES: &[&str] = &["Yes.", "Yes, it does.", "It does.", "Yes, that's right."];
+const NO: &[&str] = &[
+    "No.",
+    "No, it doesn't.",
+    "I don't think so.",
+    "No, not that one.",
+];
+const YES_NEXT: &[&str] = &["Yes.", "Yes, it is.", "It is, yes."];
+const NO_NEXT: &[&str] = &["No.", "No, it isn't.", "Not that I know."];
 
 const OPEN_OPENERS: &[&str] = &["Sure.", "Okay.", "Let me be clearer.", "Well,"];
 
@@ -315,6 +401,7 @@ impl<'a> SimulatedUser<'a> {
             describer: TemplateDescriber::new(config.describe.clone()),
             error_rate: config.error_rate.clamp(0.0, 1.0),
             rng,
+            said: BTreeSet::new(),
         }
     }
 
@@ -341,6 +428,7 @@ impl<'a> SimulatedUser<'a> {
         let description = self
             .describer
             .describe(self.facts, self.intended, level, &mut self.rng);
+        self.said.extend(content_words(&description));
         wrap_request(&description, &mut self.rng)
     }
 
@@ -350,11 +438,21 @@ impl<'a> SimulatedUser<'a> {
         self.level
     }
 
+    fn phrase(&mut self, phrases: &[&str], fill: &str) -> String {
+        let p = phrases.choose(&mut self.rng).copied().unwrap_or("{}.");
+        let text = p.replacen("{}", fill, 1);
+        // "a bedroom." at the start of a sentence: a capital letter.
+        let mut chars = text.chars();
+        match chars.next() {
+            Some(c) => c.to_uppercase().chain(chars).collect(),
+            None => text,
+        }
+    }
+
     fn pick(&mut self, letter: &str) -> Answer {
-        let phrase = PICK_PHRASES.choose(&mut self.rng).copied().unwrap_or("{}.");
         Answer::Pick {
             letter: letter.to_string(),
-            text: phrase.replacen("{}", letter, 1),
+            text: self.phrase(PICK_PHRASES, letter),
         }
     }
 
@@ -367,6 +465,57 @@ impl<'a> SimulatedUser<'a> {
             request,
         }
     }
+
+    /// The options whose words fit the room, the best first: the ones that say most of what
+    /// the person said, then the ones most of whose words are true of the room.
+    fn best_fitting<'q>(&self, options: &'q [Choice]) -> Vec<&'q Choice> {
+        let scored: Vec<(&Choice, (usize, usize))> = options
+            .iter()
+            .filter_map(|c| {
+                let fit = self.knows.fit(&c.description)?;
+                let own = content_words(&c.description)
+                    .filter(|w| self.said.contains(w))
+                    .count();
+                Some((c, (own, fit)))
+            })
+            .collect();
+        let Some(best) = scored.iter().map(|(_, k)| *k).max() else {
+            return Vec::new();
+        };
+        scored
+            .into_iter()
+            .filter(|(_, k)| *k == best)
+            .map(|(c, _)| c)
+            .collect()
+    }
+
+    /// One of `pool` (a seeded guess among several), or, answering wrongly, one of the others.
+    fn choose_letter(
+        &mut self,
+        options: &[Choice],
+        pool: &[&Choice],
+        wrong: bool,
+    ) -> Option<String> {
+        let others: Vec<&Choice> = options.iter().filter(|c| !pool.contains(c)).collect();
+        let from = if wrong && !others.is_empty() {
+            others
+        } else {
+            pool.to_vec()
+        };
+        from.choose(&mut self.rng).map(|c| c.letter.clone())
+    }
+
+    fn yes_no(&mut self, truth: bool, yes: &[&str], no: &[&str]) -> Answer {
+        if truth {
+            Answer::Yes {
+                text: self.phrase(yes, ""),
+            }
+        } else {
+            Answer::No {
+                text: self.phrase(no, ""),
+            }
+        }
+    }
 }
 
 impl User for SimulatedUser<'_> {
@@ -374,32 +523,74 @@ impl User for SimulatedUser<'_> {
         self.request(self.level)
     }
 
-    /// Answers a question from the options' words, truthfully except with probability
-    /// `error_rate`.
+    /// Answers a question from what the person knows of their room and the words they hear,
+    /// truthfully except with probability `error_rate`.
     fn answer(&mut self, question: &Question) -> Answer {
         let wrong = self.error_rate > 0.0 && self.rng.random_bool(self.error_rate);
         match question {
             Question::Open => self.more_detail(OPEN_OPENERS),
             Question::Choose(options) => {
-                let (fit, misfit): (Vec<&Choice>, Vec<&Choice>) = options
+                let pool = self.best_fitting(options);
+                // With no option that fits, the truthful person says so; one answering wrongly
+                // names one anyway.
+                if pool.is_empty() && !wrong {
+                    return self.more_detail(NOT_LISTED);
+                }
+                match self.choose_letter(options, &pool, wrong) {
+                    Some(letter) => self.pick(&letter),
+                    None => self.more_detail(NOT_LISTED),
+                }
+            }
+            Question::Kind(options) => {
+                let knows = Arc::clone(&self.knows);
+                let pool: Vec<&Choice> = options
                     .iter()
-                    .partition(|c| self.knows.fits(&c.description));
-                // The options to name: those that fit (a guess among them when the words cannot
-                // tell them apart), or, answering wrongly, those that do not.
-                let pool = match (fit.is_empty(), wrong) {
-                    (false, false) => fit,
-                    (false, true) if !misfit.is_empty() => misfit,
-                    (false, true) => fit,
-                    (true, true) => misfit,
-                    (true, false) => Vec::new(),
-                };
-                match pool.choose(&mut self.rng) {
-                    Some(c) => {
-                        let letter = c.letter.clone();
-                        self.pick(&letter)
+                    .filter(|c| knows.knowledge.is_a(&c.description))
+                    .collect();
+                if pool.is_empty() && !wrong {
+                    return self.more_detail(NOT_LISTED);
+                }
+                match self.choose_letter(options, &pool, wrong) {
+                    Some(letter) => {
+                        let words = options
+                            .iter()
+                            .find(|c| c.letter == letter)
+                            .map_or(String::new(), |c| c.description.clone());
+                        Answer::Pick {
+                            text: self.phrase(KIND_PHRASES, &words),
+                            letter,
+                        }
                     }
                     None => self.more_detail(NOT_LISTED),
                 }
+            }
+            Question::Size(options) => {
+                let knows = Arc::clone(&self.knows);
+                let pool: Vec<&Choice> = options
+                    .iter()
+                    .filter(|c| knows.knowledge.size.contains(&c.description))
+                    .collect();
+                match self.choose_letter(options, &pool, wrong) {
+                    Some(letter) => {
+                        let words = options
+                            .iter()
+                            .find(|c| c.letter == letter)
+                            .map_or(String::new(), |c| c.description.clone());
+                        Answer::Pick {
+                            text: self.phrase(KIND_PHRASES, &words),
+                            letter,
+                        }
+                    }
+                    None => self.more_detail(OPEN_OPENERS),
+                }
+            }
+            Question::YesNo(Feature::Has(phrase)) => {
+                let truth = self.knows.knowledge.has(phrase);
+                self.yes_no(truth != wrong, YES, NO)
+            }
+            Question::YesNo(Feature::NextTo(phrase)) => {
+                let truth = self.knows.knowledge.is_next_to(phrase);
+                self.yes_no(truth != wrong, YES_NEXT, NO_NEXT)
             }
         }
     }

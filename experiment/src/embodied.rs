@@ -17,6 +17,8 @@ use benchmark::episode::sweep::EmbodiedTally;
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
 use crate::contender::Contender;
+use agent::dialogue::Strategy;
+
 use crate::journal::{SweepRecord, write_atomic};
 use crate::report::{AVERAGE, CurveRow, EmbodiedResults, EmbodiedRow};
 
@@ -24,7 +26,8 @@ use crate::report::{AVERAGE, CurveRow, EmbodiedResults, EmbodiedRow};
 /// for the first sets, then the embodied ones.
 pub const HEADER: &str = "method,setting,alpha,success,help_rate,avg_set_size,normalized_set_size,coverage,empty_rate,\
      unassisted_error,recognition_success,task_success,collision_free_task_success,spl,\
-     questions_per_instruction,options_per_instruction,error_rate";
+     questions_per_instruction,options_per_instruction,words_per_instruction,max_options_read,\
+     recognition_when_covered,error_rate";
 
 /// A point of a rule, merged over the floors: its alpha and its tallies by setting.
 type MergedPoint = (Option<f64>, BTreeMap<Setting, EmbodiedTally>);
@@ -37,7 +40,7 @@ pub fn embodied_curves(
 ) -> Result<(Vec<EmbodiedRow>, EmbodiedResults), ExperimentError> {
     let mut results = EmbodiedResults::default();
     // Per rule, in the rules' order: its method and, per point, its alpha and tallies.
-    let mut merged: Vec<(Contender, Vec<MergedPoint>)> = Vec::new();
+    let mut merged: Vec<(Contender, Option<Strategy>, Vec<MergedPoint>)> = Vec::new();
     for rec in records {
         if let Some(e) = &rec.error {
             results
@@ -65,26 +68,31 @@ pub fn embodied_curves(
                         .iter()
                         .map(|p| (p.alpha, BTreeMap::new()))
                         .collect();
-                    Ok((method, points))
+                    Ok((method, r.strategy, points))
                 })
                 .collect::<Result<_, ExperimentError>>()?;
         }
         let same_shape = rec.rules.len() == merged.len()
-            && rec.rules.iter().zip(&merged).all(|(r, (m, pts))| {
-                r.method == m.name()
-                    && r.points.len() == pts.len()
-                    && r.points
-                        .iter()
-                        .zip(pts)
-                        .all(|(p, (a, _))| p.alpha.map(f64::to_bits) == a.map(f64::to_bits))
-            });
+            && rec
+                .rules
+                .iter()
+                .zip(&merged)
+                .all(|(r, (m, strategy, pts))| {
+                    r.method == m.name()
+                        && r.strategy == *strategy
+                        && r.points.len() == pts.len()
+                        && r.points
+                            .iter()
+                            .zip(pts)
+                            .all(|(p, (a, _))| p.alpha.map(f64::to_bits) == a.map(f64::to_bits))
+                });
         if !same_shape {
             return Err(ExperimentError::Mismatch(format!(
                 "sweep record of {} has other rules or points than the first floor's",
                 rec.floor
             )));
         }
-        for (r, (_, pts)) in rec.rules.iter().zip(merged.iter_mut()) {
+        for (r, (_, _, pts)) in rec.rules.iter().zip(merged.iter_mut()) {
             for (p, (_, tallies)) in r.points.iter().zip(pts.iter_mut()) {
                 for (setting, t) in &p.settings {
                     tallies.entry(*setting).or_default().merge(t);
@@ -94,19 +102,29 @@ pub fn embodied_curves(
     }
     let mut rows = Vec::new();
     let mut average = Vec::new();
-    for (method, pts) in &merged {
+    for (method, strategy, pts) in &merged {
         for (alpha, tallies) in pts {
             let mut per_setting = Vec::new();
             for setting in &config.settings {
                 let Some(t) = tallies.get(setting).filter(|t| t.n > 0) else {
                     continue;
                 };
-                let row = EmbodiedRow::of(*method, setting.name(), *alpha, t)?;
-                per_setting.push(row.clone());
-                rows.push(row);
+                per_setting.push(EmbodiedRow::of(*method, setting.name(), *alpha, t)?);
             }
-            if per_setting.len() == config.settings.len() && !per_setting.is_empty() {
-                average.push(mean_row(*method, *alpha, &per_setting));
+            if per_setting.len() != config.settings.len() || per_setting.is_empty() {
+                rows.extend(per_setting);
+                continue;
+            }
+            let mean = mean_row(*method, *alpha, &per_setting);
+            match strategy {
+                // A comparison of strategies stays out of the curves.
+                Some(s) => {
+                    results.strategies.insert(s.name().to_string(), mean);
+                }
+                None => {
+                    rows.extend(per_setting);
+                    average.push(mean);
+                }
             }
         }
     }
@@ -119,12 +137,12 @@ pub fn embodied_curves(
                 .entry(row.first.method.name().to_string())
                 .or_insert_with(|| row.clone());
         }
-        let best = |map: &mut BTreeMap<String, f64>, ok: bool| {
+        let best = |map: &mut BTreeMap<String, Option<f64>>, ok: bool| {
             let e = map
                 .entry(row.first.method.name().to_string())
-                .or_insert(0.0);
+                .or_insert(None);
             if ok {
-                *e = e.max(row.task_success);
+                *e = Some(e.map_or(row.task_success, |x| x.max(row.task_success)));
             }
         };
         best(
@@ -135,6 +153,11 @@ pub fn embodied_curves(
             &mut results.task_success_at_normalized_size_0_13,
             row.first.normalized_set_size <= 0.13,
         );
+    }
+    if let Some(row) = results.at_alpha.get(Contender::LacPlus1.name()) {
+        results
+            .strategies
+            .insert(config.dialogue.strategy.name().to_string(), row.clone());
     }
     rows.extend(average);
     Ok((rows, results))
@@ -163,6 +186,15 @@ fn mean_row(method: Contender, alpha: Option<f64>, rows: &[EmbodiedRow]) -> Embo
         spl: mean(|r| r.spl),
         questions_per_instruction: mean(|r| r.questions_per_instruction),
         options_per_instruction: mean(|r| r.options_per_instruction),
+        words_per_instruction: mean(|r| r.words_per_instruction),
+        max_options_read: rows.iter().map(|r| r.max_options_read).max().unwrap_or(0),
+        recognition_when_covered: {
+            let v: Vec<f64> = rows
+                .iter()
+                .filter_map(|r| r.recognition_when_covered)
+                .collect();
+            (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64)
+        },
         error_rate: mean(|r| r.error_rate),
     }
 }
@@ -176,7 +208,7 @@ pub fn to_csv(rows: &[EmbodiedRow]) -> String {
         let f = &r.first;
         let alpha = f.alpha.map(|a| a.to_string()).unwrap_or_default();
         out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
             f.method,
             f.setting,
             alpha,
@@ -193,6 +225,11 @@ pub fn to_csv(rows: &[EmbodiedRow]) -> String {
             r.spl,
             r.questions_per_instruction,
             r.options_per_instruction,
+            r.words_per_instruction,
+            r.max_options_read,
+            r.recognition_when_covered
+                .map(|x| x.to_string())
+                .unwrap_or_default(),
             r.error_rate
         ));
     }
@@ -249,10 +286,12 @@ mod tests {
             rules: vec![
                 SweepRuleRecord {
                     method: "lac-plus1".into(),
+                    strategy: None,
                     points: vec![point(Some(0.1)), point(Some(0.2))],
                 },
                 SweepRuleRecord {
                     method: Contender::NoHelp.name().into(),
+                    strategy: None,
                     points: vec![point(None)],
                 },
             ],

@@ -11,6 +11,7 @@ use rand::SeedableRng;
 use rand::seq::SliceRandom;
 use rand_chacha::ChaCha8Rng;
 
+use agent::dialogue::Strategy;
 use agent::instruct::RuleParser;
 use benchmark::episode::sweep::{SweepInstruction, SweepRule, SweepWork};
 use benchmark::episode::{
@@ -266,6 +267,7 @@ impl EpisodeStep<'_> {
                 .zip(swept.tallies)
                 .map(|(rule, tallies)| SweepRuleRecord {
                     method: rule.name.clone(),
+                    strategy: rule.strategy,
                     points: rule
                         .points
                         .iter()
@@ -307,9 +309,29 @@ pub fn sweep_rules(
         rules.push(SweepRule {
             name: method.name().to_string(),
             points,
+            strategy: None,
+        });
+    }
+    // The other dialogue strategy beside the configured one, for the paper's rule at the
+    // episodes' alpha: the same instructions, sets and person, asked the other way.
+    let paper = Contender::LacPlus1;
+    if let Some(method) = paper.method(&config.conformal) {
+        let other = match config.dialogue.strategy {
+            Strategy::Narrow => Strategy::ReadAll,
+            Strategy::ReadAll => Strategy::Narrow,
+        };
+        let alpha = config.episodes.alpha;
+        rules.push(SweepRule {
+            name: paper.name().to_string(),
+            points: vec![(
+                Some(alpha),
+                SetFn::Conformal(calibration.calibration(method)?.predictor(alpha)?),
+            )],
+            strategy: Some(other),
         });
     }
     rules.push(SweepRule {
+        strategy: None,
         name: Contender::SimpleSet.name().into(),
         points: alphas
             .iter()
@@ -320,6 +342,7 @@ pub fn sweep_rules(
         rules.push(SweepRule {
             name: c.name().into(),
             points: vec![(None, baseline_set(config, c, 0.0)?)],
+            strategy: None,
         });
     }
     Ok(rules)

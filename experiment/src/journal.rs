@@ -19,8 +19,10 @@ use scenes::FloorId;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
+use agent::dialogue::Strategy;
 use benchmark::describe::Setting;
 use benchmark::episode::sweep::{EmbodiedTally, SweepWork};
+use benchmark::perception::PerceptionTally;
 use benchmark::split::SplitPart;
 
 use crate::ExperimentError;
@@ -39,6 +41,10 @@ pub struct SweepPointRecord {
 pub struct SweepRuleRecord {
     /// The method, as in the curves.
     pub method: String,
+    /// The dialogue strategy, when the rule asks otherwise than the episodes' configuration
+    /// (a comparison at one point, kept out of the curves).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub strategy: Option<Strategy>,
     /// Its points, in the order of its grid.
     pub points: Vec<SweepPointRecord>,
 }
@@ -150,6 +156,9 @@ pub struct FloorRecord {
     pub labels: Vec<String>,
     /// The scored instructions, sorted by (room, setting).
     pub rows: Vec<InstructionRow>,
+    /// How often the agent's words for the floor's rooms are true of them (test floors).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perception: Option<PerceptionTally>,
     /// Why the floor could not be scored, when it could not.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use agent::conformal::{Calibration, Method, SetMetrics};
 use benchmark::describe::Setting;
 use benchmark::episode::sweep::{EmbodiedTally, SweepWork};
+use benchmark::perception::PerceptionTally;
 
 use crate::ExperimentError;
 use crate::contender::Contender;
@@ -146,15 +147,16 @@ pub struct Comparisons {
     /// No Help's success.
     pub no_help_success: f64,
     /// Per conformal method, Simple Set and No Help: the best success with normalized set size
-    /// at most 0.13 (the paper's Prompt Set size, where it reports CP at 53%).
-    pub success_at_normalized_size_0_13: BTreeMap<String, f64>,
+    /// at most 0.13 (the paper's Prompt Set size, where it reports CP at 53%); `null` when the
+    /// curve has no point there.
+    pub success_at_normalized_size_0_13: BTreeMap<String, Option<f64>>,
     /// Per conformal method, Simple Set and No Help: the best success with help rate at most
     /// 0.15 (the paper's Prompt Set help rate, where it reports CP at 31%). No method whose
     /// question ends in the right room can exceed No Help's success + 0.15.
-    pub success_at_help_rate_0_15: BTreeMap<String, f64>,
+    pub success_at_help_rate_0_15: BTreeMap<String, Option<f64>>,
     /// Per conformal method: the best success with the help rate of Simple Set at the chosen
     /// alpha, and Simple Set's own success there (a calibrated against an uncalibrated set).
-    pub success_at_simple_set_help_rate: BTreeMap<String, f64>,
+    pub success_at_simple_set_help_rate: BTreeMap<String, Option<f64>>,
 }
 
 /// Sizes of the data behind the results.
@@ -245,6 +247,10 @@ pub struct Results {
     /// The embodied sweep (absent when it did not run).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub embodied: Option<EmbodiedResults>,
+    /// How often each kind of word the agent said of a test floor's room (its type, an object,
+    /// an object's colour or material, read from the room's view) was true of it.
+    #[serde(default)]
+    pub perception: PerceptionTally,
 }
 
 /// Coverage diagnostics at one alpha: how far the fixed split's coverage is from its mean over
@@ -423,6 +429,16 @@ pub struct EmbodiedRow {
     pub questions_per_instruction: f64,
     /// Mean options read out per instruction.
     pub options_per_instruction: f64,
+    /// Mean words the agent said per instruction.
+    #[serde(default)]
+    pub words_per_instruction: f64,
+    /// The most options one question read out.
+    #[serde(default)]
+    pub max_options_read: usize,
+    /// Among the episodes whose first set held the intended room, the share whose dialogue
+    /// ended on it (NaN, written `null`, when no first set held it).
+    #[serde(default)]
+    pub recognition_when_covered: Option<f64>,
     /// Share of episodes that could not run (counted as failures).
     pub error_rate: f64,
 }
@@ -444,6 +460,10 @@ impl EmbodiedRow {
             spl: t.spl_sum / n,
             questions_per_instruction: t.questions as f64 / n,
             options_per_instruction: t.options_read as f64 / n,
+            words_per_instruction: t.words_spoken as f64 / n,
+            max_options_read: t.max_options_read,
+            recognition_when_covered: (t.covered > 0)
+                .then(|| t.covered_recognized as f64 / t.covered as f64),
             error_rate: t.errors as f64 / n,
         })
     }
@@ -470,10 +490,16 @@ pub struct EmbodiedResults {
     /// Per method (average over the settings), the row at the experiment's alpha, or its one
     /// operating point.
     pub at_alpha: BTreeMap<String, EmbodiedRow>,
-    /// Per method: the best task success with help rate at most 0.15.
-    pub task_success_at_help_rate_0_15: BTreeMap<String, f64>,
-    /// Per method: the best task success with normalized set size at most 0.13.
-    pub task_success_at_normalized_size_0_13: BTreeMap<String, f64>,
+    /// Per method: the best task success with help rate at most 0.15 (`null`: the curve has
+    /// no point there).
+    pub task_success_at_help_rate_0_15: BTreeMap<String, Option<f64>>,
+    /// Per method: the best task success with normalized set size at most 0.13 (`null`:
+    /// the curve has no point there).
+    pub task_success_at_normalized_size_0_13: BTreeMap<String, Option<f64>>,
+    /// The paper's rule at the experiment's alpha under each dialogue strategy, by name: the
+    /// configured one and the other, on the same instructions.
+    #[serde(default)]
+    pub strategies: BTreeMap<String, EmbodiedRow>,
 }
 
 /// The calibration scores of every method (`calibration.json`), enough to form sets at any

@@ -19,6 +19,7 @@ use agent::conformal::{
 };
 use benchmark::describe::Setting;
 use benchmark::episode::EpisodeOutcome;
+use benchmark::perception::PerceptionTally;
 use benchmark::split::SplitPart;
 
 use crate::ExperimentError;
@@ -288,6 +289,13 @@ pub fn evaluate(
         episodes: summarize_episodes(episodes),
         diagnostics,
         embodied: None,
+        perception: test.iter().filter_map(|r| r.perception.as_ref()).fold(
+            PerceptionTally::default(),
+            |mut t, p| {
+                t.merge(p);
+                t
+            },
+        ),
     };
     Ok((results, curves))
 }
@@ -368,13 +376,18 @@ fn average_results(
     out
 }
 
-/// The best success among a method's average-curve points that satisfy `ok` (0 when none do).
-pub fn best_success(curves: &[CurveRow], method: Contender, ok: impl Fn(&CurveRow) -> bool) -> f64 {
+/// The best success among a method's average-curve points that satisfy `ok` (`None` when the
+/// curve has no point there: a success of 0 would read as a measured one).
+pub fn best_success(
+    curves: &[CurveRow],
+    method: Contender,
+    ok: impl Fn(&CurveRow) -> bool,
+) -> Option<f64> {
     curves
         .iter()
         .filter(|r| r.setting == AVERAGE && r.method == method && ok(r))
         .map(|r| r.success)
-        .fold(0.0, f64::max)
+        .reduce(f64::max)
 }
 
 fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Comparisons {
@@ -422,7 +435,7 @@ fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Compariso
     }
     if let Some((_, s)) = simple_help {
         c.success_at_simple_set_help_rate
-            .insert(Contender::SimpleSet.name().into(), s);
+            .insert(Contender::SimpleSet.name().into(), Some(s));
     }
     c
 }

@@ -15,6 +15,7 @@ use agent::dialogue::User;
 use agent::instruct::{InstructionParser, RuleParser};
 use agent::scorer::Scorer;
 use benchmark::episode::FloorScene;
+use benchmark::perception::tally;
 use benchmark::split::SplitPart;
 
 use crate::ExperimentError;
@@ -92,6 +93,15 @@ pub(crate) fn score_floor(
         }
     }
     rows.sort_by_key(|r| (r.room, r.setting));
+    // The agent's words for the test floors' rooms, checked against their annotations.
+    let perception = if part == SplitPart::Test {
+        let percept = scene
+            .percept(scorer)
+            .map_err(|e| format!("reading the rooms: {}", agent::error_chain(&e)))?;
+        Some(tally(&scene.facts, &percept))
+    } else {
+        None
+    };
     Ok(FloorRecord {
         floor: FloorKey::from(&scene.id),
         part,
@@ -103,6 +113,7 @@ pub(crate) fn score_floor(
             .map(|r| r.label.code().to_string())
             .collect(),
         rows,
+        perception,
         error: None,
     })
 }
@@ -147,6 +158,7 @@ pub(crate) fn failed_record(id: &FloorId, part: SplitPart, error: String) -> Flo
         regions: Vec::new(),
         labels: Vec::new(),
         rows: Vec::new(),
+        perception: None,
         error: Some(error),
     }
 }

@@ -76,6 +76,65 @@ pub fn summarize_episodes(episodes: &[EpisodeOutcome]) -> BTreeMap<String, Episo
     out
 }
 
+/// The paper's rule at the experiment's alpha under each dialogue strategy, side by side: how
+/// often the dialogue ends in the intended room when the first set held it, the task, and the
+/// person's effort.
+fn strategy_lines(e: &EmbodiedResults) -> String {
+    if e.strategies.is_empty() {
+        return String::new();
+    }
+    let mut s = String::from(
+        "  dialogue strategies, paper's rule at alpha (same instructions and sets):\n\
+         \x20   strategy   ends in the room   task     questions  options read  words heard  most options\n\
+         \x20              when set held it                                                  in a question\n",
+    );
+    for (name, row) in &e.strategies {
+        s.push_str(&format!(
+            "    {:<9}  {}             {}   {:.2}       {:5.2}         {:6.1}       {}\n",
+            name,
+            row.recognition_when_covered
+                .map_or_else(|| "   -".to_string(), pct),
+            pct(row.task_success),
+            row.questions_per_instruction,
+            row.options_per_instruction,
+            row.words_per_instruction,
+            row.max_options_read
+        ));
+    }
+    s
+}
+
+/// The agent's own words for the test floors' rooms, checked against their annotations.
+fn perception_lines(p: &benchmark::perception::PerceptionTally) -> String {
+    if p.rooms == 0 {
+        return String::new();
+    }
+    let mut s = format!(
+        "\nThe agent's words for what it saw ({} rooms of the test floors, each read from its view; \
+         share true of the room):\n",
+        p.rooms
+    );
+    for (kind, t) in [
+        ("room type (likeliest)", p.room_type),
+        ("object", p.object),
+        ("colour of a true object", p.colour),
+        ("material of a true object", p.material),
+    ] {
+        s.push_str(&format!(
+            "  {kind:27} {} of {}\n",
+            pct(t.precision()).trim(),
+            t.said
+        ));
+    }
+    s
+}
+
+/// The best success within an operating window, or "no point" when the curve has none there
+/// (a 0% would read as a measured success).
+fn point(x: Option<f64>) -> String {
+    x.map_or_else(|| "no point".to_string(), pct)
+}
+
 fn pct(x: f64) -> String {
     if x.is_finite() {
         format!("{:5.1}%", 100.0 * x)
@@ -127,8 +186,12 @@ fn beside_the_paper(r: &Results) -> String {
     let mut names: Vec<&String> = c.success_at_help_rate_0_15.keys().collect();
     names.sort_by_key(|k| (rank(k), (*k).clone()));
     for name in names {
-        let at_help = c.success_at_help_rate_0_15.get(name).copied();
-        let at_size = c.success_at_normalized_size_0_13.get(name).copied();
+        let at_help = c.success_at_help_rate_0_15.get(name).copied().flatten();
+        let at_size = c
+            .success_at_normalized_size_0_13
+            .get(name)
+            .copied()
+            .flatten();
         let result = avg.and_then(|a| a.get(name));
         let cov = r.diagnostics.coverage.get(name);
         let fixed = result.map_or(f64::NAN, |x| x.coverage);
@@ -140,8 +203,8 @@ fn beside_the_paper(r: &Results) -> String {
         s.push_str(&format!(
             "{:<16}  {}        {}         {}     {:<16}  {}\n",
             label(name),
-            pct(at_help.unwrap_or(f64::NAN)),
-            pct(at_size.unwrap_or(f64::NAN)),
+            point(at_help),
+            point(at_size),
             pct(fixed),
             resplit,
             pct(empty)
@@ -407,6 +470,7 @@ pub fn summary_table(r: &Results) -> String {
     if let Some(e) = &r.embodied {
         s.push_str(&embodied_lines(e));
     }
+    s.push_str(&perception_lines(&r.perception));
     if !r.data.failed_floors.is_empty() {
         s.push_str(&format!(
             "\n{} floor(s) failed:\n",
@@ -441,7 +505,7 @@ fn embodied_lines(e: &EmbodiedResults) -> String {
          task, norm <= 0.13\n",
     );
     for (name, row) in ordered(&e.at_alpha) {
-        let at = |m: &BTreeMap<String, f64>| m.get(name).map_or("    -".to_string(), |v| pct(*v));
+        let at = |m: &BTreeMap<String, Option<f64>>| point(m.get(name).copied().flatten());
         s.push_str(&format!(
             "{:<16}  {}         {}          {:.3}  {:.2}       {}             {}\n",
             label(name),
@@ -453,6 +517,7 @@ fn embodied_lines(e: &EmbodiedResults) -> String {
             at(&e.task_success_at_normalized_size_0_13)
         ));
     }
+    s.push_str(&strategy_lines(e));
     if let Some(base) = e.at_alpha.get(Contender::NoHelp.name()) {
         s.push_str(&format!(
             "  bound: task success <= No Help's {} + help rate (a question turns at most one \

@@ -59,6 +59,7 @@ fn floor(scan: &str, part: SplitPart, k: usize, rng: &mut ChaCha8Rng) -> FloorRe
         regions: (0..k).collect(),
         labels: (0..k).map(|j| ROOM_TYPES[j % 3].to_string()).collect(),
         rows,
+        perception: None,
         error: None,
     }
 }
@@ -260,7 +261,8 @@ fn curves_have_every_method_and_coverage_holds() {
         .find(|r| r.method == Contender::NoHelp && r.setting == "average")
         .unwrap();
     assert_eq!(no_help.help_rate, 0.0);
-    let cp = experiment::results::best_success(&rows, Contender::Lac, |r| r.help_rate <= 0.65);
+    let cp = experiment::results::best_success(&rows, Contender::Lac, |r| r.help_rate <= 0.65)
+        .expect("LAC has a point there");
     assert!(cp > no_help.success, "{cp} vs {}", no_help.success);
 }
 

@@ -31,6 +31,10 @@ pub enum DatasetCommand {
     /// Print the floors of one part of the split, `<scan id> <level>` a line (the format of a
     /// model's list of training floors, `provenance.training_floors` in its manifest).
     Floors(SplitArgs),
+    /// Read every room of one split's floors as the agent does (its own words for each room's
+    /// type, objects, colours and materials, from its view) and print how often each kind of
+    /// word is true of the room.
+    Perceive(EvalArgs),
 }
 
 /// Which floors, and how they are split and described.
@@ -333,7 +337,58 @@ pub fn run(cmd: DatasetCommand) -> Result<()> {
         DatasetCommand::Export(a) => export(&a),
         DatasetCommand::Eval(a) => eval(&a),
         DatasetCommand::Floors(a) => floors(&a),
+        DatasetCommand::Perceive(a) => perceive(&a),
     }
+}
+
+/// `swpc dataset perceive`: the agent's words checked against the annotations.
+fn perceive(args: &EvalArgs) -> Result<()> {
+    use agent::perceive::{PerceptionConfig, Vocabulary, perceive_floor};
+    use benchmark::perception::{PerceptionTally, agent_map, tally};
+    let (dataset, ids) = part_floors(&args.split)?;
+    let model = args.model.manifest();
+    let scorer = super::open_scorer(&model, ScorerConfig::default())?;
+    let view_config = ViewConfig::default();
+    let vocab = Vocabulary::default();
+    let config = PerceptionConfig::default();
+    let mut total = PerceptionTally::default();
+    let bar = super::experiment::progress_on_stderr().bar("reading floors", ids.len() as u64);
+    for id in &ids {
+        let f = load(&dataset, id)?;
+        let views: FloorViews = render_floor_views(&f.floor, &view_config)?;
+        let percept = perceive_floor(&scorer, &views, &agent_map(&f.floor), &vocab, &config)?;
+        total.merge(&tally(&f.facts, &percept));
+        bar.inc();
+    }
+    bar.finish();
+    if args.output.json {
+        return super::println(&serde_json::to_string_pretty(&total)?);
+    }
+    let mut text = format!(
+        "{} on {} rooms of {} {} floors: how often the agent's words are true of the room\n",
+        scorer.manifest().name,
+        total.rooms,
+        ids.len(),
+        args.split.split.part().name()
+    );
+    for (kind, t) in [
+        ("room type (likeliest)", total.room_type),
+        ("object", total.object),
+        ("colour of a true object", total.colour),
+        ("material of a true object", total.material),
+    ] {
+        text.push_str(&format!(
+            "  {kind:27} {:>6} said, {:>5.1}% true\n",
+            t.said,
+            100.0 * t.precision()
+        ));
+    }
+    text.push_str("  object phrases by rank on the view (named, then glimpsed): share true\n   ");
+    for (rank, t) in total.object_by_rank.iter().enumerate() {
+        text.push_str(&format!(" #{} {:.1}%", rank + 1, 100.0 * t.precision()));
+    }
+    text.push('\n');
+    super::print(&text)
 }
 
 /// `swpc dataset floors`: the part's floors, one a line.

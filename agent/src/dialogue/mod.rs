@@ -1,42 +1,135 @@
 //! The clarification dialogue: from the person's instruction to one chosen room.
 //!
 //! The agent extracts the room description from the instruction ([`crate::instruct`]), scores
-//! it against every room of the floor, and forms a prediction set. It asks only when the set
-//! does not name exactly one room:
+//! it against every room of the floor, and forms a prediction set. A set of one room is acted
+//! on without a word. A larger set is turned into one room with the least of the person's
+//! effort, in words the agent earned: every word it says of a room comes from its own reading
+//! of the room's view and from its map ([`crate::perceive::FloorPercept`]), never from
+//! annotations. Two strategies ([`Strategy`]):
 //!
-//! - one room: it drives there without a word;
-//! - several rooms: it lists them with letters and short descriptions and asks which one (the
-//!   person may answer "none of those" with a more detailed request, which is scored again,
-//!   with the rooms already ruled out removed from the new set);
-//! - no room (an empty set): it asks an open question and scores the detailed answer.
+//! - [`Strategy::Narrow`] (the default): the agent keeps a belief over the rooms (the scores of
+//!   the set's rooms, with a little weight left on the rest of the floor) and asks short
+//!   questions chosen to split that belief as evenly as their answers allow (the greatest
+//!   expected information gain): what kind of room it is, how large it is, whether it has an
+//!   object or is next to a room of a type; then, once a few rooms hold most of the belief, it
+//!   names at most [`DialogueConfig::max_options`] of them (something else counted), each in
+//!   words that set it apart from the others offered ([`refer`]). Answers move the belief
+//!   softly, weighted by the agent's confidence in what it perceived, so a misread room is not
+//!   ruled out for good; "something else" with more detail is scored and joins the evidence.
+//! - [`Strategy::ReadAll`]: every room of the set read out at once, each by its likeliest type
+//!   and most salient object; "none of those" with more detail is scored again with the rooms
+//!   read out removed.
 //!
-//! Help, as in the paper, is "asked at least once". After [`DialogueConfig::max_questions`]
-//! questions without an answer the agent stops asking and takes its most likely remaining
-//! room; the outcome says so. Every turn is kept in a [`Transcript`].
+//! An empty set makes the agent ask an open question and score the answer. Help, as in the
+//! paper, is "asked at least once". After [`DialogueConfig::max_questions`] questions the
+//! agent stops asking and takes its likeliest room; the outcome says so. Every turn is kept in
+//! a [`Transcript`].
 
+mod narrow;
+mod refer;
 mod user;
 
-pub use user::{Answer, Choice, Question, User, parse_room_letter, room_letter};
+#[cfg(test)]
+mod tests;
+
+pub use user::{Answer, Choice, Feature, Question, User, parse_room_letter, room_letter};
 
 use serde::{Deserialize, Serialize};
 
 use crate::conformal::{ConformalError, Decision, PredictionSet};
 use crate::instruct::InstructionParser;
+use crate::perceive::FloorPercept;
 use crate::scorer::ScorerError;
 use episode_events::Speaker;
+
+/// How the agent asks.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Strategy {
+    /// Short questions that split the belief over the rooms, then at most `max_options` rooms
+    /// named apart.
+    Narrow,
+    /// Every room of the set read out at once.
+    ReadAll,
+}
+
+impl Strategy {
+    /// Both strategies.
+    pub const ALL: [Strategy; 2] = [Strategy::Narrow, Strategy::ReadAll];
+
+    /// The name in files and the configuration.
+    pub fn name(self) -> &'static str {
+        match self {
+            Strategy::Narrow => "narrow",
+            Strategy::ReadAll => "read-all",
+        }
+    }
+}
 
 /// How the agent runs the dialogue.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DialogueConfig {
-    /// The most questions the agent asks before it takes its most likely remaining room.
-    /// Default 3.
+    /// How it asks. Default `narrow`.
+    pub strategy: Strategy,
+    /// The most questions the agent asks before it takes its likeliest room. Default 6.
     pub max_questions: usize,
+    /// The most options a question reads out, "something else" counted (`narrow` only; the
+    /// `read-all` strategy reads the whole set). At least 2. Default 4.
+    pub max_options: usize,
+    /// The share of the belief the rooms the agent can name apart must hold before it names
+    /// them (`narrow`), in (0, 1]. Default 0.8.
+    pub name_mass: f64,
+    /// The weight left on each room outside the first set, relative to its score (`narrow`),
+    /// in [0, 1]: the set may miss the room, and "something else" then moves the belief
+    /// there. Default 0.05.
+    pub outside_weight: f64,
 }
 
 impl Default for DialogueConfig {
     fn default() -> Self {
-        DialogueConfig { max_questions: 3 }
+        DialogueConfig {
+            strategy: Strategy::Narrow,
+            max_questions: 6,
+            max_options: 4,
+            name_mass: 0.8,
+            outside_weight: 0.05,
+        }
+    }
+}
+
+impl DialogueConfig {
+    /// Checks the ranges: a name of the field and its range when one is out.
+    ///
+    /// # Errors
+    ///
+    /// The message names the field, the value and the range.
+    pub fn validate(&self) -> Result<(), String> {
+        if self.max_options < 2 {
+            return Err(format!(
+                "dialogue.max_options: must be at least 2 (one room and something else), got {}",
+                self.max_options
+            ));
+        }
+        if self.max_questions > 64 {
+            return Err(format!(
+                "dialogue.max_questions: must be at most 64, got {}",
+                self.max_questions
+            ));
+        }
+        if !(self.name_mass > 0.0 && self.name_mass <= 1.0) {
+            return Err(format!(
+                "dialogue.name_mass: must be in (0, 1], got {}",
+                self.name_mass
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.outside_weight) {
+            return Err(format!(
+                "dialogue.outside_weight: must be in [0, 1], got {}",
+                self.outside_weight
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -115,8 +208,12 @@ pub struct DialogueOutcome {
     pub chosen: Option<usize>,
     /// Questions asked.
     pub questions: usize,
-    /// Options read out, over every question that offered rooms.
+    /// Options read out, over every question ("something else" counted where offered).
     pub options_read: usize,
+    /// The most options one question read out.
+    pub max_options_read: usize,
+    /// Words the agent said to the person, over every turn.
+    pub words_spoken: usize,
     /// How it ended.
     pub end: DialogueEnd,
     /// Every turn.
@@ -152,14 +249,13 @@ pub enum DialogueError {
     Set(#[from] ConformalError),
 }
 
-/// What the agent needs from the rest of the system to run a dialogue.
+/// What the agent needs from the rest of the system to run a dialogue: its scores and its set
+/// rule (its words come from its perception of the floor, given beside).
 pub trait DialogueModel {
     /// The probabilities over the floor's rooms for a description.
     fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError>;
     /// The prediction set of a row of probabilities.
     fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
-    /// The short description the agent shows for a room (position on the floor).
-    fn describe_room(&self, room: usize) -> String;
     /// Shows the person the floor map with the offered rooms lettered (`(letter, room)` pairs)
     /// and returns what the agent says about it; `None` when the agent has no map to show.
     fn show_options(&mut self, _options: &[(String, usize)]) -> Option<String> {
@@ -167,7 +263,7 @@ pub trait DialogueModel {
     }
     /// Whether the dialogue keeps its words in the outcome's transcript. Default true; a batch
     /// that runs hundreds of thousands of dialogues whose words nobody reads says false, and the
-    /// text of a turn is then never made (everything else is the same).
+    /// text of a turn is then never kept (everything else is the same).
     fn transcribe(&self) -> bool {
         true
     }
@@ -176,41 +272,177 @@ pub trait DialogueModel {
 /// How many times a person may ask for the map before answering one question.
 const MAP_REQUESTS_PER_QUESTION: usize = 3;
 
-/// A room the agent offers when it asks: its position on the floor stays with the agent; the
-/// person hears only the letter and the words ([`Choice`]).
-#[derive(Debug, Clone, PartialEq, Eq)]
-struct Candidate {
-    room: usize,
-    choice: Choice,
-}
-
-/// The candidates for `rooms` (positions on the floor), lettered in order, each worded by the
-/// agent.
-fn candidates(rooms: &[usize], model: &dyn DialogueModel) -> Vec<Candidate> {
-    Choice::lettered(rooms.iter().map(|&r| model.describe_room(r)))
-        .into_iter()
-        .zip(rooms)
-        .map(|(choice, &room)| Candidate { room, choice })
-        .collect()
-}
-
-fn question_text(question: &Question) -> String {
+/// The words of a question as the agent says it.
+pub fn question_text(question: &Question) -> String {
+    let list = |c: &[Choice]| -> String {
+        c.iter()
+            .map(|c| format!("{}: {}", c.letter, c.description))
+            .collect::<Vec<_>>()
+            .join("; ")
+    };
     match question {
         Question::Open => {
             "I'm not sure which room you mean. Could you tell me more about it?".to_string()
         }
-        Question::Choose(c) => {
-            let list: Vec<String> = c
-                .iter()
-                .map(|c| format!("{}: {}", c.letter, c.description))
-                .collect();
-            format!(
-                "I found {} rooms that could match. Which one do you mean? {}; or is it none of \
-                 these?",
-                c.len(),
-                list.join("; ")
-            )
+        Question::Choose(c) => format!("Is it {}; or something else?", list(c)),
+        Question::Kind(c) => {
+            let kinds: Vec<&str> = c.iter().map(|c| c.description.as_str()).collect();
+            format!("Is it {}, or something else?", kinds.join(", "))
         }
+        Question::Size(c) => {
+            let sizes: Vec<String> = c
+                .iter()
+                .map(|c| format!("a {} room", c.description))
+                .collect();
+            format!("Is it {}?", or_list(&sizes))
+        }
+        Question::YesNo(f) => f.question(),
+    }
+}
+
+/// "a, b or c".
+fn or_list(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} or {last}", init.join(", ")),
+    }
+}
+
+fn word_count(text: &str) -> usize {
+    text.split_whitespace().count()
+}
+
+/// The state one dialogue shares between its strategies: who speaks, what is said, the rounds
+/// scored and the questions asked.
+pub(crate) struct Session<'a> {
+    user: &'a mut dyn User,
+    parser: &'a dyn InstructionParser,
+    model: &'a mut dyn DialogueModel,
+    percept: &'a FloorPercept,
+    config: &'a DialogueConfig,
+    transcript: Transcript,
+    transcribe: bool,
+    instruction: String,
+    rounds: Vec<Round>,
+    questions: usize,
+    options_read: usize,
+    max_options_read: usize,
+    words_spoken: usize,
+}
+
+impl Session<'_> {
+    fn say(&mut self, speaker: Speaker, text: String) {
+        if speaker == Speaker::Agent {
+            self.words_spoken += word_count(&text);
+        }
+        self.say_quietly(speaker, text);
+    }
+
+    /// Says `text` as the agent to the person (a statement, not a question: the person hears
+    /// it), and keeps it.
+    fn tell(&mut self, text: String) {
+        self.user.hear(&text);
+        self.say(Speaker::Agent, text);
+    }
+
+    fn say_quietly(&mut self, speaker: Speaker, text: String) {
+        if self.transcribe {
+            self.transcript.say(speaker, text);
+        }
+    }
+
+    fn end(self, chosen: Option<usize>, end: DialogueEnd) -> DialogueOutcome {
+        DialogueOutcome {
+            instruction: self.instruction,
+            rounds: self.rounds,
+            chosen,
+            questions: self.questions,
+            options_read: self.options_read,
+            max_options_read: self.max_options_read,
+            words_spoken: self.words_spoken,
+            end,
+            transcript: self.transcript,
+        }
+    }
+
+    /// Scores `request` (the first round is the instruction's, and only it is calibrated) and
+    /// keeps the round; the set leaves out `excluded`.
+    fn score(&mut self, request: &str, excluded: &[usize]) -> Result<Round, DialogueError> {
+        let mut round = score_round(request, self.parser, self.model, excluded)?;
+        round.calibrated = self.rounds.is_empty() && round.description.is_some();
+        self.rounds.push(round.clone());
+        Ok(round)
+    }
+
+    /// Asks `question` (with `offered`, the rooms behind its options, for a map) and returns
+    /// the person's answer; a request to see the map is answered and the question asked again.
+    fn ask(&mut self, question: &Question, offered: &[usize]) -> Answer {
+        self.questions += 1;
+        let read = question.options_read();
+        self.options_read += read;
+        self.max_options_read = self.max_options_read.max(read);
+        self.say(Speaker::Agent, question_text(question));
+        let mut map_requests = 0;
+        loop {
+            let answer = self.user.answer(question);
+            self.say(Speaker::User, answer.text().to_string());
+            if !matches!(answer, Answer::ShowMap { .. })
+                || map_requests == MAP_REQUESTS_PER_QUESTION
+            {
+                return answer;
+            }
+            map_requests += 1;
+            let options: Vec<(String, usize)> = offered
+                .iter()
+                .enumerate()
+                .map(|(i, &room)| (room_letter(i), room))
+                .collect();
+            let said = self
+                .model
+                .show_options(&options)
+                .unwrap_or_else(|| "I have no map to show, sorry.".to_string());
+            self.tell(said);
+        }
+    }
+}
+
+/// Runs the dialogue between the agent (`parser`, `model` and its reading of the floor,
+/// `percept`) and `user`.
+///
+/// # Errors
+///
+/// [`DialogueError`] when scoring or the set fails; a request without a room phrase is not an
+/// error (the agent asks an open question).
+pub fn run_dialogue(
+    user: &mut dyn User,
+    parser: &dyn InstructionParser,
+    model: &mut dyn DialogueModel,
+    percept: &FloorPercept,
+    config: &DialogueConfig,
+) -> Result<DialogueOutcome, DialogueError> {
+    let transcribe = model.transcribe();
+    let instruction = user.instruction();
+    let mut session = Session {
+        user,
+        parser,
+        model,
+        percept,
+        config,
+        transcript: Transcript::default(),
+        transcribe,
+        instruction: instruction.clone(),
+        rounds: Vec::new(),
+        questions: 0,
+        options_read: 0,
+        max_options_read: 0,
+        words_spoken: 0,
+    };
+    session.say(Speaker::User, instruction.clone());
+    let first = session.score(&instruction, &[])?;
+    match config.strategy {
+        Strategy::Narrow => narrow::run(session, first),
+        Strategy::ReadAll => read_all(session, first),
     }
 }
 
@@ -228,141 +460,49 @@ fn top_remaining(probs: &[f64], excluded: &[usize]) -> Option<usize> {
     best
 }
 
-/// The turns of a dialogue as they are spoken, or nothing when `on` is false (the text of a turn
-/// is then never made).
-struct Scribe {
-    transcript: Transcript,
-    on: bool,
-}
-
-impl Scribe {
-    fn say(&mut self, speaker: Speaker, text: impl FnOnce() -> String) {
-        if self.on {
-            self.transcript.say(speaker, text());
-        }
-    }
-}
-
-/// Runs the dialogue between the agent (`parser` and `model`) and `user`.
-///
-/// # Errors
-///
-/// [`DialogueError`] when scoring or the set fails; a request without a room phrase is not an
-/// error (the agent asks an open question).
-pub fn run_dialogue(
-    user: &mut dyn User,
-    parser: &dyn InstructionParser,
-    model: &mut dyn DialogueModel,
-    config: &DialogueConfig,
-) -> Result<DialogueOutcome, DialogueError> {
-    let mut scribe = Scribe {
-        transcript: Transcript::default(),
-        on: model.transcribe(),
-    };
-
-    let instruction = user.instruction();
-    scribe.say(Speaker::User, || instruction.clone());
-    let mut rounds = Vec::new();
+/// [`Strategy::ReadAll`]: every room of the set read out at once, each by its caption.
+fn read_all(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, DialogueError> {
+    let mut round = first;
     let mut excluded: Vec<usize> = Vec::new();
-    let mut questions = 0;
-    let mut options_read = 0;
-    let mut request = instruction.clone();
     loop {
-        let mut round = score_round(&request, parser, model, &excluded)?;
-        round.calibrated = rounds.is_empty() && round.description.is_some();
         let decision = PredictionSet::new(round.set.clone(), round.probs.len().max(1))
-            .map(|s| s.decision())
+            .map(|set| set.decision())
             .unwrap_or(Decision::AskOpen);
-        let probs = round.probs.clone();
-        rounds.push(round);
-        let mut offered: Vec<Candidate> = Vec::new();
-        let question = match decision {
-            Decision::Single(room) => {
-                return Ok(DialogueOutcome {
-                    instruction,
-                    rounds,
-                    chosen: Some(room),
-                    questions,
-                    options_read,
-                    end: DialogueEnd::Decided,
-                    transcript: scribe.transcript,
-                });
-            }
+        let (question, offered) = match decision {
+            Decision::Single(room) => return Ok(s.end(Some(room), DialogueEnd::Decided)),
             Decision::Ask(rooms) => {
-                offered = candidates(&rooms, model);
-                Question::Choose(offered.iter().map(|c| c.choice.clone()).collect())
+                let words = rooms.iter().map(|&r| refer::caption(s.percept, r));
+                (Question::Choose(Choice::lettered(words)), rooms)
             }
-            Decision::AskOpen => Question::Open,
+            Decision::AskOpen => (Question::Open, Vec::new()),
         };
-        if questions >= config.max_questions {
-            let chosen = match &question {
-                Question::Choose(_) => offered.first().map(|c| c.room),
-                Question::Open => top_remaining(&probs, &excluded),
-            };
+        if s.questions >= s.config.max_questions {
+            let chosen = offered
+                .first()
+                .copied()
+                .or_else(|| top_remaining(&round.probs, &excluded));
             if let Some(room) = chosen {
-                scribe.say(Speaker::Agent, || {
-                    format!("I'll take you to {}.", model.describe_room(room))
-                });
+                let words = refer::caption(s.percept, room);
+                s.tell(format!("I'll take you to {words}."));
             }
-            return Ok(DialogueOutcome {
-                instruction,
-                rounds,
-                chosen,
-                questions,
-                options_read,
-                end: DialogueEnd::GaveUp,
-                transcript: scribe.transcript,
-            });
+            return Ok(s.end(chosen, DialogueEnd::GaveUp));
         }
-        questions += 1;
-        options_read += offered.len();
-        scribe.say(Speaker::Agent, || question_text(&question));
-        let mut map_requests = 0;
-        let answer = loop {
-            let answer = user.answer(&question);
-            scribe.say(Speaker::User, || answer.text().to_string());
-            if !matches!(answer, Answer::ShowMap { .. })
-                || map_requests == MAP_REQUESTS_PER_QUESTION
-            {
-                break answer;
-            }
-            map_requests += 1;
-            let options: Vec<(String, usize)> = offered
-                .iter()
-                .map(|c| (c.choice.letter.clone(), c.room))
-                .collect();
-            let said = model
-                .show_options(&options)
-                .unwrap_or_else(|| "I have no map to show, sorry.".to_string());
-            scribe.say(Speaker::Agent, || said);
-        };
-        match answer {
+        match s.ask(&question, &offered) {
             Answer::Pick { letter, .. } => {
-                let picked = parse_room_letter(&letter)
-                    .and_then(|i| offered.get(i))
-                    .map(|c| c.room);
-                if let Some(room) = picked {
-                    scribe.say(Speaker::Agent, || {
-                        format!("Okay, going to {}.", model.describe_room(room))
-                    });
-                    return Ok(DialogueOutcome {
-                        instruction,
-                        rounds,
-                        chosen: Some(room),
-                        questions,
-                        options_read,
-                        end: DialogueEnd::Picked,
-                        transcript: scribe.transcript,
-                    });
+                if let Some(&room) = parse_room_letter(&letter).and_then(|i| offered.get(i)) {
+                    let words = refer::caption(s.percept, room);
+                    s.tell(format!("Okay, going to {words}."));
+                    return Ok(s.end(Some(room), DialogueEnd::Picked));
                 }
-                // A letter that names no candidate: ask again from the same request.
+                // A letter that names no option: ask again from the same request.
             }
-            Answer::MoreDetail { request: r, .. } => {
-                excluded.extend(offered.iter().map(|c| c.room));
-                request = r;
+            Answer::MoreDetail { request, .. } => {
+                excluded.extend(offered.iter().copied());
+                round = s.score(&request, &excluded)?;
             }
-            // Too many requests for the map: ask again from the same request.
-            Answer::ShowMap { .. } => {}
+            // Too many requests for the map, or an answer that does not fit the question: ask
+            // again from the same request.
+            Answer::ShowMap { .. } | Answer::Yes { .. } | Answer::No { .. } => {}
         }
     }
 }
@@ -400,175 +540,4 @@ fn score_round(
         set,
         calibrated: false,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use std::collections::{HashMap, VecDeque};
-
-    use super::*;
-    use crate::conformal::{Method, Predictor, Quantile};
-    use crate::instruct::RuleParser;
-
-    /// A person who says a fixed instruction and then the scripted answers, in order; it keeps
-    /// every question it hears.
-    struct Script {
-        instruction: String,
-        answers: VecDeque<Answer>,
-        heard: Vec<Question>,
-    }
-
-    impl Script {
-        fn new(instruction: &str, answers: Vec<Answer>) -> Script {
-            Script {
-                instruction: instruction.into(),
-                answers: answers.into(),
-                heard: Vec::new(),
-            }
-        }
-    }
-
-    impl User for Script {
-        fn instruction(&mut self) -> String {
-            self.instruction.clone()
-        }
-        fn answer(&mut self, question: &Question) -> Answer {
-            self.heard.push(question.clone());
-            self.answers.pop_front().unwrap_or(Answer::MoreDetail {
-                request: "the room".into(),
-                text: "the room".into(),
-            })
-        }
-    }
-
-    /// Fixed probabilities per description (uniform for any other), LAC sets at a fixed q_hat,
-    /// and rooms worded by their position.
-    struct Fixed {
-        rows: HashMap<&'static str, Vec<f64>>,
-        rooms: usize,
-        qhat: f64,
-        words: bool,
-    }
-
-    impl DialogueModel for Fixed {
-        fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
-            Ok(self
-                .rows
-                .get(description)
-                .cloned()
-                .unwrap_or_else(|| vec![1.0 / self.rooms as f64; self.rooms]))
-        }
-        fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-            let q = Quantile {
-                alpha: 0.1,
-                n: 10,
-                k: 9,
-                qhat: self.qhat,
-            };
-            Predictor::new(Method::Lac, q)?.predict(probs, &mut rand::rng())
-        }
-        fn describe_room(&self, room: usize) -> String {
-            format!("room {room}")
-        }
-        fn transcribe(&self) -> bool {
-            self.words
-        }
-    }
-
-    fn model(qhat: f64) -> Fixed {
-        Fixed {
-            rows: HashMap::from([
-                ("the bedroom", vec![0.45, 0.45, 0.05, 0.05]),
-                ("the bedroom with the desk", vec![0.3, 0.05, 0.15, 0.5]),
-                ("the kitchen", vec![0.02, 0.02, 0.94, 0.02]),
-            ]),
-            rooms: 4,
-            qhat,
-            words: true,
-        }
-    }
-
-    fn pick(letter: &str) -> Answer {
-        Answer::Pick {
-            letter: letter.into(),
-            text: format!("{letter}, please."),
-        }
-    }
-
-    fn run(user: &mut Script, model: &mut Fixed) -> DialogueOutcome {
-        run_dialogue(user, &RuleParser, model, &DialogueConfig::default()).expect("runs")
-    }
-
-    #[test]
-    fn one_room_is_chosen_without_a_word() {
-        let mut user = Script::new("Take me to the kitchen.", vec![]);
-        let out = run(&mut user, &mut model(0.5));
-        assert_eq!(
-            (out.chosen, out.end, out.questions),
-            (Some(2), DialogueEnd::Decided, 0)
-        );
-        assert!(user.heard.is_empty());
-        assert_eq!(out.transcript.turns.len(), 1);
-    }
-
-    #[test]
-    fn a_set_of_several_rooms_is_read_out_and_the_named_one_chosen() {
-        let mut user = Script::new("Take me to the bedroom.", vec![pick("B")]);
-        let out = run(&mut user, &mut model(0.6));
-        assert_eq!(out.first_set(), [0, 1]);
-        assert_eq!((out.chosen, out.end), (Some(1), DialogueEnd::Picked));
-        assert_eq!((out.questions, out.options_read), (1, 2));
-        let Question::Choose(options) = &user.heard[0] else {
-            panic!("{:?}", user.heard)
-        };
-        let words: Vec<&str> = options.iter().map(|c| c.description.as_str()).collect();
-        assert_eq!(words, ["room 0", "room 1"]);
-    }
-
-    #[test]
-    fn none_of_these_rules_the_offered_rooms_out_of_the_next_set() {
-        let more = Answer::MoreDetail {
-            request: "the bedroom with the desk".into(),
-            text: "None of those. The bedroom with the desk.".into(),
-        };
-        // q_hat 0.9 keeps every room with p >= 0.1: rooms 0 and 1 first, then 3, 0 and 2 of
-        // the answer, less room 0, which the person ruled out.
-        let mut user = Script::new("the bedroom", vec![more, pick("A")]);
-        let out = run(&mut user, &mut model(0.9));
-        assert_eq!(out.rounds.len(), 2);
-        assert_eq!(out.rounds[1].set, [3, 2], "rooms 0 and 1 were ruled out");
-        assert!(out.rounds[0].calibrated && !out.rounds[1].calibrated);
-        assert_eq!((out.chosen, out.questions), (Some(3), 2));
-    }
-
-    #[test]
-    fn empty_sets_ask_open_questions_until_the_limit_then_take_the_top_room() {
-        let mut user = Script::new("the bedroom", vec![]);
-        let out = run(&mut user, &mut model(-1.0));
-        assert_eq!(out.questions, DialogueConfig::default().max_questions);
-        assert_eq!(out.end, DialogueEnd::GaveUp);
-        assert!(user.heard.iter().all(|q| *q == Question::Open));
-        assert!(out.chosen.is_some());
-    }
-
-    #[test]
-    fn a_letter_that_names_no_option_is_asked_again() {
-        let mut user = Script::new("the bedroom", vec![pick("Q"), pick("A")]);
-        let out = run(&mut user, &mut model(0.6));
-        assert_eq!((out.chosen, out.questions), (Some(0), 2));
-    }
-
-    #[test]
-    fn a_dialogue_without_words_ends_the_same() {
-        let answers = || vec![pick("B")];
-        let spoken = run(&mut Script::new("the bedroom", answers()), &mut model(0.6));
-        let mut quiet_model = model(0.6);
-        quiet_model.words = false;
-        let quiet = run(&mut Script::new("the bedroom", answers()), &mut quiet_model);
-        assert!(quiet.transcript.turns.is_empty());
-        assert_eq!(
-            (quiet.chosen, quiet.questions, quiet.rounds),
-            (spoken.chosen, spoken.questions, spoken.rounds)
-        );
-    }
 }

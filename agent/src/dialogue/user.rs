@@ -55,27 +55,77 @@ impl Choice {
     }
 }
 
-/// A question of the agent.
+/// A question of the agent. Every question carries only words: the letters and the agent's
+/// words for each option, never which room of the floor an option is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Question {
-    /// "Which of these rooms do you mean?", with the options as the agent words them.
+    /// "Which of these rooms do you mean, or is it something else?", with the rooms as the agent
+    /// words them.
     Choose(Vec<Choice>),
+    /// "What kind of room is it: a bedroom, a bathroom, or something else?", each option a room
+    /// type.
+    Kind(Vec<Choice>),
+    /// "Is it a small, a medium-sized or a large room?", each option a size.
+    Size(Vec<Choice>),
+    /// A question answered yes or no ("Does it have a desk?", "Is it next to a kitchen?").
+    YesNo(Feature),
     /// "Which room do you mean? Tell me more." (the set was empty).
     Open,
+}
+
+/// What a yes-or-no question asks about the room, in the agent's words.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Feature {
+    /// Whether the room has an object ("a desk", "a green armchair").
+    Has(String),
+    /// Whether the room shares a door with a room of a type ("a kitchen").
+    NextTo(String),
+}
+
+impl Feature {
+    /// The question as the agent says it.
+    pub fn question(&self) -> String {
+        match self {
+            Feature::Has(object) => format!("Does it have {object}?"),
+            Feature::NextTo(room) => format!("Is it next to {room}?"),
+        }
+    }
+}
+
+impl Question {
+    /// The options the agent reads out, "something else" counted where the question offers it
+    /// (a yes-or-no or an open question reads none).
+    pub fn options_read(&self) -> usize {
+        match self {
+            Question::Choose(c) | Question::Kind(c) => c.len() + 1,
+            Question::Size(c) => c.len(),
+            Question::YesNo(_) | Question::Open => 0,
+        }
+    }
 }
 
 /// What the user means by an answer, with the words said.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Answer {
-    /// The user names a candidate by its letter.
+    /// The user names an option by its letter (or by its words, which the letter stands for).
     Pick {
-        /// The letter said.
+        /// The letter of the option named.
         letter: String,
-        /// The words said ("B, please.").
+        /// The words said ("B, please.", "A bedroom.").
         text: String,
     },
-    /// The user says the room is not among the candidates, or answers an open question, and
-    /// says a new, more detailed request.
+    /// Yes, to a yes-or-no question.
+    Yes {
+        /// The words said.
+        text: String,
+    },
+    /// No, to a yes-or-no question.
+    No {
+        /// The words said.
+        text: String,
+    },
+    /// The user says it is something else (none of the options), or answers an open question,
+    /// and says a new, more detailed request.
     MoreDetail {
         /// The new request, a full instruction the agent parses as it parsed the first one.
         request: String,
@@ -95,6 +145,8 @@ impl Answer {
     pub fn text(&self) -> &str {
         match self {
             Answer::Pick { text, .. }
+            | Answer::Yes { text }
+            | Answer::No { text }
             | Answer::MoreDetail { text, .. }
             | Answer::ShowMap { text } => text,
         }
@@ -109,6 +161,9 @@ pub trait User {
     fn instruction(&mut self) -> String;
     /// The answer to a question of the agent.
     fn answer(&mut self, question: &Question) -> Answer;
+    /// Hears what the agent says that is not a question ("Okay, going to the bedroom."). A
+    /// person at a keyboard reads it; the simulated person needs nothing from it.
+    fn hear(&mut self, _text: &str) {}
 }
 
 #[cfg(test)]

@@ -162,6 +162,25 @@ pub trait Scorer {
         None
     }
 
+    /// For each text, the scaled cosine similarity to each of `floor.rooms` (the logits the
+    /// softmax of [`Scorer::score_batch`] takes). Unlike the probabilities they compare texts
+    /// with each other on one room, which is how the agent reads a view with words
+    /// ([`crate::perceive`]). A scorer that cannot give them says so.
+    ///
+    /// # Errors
+    ///
+    /// [`ScorerError::Backend`] when the scorer has no similarities to give; its own errors.
+    fn similarities(
+        &self,
+        floor: &FloorViews,
+        texts: &[&str],
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        let _ = (floor, texts);
+        Err(ScorerError::Backend {
+            message: format!("scorer {} gives no similarities", self.name()),
+        })
+    }
+
     /// The probabilities over `floor.rooms` for one text.
     fn probabilities(&self, floor: &FloorViews, text: &str) -> Result<Vec<f32>, ScorerError> {
         Ok(self

@@ -578,6 +578,14 @@ impl Scorer for OnnxScorer {
             .map(|l| softmax(l))
             .collect())
     }
+
+    fn similarities(
+        &self,
+        floor: &FloorViews,
+        texts: &[&str],
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        self.logits(floor, texts)
+    }
 }
 
 fn load_tokenizer(manifest: &Manifest) -> Result<Tokenizer, ScorerError> {

@@ -111,8 +111,15 @@ pub struct EpisodeOutcome {
     pub set_size: usize,
     /// Whether the first prediction set held the intended room.
     pub first_set_covered: bool,
-    /// Options the agent read out, over all its questions.
+    /// Options the agent read out, over all its questions ("something else" counted where
+    /// offered).
     pub options_read: usize,
+    /// The most options one question read out.
+    #[serde(default)]
+    pub max_options_read: usize,
+    /// Words the agent said to the person.
+    #[serde(default)]
+    pub words_spoken: usize,
     /// Sets formed after the first, by re-scoring once the person added detail: they carry no
     /// conformal guarantee (only the first set does), and are reported as uncalibrated.
     pub uncalibrated_sets: usize,
@@ -178,6 +185,8 @@ impl EpisodeOutcome {
             set_size: 0,
             first_set_covered: false,
             options_read: 0,
+            max_options_read: 0,
+            words_spoken: 0,
             uncalibrated_sets: 0,
             rooms_on_floor: 0,
             path_length_m: 0.0,

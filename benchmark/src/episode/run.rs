@@ -10,7 +10,9 @@ use sim::{
 };
 
 use agent::conformal::{ConformalError, PredictionSet};
-use agent::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, User, run_dialogue};
+use agent::dialogue::{
+    DialogueConfig, DialogueError, DialogueModel, DialogueOutcome, User, run_dialogue,
+};
 use agent::instruct::InstructionParser;
 use agent::nav::{
     DriveConfig, DriveFailure, DriveOutcome, DriveTree, Footprint, RoomGoal, drive_to_room_with,
@@ -120,10 +122,6 @@ impl DialogueModel for AgentModel<'_> {
         self.set.set(probs, &mut self.rng)
     }
 
-    fn describe_room(&self, room: usize) -> String {
-        agent_caption(self.scene, room)
-    }
-
     fn show_options(&mut self, options: &[(String, usize)]) -> Option<String> {
         let map = self.map?;
         Some(
@@ -131,15 +129,6 @@ impl DialogueModel for AgentModel<'_> {
                 .unwrap_or_else(|e| format!("I could not draw the map: {e}")),
         )
     }
-}
-
-/// The agent's own short caption of a room (a position on the floor): seeded by the room alone,
-/// so the same room is always shown with the same words.
-pub(crate) fn agent_caption(scene: &FloorScene, room: usize) -> String {
-    let region = scene.floor.regions.get(room).map_or(room, |r| r.index);
-    let mut rng =
-        ChaCha8Rng::seed_from_u64(stable_hash(&[b"caption", &(region as u64).to_le_bytes()]));
-    crate::describe::caption(&scene.facts, room, &mut rng)
 }
 
 /// The seed of the agent's own draws in an episode (randomised set rules).
@@ -247,7 +236,13 @@ fn run_with(
         rng: episode_set_rng(key, config),
         map: person.map,
     };
-    let dialogue = run_dialogue(user, agent.parser, &mut model, &config.dialogue)?;
+    let percept = scene
+        .percept(agent.scorer)
+        .map_err(|source| DialogueError::Score {
+            description: "the agent's reading of the rooms".into(),
+            source: Box::new(source),
+        })?;
+    let dialogue = run_dialogue(user, agent.parser, &mut model, &percept, &config.dialogue)?;
     let t_decided = if recording {
         record_decision(scene, &dialogue, rule, config.turn_time_s, sink)?
     } else {
@@ -342,6 +337,8 @@ pub(crate) fn decided_outcome(
         set_size: dialogue.first_set().len(),
         first_set_covered: room.is_some_and(|r| dialogue.first_set().contains(&r)),
         options_read: dialogue.options_read,
+        max_options_read: dialogue.max_options_read,
+        words_spoken: dialogue.words_spoken,
         uncalibrated_sets: dialogue.rounds.iter().filter(|r| !r.calibrated).count(),
         rooms_on_floor: scene.rooms(),
         path_length_m: 0.0,

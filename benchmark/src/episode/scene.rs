@@ -12,7 +12,10 @@ use sim::{
 
 use crate::describe::{Annotations, RoomFacts, floor_facts};
 use agent::nav::GridMap;
-use agent::scorer::{FloorViews, RgbImage, RoomView};
+use agent::perceive::{FloorPercept, PerceptionConfig, Vocabulary, perceive_floor};
+use agent::scorer::{FloorViews, RgbImage, RoomView, Scorer, ScorerError};
+
+use crate::perception::agent_map;
 
 use super::EpisodeError;
 
@@ -34,6 +37,8 @@ pub struct FloorScene {
     geometry: OnceLock<(WorldConfig, StaticGeometry)>,
     /// The first world built, which later ones are copies of ([`SimWorld::rebuilt`]).
     world: OnceLock<(WorldConfig, Arc<SimWorld>)>,
+    /// What the agent made of the rooms' views, read once with the first scorer asked.
+    percept: OnceLock<Arc<FloorPercept>>,
 }
 
 impl FloorScene {
@@ -147,6 +152,7 @@ impl FloorScene {
             meshes,
             geometry: OnceLock::new(),
             world: OnceLock::new(),
+            percept: OnceLock::new(),
         })
     }
 
@@ -157,6 +163,28 @@ impl FloorScene {
             what,
             source: Box::new(e),
         }
+    }
+
+    /// What the agent makes of every room of the floor: each room read from its view with the
+    /// agent's scorer, and its area and doors from the agent's map ([`agent_map`]: geometry
+    /// only). Read once, with the first scorer asked (a floor is scored by one model).
+    ///
+    /// # Errors
+    ///
+    /// The scorer's errors.
+    pub fn percept(&self, scorer: &dyn Scorer) -> Result<Arc<FloorPercept>, ScorerError> {
+        if let Some(p) = self.percept.get() {
+            return Ok(Arc::clone(p));
+        }
+        let p = perceive_floor(
+            scorer,
+            &self.views,
+            &agent_map(&self.floor),
+            &Vocabulary::default(),
+            &PerceptionConfig::default(),
+        )?;
+        // Another thread may have stored its own first; both read the same views alike.
+        Ok(Arc::clone(self.percept.get_or_init(|| Arc::new(p))))
     }
 
     /// Number of rooms.

@@ -26,8 +26,11 @@ use serde::{Deserialize, Serialize};
 
 use agent::baselines::SimpleRanked;
 use agent::conformal::{ConformalError, PredictionSet, RankedProbs, SetTally};
-use agent::dialogue::{DialogueModel, DialogueOutcome, run_dialogue};
+use std::borrow::Cow;
+
+use agent::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, Strategy, run_dialogue};
 use agent::instruct::InstructionParser;
+use agent::perceive::FloorPercept;
 use agent::scorer::ScorerError;
 use episode_events::NullSink;
 
@@ -38,8 +41,8 @@ use super::drives::{DriveCache, DriveStats};
 use super::outcome::{EpisodeOutcome, FailureReason};
 use super::rule::SetFn;
 use super::run::{
-    Agent, DriveContext, EpisodeConfig, agent_caption, decided_outcome, drive_episode,
-    episode_set_rng, key_of, normalized_probs,
+    Agent, DriveContext, EpisodeConfig, decided_outcome, drive_episode, episode_set_rng, key_of,
+    normalized_probs,
 };
 use super::{EpisodeError, FloorScene};
 
@@ -50,6 +53,8 @@ pub struct SweepRule {
     pub name: String,
     /// Each point's alpha (`None` for a rule with one operating point) and set function.
     pub points: Vec<(Option<f64>, SetFn)>,
+    /// How the agent asks under this rule (`None`: as the episodes' configuration says).
+    pub strategy: Option<Strategy>,
 }
 
 /// One instruction of the floor, as the experiment scored it.
@@ -96,6 +101,15 @@ pub struct EmbodiedTally {
     pub questions: usize,
     /// Options read out.
     pub options_read: usize,
+    /// The most options one question read out, over the episodes.
+    #[serde(default)]
+    pub max_options_read: usize,
+    /// Words the agent said.
+    #[serde(default)]
+    pub words_spoken: usize,
+    /// Episodes whose first set held the intended room.
+    #[serde(default)]
+    pub covered_recognized: usize,
     /// Episodes that could not run (counted as failures).
     pub errors: usize,
 }
@@ -118,6 +132,9 @@ impl EmbodiedTally {
         self.spl_sum += o.spl;
         self.questions += o.questions;
         self.options_read += o.options_read;
+        self.max_options_read = self.max_options_read.max(o.max_options_read);
+        self.words_spoken += o.words_spoken;
+        self.covered_recognized += usize::from(o.first_set_covered && o.recognition_success);
         self.errors += usize::from(o.failure_reason == FailureReason::Error);
     }
 
@@ -136,6 +153,9 @@ impl EmbodiedTally {
         self.spl_sum += other.spl_sum;
         self.questions += other.questions;
         self.options_read += other.options_read;
+        self.max_options_read = self.max_options_read.max(other.max_options_read);
+        self.words_spoken += other.words_spoken;
+        self.covered_recognized += other.covered_recognized;
         self.errors += other.errors;
     }
 
@@ -191,7 +211,7 @@ struct SweepModel<'a> {
     /// The instruction's own description and probabilities, served to the first round.
     first: Option<(&'a str, Arc<[f64]>)>,
     texts: &'a HashMap<String, Arc<[f64]>>,
-    captions: &'a [String],
+
     set: &'a SetFn,
     rng: ChaCha8Rng,
     /// A description not scored yet (the dialogue stopped there).
@@ -227,10 +247,6 @@ impl DialogueModel for SweepModel<'_> {
             self.trace.push((p, set.rooms().to_vec()));
         }
         Ok(set)
-    }
-
-    fn describe_room(&self, room: usize) -> String {
-        self.captions.get(room).cloned().unwrap_or_default()
     }
 
     /// The sweep's words are never read: its dialogues keep no transcript.
@@ -370,7 +386,7 @@ struct Floor<'a> {
     scene: &'a FloorScene,
     parser: MemoParser<'a>,
     config: &'a EpisodeConfig,
-    captions: Vec<String>,
+    percept: Arc<FloorPercept>,
     texts: HashMap<String, Arc<[f64]>>,
 }
 
@@ -383,6 +399,7 @@ impl Floor<'_> {
         person: &SimulatedUser<'_>,
         first: &Arc<[f64]>,
         set: &SetFn,
+        rule_strategy: Option<Strategy>,
     ) -> Result<Traced, EpisodeError> {
         let key = key_of(self.scene, ins.target, ins.setting);
         // A copy of the person before a word is said: every dialogue starts from the same one.
@@ -390,14 +407,26 @@ impl Floor<'_> {
         let mut model = SweepModel {
             first: Some((ins.description, Arc::clone(first))),
             texts: &self.texts,
-            captions: &self.captions,
             set,
             rng: episode_set_rng(&key, self.config),
             missed: None,
             last: None,
             trace: Vec::new(),
         };
-        let result = run_dialogue(&mut user, &self.parser, &mut model, &self.config.dialogue);
+        let dialogue = match rule_strategy {
+            Some(strategy) => Cow::Owned(DialogueConfig {
+                strategy,
+                ..self.config.dialogue.clone()
+            }),
+            None => Cow::Borrowed(&self.config.dialogue),
+        };
+        let result = run_dialogue(
+            &mut user,
+            &self.parser,
+            &mut model,
+            &self.percept,
+            &dialogue,
+        );
         let dialogue = match result {
             Ok(d) => Ok(d),
             Err(e) => Err(agent::error_chain(&e)),
@@ -446,7 +475,7 @@ impl Floor<'_> {
             let t = match kept.get_mut(p).and_then(Option::take) {
                 Some(t) => t,
                 None => {
-                    let t = self.dialogue(ins, &person, first, set)?;
+                    let t = self.dialogue(ins, &person, first, set, rule.strategy)?;
                     out.missed.extend(t.stopped_at.clone());
                     t
                 }
@@ -534,9 +563,12 @@ pub(crate) fn sweep_floor(
             parsed: std::cell::RefCell::new(HashMap::new()),
         },
         config,
-        captions: (0..scene.rooms())
-            .map(|r| agent_caption(scene, r))
-            .collect(),
+        percept: scene.percept(agent.scorer).map_err(|source| {
+            agent::dialogue::DialogueError::Score {
+                description: "the agent's reading of the rooms".into(),
+                source: Box::new(source),
+            }
+        })?,
         texts: HashMap::new(),
     };
     let firsts: Vec<Arc<[f64]>> = instructions.iter().map(|i| Arc::from(i.probs)).collect();

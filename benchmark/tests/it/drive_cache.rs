@@ -276,6 +276,7 @@ fn the_sweep_tallies_exactly_the_episodes_run_one_by_one() {
                 )
             })
             .collect(),
+        strategy: None,
     };
     let swept = sweep(f, &rows, std::slice::from_ref(&rule));
     for (p, &alpha) in alphas.iter().enumerate() {
@@ -314,12 +315,14 @@ fn sharing_dialogues_between_alphas_changes_no_tally() {
     let together = SweepRule {
         name: "lac-plus1".into(),
         points: alphas.iter().map(|&a| point(a)).collect(),
+        strategy: None,
     };
     let one_each: Vec<SweepRule> = alphas
         .iter()
         .map(|&a| SweepRule {
             name: "lac-plus1".into(),
             points: vec![point(a)],
+            strategy: None,
         })
         .collect();
     let a = sweep(f, &rows, &[together]);
@@ -335,14 +338,17 @@ fn sharing_dialogues_between_alphas_changes_no_tally() {
                 .iter()
                 .map(|&a| (Some(a), SetFn::SimpleSet(a)))
                 .collect(),
+            strategy: None,
         },
         SweepRule {
             name: "no-help".into(),
             points: vec![(None, SetFn::NoHelp)],
+            strategy: None,
         },
         SweepRule {
             name: "top-k".into(),
             points: vec![(None, SetFn::TopK(3))],
+            strategy: None,
         },
     ];
     let t = sweep(f, &rows, &baselines);

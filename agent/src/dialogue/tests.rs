@@ -1,0 +1,408 @@
+//! The dialogue against scripted and truthful people on a hand-made reading of a floor.
+
+use std::collections::{BTreeSet, VecDeque};
+
+use super::*;
+use crate::conformal::{Method, Predictor, Quantile};
+use crate::instruct::RuleParser;
+use crate::perceive::{ROOM_TYPES, RoomPercept, Seen, SeenObject, SizeWord};
+
+/// What is true of one room, as its person knows it.
+#[derive(Debug, Clone)]
+struct Truth {
+    kind: &'static str,
+    objects: Vec<&'static str>,
+    size: SizeWord,
+    neighbours: Vec<usize>,
+}
+
+/// The agent's reading of a room: `kind` with probability `confidence` (the rest spread over
+/// the other types), the objects seen with confidence 0.7.
+fn percept_of(t: &Truth, confidence: f64) -> RoomPercept {
+    let rest = (1.0 - confidence) / (ROOM_TYPES.len() - 1) as f64;
+    let mut types: Vec<Seen> = ROOM_TYPES
+        .iter()
+        .map(|&w| Seen {
+            word: w,
+            confidence: if w == t.kind { confidence } else { rest },
+        })
+        .collect();
+    types.sort_by(|a, b| b.confidence.total_cmp(&a.confidence));
+    let seen = |word, confidence| Seen { word, confidence };
+    RoomPercept {
+        types,
+        objects: t
+            .objects
+            .iter()
+            .map(|&o| SeenObject {
+                object: seen(o, 0.7),
+                colour: seen("white", 0.2),
+                material: seen("wood", 0.3),
+            })
+            .collect(),
+        glimpsed: Vec::new(),
+        unseen_object: 0.05,
+        size: t.size,
+        neighbours: t.neighbours.clone(),
+    }
+}
+
+fn truth(
+    kind: &'static str,
+    objects: &[&'static str],
+    size: SizeWord,
+    neighbours: &[usize],
+) -> Truth {
+    Truth {
+        kind,
+        objects: objects.to_vec(),
+        size,
+        neighbours: neighbours.to_vec(),
+    }
+}
+
+/// Twelve rooms of seven types: three bedrooms and three bathrooms that differ in objects, size
+/// or neighbours.
+fn house() -> Vec<Truth> {
+    use SizeWord::{Large, Medium, Small};
+    vec![
+        truth("bedroom", &["bed", "desk"], Medium, &[6]),
+        truth("bedroom", &["bed", "armchair"], Large, &[6]),
+        truth("bedroom", &["bed"], Small, &[3]),
+        truth("bathroom", &["bathtub"], Medium, &[2]),
+        truth("bathroom", &["shower"], Small, &[6]),
+        truth("bathroom", &["bathtub", "mirror"], Large, &[8]),
+        truth("hallway", &[], Medium, &[0, 1, 4, 7]),
+        truth("kitchen", &["refrigerator"], Large, &[6, 8]),
+        truth("living room", &["sofa"], Large, &[5, 7]),
+        truth("office", &["desk"], Small, &[9]),
+        truth("office", &["bookshelf"], Medium, &[10]),
+        truth("closet", &[], Small, &[11]),
+    ]
+}
+
+fn floor_of(rooms: &[Truth], confidence: f64) -> FloorPercept {
+    FloorPercept {
+        rooms: rooms.iter().map(|t| percept_of(t, confidence)).collect(),
+    }
+}
+
+/// A person who knows their room (`intended`) and answers truthfully from it and the words
+/// they hear; they keep every question.
+struct Truthful {
+    rooms: Vec<Truth>,
+    intended: usize,
+    instruction: String,
+    heard: Vec<Question>,
+}
+
+impl Truthful {
+    fn new(rooms: Vec<Truth>, intended: usize) -> Truthful {
+        Truthful {
+            rooms,
+            intended,
+            instruction: "Take me to the room.".into(),
+            heard: Vec::new(),
+        }
+    }
+
+    /// Every word true of the room, and the words that hold a phrase together.
+    fn words(&self) -> BTreeSet<&str> {
+        let t = &self.rooms[self.intended];
+        let mut w: BTreeSet<&str> = ["the", "a", "an", "with", "next", "to"].into();
+        w.extend(t.kind.split(' '));
+        w.extend(t.objects.iter().flat_map(|o| o.split(' ')));
+        w.extend(t.size.word());
+        for &n in &t.neighbours {
+            w.extend(self.rooms[n].kind.split(' '));
+        }
+        w
+    }
+
+    fn fits(&self, text: &str) -> bool {
+        let w = self.words();
+        text.split_whitespace().all(|x| w.contains(x))
+    }
+}
+
+impl User for Truthful {
+    fn instruction(&mut self) -> String {
+        self.instruction.clone()
+    }
+
+    fn answer(&mut self, question: &Question) -> Answer {
+        self.heard.push(question.clone());
+        let t = self.rooms[self.intended].clone();
+        let pick = |letter: &str| Answer::Pick {
+            letter: letter.into(),
+            text: format!("{letter}."),
+        };
+        let none = Answer::MoreDetail {
+            request: "the room".into(),
+            text: "Something else.".into(),
+        };
+        match question {
+            Question::Choose(c) => c
+                .iter()
+                .find(|c| self.fits(&c.description))
+                .map_or(none, |c| pick(&c.letter)),
+            Question::Kind(c) => c
+                .iter()
+                .find(|c| c.description.ends_with(t.kind))
+                .map_or(none, |c| pick(&c.letter)),
+            Question::Size(c) => {
+                let word = match t.size {
+                    SizeWord::Small => "small",
+                    SizeWord::Medium => "medium-sized",
+                    SizeWord::Large => "large",
+                };
+                c.iter()
+                    .find(|c| c.description == word)
+                    .map_or(none, |c| pick(&c.letter))
+            }
+            Question::YesNo(f) => {
+                let truth = match f {
+                    Feature::Has(o) => t.objects.iter().any(|x| o.ends_with(x)),
+                    Feature::NextTo(k) => t
+                        .neighbours
+                        .iter()
+                        .any(|&n| k.ends_with(self.rooms[n].kind)),
+                };
+                if truth {
+                    Answer::Yes {
+                        text: "Yes.".into(),
+                    }
+                } else {
+                    Answer::No { text: "No.".into() }
+                }
+            }
+            Question::Open => none,
+        }
+    }
+}
+
+/// A person who says a fixed instruction and then the scripted answers, in order.
+struct Script {
+    answers: VecDeque<Answer>,
+    heard: Vec<Question>,
+}
+
+impl User for Script {
+    fn instruction(&mut self) -> String {
+        "Take me to the room.".into()
+    }
+    fn answer(&mut self, question: &Question) -> Answer {
+        self.heard.push(question.clone());
+        self.answers.pop_front().unwrap_or(Answer::MoreDetail {
+            request: "the room".into(),
+            text: "the room".into(),
+        })
+    }
+}
+
+/// Fixed probabilities for every description; LAC sets at a fixed q_hat.
+struct Fixed {
+    probs: Vec<f64>,
+    qhat: f64,
+}
+
+impl DialogueModel for Fixed {
+    fn score(&mut self, _description: &str) -> Result<Vec<f64>, ScorerError> {
+        Ok(self.probs.clone())
+    }
+    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+        let q = Quantile {
+            alpha: 0.1,
+            n: 10,
+            k: 9,
+            qhat: self.qhat,
+        };
+        Predictor::new(Method::Lac, q)?.predict(probs, &mut rand::rng())
+    }
+}
+
+fn uniform(n: usize) -> Fixed {
+    Fixed {
+        probs: vec![1.0 / n as f64; n],
+        qhat: 0.99,
+    }
+}
+
+fn run(
+    user: &mut dyn User,
+    model: &mut Fixed,
+    floor: &FloorPercept,
+    config: &DialogueConfig,
+) -> DialogueOutcome {
+    run_dialogue(user, &RuleParser, model, floor, config).expect("the dialogue runs")
+}
+
+#[test]
+fn every_room_of_a_large_set_is_reached_in_few_questions_of_at_most_four_options() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut questions = 0;
+    for intended in 0..rooms.len() {
+        let mut user = Truthful::new(rooms.clone(), intended);
+        let out = run(
+            &mut user,
+            &mut uniform(rooms.len()),
+            &floor,
+            &DialogueConfig::default(),
+        );
+        assert_eq!(out.first_set().len(), rooms.len());
+        assert_eq!(
+            out.chosen,
+            Some(intended),
+            "room {intended}:\n{}",
+            out.transcript.to_text()
+        );
+        assert!(out.max_options_read <= 4, "{}", out.transcript.to_text());
+        questions += out.questions;
+    }
+    // Twelve equally likely rooms are 3.6 bits: a few questions, not one a room.
+    let mean = questions as f64 / rooms.len() as f64;
+    assert!(mean <= 4.0, "{mean} questions on average");
+}
+
+#[test]
+fn a_set_that_spans_types_is_asked_its_type_first() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Truthful::new(rooms.clone(), 4);
+    run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    assert!(
+        matches!(user.heard.first(), Some(Question::Kind(_))),
+        "{:?}",
+        user.heard
+    );
+}
+
+#[test]
+fn two_options_never_read_the_same() {
+    // Two bedrooms the agent cannot tell apart and a kitchen.
+    let mut rooms = vec![
+        truth("bedroom", &["bed"], SizeWord::Medium, &[]),
+        truth("bedroom", &["bed"], SizeWord::Medium, &[]),
+        truth("kitchen", &["refrigerator"], SizeWord::Medium, &[]),
+    ];
+    rooms.extend(house().into_iter().skip(3).map(|mut t| {
+        t.neighbours.clear();
+        t
+    }));
+    let floor = floor_of(&rooms, 0.8);
+    for intended in 0..2 {
+        let mut user = Truthful::new(rooms.clone(), intended);
+        let out = run(
+            &mut user,
+            &mut uniform(rooms.len()),
+            &floor,
+            &DialogueConfig::default(),
+        );
+        for q in &user.heard {
+            if let Question::Choose(c) = q {
+                let texts: BTreeSet<&str> = c.iter().map(|c| c.description.as_str()).collect();
+                assert_eq!(texts.len(), c.len(), "{}", out.transcript.to_text());
+            }
+        }
+        assert!(out.max_options_read <= 4);
+    }
+}
+
+#[test]
+fn a_room_the_agent_misreads_is_not_ruled_out_for_good() {
+    // The agent reads the person's bedroom (room 0) as an office; the person says "bedroom"
+    // and then, offered the other bedrooms, something else.
+    let rooms = house();
+    let mut floor = floor_of(&rooms, 0.8);
+    let mut misread = rooms[0].clone();
+    misread.kind = "office";
+    floor.rooms[0] = percept_of(&misread, 0.6);
+    let mut user = Truthful::new(rooms.clone(), 0);
+    let config = DialogueConfig {
+        max_questions: 10,
+        ..DialogueConfig::default()
+    };
+    let out = run(&mut user, &mut uniform(rooms.len()), &floor, &config);
+    assert_eq!(out.chosen, Some(0), "{}", out.transcript.to_text());
+}
+
+#[test]
+fn one_room_is_chosen_without_a_word() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut probs = vec![0.001; rooms.len()];
+    probs[7] = 1.0 - 0.001 * (rooms.len() - 1) as f64;
+    let mut model = Fixed { probs, qhat: 0.5 };
+    let mut user = Script {
+        answers: VecDeque::new(),
+        heard: Vec::new(),
+    };
+    let out = run(&mut user, &mut model, &floor, &DialogueConfig::default());
+    assert_eq!(
+        (out.chosen, out.questions, out.end),
+        (Some(7), 0, DialogueEnd::Decided)
+    );
+    assert_eq!(out.words_spoken, 0);
+}
+
+#[test]
+fn read_all_reads_the_whole_set_at_once() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Script {
+        answers: VecDeque::from([Answer::Pick {
+            letter: "C".into(),
+            text: "C.".into(),
+        }]),
+        heard: Vec::new(),
+    };
+    let config = DialogueConfig {
+        strategy: Strategy::ReadAll,
+        ..DialogueConfig::default()
+    };
+    let out = run(&mut user, &mut uniform(rooms.len()), &floor, &config);
+    assert_eq!(out.max_options_read, rooms.len() + 1);
+    assert_eq!(out.end, DialogueEnd::Picked);
+    assert_eq!(out.chosen, Some(out.first_set()[2]));
+}
+
+#[test]
+fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Script {
+        answers: VecDeque::new(),
+        heard: Vec::new(),
+    };
+    let out = run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    assert_eq!(out.end, DialogueEnd::GaveUp);
+    assert_eq!(out.questions, DialogueConfig::default().max_questions);
+    assert!(out.chosen.is_some());
+    assert!(user.heard.iter().all(|q| q.options_read() <= 4));
+}
+
+#[test]
+fn configuration_out_of_range_names_the_field() {
+    let bad = DialogueConfig {
+        max_options: 1,
+        ..DialogueConfig::default()
+    };
+    assert!(bad.validate().unwrap_err().contains("dialogue.max_options"));
+    let bad = DialogueConfig {
+        name_mass: 0.0,
+        ..DialogueConfig::default()
+    };
+    assert!(bad.validate().unwrap_err().contains("dialogue.name_mass"));
+    assert!(DialogueConfig::default().validate().is_ok());
+}
