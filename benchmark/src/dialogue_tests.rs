@@ -49,7 +49,11 @@ impl DialogueModel for OverlapModel {
         Ok(e.iter().map(|x| x / z).collect())
     }
 
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+    fn predict(
+        &mut self,
+        _description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
         let q = agent::conformal::Quantile {
             alpha: 0.1,
             n: 10,

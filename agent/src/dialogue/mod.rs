@@ -156,8 +156,13 @@ pub enum DialogueError {
 pub trait DialogueModel {
     /// The probabilities over the floor's rooms for a description.
     fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError>;
-    /// The prediction set of a row of probabilities.
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
+    /// The prediction set of a row of probabilities, scored for `description` (a rule that
+    /// conditions on what the description says reads it; the others use the row alone).
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError>;
     /// The short description the agent shows for a room (position on the floor).
     fn describe_room(&self, room: usize) -> String;
     /// Shows the person the floor map with the offered rooms lettered (`(letter, room)` pairs)
@@ -387,7 +392,7 @@ fn score_round(
             description: description.clone(),
             source: Box::new(source),
         })?;
-    let set = model.predict(&probs)?;
+    let set = model.predict(&description, &probs)?;
     let set = set
         .rooms()
         .iter()
@@ -458,7 +463,11 @@ mod tests {
                 .cloned()
                 .unwrap_or_else(|| vec![1.0 / self.rooms as f64; self.rooms]))
         }
-        fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+        fn predict(
+            &mut self,
+            _description: &str,
+            probs: &[f64],
+        ) -> Result<PredictionSet, ConformalError> {
             let q = Quantile {
                 alpha: 0.1,
                 n: 10,

@@ -21,13 +21,14 @@ pub enum SetFn {
 }
 
 impl SetFn {
-    /// The set of a row of probabilities (rooms most likely first).
+    /// The set of a row of probabilities scored for `description` (rooms most likely first).
     ///
     /// # Errors
     ///
     /// [`ConformalError`] for a row that is not a probability vector.
     pub fn set(
         &self,
+        _description: &str,
         probs: &[f64],
         rng: &mut ChaCha8Rng,
     ) -> Result<PredictionSet, ConformalError> {

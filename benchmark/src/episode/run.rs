@@ -116,8 +116,12 @@ impl DialogueModel for AgentModel<'_> {
         Ok(normalized_probs(&p))
     }
 
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-        self.set.set(probs, &mut self.rng)
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
+        self.set.set(description, probs, &mut self.rng)
     }
 
     fn describe_room(&self, room: usize) -> String {

@@ -185,6 +185,14 @@ impl SweepWork {
     }
 }
 
+/// One scoring round of a traced dialogue: the description, its row and the set formed.
+struct TracedRound {
+    /// The description scored (a rule may read it as well as the row).
+    description: String,
+    probs: Arc<[f64]>,
+    rooms: Vec<usize>,
+}
+
 /// The agent's side of a dialogue in the sweep: scores from the experiment's rows and the
 /// floor's scored texts, sets from the point's rule, and a trace of the rows and sets.
 struct SweepModel<'a> {
@@ -197,7 +205,7 @@ struct SweepModel<'a> {
     /// A description not scored yet (the dialogue stopped there).
     missed: Option<String>,
     last: Option<Arc<[f64]>>,
-    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+    trace: Vec<TracedRound>,
 }
 
 impl DialogueModel for SweepModel<'_> {
@@ -221,10 +229,18 @@ impl DialogueModel for SweepModel<'_> {
         }
     }
 
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-        let set = self.set.set(probs, &mut self.rng)?;
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
+        let set = self.set.set(description, probs, &mut self.rng)?;
         if let Some(p) = self.last.take() {
-            self.trace.push((p, set.rooms().to_vec()));
+            self.trace.push(TracedRound {
+                description: description.to_string(),
+                probs: p,
+                rooms: set.rooms().to_vec(),
+            });
         }
         Ok(set)
     }
@@ -269,7 +285,7 @@ struct Traced {
     dialogue: Result<DialogueOutcome, String>,
     /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
     stopped_at: Option<String>,
-    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+    trace: Vec<TracedRound>,
 }
 
 /// A trace's rows ranked for one kind of set rule.
@@ -281,8 +297,8 @@ enum Ranked {
 }
 
 impl Ranked {
-    fn of(set: &SetFn, trace: &[(Arc<[f64]>, Vec<usize>)]) -> Self {
-        let rows = trace.iter().map(|(p, _)| p);
+    fn of(set: &SetFn, trace: &[TracedRound]) -> Self {
+        let rows = trace.iter().map(|t| &t.probs);
         let ranked = match set {
             SetFn::Conformal(predictor) => rows
                 .map(|p| predictor.rank(p).ok())
@@ -325,9 +341,11 @@ impl Traced {
         self.trace
             .iter()
             .enumerate()
-            .all(|(i, (p, rooms))| match ranked.rooms(set, i) {
-                Some(r) => r == rooms.as_slice(),
-                None => set.set(p, rng).is_ok_and(|s| s.rooms() == rooms.as_slice()),
+            .all(|(i, t)| match ranked.rooms(set, i) {
+                Some(r) => r == t.rooms.as_slice(),
+                None => set
+                    .set(&t.description, &t.probs, rng)
+                    .is_ok_and(|s| s.rooms() == t.rooms.as_slice()),
             })
     }
 }
