@@ -71,19 +71,23 @@
 //! # Ok::<(), conformal::ConformalError>(())
 //! ```
 
+mod bins;
 mod calibrate;
 mod methods;
 mod metrics;
 mod mondrian;
 mod sweep;
 
+pub use bins::{BinChoice, BinConfig, Bins, choose_bins};
 pub use calibrate::{Quantile, SortedScores, conformal_rank, quantile, quantile_in_place};
 pub use methods::{Calibration, Method, Predictor, RankedProbs, nonconformity_scores};
 pub use metrics::{
     CoverageSpread, GroupCoverage, SetMetrics, SetSizes, SetTally, SizeBucket, SplitConfig,
     StratumCoverage, coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
-pub use mondrian::{MondrianCalibration, MondrianConfig, MondrianPredictor};
+pub use mondrian::{
+    GroupCalibration, GroupPredictor, MondrianCalibration, MondrianConfig, MondrianPredictor,
+};
 pub use sweep::{DEFAULT_ALPHA_STEP, PreparedPairs, SweepPoint, alpha_grid, sweep};
 
 use thiserror::Error;

@@ -99,7 +99,13 @@ pub fn sweep<P: AsRef<[f64]>, G: Rng + ?Sized>(
 /// The size of `method`'s set of a ranked row (LAC's, APS's prefix with its adjustment, or
 /// [`Method::AskWhenUnsure`]'s: one room or the offered set of `offer`), whose top room has
 /// probability `top`; the same sets as [`crate::Predictor::predict`] forms.
-fn set_size(method: &Method, row: &RankedRow, top: f64, q: f64, offer: Option<f64>) -> usize {
+pub(crate) fn set_size(
+    method: &Method,
+    row: &RankedRow,
+    top: f64,
+    q: f64,
+    offer: Option<f64>,
+) -> usize {
     match (method, offer) {
         (Method::AskWhenUnsure { .. }, Some(o)) => ask_size(top, q, row, o),
         _ => method.adjust_size(row.prefix_len(q), row.len()),
@@ -189,6 +195,19 @@ impl PreparedPairs {
         test: &[usize],
         alpha: f64,
     ) -> Result<SetMetrics, ConformalError> {
+        let (q, offer) = self.thresholds(cal, alpha)?;
+        let mut acc = SetTally::default();
+        for &i in test {
+            let (row, rank, top) = &self.rows[i];
+            let size = set_size(&self.method, row, *top, q, offer);
+            acc.add(size, row.len(), *rank < size);
+        }
+        acc.finish("test")
+    }
+
+    /// The q_hat (and, for a method that offers a set, the offered sets' q_hat) at `alpha` of
+    /// the pairs `cal`.
+    fn thresholds(&self, cal: &[usize], alpha: f64) -> Result<(f64, Option<f64>), ConformalError> {
         let pick = |scores: &[f64]| -> Vec<f64> { cal.iter().map(|&i| scores[i]).collect() };
         let q = crate::quantile_in_place(&mut pick(&self.scores), alpha)?.qhat;
         let offer = match (&self.offer_scores, self.method) {
@@ -197,13 +216,56 @@ impl PreparedPairs {
             }
             _ => None,
         };
+        Ok((q, offer))
+    }
+
+    /// The metrics on the pairs `test` of the method calibrated at `alpha` by group on the
+    /// pairs `cal` (`groups[i]` is pair i's group, a dense index): a group with at least
+    /// `min_group_size` pairs in `cal` has its own q_hat, the others the q_hat of every pair of
+    /// `cal`. The same sets as [`crate::GroupCalibration::fit`] on the calibration pairs and
+    /// its predictor's on the test pairs, to the bit.
+    ///
+    /// # Errors
+    ///
+    /// No calibration or no test pairs, `groups` not one per pair, alpha out of range.
+    pub fn group_metrics(
+        &self,
+        cal: &[usize],
+        test: &[usize],
+        groups: &[usize],
+        alpha: f64,
+        min_group_size: usize,
+    ) -> Result<SetMetrics, ConformalError> {
+        check_lengths("pair groups", self.rows.len(), groups.len())?;
+        let marginal = self.thresholds(cal, alpha)?;
+        let n_groups = groups.iter().max().map_or(0, |&g| g + 1);
+        let mut members: Vec<Vec<usize>> = vec![Vec::new(); n_groups];
+        for &i in cal {
+            members[groups[i]].push(i);
+        }
+        let own = members
+            .iter()
+            .map(|m| {
+                if m.len() >= min_group_size.max(1) {
+                    self.thresholds(m, alpha)
+                } else {
+                    Ok(marginal)
+                }
+            })
+            .collect::<Result<Vec<_>, ConformalError>>()?;
         let mut acc = SetTally::default();
         for &i in test {
             let (row, rank, top) = &self.rows[i];
+            let (q, offer) = own[groups[i]];
             let size = set_size(&self.method, row, *top, q, offer);
             acc.add(size, row.len(), *rank < size);
         }
         acc.finish("test")
+    }
+
+    /// Every pair's non-conformity score, in the order the pairs were given.
+    pub fn scores(&self) -> &[f64] {
+        &self.scores
     }
 }
 
