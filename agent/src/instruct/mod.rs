@@ -6,10 +6,16 @@
 //! politeness and the request framing and keeps the room phrase; [`ChatParser`] asks a local
 //! OpenAI-compatible chat server (`POST {base_url}/chat/completions`) to do the same, for use
 //! with a local LLM.
+//!
+//! What the agent observes of a description beyond its words, how much detail it holds, is
+//! counted in [`detail`]: [`DescriptionDetail`], and the [`DetailGrouping`] of descriptions by
+//! detail that the agent's set rule can be calibrated on ([`DetailRule`]).
 
 mod chat;
+pub mod detail;
 
 pub use chat::{ChatConfig, ChatParser};
+pub use detail::{DescriptionDetail, DetailChoice, DetailGrouping, DetailMeasure, DetailRule};
 
 /// An error turning an instruction into a description.
 #[derive(Debug, thiserror::Error)]
