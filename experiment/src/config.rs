@@ -72,7 +72,9 @@ impl Default for ModelConfig {
 #[serde(default, deny_unknown_fields)]
 pub struct ConformalConfig {
     /// The conformal methods, by name: `lac-plus1` (the paper's rule, the headline), `lac`,
-    /// `lac-nonempty`, `aps`, `raps`, `ask-when-unsure`. Default all six.
+    /// `lac-nonempty`, `aps`, `raps`, `ask-when-unsure`, and the paper's rule and
+    /// ask-when-unsure calibrated by the detail of the description, `lac-plus1-by-detail` and
+    /// `ask-when-unsure-by-detail`. Default all eight.
     pub methods: Vec<Contender>,
     /// Step of the alpha grid from 0 to 1. Default 0.01.
     pub alpha_step: f64,
@@ -92,6 +94,13 @@ pub struct ConformalConfig {
     /// `seed`). They show how far the fixed split's coverage is from the mean over splits.
     /// 0 disables both. Default 200.
     pub resplits: usize,
+    /// The methods calibrated by detail: the fewest calibration pairs a group of descriptions
+    /// may hold. Count of pairs; default 100.
+    pub by_detail_min_group: usize,
+    /// The methods calibrated by detail: the groups are chosen at `episodes.alpha` by
+    /// cross-validation over this many folds of the calibration floors (a floor's pairs in one
+    /// fold). Default 5; at least 2.
+    pub by_detail_folds: usize,
 }
 
 impl Default for ConformalConfig {
@@ -104,15 +113,32 @@ impl Default for ConformalConfig {
             raps_k_reg: 2,
             ask_offer_alpha: 0.1,
             resplits: 200,
+            by_detail_min_group: 100,
+            by_detail_folds: 5,
         }
     }
 }
 
 impl ConformalConfig {
     /// The conformal methods with this configuration's parameters, in the configuration's
-    /// order (each is checked to be a conformal method by [`ExperimentConfig::validate`]).
+    /// order, each once: a method calibrated both pooled and by detail is one method (each is
+    /// checked to be a conformal method by [`ExperimentConfig::validate`]).
     pub fn parsed_methods(&self) -> Vec<Method> {
-        self.methods.iter().filter_map(|c| c.method(self)).collect()
+        let mut out: Vec<Method> = Vec::new();
+        for m in self.methods.iter().filter_map(|c| c.method(self)) {
+            if !out.contains(&m) {
+                out.push(m);
+            }
+        }
+        out
+    }
+
+    /// The configured conformal contenders with their methods, in the configuration's order.
+    pub fn contenders(&self) -> Vec<(Contender, Method)> {
+        self.methods
+            .iter()
+            .filter_map(|&c| c.method(self).map(|m| (c, m)))
+            .collect()
     }
 }
 
@@ -411,6 +437,16 @@ impl ExperimentConfig {
                  scores, so episodes cannot run it (expected a conformal method, simple-set, \
                  no-help or top-k)",
                 self.episodes.method
+            ));
+        }
+        if self.conformal.by_detail_min_group == 0 {
+            return bad("conformal.by_detail_min_group: a group needs at least one pair".into());
+        }
+        if self.conformal.by_detail_folds < 2 {
+            return bad(format!(
+                "conformal.by_detail_folds: the groups are chosen on held-out folds, so at least \
+                 2 are needed, got {}",
+                self.conformal.by_detail_folds
             ));
         }
         for method in self.conformal.parsed_methods() {

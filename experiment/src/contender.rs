@@ -5,7 +5,9 @@
 //! Adding a contender is one arm of [`contenders!`]'s list and the arms the compiler then asks
 //! for in this file's matches; the command line, the configuration, the sweeps, the figures and
 //! the summary all take it from here. A conformal method's name is the conformal library's own
-//! ([`Method::name`]), so the two can never disagree.
+//! ([`Method::name`]), so the two can never disagree; a method calibrated by the detail of the
+//! description ([`Contender::by_detail`]) is named by its method with `-by-detail` after it.
+//! How a conformal contender is calibrated and forms its sets is [`crate::calibrated`]'s.
 
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
@@ -44,6 +46,12 @@ contenders! {
     Raps,
     /// Conformal risk control of when to ask.
     AskWhenUnsure,
+    /// The paper's rule calibrated by the detail of the description (Mondrian calibration over
+    /// groups of descriptions that say about as much, chosen on the calibration pairs).
+    LacPlus1ByDetail,
+    /// Ask-when-unsure calibrated by the detail of the description, as
+    /// [`Contender::LacPlus1ByDetail`].
+    AskWhenUnsureByDetail,
     /// Simple Set: the most likely rooms until their mass reaches 1 - alpha.
     SimpleSet,
     /// No Help: the most likely room, never a question.
@@ -81,7 +89,7 @@ impl Contender {
         offer_alpha: f64,
     ) -> Option<Method> {
         Some(match self {
-            Contender::LacPlus1 => Method::LacPlus1,
+            Contender::LacPlus1 | Contender::LacPlus1ByDetail => Method::LacPlus1,
             Contender::Lac => Method::Lac,
             Contender::LacNonempty => Method::LacNonEmpty,
             Contender::Aps => Method::Aps { randomized },
@@ -90,7 +98,9 @@ impl Contender {
                 k_reg,
                 randomized,
             },
-            Contender::AskWhenUnsure => Method::AskWhenUnsure { offer_alpha },
+            Contender::AskWhenUnsure | Contender::AskWhenUnsureByDetail => {
+                Method::AskWhenUnsure { offer_alpha }
+            }
             Contender::SimpleSet
             | Contender::NoHelp
             | Contender::TopK
@@ -104,6 +114,31 @@ impl Contender {
         self.default_method().is_some()
     }
 
+    /// Whether it is a conformal method calibrated by the detail of the description (one q_hat
+    /// per group of descriptions) rather than on every pair pooled.
+    pub fn by_detail(self) -> bool {
+        matches!(
+            self,
+            Contender::LacPlus1ByDetail | Contender::AskWhenUnsureByDetail
+        )
+    }
+
+    /// The contender calibrated on every pair pooled with the same method: itself for all but
+    /// the contenders calibrated by detail.
+    pub fn pooled(self) -> Contender {
+        match self {
+            Contender::LacPlus1ByDetail => Contender::LacPlus1,
+            Contender::AskWhenUnsureByDetail => Contender::AskWhenUnsure,
+            c => c,
+        }
+    }
+
+    /// Whether its guarantee is on the unassisted error (ask-when-unsure, pooled or by detail)
+    /// rather than on coverage.
+    pub fn controls_unassisted_error(self) -> bool {
+        self.pooled() == Contender::AskWhenUnsure
+    }
+
     /// Whether its sets need the LLM server (Prompt Set, Binary Set).
     pub fn needs_llm(self) -> bool {
         matches!(self, Contender::PromptSet | Contender::BinarySet)
@@ -112,6 +147,11 @@ impl Contender {
     /// The name in files, on the command line and in the configuration (`lac-plus1`,
     /// `simple-set`, ...).
     pub fn name(self) -> &'static str {
+        match self {
+            Contender::LacPlus1ByDetail => return "lac-plus1-by-detail",
+            Contender::AskWhenUnsureByDetail => return "ask-when-unsure-by-detail",
+            _ => {}
+        }
         if let Some(m) = self.default_method() {
             return m.name();
         }
@@ -127,7 +167,9 @@ impl Contender {
             | Contender::LacNonempty
             | Contender::Aps
             | Contender::Raps
-            | Contender::AskWhenUnsure => "",
+            | Contender::AskWhenUnsure
+            | Contender::LacPlus1ByDetail
+            | Contender::AskWhenUnsureByDetail => "",
         }
     }
 
@@ -136,7 +178,7 @@ impl Contender {
         Contender::ALL.iter().copied().find(|c| c.name() == name)
     }
 
-    /// The contender of a conformal method.
+    /// The contender of a conformal method calibrated on every pair pooled.
     pub fn of_method(method: &Method) -> Option<Contender> {
         Contender::from_name(method.name())
     }
@@ -150,6 +192,8 @@ impl Contender {
             Contender::Aps => "CP (APS)",
             Contender::Raps => "CP (RAPS)",
             Contender::AskWhenUnsure => "Risk control (ask when unsure)",
+            Contender::LacPlus1ByDetail => "CP (paper's rule) by detail",
+            Contender::AskWhenUnsureByDetail => "Risk control by detail",
             Contender::SimpleSet => "Simple Set",
             Contender::NoHelp => "No Help",
             Contender::TopK => "Top-k",
@@ -167,6 +211,8 @@ impl Contender {
             Contender::Aps => "APS",
             Contender::Raps => "RAPS",
             Contender::AskWhenUnsure => "ask when unsure",
+            Contender::LacPlus1ByDetail => "LAC+1 by detail",
+            Contender::AskWhenUnsureByDetail => "ask by detail",
             Contender::SimpleSet => "Simple Set",
             Contender::NoHelp => "No Help",
             Contender::TopK => "top-k",
@@ -184,6 +230,8 @@ impl Contender {
             Contender::Aps => [44, 160, 44],
             Contender::Raps => [148, 103, 189],
             Contender::AskWhenUnsure => [0, 0, 128],
+            Contender::LacPlus1ByDetail => [0, 110, 120],
+            Contender::AskWhenUnsureByDetail => [120, 120, 230],
             Contender::SimpleSet => [255, 127, 14],
             Contender::NoHelp => [214, 39, 40],
             Contender::TopK => [140, 86, 75],
@@ -201,6 +249,12 @@ impl Contender {
     /// The conformal contenders, in table order.
     pub fn conformal() -> impl Iterator<Item = Contender> {
         Contender::ALL.iter().copied().filter(|c| c.is_conformal())
+    }
+
+    /// The conformal contenders that need only rows of probabilities and labels (not the
+    /// descriptions): every one but those calibrated by detail.
+    pub fn conformal_on_rows() -> impl Iterator<Item = Contender> {
+        Contender::conformal().filter(|c| !c.by_detail())
     }
 
     /// The names of every contender, for messages ("lac-plus1, lac, ...").
@@ -269,9 +323,20 @@ mod tests {
         let config = ConformalConfig::default();
         for c in Contender::conformal() {
             let m = c.method(&config).expect("conformal");
-            assert_eq!(Contender::of_method(&m), Some(c));
+            assert_eq!(Contender::of_method(&m), Some(c.pooled()));
             assert!(c.swept());
+            if c.by_detail() {
+                assert_eq!(c.name(), format!("{}-by-detail", m.name()));
+                assert!(!c.pooled().by_detail());
+                assert_eq!(
+                    c.controls_unassisted_error(),
+                    c.pooled().controls_unassisted_error()
+                );
+            } else {
+                assert_eq!(c.pooled(), c);
+            }
         }
+        assert_eq!(Contender::conformal_on_rows().count(), 6);
         assert_eq!(Contender::ALL[0], Contender::LacPlus1, "the headline first");
         assert!(Contender::SimpleSet.swept() && !Contender::NoHelp.swept());
         assert!(Contender::PromptSet.needs_llm() && !Contender::TopK.needs_llm());

@@ -1,7 +1,8 @@
 //! `curves.csv`: one row per method, setting and alpha.
 //!
 //! The header is exactly [`HEADER`]. Methods are `lac-plus1`, `lac`, `lac-nonempty`, `aps`,
-//! `raps`, `ask-when-unsure` (swept over alpha), `simple-set` (swept over its threshold 1 - alpha), and `no-help`,
+//! `raps`, `ask-when-unsure`, `lac-plus1-by-detail`, `ask-when-unsure-by-detail` (swept over
+//! alpha), `simple-set` (swept over its threshold 1 - alpha), and `no-help`,
 //! `top-k`, `prompt-set`, `binary-set` with an empty alpha (one operating point each; the LLM
 //! baselines only when they ran). The setting `average` is the mean over the settings run.
 //! `help_rate` counts every question, so an empty set (an open question) is help; `empty_rate`

@@ -14,13 +14,17 @@ use agent::conformal::{
     Calibration, ConformalError, Method, PreparedPairs, SetMetrics, SizeBucket, SplitConfig,
     coverage_by_group, coverage_by_set_size, coverage_over_splits,
 };
+use agent::instruct::DescriptionDetail;
 use benchmark::describe::Setting;
 
 use crate::ExperimentError;
+use crate::calibrated::CalibratedRule;
 use crate::config::ExperimentConfig;
+use crate::contender::Contender;
 use crate::draws::{rng_for, seed_for_group};
 use crate::journal::FloorRecord;
 use crate::report::*;
+use crate::results::choose_grouping;
 
 /// Every row of `floors` with its floor-size group.
 fn group_rows(floors: &[FloorRows]) -> (Vec<&[f64]>, Vec<usize>, Vec<&'static str>) {
@@ -109,12 +113,15 @@ fn floor_size_coverage(
     })
 }
 
-/// One floor's rows of one setting: probabilities, intended rooms and their type codes.
+/// One floor's rows of one setting: probabilities, intended rooms and their type codes, what
+/// each description holds, and each row's setting.
 #[derive(Debug, Default)]
 struct FloorRows {
     probs: Vec<Vec<f64>>,
     labels: Vec<usize>,
     types: Vec<String>,
+    details: Vec<DescriptionDetail>,
+    settings: Vec<Setting>,
 }
 
 /// One floor's rows of `setting`, or of every setting (in record order) for `None`.
@@ -127,6 +134,8 @@ fn floor_rows(rec: &FloorRecord, setting: Option<Setting>) -> FloorRows {
     {
         out.probs.push(row.probs_f64());
         out.labels.push(row.room);
+        out.details.push(DescriptionDetail::of(&row.description));
+        out.settings.push(row.setting);
         out.types.push(
             rec.labels
                 .get(row.room)
@@ -278,12 +287,16 @@ pub(crate) fn diagnostics(
     let (cal_floors, _) = pooled.split_at(n_cal_floors);
     let (cal_probs, _) = flatten(cal_floors);
     let n_cal_pairs = cal_probs.len();
-    let methods = config.conformal.parsed_methods();
-    let coverage = methods
+    let contenders = config.conformal.contenders();
+    // Per method calibrated by detail: its re-splits, per setting, beside its pooled method's
+    // on the same re-splits.
+    let per_setting_resplits: std::sync::Mutex<BTreeMap<String, BTreeMap<String, DetailResplits>>> =
+        std::sync::Mutex::default();
+    let coverage = contenders
         .par_iter()
         .map(
-            |&method| -> Result<(String, MethodCoverage), ExperimentError> {
-                let name = method.name();
+            |&(contender, method)| -> Result<(String, MethodCoverage), ExperimentError> {
+                let name = contender.name();
                 // The fixed split's figures are the per-method results' (average over the
                 // settings, with the same pooled calibration and the same draws).
                 let fixed = average.get(name).ok_or_else(|| {
@@ -295,9 +308,30 @@ pub(crate) fn diagnostics(
                     name,
                     POOLED,
                 ));
-                let floor_resplits =
-                    floor_resplits(method, alpha, &pooled, n_cal_floors, repeats, &mut rng)?;
-                let pair_resplits = pair_resplits(config, method, alpha, &pooled, n_cal_pairs)?;
+                let (floor_resplits, pair_resplits) = if contender.by_detail() {
+                    let found = detail_resplits(
+                        config,
+                        method,
+                        alpha,
+                        &pooled,
+                        n_cal_floors,
+                        repeats,
+                        &mut rng,
+                    )?;
+                    let overall = found.map(|(overall, by_setting)| {
+                        if let Ok(mut m) = per_setting_resplits.lock() {
+                            m.insert(name.to_string(), by_setting);
+                        }
+                        overall
+                    });
+                    // Re-splits of the pairs ignoring floors have no floors to cut into folds.
+                    (overall, None)
+                } else {
+                    (
+                        floor_resplits(method, alpha, &pooled, n_cal_floors, repeats, &mut rng)?,
+                        pair_resplits(config, method, alpha, &pooled, n_cal_pairs)?,
+                    )
+                };
                 Ok((
                     name.to_string(),
                     MethodCoverage {
@@ -311,6 +345,17 @@ pub(crate) fn diagnostics(
             },
         )
         .collect::<Result<BTreeMap<_, _>, _>>()?;
+    let mut per_setting_resplits = per_setting_resplits.into_inner().unwrap_or_default();
+    let mut by_detail = BTreeMap::new();
+    for &(contender, method) in contenders.iter().filter(|(c, _)| c.by_detail()) {
+        let mut d = detail_diagnostics(config, calibration, contender, method, test, alpha)?;
+        if let Some(mut by_setting) = per_setting_resplits.remove(contender.name()) {
+            for (setting, stat) in d.settings.iter_mut() {
+                stat.resplits = by_setting.remove(setting);
+            }
+        }
+        by_detail.insert(contender.name().to_string(), d);
+    }
 
     let method = config.diagnosed_method();
     let name = method.name();
@@ -394,6 +439,264 @@ pub(crate) fn diagnostics(
         coverage,
         settings,
         by_floor_size,
+        by_detail,
+    })
+}
+
+/// The spread of a non-empty list.
+fn spread_of(xs: &[f64]) -> Spread {
+    let (mean, sd, min, max) = spread(xs);
+    Spread { mean, sd, min, max }
+}
+
+/// Coverage and unassisted error of `method` calibrated by detail against the same method
+/// pooled, over `repeats` random re-splits of `floors` into `n_cal` calibration floors and the
+/// rest: on each re-split the grouping is chosen again on its calibration floors alone, and
+/// both calibrations are made of those floors' pairs. Every shuffle comes from `rng`, in order;
+/// the re-splits are then evaluated in parallel. The overall coverage of the rule by detail,
+/// and per setting both rules' figures; `None` when re-splits are disabled, a part would be
+/// empty, or the method is randomised (its draws depend on the split).
+fn detail_resplits(
+    config: &ExperimentConfig,
+    method: Method,
+    alpha: f64,
+    floors: &[FloorRows],
+    n_cal: usize,
+    repeats: usize,
+    rng: &mut ChaCha8Rng,
+) -> Result<Option<(FloorResplits, BTreeMap<String, DetailResplits>)>, ExperimentError> {
+    use rayon::prelude::*;
+
+    if repeats == 0 || n_cal == 0 || n_cal >= floors.len() {
+        return Ok(None);
+    }
+    let (all_probs, all_labels) = flatten(floors);
+    let Some(prepared) = PreparedPairs::new(method, &all_probs, &all_labels)? else {
+        return Ok(None);
+    };
+    let details: Vec<DescriptionDetail> = floors
+        .iter()
+        .flat_map(|f| f.details.iter().copied())
+        .collect();
+    let settings: Vec<Setting> = floors
+        .iter()
+        .flat_map(|f| f.settings.iter().copied())
+        .collect();
+    let floor_of: Vec<usize> = floors
+        .iter()
+        .enumerate()
+        .flat_map(|(i, f)| std::iter::repeat_n(i, f.labels.len()))
+        .collect();
+    let mut first = Vec::with_capacity(floors.len());
+    let mut next = 0;
+    for f in floors {
+        first.push(next);
+        next += f.labels.len();
+    }
+    let pairs_of = |fs: &[usize]| -> Vec<usize> {
+        fs.iter()
+            .flat_map(|&f| first[f]..first[f] + floors[f].labels.len())
+            .collect()
+    };
+    let mut idx: Vec<usize> = (0..floors.len()).collect();
+    let splits: Vec<Vec<usize>> = (0..repeats)
+        .map(|_| {
+            idx.shuffle(rng);
+            idx.clone()
+        })
+        .collect();
+    let min_group = config.conformal.by_detail_min_group;
+    let mut kinds: Vec<Setting> = settings.clone();
+    kinds.sort();
+    kinds.dedup();
+    // Per re-split: overall (coverage, unassisted error) by detail, and per setting the pooled
+    // and by-detail metrics.
+    type SplitFigures = (SetMetrics, Vec<(SetMetrics, SetMetrics)>);
+    let per_split: Vec<Option<SplitFigures>> = splits
+        .par_iter()
+        .map(|order| -> Result<Option<SplitFigures>, ExperimentError> {
+            let (cal, test) = order.split_at(n_cal);
+            let (cal_pairs, test_pairs) = (pairs_of(cal), pairs_of(test));
+            if cal_pairs.is_empty() || test_pairs.is_empty() {
+                return Ok(None);
+            }
+            let pick_details: Vec<DescriptionDetail> =
+                cal_pairs.iter().map(|&i| details[i]).collect();
+            let pick_scores: Vec<f64> = cal_pairs.iter().map(|&i| prepared.scores()[i]).collect();
+            let pick_floors: Vec<usize> = cal_pairs.iter().map(|&i| floor_of[i]).collect();
+            let choice = choose_grouping(config, &pick_details, &pick_scores, &pick_floors, alpha)?;
+            let groups: Vec<usize> = details
+                .iter()
+                .map(|d| choice.grouping.group_of_detail(d))
+                .collect();
+            let overall =
+                prepared.group_metrics(&cal_pairs, &test_pairs, &groups, alpha, min_group)?;
+            let mut by_setting = Vec::with_capacity(kinds.len());
+            for s in &kinds {
+                let part: Vec<usize> = test_pairs
+                    .iter()
+                    .copied()
+                    .filter(|&i| settings[i] == *s)
+                    .collect();
+                if part.is_empty() {
+                    return Ok(None);
+                }
+                let pooled = prepared.metrics(&cal_pairs, &part, alpha)?;
+                let grouped =
+                    prepared.group_metrics(&cal_pairs, &part, &groups, alpha, min_group)?;
+                by_setting.push((pooled, grouped));
+            }
+            Ok(Some((overall, by_setting)))
+        })
+        .collect::<Result<_, _>>()?;
+    let done: Vec<SplitFigures> = per_split.into_iter().flatten().collect();
+    if done.is_empty() {
+        return Ok(None);
+    }
+    let column = |f: &dyn Fn(&SplitFigures) -> f64| -> Vec<f64> { done.iter().map(f).collect() };
+    let coverage = column(&|x| x.0.coverage());
+    let errors = column(&|x| x.0.unassisted_error_rate);
+    let (mean, sd, min, max) = spread(&coverage);
+    let (unassisted_error_mean, _, _, unassisted_error_max) = spread(&errors);
+    let overall = FloorResplits {
+        repeats: done.len(),
+        calibration_floors: n_cal,
+        test_floors: floors.len() - n_cal,
+        mean,
+        sd,
+        min,
+        max,
+        unassisted_error_mean,
+        unassisted_error_max,
+    };
+    let mut by_setting = BTreeMap::new();
+    for (k, s) in kinds.iter().enumerate() {
+        by_setting.insert(
+            s.name().to_string(),
+            DetailResplits {
+                repeats: done.len(),
+                pooled_coverage: spread_of(&column(&|x| x.1[k].0.coverage())),
+                coverage: spread_of(&column(&|x| x.1[k].1.coverage())),
+                pooled_unassisted_error: spread_of(&column(&|x| x.1[k].0.unassisted_error_rate)),
+                unassisted_error: spread_of(&column(&|x| x.1[k].1.unassisted_error_rate)),
+            },
+        );
+    }
+    Ok(Some((overall, by_setting)))
+}
+
+/// `contender` (calibrated by detail, of `method`) against `method` pooled on the fixed split:
+/// its groups (calibration pairs, q_hat, and the coverage and unassisted error of each group's
+/// test pairs under both calibrations), the counts it chose among, and per setting both rules'
+/// coverage and unassisted error (the per-method results' sets: the same draws).
+fn detail_diagnostics(
+    config: &ExperimentConfig,
+    calibration: &CalibrationFile,
+    contender: Contender,
+    method: Method,
+    test: &[&FloorRecord],
+    alpha: f64,
+) -> Result<DetailDiagnostics, ExperimentError> {
+    let by = CalibratedRule::of(config, calibration, contender)?
+        .ok_or_else(|| ExperimentError::Config(format!("{contender} is not a conformal method")))?;
+    let CalibratedRule::ByDetail {
+        grouping,
+        calibration: by_groups,
+    } = &by
+    else {
+        return Err(ExperimentError::Config(format!(
+            "{contender} is not calibrated by detail"
+        )));
+    };
+    let pooled_contender = contender.pooled();
+    let pooled = CalibratedRule::Pooled(calibration.calibration(method)?);
+    let record = calibration.by_detail.get(contender.name());
+    let predictor = by_groups.predictor(alpha)?;
+    let sizes = by_groups.group_sizes();
+    // Per group: test pairs by setting, and (covered, wrong alone) under each calibration.
+    let n_groups = grouping.len();
+    let mut counts: Vec<BTreeMap<String, usize>> = vec![BTreeMap::new(); n_groups];
+    let mut tallies = vec![[0usize; 4]; n_groups];
+    let mut settings = BTreeMap::new();
+    for &setting in &config.settings {
+        let rows: Vec<FloorRows> = test.iter().map(|r| floor_rows(r, Some(setting))).collect();
+        let (probs, labels) = flatten(&rows);
+        let details: Vec<DescriptionDetail> = rows
+            .iter()
+            .flat_map(|f| f.details.iter().copied())
+            .collect();
+        let mut rng = rng_for(config.seed, "sweep", pooled_contender.name(), setting);
+        let pooled_sets = pooled.sets(&probs, &details, alpha, &mut rng)?;
+        let mut rng = rng_for(config.seed, "sweep", contender.name(), setting);
+        let by_sets = by.sets(&probs, &details, alpha, &mut rng)?;
+        let pm = SetMetrics::from_sets(&pooled_sets, &labels)?;
+        let bm = SetMetrics::from_sets(&by_sets, &labels)?;
+        for (i, d) in details.iter().enumerate() {
+            let g = grouping.group_of_detail(d);
+            *counts[g].entry(setting.name().to_string()).or_default() += 1;
+            let alone_wrong = |s: &agent::conformal::PredictionSet| {
+                usize::from(s.len() == 1 && !s.contains(labels[i]))
+            };
+            tallies[g][0] += usize::from(pooled_sets[i].contains(labels[i]));
+            tallies[g][1] += usize::from(by_sets[i].contains(labels[i]));
+            tallies[g][2] += alone_wrong(&pooled_sets[i]);
+            tallies[g][3] += alone_wrong(&by_sets[i]);
+        }
+        settings.insert(
+            setting.name().to_string(),
+            DetailSettingStat {
+                test_pairs: labels.len(),
+                pooled_coverage: pm.coverage(),
+                coverage: bm.coverage(),
+                pooled_unassisted_error: pm.unassisted_error_rate,
+                unassisted_error: bm.unassisted_error_rate,
+                resplits: None,
+            },
+        );
+    }
+    let groups = (0..n_groups)
+        .map(|g| {
+            let n: usize = counts[g].values().sum();
+            let share = |x: usize| {
+                if n == 0 {
+                    f64::NAN
+                } else {
+                    x as f64 / n as f64
+                }
+            };
+            let qhat = (!predictor.uses_fallback(&g))
+                .then(|| predictor.for_group(&g).quantile().qhat)
+                .filter(|q| q.is_finite());
+            DetailGroupStat {
+                label: grouping.label(g),
+                calibration_pairs: sizes.get(&g).copied().unwrap_or(0),
+                qhat,
+                test_pairs: counts[g].clone(),
+                pooled_coverage: share(tallies[g][0]),
+                coverage: share(tallies[g][1]),
+                pooled_unassisted_error: share(tallies[g][2]),
+                unassisted_error: share(tallies[g][3]),
+            }
+        })
+        .collect();
+    let candidates = record
+        .map(|r| {
+            r.candidates
+                .iter()
+                .map(|(g, loss)| DetailCandidate {
+                    measure: g.measure().name().to_string(),
+                    groups: (0..g.len()).map(|i| g.label(i)).collect(),
+                    cv_loss: *loss,
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    Ok(DetailDiagnostics {
+        pooled: pooled_contender.name().to_string(),
+        measure: grouping.measure().name().to_string(),
+        groups,
+        candidates,
+        settings,
     })
 }
 

@@ -20,6 +20,7 @@ use benchmark::seed::stable_hash;
 use episode_events::{EpisodeSink, NullSink};
 
 use crate::ExperimentError;
+use crate::calibrated::CalibratedRule;
 use crate::config::ExperimentConfig;
 use crate::contender::Contender;
 use crate::journal::FloorKey;
@@ -70,7 +71,8 @@ pub fn episode_alpha(config: &ExperimentConfig) -> Option<f64> {
 }
 
 /// The set rule of `contender` at `alpha`: a conformal method calibrated by `calibration`
-/// (every setting pooled: the agent is not told the setting), or a baseline.
+/// (every setting pooled, or by the detail of the description: the agent is not told the
+/// setting), or a baseline.
 ///
 /// # Errors
 ///
@@ -82,10 +84,8 @@ pub fn set_of(
     contender: Contender,
     alpha: f64,
 ) -> Result<SetFn, ExperimentError> {
-    match contender.method(&config.conformal) {
-        Some(method) => Ok(SetFn::Conformal(
-            calibration.calibration(method)?.predictor(alpha)?,
-        )),
+    match CalibratedRule::of(config, calibration, contender)? {
+        Some(rule) => Ok(rule.set_fn(alpha)?),
         None => baseline_set(config, contender, alpha),
     }
 }
@@ -284,8 +284,8 @@ impl EpisodeStep<'_> {
 }
 
 /// The rules of the embodied sweep: every configured conformal method at every alpha of the
-/// sweep grid (calibrated on every setting pooled, as the agent is), Simple Set on the same
-/// grid, No Help and top-k.
+/// sweep grid (calibrated as the agent is: on every setting pooled, or by the detail of the
+/// description), Simple Set on the same grid, No Help and top-k.
 pub fn sweep_rules(
     config: &ExperimentConfig,
     calibration: &CalibrationFile,
@@ -298,14 +298,16 @@ pub fn sweep_rules(
             }
         })?;
     let mut rules = Vec::new();
-    for method in config.conformal.parsed_methods() {
-        let c = calibration.calibration(method)?;
+    for (contender, _) in config.conformal.contenders() {
+        let rule = CalibratedRule::of(config, calibration, contender)?.ok_or_else(|| {
+            ExperimentError::Config(format!("{contender} is not a conformal method"))
+        })?;
         let points = alphas
             .iter()
-            .map(|&a| Ok((Some(a), SetFn::Conformal(c.predictor(a)?))))
+            .map(|&a| Ok((Some(a), rule.set_fn(a)?)))
             .collect::<Result<Vec<_>, ExperimentError>>()?;
         rules.push(SweepRule {
-            name: method.name().to_string(),
+            name: contender.name().to_string(),
             points,
         });
     }

@@ -6,6 +6,8 @@
 //! - Fig. 3b: success against help rate, the same curves, every baseline as a point;
 //! - coverage against 1 - alpha for the conformal methods, with the guarantee's band
 //!   [1 - alpha, 1 - alpha + 1/(n + 1)];
+//! - coverage per setting against 1 - alpha, each method calibrated by detail beside the same
+//!   method calibrated on every pair pooled;
 //! - Fig. 4: a floor map with the intended room and two methods' sets highlighted.
 //!
 //! Text is drawn with DejaVu Sans embedded from the `dejavu` crate through plotters' ab_glyph
@@ -345,7 +347,7 @@ pub fn coverage_figure(path: &Path, curves: &[CurveRow], n: usize) -> Result<(),
             .label(format!("1 - alpha + 1/(n+1), n = {n}"))
             .legend(line_key(light, 2));
         for &m in &methods {
-            let risk = m == Contender::AskWhenUnsure;
+            let risk = m.controls_unassisted_error();
             let mut pts: Vec<(f64, f64)> = curves
                 .iter()
                 .filter(|r| r.setting == AVERAGE && r.method == m)
@@ -611,6 +613,139 @@ pub fn label_map(
     })
 }
 
+/// Size of the per-setting coverage figure: a panel of 500 x 420 pixels per setting and per
+/// pair of methods, under a heading.
+const BY_SETTING_PANEL_PX: (u32, u32) = (500, 420);
+
+/// Coverage per setting against 1 - alpha: one row of panels per method calibrated by detail in
+/// `curves`, one panel per setting (in the curves' order), each with the method calibrated by
+/// detail (thick) and the same method calibrated on every pair pooled (thin), over 1 - alpha in
+/// [0.5, 1]. For ask-when-unsure the line is 1 - its unassisted error, which its guarantee keeps
+/// at or above 1 - alpha. Each panel writes both figures at the experiment's `alpha`, where a
+/// dotted line marks 1 - alpha.
+pub fn coverage_by_setting_figure(
+    path: &Path,
+    curves: &[CurveRow],
+    alpha: f64,
+) -> Result<(), ExperimentError> {
+    let pairs: Vec<(Contender, Contender)> = methods_of(curves)
+        .into_iter()
+        .filter(|m| m.by_detail())
+        .map(|m| (m.pooled(), m))
+        .collect();
+    let mut settings: Vec<&str> = Vec::new();
+    for r in curves.iter().filter(|r| r.setting != AVERAGE) {
+        if !settings.contains(&r.setting.as_str()) {
+            settings.push(&r.setting);
+        }
+    }
+    if pairs.is_empty() || settings.is_empty() {
+        return Err(ExperimentError::Figure(
+            "no method calibrated by detail in the curves".into(),
+        ));
+    }
+    let size = (
+        BY_SETTING_PANEL_PX.0 * settings.len() as u32,
+        BY_SETTING_PANEL_PX.1 * pairs.len() as u32 + 40,
+    );
+    // A method's line in one setting: (1 - alpha, coverage or 1 - unassisted error).
+    let line = |m: Contender, setting: &str| -> Vec<(f64, f64)> {
+        let mut pts: Vec<(f64, f64)> = curves
+            .iter()
+            .filter(|r| r.method == m && r.setting == setting)
+            .filter_map(|r| {
+                let y = if m.controls_unassisted_error() {
+                    1.0 - r.unassisted_error
+                } else {
+                    r.coverage
+                };
+                r.alpha.map(|a| (1.0 - a, y))
+            })
+            .filter(|(x, _)| *x >= 0.5)
+            .collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts
+    };
+    let at_alpha = |pts: &[(f64, f64)]| {
+        pts.iter()
+            .find(|(x, _)| (x - (1.0 - alpha)).abs() < 1e-9)
+            .map(|p| p.1)
+    };
+    render_png(path, size, |root| {
+        let (top, body) = root.split_vertically(40);
+        top.draw_text(
+            "Coverage per setting (the agent is not told it): calibrated by detail vs. pooled",
+            &(FONT, 20).into_text_style(&top),
+            (12, 10),
+        )
+        .map_err(fig_err)?;
+        let areas = body.split_evenly((pairs.len(), settings.len()));
+        for (k, area) in areas.iter().enumerate() {
+            let (pooled, by) = pairs[k / settings.len()];
+            let setting = settings[k % settings.len()];
+            let what = if by.controls_unassisted_error() {
+                "1 - unassisted error"
+            } else {
+                "coverage"
+            };
+            let mut chart = ChartBuilder::on(area)
+                .caption(format!("{}: {setting}", by.pooled().label()), (FONT, 17))
+                .margin(10)
+                .x_label_area_size(36)
+                .y_label_area_size(48)
+                .build_cartesian_2d(0.5f64..1f64, 0.5f64..1.01f64)
+                .map_err(fig_err)?;
+            chart
+                .configure_mesh()
+                .x_desc("1 - alpha")
+                .y_desc(what)
+                .label_style((FONT, 13))
+                .axis_desc_style((FONT, 14))
+                .draw()
+                .map_err(fig_err)?;
+            let grey = RGBColor(150, 150, 150);
+            chart
+                .draw_series(LineSeries::new(
+                    vec![(0.5, 0.5), (1.0, 1.0)],
+                    grey.stroke_width(2),
+                ))
+                .map_err(fig_err)?
+                .label("1 - alpha")
+                .legend(line_key(grey, 2));
+            let x0 = 1.0 - alpha;
+            let dots = (0..25).map(move |i| {
+                let y = 0.5 + 0.51 * f64::from(i) / 25.0;
+                PathElement::new(vec![(x0, y), (x0, y + 0.008)], grey.stroke_width(1))
+            });
+            chart.draw_series(dots).map_err(fig_err)?;
+            let mut figures = vec![format!("at alpha {alpha}:")];
+            for (m, width) in [(pooled, 2), (by, 4)] {
+                let pts = line(m, setting);
+                if let Some(y) = at_alpha(&pts) {
+                    let name = if m.by_detail() { "by detail" } else { "pooled" };
+                    figures.push(format!("{name} {:.1}%", 100.0 * y));
+                }
+                let c = colour(m);
+                chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(width)))
+                    .map_err(fig_err)?
+                    .label(m.legend())
+                    .legend(line_key(c, width));
+            }
+            draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
+            // The lower right of a panel is empty: every line runs near the diagonal.
+            let style = (FONT, 15).into_text_style(area);
+            let (w, h) = area.dim_in_pixel();
+            for (i, text) in figures.iter().enumerate() {
+                let y = h as i32 - 130 + 20 * i as i32;
+                area.draw_text(text, &style, (w as i32 - 170, y))
+                    .map_err(fig_err)?;
+            }
+        }
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -706,6 +841,32 @@ mod tests {
             }
         }
         assert!(greys.len() > 30, "{}", greys.len());
+    }
+
+    #[test]
+    fn the_per_setting_coverage_figure_pairs_each_rule_by_detail_with_its_pooled_rule() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut curves = Vec::new();
+        for setting in ["detailed", "ambiguous"] {
+            for i in 0..=20 {
+                let a = f64::from(i) / 20.0;
+                for m in [Contender::LacPlus1, Contender::LacPlus1ByDetail] {
+                    let mut r = curve(m, Some(a), 1.0 - a, 1.0, 0.3);
+                    r.setting = setting.into();
+                    curves.push(r);
+                }
+            }
+        }
+        let p = dir.path().join("s.png");
+        coverage_by_setting_figure(&p, &curves, 0.1).unwrap();
+        let (w, h) = png_size(&std::fs::read(&p).unwrap());
+        assert_eq!(
+            (w, h),
+            (2 * BY_SETTING_PANEL_PX.0, BY_SETTING_PANEL_PX.1 + 40)
+        );
+        // Without a rule by detail there is nothing to draw.
+        curves.retain(|r| r.method == Contender::LacPlus1);
+        assert!(coverage_by_setting_figure(&p, &curves, 0.1).is_err());
     }
 
     #[test]

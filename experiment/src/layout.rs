@@ -55,6 +55,9 @@ pub mod files {
     pub const FIG3B: &str = "fig3b_success_vs_help_rate.png";
     /// Coverage against 1 - alpha.
     pub const COVERAGE: &str = "coverage_vs_alpha.png";
+    /// Coverage per setting against 1 - alpha, the methods calibrated by detail beside the
+    /// pooled ones.
+    pub const COVERAGE_BY_SETTING: &str = "coverage_by_setting.png";
     /// Fig. 4.
     pub const FIG4: &str = "fig4_qualitative.png";
 }

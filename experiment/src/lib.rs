@@ -16,6 +16,7 @@
 //! An unsharded run is shard 0 of 1 followed by the merge of its own folder, so a sharded batch
 //! and a single run produce byte-identical results by construction.
 
+pub mod calibrated;
 pub mod config;
 pub mod contender;
 pub mod curves;

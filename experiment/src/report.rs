@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 
 use serde::{Deserialize, Serialize};
 
-use agent::conformal::{Calibration, Method, SetMetrics};
+use agent::conformal::{Calibration, GroupCalibration, Method, MondrianConfig, SetMetrics};
+use agent::instruct::DetailGrouping;
 use benchmark::describe::Setting;
 use benchmark::episode::sweep::{EmbodiedTally, SweepWork};
 
@@ -267,6 +268,111 @@ pub struct Diagnostics {
     /// marginal calibration, on the fixed split (every setting pooled); by method name.
     #[serde(default)]
     pub by_floor_size: BTreeMap<String, FloorSizeCoverage>,
+    /// Every configured method calibrated by detail, by name: its groups and, per setting, its
+    /// coverage and unassisted error beside its method calibrated on every pair pooled.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub by_detail: BTreeMap<String, DetailDiagnostics>,
+}
+
+/// A method calibrated by the detail of the description against the same method calibrated on
+/// every pair pooled: the groups chosen on the calibration pairs, and per setting (which
+/// neither rule is told) what each gives.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailDiagnostics {
+    /// The method calibrated on every pair pooled that it is compared with.
+    pub pooled: String,
+    /// The count of the description its groups cut (`content-words`, `attribute-words`,
+    /// `phrases`).
+    pub measure: String,
+    /// Its groups on the fixed split, in order.
+    pub groups: Vec<DetailGroupStat>,
+    /// Every count's best bins on the calibration pairs with their cross-validated cost (the
+    /// lowest was chosen), in the order the counts are tried.
+    pub candidates: Vec<DetailCandidate>,
+    /// Per setting.
+    pub settings: BTreeMap<String, DetailSettingStat>,
+}
+
+/// One group of descriptions of [`DetailDiagnostics`] on the fixed split.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailGroupStat {
+    /// The group in words ("2-3 content words").
+    pub label: String,
+    /// Calibration pairs in the group.
+    pub calibration_pairs: usize,
+    /// Its q_hat at alpha (`null` when infinite, or when the group falls back to the pooled
+    /// calibration).
+    pub qhat: Option<f64>,
+    /// Test pairs in the group, by setting (a diagnostic: the rule never sees the setting).
+    pub test_pairs: BTreeMap<String, usize>,
+    /// Coverage of its test pairs with the pooled calibration.
+    pub pooled_coverage: f64,
+    /// Coverage of its test pairs with the group's calibration.
+    pub coverage: f64,
+    /// Unassisted error of its test pairs with the pooled calibration.
+    pub pooled_unassisted_error: f64,
+    /// Unassisted error of its test pairs with the group's calibration.
+    pub unassisted_error: f64,
+}
+
+/// One count's best grouping, chosen on the calibration pairs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailCandidate {
+    /// The count (`content-words`, ...).
+    pub measure: String,
+    /// Its groups in words.
+    pub groups: Vec<String>,
+    /// The cross-validated cost of its groups (lower is better; see
+    /// `conformal::choose_bins`).
+    pub cv_loss: f64,
+}
+
+/// Coverage and unassisted error of one setting's test pairs under both calibrations.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailSettingStat {
+    /// Test pairs of the fixed split in this setting.
+    pub test_pairs: usize,
+    /// Coverage with the pooled calibration (as in the per-method results).
+    pub pooled_coverage: f64,
+    /// Coverage with the calibration by detail.
+    pub coverage: f64,
+    /// Unassisted error with the pooled calibration.
+    pub pooled_unassisted_error: f64,
+    /// Unassisted error with the calibration by detail.
+    pub unassisted_error: f64,
+    /// The same over random re-splits of the floors, the groups chosen again on each
+    /// re-split's calibration floors; absent when re-splits are disabled.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resplits: Option<DetailResplits>,
+}
+
+/// [`DetailSettingStat`] over re-splits of the floors: the spread of each figure.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailResplits {
+    /// Re-splits evaluated.
+    pub repeats: usize,
+    /// Coverage with the pooled calibration.
+    pub pooled_coverage: Spread,
+    /// Coverage with the calibration by detail.
+    pub coverage: Spread,
+    /// Unassisted error with the pooled calibration.
+    pub pooled_unassisted_error: Spread,
+    /// Unassisted error with the calibration by detail.
+    pub unassisted_error: Spread,
+}
+
+/// Mean, sample standard deviation (divisor n - 1; 0 for one value), smallest and largest of a
+/// figure over re-splits.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// Sample standard deviation.
+    pub sd: f64,
+    /// Smallest.
+    pub min: f64,
+    /// Largest.
+    pub max: f64,
 }
 
 /// Coverage on the fixed split with one q_hat per floor-size group (Mondrian), against the
@@ -494,6 +600,58 @@ pub struct CalibrationFile {
     /// (absent from the calibration shipped beside a model).
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub per_setting: BTreeMap<Setting, BTreeMap<String, Vec<f64>>>,
+    /// Per method calibrated by detail, by name (`lac-plus1-by-detail`): the grouping of the
+    /// descriptions chosen on the calibration pairs and each group's scores (absent when no
+    /// such method is configured).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub by_detail: BTreeMap<String, DetailCalibration>,
+}
+
+/// The calibration of a method by the detail of the description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct DetailCalibration {
+    /// How descriptions are grouped.
+    pub grouping: DetailGrouping,
+    /// Every count's best grouping with its cross-validated cost on the calibration pairs; the
+    /// cheapest is `grouping`.
+    pub candidates: Vec<(DetailGrouping, f64)>,
+    /// The scores of each group's calibration pairs (every setting pooled), ascending.
+    pub groups: Vec<GroupScores>,
+}
+
+/// One group's calibration scores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroupScores {
+    /// The group (an index of the grouping's groups).
+    pub group: usize,
+    /// The method's scores, ascending.
+    pub scores: Vec<f64>,
+    /// For a method that offers a set when it asks, the LAC scores of its pairs, ascending.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub offer: Option<Vec<f64>>,
+}
+
+impl DetailCalibration {
+    /// The record of `calibration` grouped by `grouping`.
+    pub(crate) fn new(
+        grouping: DetailGrouping,
+        candidates: Vec<(DetailGrouping, f64)>,
+        calibration: &GroupCalibration<usize>,
+    ) -> Self {
+        DetailCalibration {
+            grouping,
+            candidates,
+            groups: calibration
+                .group_scores()
+                .into_iter()
+                .map(|(group, (scores, offer))| GroupScores {
+                    group,
+                    scores,
+                    offer,
+                })
+                .collect(),
+        }
+    }
 }
 
 /// The key of the LAC scores of the sets a method offers when it asks, beside its own scores
@@ -533,6 +691,35 @@ impl CalibrationFile {
     /// The calibration of `method` the agent uses: every setting's pairs pooled.
     pub fn calibration(&self, method: Method) -> Result<Calibration, ExperimentError> {
         calibration_of(Some(&self.pooled), method, "")
+    }
+
+    /// The calibration by detail of `contender` (a method calibrated by detail, whose method is
+    /// `method`): its grouping and each group's calibration, a group with fewer than
+    /// `conformal.by_detail_min_group` pairs falling back to every pair pooled.
+    pub fn detail_calibration(
+        &self,
+        contender: Contender,
+        method: Method,
+        conformal: &crate::config::ConformalConfig,
+    ) -> Result<(DetailGrouping, GroupCalibration<usize>), ExperimentError> {
+        let name = contender.name();
+        let record = self.by_detail.get(name).ok_or_else(|| {
+            ExperimentError::Config(format!(
+                "the calibration file has no calibration by detail of {name} (calibrate it with \
+                 `swpc experiment`, whose calibration.json has one for every method calibrated \
+                 by detail it ran)"
+            ))
+        })?;
+        let groups = record
+            .groups
+            .iter()
+            .map(|g| (g.group, (g.scores.clone(), g.offer.clone())))
+            .collect();
+        let config = MondrianConfig {
+            min_group_size: conformal.by_detail_min_group,
+        };
+        let calibration = GroupCalibration::from_group_scores(method, groups, config)?;
+        Ok((record.grouping.clone(), calibration))
     }
 
     /// Diagnostic only: the calibration of `method` on the pairs of one setting, which the

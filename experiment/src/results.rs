@@ -15,8 +15,10 @@ use rand_chacha::ChaCha8Rng;
 
 use agent::baselines::{no_help, simple_set, top_k};
 use agent::conformal::{
-    Calibration, ConformalError, Decision, Method, PredictionSet, SetMetrics, alpha_grid, sweep,
+    BinConfig, Calibration, ConformalError, Decision, GroupCalibration, Method, MondrianConfig,
+    PredictionSet, SetMetrics, alpha_grid, nonconformity_scores,
 };
+use agent::instruct::{DescriptionDetail, DetailChoice, DetailGrouping, DetailMeasure};
 use benchmark::describe::Setting;
 use benchmark::episode::EpisodeOutcome;
 use benchmark::split::SplitPart;
@@ -26,11 +28,12 @@ use crate::config::ExperimentConfig;
 use crate::contender::Contender;
 use crate::journal::{FloorRecord, LlmAnswer};
 
+use crate::calibrated::CalibratedRule;
 use crate::diagnostics::diagnostics;
 use crate::draws::{rng_for, seed_for_group};
 use crate::report::{
-    AVERAGE, CalibrationFile, Comparisons, CurveRow, DataSummary, MethodResult, POOLED, Results,
-    insert_scores,
+    AVERAGE, CalibrationFile, Comparisons, CurveRow, DataSummary, DetailCalibration, MethodResult,
+    POOLED, Results, insert_scores,
 };
 use crate::summary::summarize_episodes;
 
@@ -39,21 +42,87 @@ use crate::summary::summarize_episodes;
 struct SettingRows {
     probs: Vec<Vec<f64>>,
     labels: Vec<usize>,
+    /// What each row's description holds, as the agent's parser counts it.
+    details: Vec<DescriptionDetail>,
+    /// Each row's floor: its position in the records.
+    floors: Vec<usize>,
     prompt: Vec<Option<LlmAnswer>>,
     binary: Vec<Option<LlmAnswer>>,
 }
 
 fn rows_of(records: &[&FloorRecord], setting: Setting) -> SettingRows {
     let mut out = SettingRows::default();
-    for rec in records {
+    for (f, rec) in records.iter().enumerate() {
         for row in rec.rows.iter().filter(|r| r.setting == setting) {
             out.probs.push(row.probs_f64());
             out.labels.push(row.room);
+            out.details.push(DescriptionDetail::of(&row.description));
+            out.floors.push(f);
             out.prompt.push(row.prompt_set.clone());
             out.binary.push(row.binary_set.clone());
         }
     }
     out
+}
+
+/// The grouping by detail chosen on calibration pairs ([`DetailGrouping::choose`]) from their
+/// descriptions' `details`, their `scores` under the method and their `floors` (any index per
+/// floor): the floors are cut into `conformal.by_detail_folds` folds by index (fewer when there
+/// are fewer floors; with one floor nothing can be held out, and every pair is one group), and
+/// the groups are chosen at `alpha`.
+pub(crate) fn choose_grouping(
+    config: &ExperimentConfig,
+    details: &[DescriptionDetail],
+    scores: &[f64],
+    floors: &[usize],
+    alpha: f64,
+) -> Result<DetailChoice, ConformalError> {
+    let mut distinct: Vec<usize> = floors.to_vec();
+    distinct.sort_unstable();
+    distinct.dedup();
+    let k = config.conformal.by_detail_folds.min(distinct.len());
+    if k < 2 {
+        // Nothing to compare the counts on: one group, and no candidate with a cost (a cost of
+        // NaN would not read back from JSON).
+        return Ok(DetailChoice {
+            grouping: DetailGrouping::new(DetailMeasure::ContentWords, Vec::new())?,
+            candidates: Vec::new(),
+        });
+    }
+    let folds: Vec<usize> = floors
+        .iter()
+        .map(|f| distinct.partition_point(|d| d < f) % k)
+        .collect();
+    let bins = BinConfig {
+        min_group_size: config.conformal.by_detail_min_group,
+    };
+    DetailGrouping::choose(details, scores, &folds, alpha, bins)
+}
+
+/// The grouping by detail of the calibration pairs `rows` for `method` ([`choose_grouping`] at
+/// `alpha`) and the calibration of each group.
+fn calibrate_by_detail(
+    config: &ExperimentConfig,
+    method: Method,
+    rows: &SettingRows,
+    alpha: f64,
+    rng: &mut ChaCha8Rng,
+) -> Result<(DetailChoice, GroupCalibration<usize>), ConformalError> {
+    // A deterministic method draws nothing; a randomised one's draws for the choice are not
+    // those of its calibration, which draws again below.
+    let scores = nonconformity_scores(&method, &rows.probs, &rows.labels, &mut rng.clone())?;
+    let choice = choose_grouping(config, &rows.details, &scores, &rows.floors, alpha)?;
+    let groups: Vec<usize> = rows
+        .details
+        .iter()
+        .map(|d| choice.grouping.group_of_detail(d))
+        .collect();
+    let mondrian = MondrianConfig {
+        min_group_size: config.conformal.by_detail_min_group,
+    };
+    let calibration =
+        GroupCalibration::fit(method, &rows.probs, &rows.labels, &groups, mondrian, rng)?;
+    Ok((choice, calibration))
 }
 
 /// Sorted, deduplicated, error-free records of one part.
@@ -98,6 +167,8 @@ pub fn calibrate(
         per_setting.insert(setting, per_method);
         all.probs.extend(rows.probs);
         all.labels.extend(rows.labels);
+        all.details.extend(rows.details);
+        all.floors.extend(rows.floors);
     }
     let mut pooled = BTreeMap::new();
     for method in &methods {
@@ -106,10 +177,25 @@ pub fn calibrate(
         let c = Calibration::fit(*method, &all.probs, &all.labels, &mut rng)?;
         insert_scores(&mut pooled, &c);
     }
+    let mut by_detail = BTreeMap::new();
+    for (contender, method) in config.conformal.contenders() {
+        if !contender.by_detail() {
+            continue;
+        }
+        let seed = seed_for_group(config.seed, "calibrate", contender.name(), POOLED);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let (choice, c) =
+            calibrate_by_detail(config, method, &all, config.episodes.alpha, &mut rng)?;
+        by_detail.insert(
+            contender.name().to_string(),
+            DetailCalibration::new(choice.grouping, choice.candidates, &c),
+        );
+    }
     Ok(CalibrationFile {
         config_fingerprint: config.fingerprint(),
         pooled,
         per_setting,
+        by_detail,
     })
 }
 
@@ -141,7 +227,12 @@ pub fn evaluate(
     let cal = usable(records, SplitPart::Calibration);
     let alphas = alpha_grid(config.conformal.alpha_step)?;
     let alpha = config.episodes.alpha;
-    let methods = config.conformal.parsed_methods();
+    let contenders: Vec<Contender> = config
+        .conformal
+        .contenders()
+        .into_iter()
+        .map(|(c, _)| c)
+        .collect();
     let mut curves: Vec<CurveRow> = Vec::new();
     let mut settings: BTreeMap<String, BTreeMap<String, MethodResult>> = BTreeMap::new();
     let mut data = DataSummary {
@@ -173,24 +264,25 @@ pub fn evaluate(
             .sum();
         data.calibration_pairs.insert(name.into(), cal_pairs);
         let mut per_method = BTreeMap::new();
-        for method in &methods {
-            let contender = Contender::of_method(method).ok_or_else(|| {
-                ExperimentError::Config(format!("{} is not a contender", method.name()))
+        for &contender in &contenders {
+            // The agent's calibration (every setting pooled, or by detail, never by setting) on
+            // this setting's instructions.
+            let rule = CalibratedRule::of(config, calibration, contender)?.ok_or_else(|| {
+                ExperimentError::Config(format!("{contender} is not a conformal method"))
             })?;
-            // The agent's calibration (every setting pooled) on this setting's instructions.
-            let c = calibration.calibration(*method)?;
-            let mut rng = rng_for(config.seed, "sweep", method.name(), setting);
-            let points = sweep(&c, &rows.probs, &rows.labels, &alphas, &mut rng)?;
+            let (probs, labels, details) = (&rows.probs, &rows.labels, &rows.details);
+            let mut rng = rng_for(config.seed, "sweep", contender.name(), setting);
+            let points = rule.sweep(probs, labels, details, &alphas, &mut rng)?;
             for p in &points {
                 curves.push(CurveRow::new(contender, name, Some(p.alpha), &p.metrics));
             }
-            let mut rng = rng_for(config.seed, "sweep", method.name(), setting);
-            let at = sweep(&c, &rows.probs, &rows.labels, &[alpha], &mut rng)?;
+            let mut rng = rng_for(config.seed, "sweep", contender.name(), setting);
+            let at = rule.sweep(probs, labels, details, &[alpha], &mut rng)?;
             let p = &at[0];
             let row = CurveRow::new(contender, name, Some(alpha), &p.metrics);
             per_method.insert(
-                method.name().to_string(),
-                MethodResult::ok(&row, n, finite(p.quantile.qhat)),
+                contender.name().to_string(),
+                MethodResult::ok(&row, n, p.qhat.and_then(finite)),
             );
         }
         // The metrics of a set baseline's sets on the rows.
@@ -275,7 +367,7 @@ pub fn evaluate(
     let averaged = average_curves(&curves, config.settings.len());
     curves.extend(averaged);
     settings.insert(AVERAGE.into(), average_results(&settings));
-    let comparisons = comparisons(&curves, &methods, alpha);
+    let comparisons = comparisons(&curves, &contenders, alpha);
     let diagnostics = diagnostics(config, calibration, &cal, &test, &settings[AVERAGE], alpha)?;
     let results = Results {
         config_fingerprint: config.fingerprint(),
@@ -377,7 +469,7 @@ pub fn best_success(curves: &[CurveRow], method: Contender, ok: impl Fn(&CurveRo
         .fold(0.0, f64::max)
 }
 
-fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Comparisons {
+fn comparisons(curves: &[CurveRow], conformal: &[Contender], alpha: f64) -> Comparisons {
     let avg = |method: Contender| {
         curves.iter().find(|r| {
             r.setting == AVERAGE && r.method == method && r.alpha.is_none_or(|a| a == alpha)
@@ -396,9 +488,9 @@ fn comparisons(curves: &[CurveRow], methods: &[Method], alpha: f64) -> Compariso
         success_at_help_rate_0_15: BTreeMap::new(),
         success_at_simple_set_help_rate: BTreeMap::new(),
     };
-    let contenders = methods
+    let contenders = conformal
         .iter()
-        .filter_map(Contender::of_method)
+        .copied()
         .chain([Contender::SimpleSet, Contender::NoHelp]);
     for contender in contenders {
         let name = contender.name();

@@ -267,6 +267,13 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         .iter()
         .map(crate::report::EmbodiedRow::as_task_curve)
         .collect();
+    let mut detail_figs: Vec<(&str, Draw<'_>)> = Vec::new();
+    if config.conformal.methods.iter().any(|c| c.by_detail()) {
+        detail_figs.push((
+            files::COVERAGE_BY_SETTING,
+            Box::new(|p| figures::coverage_by_setting_figure(p, &curves, config.episodes.alpha)),
+        ));
+    }
     let mut embodied_figs: Vec<(&str, Draw<'_>)> = Vec::new();
     if !task_curves.is_empty() {
         embodied_figs.push((
@@ -278,7 +285,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
             Box::new(|p| figures::fig3b_embodied(p, &task_curves)),
         ));
     }
-    for (name, draw) in figs.into_iter().chain(embodied_figs) {
+    for (name, draw) in figs.into_iter().chain(detail_figs).chain(embodied_figs) {
         let path = out.join(name);
         match draw(&path) {
             Ok(()) => written.push(path),

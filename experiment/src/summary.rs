@@ -292,6 +292,112 @@ fn diagnostics_lines(d: &Diagnostics) -> String {
     s
 }
 
+/// The summary's lines on the methods calibrated by detail: the groups each chose on the
+/// calibration pairs, and per setting its figure of guarantee (coverage, or for ask-when-unsure
+/// the unassisted error) beside the same method pooled, on the fixed split and over floor
+/// re-splits, against its target at alpha.
+fn by_detail_lines(d: &Diagnostics) -> String {
+    let mut s = String::new();
+    if d.by_detail.is_empty() {
+        return s;
+    }
+    s.push_str(&format!(
+        "\nCalibrated by the detail of the description (the agent counts what each description \
+         holds; the groups are chosen on the calibration pairs alone, never with the setting), \
+         beside the same rule pooled, at alpha {}:\n",
+        d.alpha
+    ));
+    for (name, x) in ordered(&d.by_detail) {
+        let risk = Contender::from_name(name).is_some_and(|c| c.controls_unassisted_error());
+        let groups: Vec<String> = x
+            .groups
+            .iter()
+            .map(|g| format!("{} ({} pairs)", g.label, g.calibration_pairs))
+            .collect();
+        let others: Vec<String> = x
+            .candidates
+            .iter()
+            .map(|c| format!("{} {:.2}", c.measure, c.cv_loss))
+            .collect();
+        s.push_str(&format!(
+            "  {}: one q_hat per group of {}: {}\n    (cross-validated cost of each count's \
+             best groups on the calibration floors: {}; the lowest is used)\n",
+            label(name),
+            x.measure,
+            groups.join(", "),
+            others.join(", ")
+        ));
+        let (what, target) = if risk {
+            ("unassisted error", format!("<= {}", pct(d.alpha).trim()))
+        } else {
+            ("coverage", format!(">= {}", pct(1.0 - d.alpha).trim()))
+        };
+        s.push_str(&format!(
+            "    {what} per setting (target {target}): {} pooled -> by detail\n",
+            label(&x.pooled)
+        ));
+        // The setting farthest from the target: (distance, signed gap, setting).
+        let mut worst: Option<(f64, f64, &str)> = None;
+        for (setting, st) in &x.settings {
+            let (pooled, by) = if risk {
+                (st.pooled_unassisted_error, st.unassisted_error)
+            } else {
+                (st.pooled_coverage, st.coverage)
+            };
+            // The distance that counts: above alpha for the unassisted error, either way for
+            // coverage.
+            let gap = if risk {
+                by - d.alpha
+            } else {
+                by - (1.0 - d.alpha)
+            };
+            let size = if risk { gap } else { gap.abs() };
+            if worst.is_none_or(|(w, _, _)| size > w) {
+                worst = Some((size, gap, setting));
+            }
+            let resplit = st
+                .resplits
+                .as_ref()
+                .map(|r| {
+                    let (p, b) = if risk {
+                        (&r.pooled_unassisted_error, &r.unassisted_error)
+                    } else {
+                        (&r.pooled_coverage, &r.coverage)
+                    };
+                    format!(
+                        "; over {} floor re-splits {} +- {} -> {} +- {}",
+                        r.repeats,
+                        pct(p.mean).trim(),
+                        pct(p.sd).trim(),
+                        pct(b.mean).trim(),
+                        pct(b.sd).trim()
+                    )
+                })
+                .unwrap_or_default();
+            s.push_str(&format!(
+                "      {setting:<10} {} -> {}{resplit}\n",
+                pct(pooled),
+                pct(by)
+            ));
+        }
+        if let Some((size, gap, setting)) = worst {
+            let ok = size <= 0.01;
+            let verdict = match (risk, ok) {
+                (true, true) => "at most a point above alpha in every setting",
+                (true, false) => "more than a point above alpha in a setting",
+                (false, true) => "within a point of 1 - alpha in every setting",
+                (false, false) => "more than a point from 1 - alpha in a setting",
+            };
+            s.push_str(&format!(
+                "    by detail: {verdict} (the largest gap: {setting}, {}{:.1} points)\n",
+                if gap >= 0.0 { "+" } else { "-" },
+                100.0 * gap.abs()
+            ));
+        }
+    }
+    s
+}
+
 /// The table `swpc experiment` prints: every method at the chosen alpha (average over the
 /// settings), the table beside the paper with the bound, the episodes' method's coverage per
 /// setting and over re-splits, and the embodied episodes.
@@ -367,6 +473,7 @@ pub fn summary_table(r: &Results) -> String {
     }
     s.push_str(&beside_the_paper(r));
     s.push_str(&diagnostics_lines(&r.diagnostics));
+    s.push_str(&by_detail_lines(&r.diagnostics));
     if let Some(ep) = r.episodes.get(AVERAGE) {
         s.push_str(&format!(
             "\nEmbodied episodes ({}): recognition {}, navigation {}, task {} ({} without a \

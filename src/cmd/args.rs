@@ -135,9 +135,10 @@ contender_arg!(
 );
 
 contender_arg!(
-    /// A conformal method (`--method` of `swpc conformal`).
+    /// A conformal method that needs only score rows (`--method` of `swpc conformal`: a score
+    /// file holds no descriptions, so the methods calibrated by detail are not offered).
     ConformalMethodArg,
-    Contender::conformal()
+    Contender::conformal_on_rows()
 );
 
 /// The part of the floor split (`--split`).

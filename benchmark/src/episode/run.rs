@@ -557,7 +557,6 @@ fn record_decision(
         t_s: t,
         views: &views,
     })?;
-    let q = rule.set.q_hat();
     let region_of = |pos: usize| scene.floor.regions.get(pos).map_or(pos, |r| r.index);
     for round in &dialogue.rounds {
         t += 0.5 * turn_time_s;
@@ -577,6 +576,7 @@ fn record_decision(
             })?;
         }
         let regions: Vec<usize> = round.set.iter().map(|&p| region_of(p)).collect();
+        let q = rule.set.q_hat(round.description.as_deref());
         sink.event(&EpisodeEvent::Set {
             t_s: t,
             set: ConformalSet {

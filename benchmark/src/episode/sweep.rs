@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 use agent::baselines::SimpleRanked;
 use agent::conformal::{ConformalError, PredictionSet, RankedProbs, SetTally};
 use agent::dialogue::{DialogueModel, DialogueOutcome, run_dialogue};
-use agent::instruct::InstructionParser;
+use agent::instruct::{DetailGrouping, InstructionParser};
 use agent::scorer::ScorerError;
 use episode_events::NullSink;
 
@@ -291,6 +291,11 @@ struct Traced {
 /// A trace's rows ranked for one kind of set rule.
 enum Ranked {
     Conformal(Vec<RankedProbs>),
+    /// Each row's group by detail and its ranking, for the rules of `grouping`.
+    ByDetail {
+        grouping: DetailGrouping,
+        rows: Vec<(usize, RankedProbs)>,
+    },
     Simple(Vec<SimpleRanked>),
     /// Rows no ranking serves (a randomised rule, a rule of one point, a row refused).
     Unranked,
@@ -304,6 +309,18 @@ impl Ranked {
                 .map(|p| predictor.rank(p).ok())
                 .collect::<Option<Vec<_>>>()
                 .map(Ranked::Conformal),
+            SetFn::ByDetail(rule) => trace
+                .iter()
+                .map(|t| {
+                    let group = rule.grouping().group_of(&t.description);
+                    let predictor = rule.predictor().for_group(&group);
+                    predictor.rank(&t.probs).ok().map(|r| (group, r))
+                })
+                .collect::<Option<Vec<_>>>()
+                .map(|rows| Ranked::ByDetail {
+                    grouping: rule.grouping().clone(),
+                    rows,
+                }),
             SetFn::SimpleSet(_) => rows
                 .map(|p| SimpleRanked::new(p).ok())
                 .collect::<Option<Vec<_>>>()
@@ -317,6 +334,14 @@ impl Ranked {
     fn rooms(&self, set: &SetFn, i: usize) -> Option<&[usize]> {
         match (self, set) {
             (Ranked::Conformal(rows), SetFn::Conformal(p)) => p.ranked_rooms(rows.get(i)?),
+            // Every group's predictor has the rule's method, so a row ranked for one serves
+            // them all; the group is the description's under the same grouping.
+            (Ranked::ByDetail { grouping, rows }, SetFn::ByDetail(rule))
+                if rule.grouping() == grouping =>
+            {
+                let (group, ranked) = rows.get(i)?;
+                rule.predictor().for_group(group).ranked_rooms(ranked)
+            }
             (Ranked::Simple(rows), SetFn::SimpleSet(alpha)) => rows.get(i)?.rooms(*alpha),
             _ => None,
         }

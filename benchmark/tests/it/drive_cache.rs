@@ -10,9 +10,9 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
-use agent::conformal::{Calibration, Method};
+use agent::conformal::{Calibration, GroupCalibration, Method, MondrianConfig};
 use agent::dialogue::User;
-use agent::instruct::{InstructionParser, RuleParser};
+use agent::instruct::{DetailGrouping, DetailMeasure, DetailRule, InstructionParser, RuleParser};
 use agent::nav::{
     DriveConfig, DriveTree, DriveWorld, Footprint, drive_to_room_with, grid_clearance,
 };
@@ -138,6 +138,17 @@ fn episode(
         alpha: Some(alpha),
         set: &set,
     };
+    episode_with(f, target, setting, rule, floor)
+}
+
+/// The episode of `target` at `setting` under `rule`, as [`episode`].
+fn episode_with(
+    f: &Fixture,
+    target: usize,
+    setting: Setting,
+    rule: SetRule<'_>,
+    floor: Option<&FloorEpisodes<'_>>,
+) -> EpisodeOutcome {
     let key = EpisodeKey {
         scan: f.scene.id.scan_id.clone(),
         level: f.scene.id.level,
@@ -350,6 +361,81 @@ fn sharing_dialogues_between_alphas_changes_no_tally() {
     assert_eq!(t[1][0].questions, 0);
     assert_eq!(t[2][0].helps, t[2][0].n, "top-3 always asks");
     assert!(t[0].iter().all(|x| x.n == rows.len()));
+}
+
+/// The paper's rule calibrated by detail at `alpha`: descriptions of at most two content words
+/// (the terse ones) get wider sets than the others.
+fn by_detail(alpha: f64) -> SetFn {
+    let grouping = DetailGrouping::new(DetailMeasure::ContentWords, vec![2]).unwrap();
+    let scores = |power: f64| -> Vec<f64> {
+        (0..200)
+            .map(|i| (f64::from(i) / 200.0).powf(power))
+            .collect()
+    };
+    let groups = BTreeMap::from([(0, (scores(0.3), None)), (1, (scores(1.5), None))]);
+    let calibration =
+        GroupCalibration::from_group_scores(Method::LacPlus1, groups, MondrianConfig::default())
+            .unwrap();
+    SetFn::ByDetail(DetailRule::new(
+        grouping,
+        calibration.predictor(alpha).unwrap(),
+    ))
+}
+
+#[test]
+fn a_rule_by_detail_tallies_exactly_the_episodes_run_one_by_one_and_shares_exactly() {
+    let f = fixture();
+    let rows = instructions(f);
+    // Both groups are heard: terse (ambiguous) and fuller (brief) descriptions.
+    let grouping = DetailGrouping::new(DetailMeasure::ContentWords, vec![2]).unwrap();
+    let groups: std::collections::BTreeSet<usize> = rows
+        .iter()
+        .map(|(_, _, d, _)| grouping.group_of(d))
+        .collect();
+    assert_eq!(groups.len(), 2, "{rows:?}");
+    let alphas = [0.15, 0.3, 0.6];
+    let rule = |points: &[f64]| SweepRule {
+        name: "lac-plus1-by-detail".into(),
+        points: points.iter().map(|&a| (Some(a), by_detail(a))).collect(),
+    };
+    let together = sweep(f, &rows, &[rule(&alphas)]);
+    let one_each: Vec<SweepRule> = alphas.iter().map(|&a| rule(&[a])).collect();
+    let apart = sweep(f, &rows, &one_each);
+    for (p, &alpha) in alphas.iter().enumerate() {
+        assert_eq!(together[0][p], apart[p][0], "alpha {alpha}");
+        let set = by_detail(alpha);
+        let sr = SetRule {
+            name: "lac-plus1-by-detail",
+            alpha: Some(alpha),
+            set: &set,
+        };
+        let mut by_setting: BTreeMap<Setting, EmbodiedTally> = BTreeMap::new();
+        for (target, setting, _, _) in &rows {
+            let o = episode_with(f, *target, *setting, sr, None);
+            by_setting.entry(*setting).or_default().add(&o);
+        }
+        let mut by_hand = EmbodiedTally::default();
+        for t in by_setting.values() {
+            by_hand.merge(t);
+        }
+        assert_eq!(together[0][p], by_hand, "alpha {alpha}");
+    }
+    // The rule is not the pooled one under another name: its sets differ from the paper's
+    // rule calibrated on either group's scores alone.
+    let pooled = |power: f64, a: f64| {
+        let scores = (0..200)
+            .map(|i| (f64::from(i) / 200.0).powf(power))
+            .collect();
+        let c = Calibration::from_scores(Method::LacPlus1, scores).unwrap();
+        SweepRule {
+            name: "lac-plus1".into(),
+            points: vec![(Some(a), SetFn::Conformal(c.predictor(a).unwrap()))],
+        }
+    };
+    let terse = sweep(f, &rows, &[pooled(0.3, 0.3)]);
+    let full = sweep(f, &rows, &[pooled(1.5, 0.3)]);
+    assert_ne!(together[0][1], terse[0][0]);
+    assert_ne!(together[0][1], full[0][0]);
 }
 
 #[test]
