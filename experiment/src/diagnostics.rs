@@ -449,6 +449,10 @@ fn spread_of(xs: &[f64]) -> Spread {
     Spread { mean, sd, min, max }
 }
 
+/// The figures of a rule by detail over floor re-splits: its overall coverage, and per setting
+/// its figures beside its pooled rule's.
+type DetailResplitFigures = (FloorResplits, BTreeMap<String, DetailResplits>);
+
 /// Coverage and unassisted error of `method` calibrated by detail against the same method
 /// pooled, over `repeats` random re-splits of `floors` into `n_cal` calibration floors and the
 /// rest: on each re-split the grouping is chosen again on its calibration floors alone, and
@@ -464,7 +468,7 @@ fn detail_resplits(
     n_cal: usize,
     repeats: usize,
     rng: &mut ChaCha8Rng,
-) -> Result<Option<(FloorResplits, BTreeMap<String, DetailResplits>)>, ExperimentError> {
+) -> Result<Option<DetailResplitFigures>, ExperimentError> {
     use rayon::prelude::*;
 
     if repeats == 0 || n_cal == 0 || n_cal >= floors.len() {

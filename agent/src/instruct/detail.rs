@@ -462,9 +462,11 @@ impl DetailGrouping {
         let unit = self.measure.words();
         match self.bins.range_of(i) {
             (None, None) => format!("any number of {unit}"),
-            (None, Some(hi)) if hi == 0 => format!("no {unit}"),
+            (None, Some(0)) => format!("no {unit}"),
             (None, Some(hi)) => format!("0-{hi} {unit}"),
             (Some(lo), None) => format!("{lo} or more {unit}"),
+            // Every unit's plural is its singular and an "s".
+            (Some(1), Some(1)) => format!("1 {}", unit.strip_suffix('s').unwrap_or(unit)),
             (Some(lo), Some(hi)) if lo == hi => format!("{lo} {unit}"),
             (Some(lo), Some(hi)) => format!("{lo}-{hi} {unit}"),
         }
@@ -605,6 +607,12 @@ mod tests {
         assert_eq!(g.label(0), "0-1 content words");
         assert_eq!(g.label(1), "2-4 content words");
         assert_eq!(g.label(2), "5 or more content words");
+        let one = DetailGrouping::new(DetailMeasure::Phrases, vec![0, 1, 3]).unwrap();
+        let labels: Vec<String> = (0..4).map(|i| one.label(i)).collect();
+        assert_eq!(
+            labels,
+            ["no phrases", "1 phrase", "2-3 phrases", "4 or more phrases"]
+        );
         let json = serde_json::to_string(&g).unwrap();
         assert_eq!(json, r#"{"measure":"content-words","upper_bounds":[1,4]}"#);
         assert_eq!(serde_json::from_str::<DetailGrouping>(&json).unwrap(), g);
