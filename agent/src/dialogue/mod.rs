@@ -254,8 +254,13 @@ pub enum DialogueError {
 pub trait DialogueModel {
     /// The probabilities over the floor's rooms for a description.
     fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError>;
-    /// The prediction set of a row of probabilities.
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError>;
+    /// The prediction set of a row of probabilities, scored for `description` (a rule that
+    /// conditions on what the description says reads it; the others use the row alone).
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError>;
     /// Shows the person the floor map with the offered rooms lettered (`(letter, room)` pairs)
     /// and returns what the agent says about it; `None` when the agent has no map to show.
     fn show_options(&mut self, _options: &[(String, usize)]) -> Option<String> {
@@ -527,7 +532,7 @@ fn score_round(
             description: description.clone(),
             source: Box::new(source),
         })?;
-    let set = model.predict(&probs)?;
+    let set = model.predict(&description, &probs)?;
     let set = set
         .rooms()
         .iter()

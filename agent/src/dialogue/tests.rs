@@ -210,7 +210,11 @@ impl DialogueModel for Fixed {
     fn score(&mut self, _description: &str) -> Result<Vec<f64>, ScorerError> {
         Ok(self.probs.clone())
     }
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
+    fn predict(
+        &mut self,
+        _description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
         let q = Quantile {
             alpha: 0.1,
             n: 10,

@@ -118,8 +118,12 @@ impl DialogueModel for AgentModel<'_> {
         Ok(normalized_probs(&p))
     }
 
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-        self.set.set(probs, &mut self.rng)
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
+        self.set.set(description, probs, &mut self.rng)
     }
 
     fn show_options(&mut self, options: &[(String, usize)]) -> Option<String> {
@@ -550,7 +554,6 @@ fn record_decision(
         t_s: t,
         views: &views,
     })?;
-    let q = rule.set.q_hat();
     let region_of = |pos: usize| scene.floor.regions.get(pos).map_or(pos, |r| r.index);
     for round in &dialogue.rounds {
         t += 0.5 * turn_time_s;
@@ -570,6 +573,7 @@ fn record_decision(
             })?;
         }
         let regions: Vec<usize> = round.set.iter().map(|&p| region_of(p)).collect();
+        let q = rule.set.q_hat(round.description.as_deref());
         sink.event(&EpisodeEvent::Set {
             t_s: t,
             set: ConformalSet {

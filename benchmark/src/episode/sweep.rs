@@ -29,7 +29,7 @@ use agent::conformal::{ConformalError, PredictionSet, RankedProbs, SetTally};
 use std::borrow::Cow;
 
 use agent::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, Strategy, run_dialogue};
-use agent::instruct::InstructionParser;
+use agent::instruct::{DetailGrouping, InstructionParser};
 use agent::perceive::FloorPercept;
 use agent::scorer::ScorerError;
 use episode_events::NullSink;
@@ -205,6 +205,14 @@ impl SweepWork {
     }
 }
 
+/// One scoring round of a traced dialogue: the description, its row and the set formed.
+struct TracedRound {
+    /// The description scored (a rule may read it as well as the row).
+    description: String,
+    probs: Arc<[f64]>,
+    rooms: Vec<usize>,
+}
+
 /// The agent's side of a dialogue in the sweep: scores from the experiment's rows and the
 /// floor's scored texts, sets from the point's rule, and a trace of the rows and sets.
 struct SweepModel<'a> {
@@ -217,7 +225,7 @@ struct SweepModel<'a> {
     /// A description not scored yet (the dialogue stopped there).
     missed: Option<String>,
     last: Option<Arc<[f64]>>,
-    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+    trace: Vec<TracedRound>,
 }
 
 impl DialogueModel for SweepModel<'_> {
@@ -241,10 +249,18 @@ impl DialogueModel for SweepModel<'_> {
         }
     }
 
-    fn predict(&mut self, probs: &[f64]) -> Result<PredictionSet, ConformalError> {
-        let set = self.set.set(probs, &mut self.rng)?;
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
+        let set = self.set.set(description, probs, &mut self.rng)?;
         if let Some(p) = self.last.take() {
-            self.trace.push((p, set.rooms().to_vec()));
+            self.trace.push(TracedRound {
+                description: description.to_string(),
+                probs: p,
+                rooms: set.rooms().to_vec(),
+            });
         }
         Ok(set)
     }
@@ -285,25 +301,42 @@ struct Traced {
     dialogue: Result<DialogueOutcome, String>,
     /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
     stopped_at: Option<String>,
-    trace: Vec<(Arc<[f64]>, Vec<usize>)>,
+    trace: Vec<TracedRound>,
 }
 
 /// A trace's rows ranked for one kind of set rule.
 enum Ranked {
     Conformal(Vec<RankedProbs>),
+    /// Each row's group by detail and its ranking, for the rules of `grouping`.
+    ByDetail {
+        grouping: DetailGrouping,
+        rows: Vec<(usize, RankedProbs)>,
+    },
     Simple(Vec<SimpleRanked>),
     /// Rows no ranking serves (a randomised rule, a rule of one point, a row refused).
     Unranked,
 }
 
 impl Ranked {
-    fn of(set: &SetFn, trace: &[(Arc<[f64]>, Vec<usize>)]) -> Self {
-        let rows = trace.iter().map(|(p, _)| p);
+    fn of(set: &SetFn, trace: &[TracedRound]) -> Self {
+        let rows = trace.iter().map(|t| &t.probs);
         let ranked = match set {
             SetFn::Conformal(predictor) => rows
                 .map(|p| predictor.rank(p).ok())
                 .collect::<Option<Vec<_>>>()
                 .map(Ranked::Conformal),
+            SetFn::ByDetail(rule) => trace
+                .iter()
+                .map(|t| {
+                    let group = rule.grouping().group_of(&t.description);
+                    let predictor = rule.predictor().for_group(&group);
+                    predictor.rank(&t.probs).ok().map(|r| (group, r))
+                })
+                .collect::<Option<Vec<_>>>()
+                .map(|rows| Ranked::ByDetail {
+                    grouping: rule.grouping().clone(),
+                    rows,
+                }),
             SetFn::SimpleSet(_) => rows
                 .map(|p| SimpleRanked::new(p).ok())
                 .collect::<Option<Vec<_>>>()
@@ -317,6 +350,14 @@ impl Ranked {
     fn rooms(&self, set: &SetFn, i: usize) -> Option<&[usize]> {
         match (self, set) {
             (Ranked::Conformal(rows), SetFn::Conformal(p)) => p.ranked_rooms(rows.get(i)?),
+            // Every group's predictor has the rule's method, so a row ranked for one serves
+            // them all; the group is the description's under the same grouping.
+            (Ranked::ByDetail { grouping, rows }, SetFn::ByDetail(rule))
+                if rule.grouping() == grouping =>
+            {
+                let (group, ranked) = rows.get(i)?;
+                rule.predictor().for_group(group).ranked_rooms(ranked)
+            }
             (Ranked::Simple(rows), SetFn::SimpleSet(alpha)) => rows.get(i)?.rooms(*alpha),
             _ => None,
         }
@@ -341,9 +382,11 @@ impl Traced {
         self.trace
             .iter()
             .enumerate()
-            .all(|(i, (p, rooms))| match ranked.rooms(set, i) {
-                Some(r) => r == rooms.as_slice(),
-                None => set.set(p, rng).is_ok_and(|s| s.rooms() == rooms.as_slice()),
+            .all(|(i, t)| match ranked.rooms(set, i) {
+                Some(r) => r == t.rooms.as_slice(),
+                None => set
+                    .set(&t.description, &t.probs, rng)
+                    .is_ok_and(|s| s.rooms() == t.rooms.as_slice()),
             })
     }
 }
