@@ -18,9 +18,9 @@ scene=runs/data/synth-s0-h0000
 if [ ! -f runs/data/swpc-dataset.json ]; then
   mkdir -p runs
   printf '[episodes]\nenabled = false\n' >runs/docs-warmup.toml
-  "$swpc" experiment --config runs/docs-warmup.toml --out runs/docs-warmup >/dev/null
+  "$swpc" experiment --config runs/docs-warmup.toml --out runs/docs-warmup --overwrite >/dev/null
 fi
-/usr/bin/time -v -o runs/experiment-time.txt "$swpc" experiment
+/usr/bin/time -v -o runs/experiment-time.txt "$swpc" experiment --overwrite
 
 # The drives under other physics settings, each against the same floors and instructions.
 physics=runs/physics

@@ -261,6 +261,62 @@ impl OpenAiChatClient {
     }
 }
 
+/// Checks that something listens at the host and port of the plain `http://` URL `url`, by
+/// opening (and closing) one connection within `timeout_s`: a run refuses, before any work, a
+/// server that is not there, instead of failing on every instruction.
+///
+/// # Errors
+///
+/// [`ChatError::Config`] for a URL that is not plain `http://` or names no host,
+/// [`ChatError::Timeout`] when connecting takes longer, [`ChatError::Transport`] when the
+/// connection is refused or the host is not found.
+pub fn probe(url: &str, timeout_s: f64) -> Result<(), ChatError> {
+    use std::net::ToSocketAddrs;
+    let rest = url.strip_prefix("http://").ok_or_else(|| {
+        ChatError::Config(format!("{url:?} is not a plain http:// URL"))
+    })?;
+    let authority = rest.split(['/', '?', '#']).next().unwrap_or_default();
+    // `user@host:port` is allowed by URLs; the user part plays no role in connecting.
+    let host_port = authority.rsplit('@').next().unwrap_or_default();
+    if host_port.is_empty() {
+        return Err(ChatError::Config(format!("{url:?} names no host")));
+    }
+    let with_port = if host_port.rsplit_once(':').is_some_and(|(_, p)| !p.contains(']')) {
+        host_port.to_string()
+    } else {
+        format!("{host_port}:80")
+    };
+    let timeout = positive("the connect timeout", timeout_s)?;
+    let transport = |what, e: std::io::Error| ChatError::Transport {
+        url: url.to_string(),
+        what,
+        source: Box::new(e),
+    };
+    let addrs: Vec<std::net::SocketAddr> = with_port
+        .to_socket_addrs()
+        .map_err(|e| transport("the host is not found", e))?
+        .collect();
+    let mut last = None;
+    for addr in addrs {
+        match std::net::TcpStream::connect_timeout(&addr, timeout) {
+            Ok(_) => return Ok(()),
+            Err(e) => last = Some(e),
+        }
+    }
+    Err(match last {
+        Some(e) if e.kind() == std::io::ErrorKind::TimedOut => ChatError::Timeout {
+            url: url.to_string(),
+            phase: "connecting",
+            timeout_s,
+        },
+        Some(e) => transport("no server answers (is it running?)", e),
+        None => transport(
+            "the host is not found",
+            std::io::Error::new(std::io::ErrorKind::NotFound, "no address"),
+        ),
+    })
+}
+
 /// The JSON body of a chat-completions request. A message of one text part is sent as a plain
 /// string, the others as a list of parts (images as `data:` URLs).
 pub fn request_body(

@@ -14,6 +14,13 @@
 //! A temporary that is dropped before it is persisted is removed, so a failed write leaves the
 //! folder as it was; a killed process leaves at most its hidden `.partial` temporary, which
 //! [`is_partial`] recognises.
+//!
+//! Outputs go only to regular files: a destination that is a FIFO, a device or a socket is
+//! refused ([`Error::NotARegularFile`]), since the rename would replace it (as root, writing
+//! to `/dev/null` would replace the system's), and a symbolic link is followed to the regular
+//! file it names, which is written in its place, the link kept. Inputs are read only from
+//! regular files too ([`read`], [`read_to_string`], [`check_input`]): opening a FIFO for
+//! reading blocks until a writer comes, which a program would wait for forever.
 
 use std::fs;
 use std::io::{self, Write};
@@ -47,6 +54,15 @@ pub enum Error {
         /// The destination.
         path: PathBuf,
     },
+    /// The path names something other than a regular file (a FIFO, a device, a socket), or a
+    /// link that leads to none.
+    #[error("{}: {what}, not a regular file", path.display())]
+    NotARegularFile {
+        /// The path.
+        path: PathBuf,
+        /// What it is, in words ("a FIFO (named pipe)").
+        what: String,
+    },
     /// An operation of the file system failed.
     #[error("cannot {action} {}", path.display())]
     Io {
@@ -67,6 +83,7 @@ impl Error {
             Error::NoFileName { path }
             | Error::NotAFolder { path, .. }
             | Error::IsAFolder { path }
+            | Error::NotARegularFile { path, .. }
             | Error::Io { path, .. } => path,
         }
     }
@@ -83,6 +100,10 @@ impl Error {
             Error::IsAFolder { .. } => {
                 io::Error::new(io::ErrorKind::InvalidInput, "the path is a folder")
             }
+            Error::NotARegularFile { what, .. } => io::Error::new(
+                io::ErrorKind::InvalidInput,
+                format!("{what}, not a regular file"),
+            ),
             Error::NotAFolder { dir, .. } => io::Error::new(
                 io::ErrorKind::NotFound,
                 format!("{} is not a folder", dir.display()),
@@ -131,16 +152,127 @@ fn split(dest: &Path) -> Result<(String, PathBuf), Error> {
     Ok((name, dir))
 }
 
-/// The folder and the name of a file destination, checked: the folder exists and the
-/// destination is not a folder.
-fn file_dest(dest: &Path) -> Result<(PathBuf, String), Error> {
-    let (name, dir) = split(dest)?;
-    if dest.is_dir() {
+/// What a file system entry of type `t` is, in words, when it is neither a regular file, a
+/// folder nor a link.
+fn kind_words(t: fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a FIFO (named pipe)";
+        }
+        if t.is_char_device() {
+            return "a character device";
+        }
+        if t.is_block_device() {
+            return "a block device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    let _ = t;
+    "a special file"
+}
+
+/// Where a file written to `dest` goes: `dest` itself when nothing or a regular file is there,
+/// the regular file a symbolic link leads to when `dest` is one (so the link is kept), and an
+/// error for anything else: a folder, a FIFO, a device, a socket, a link that leads nowhere.
+fn resolve_dest(dest: &Path) -> Result<PathBuf, Error> {
+    let meta = match fs::symlink_metadata(dest) {
+        Ok(m) => m,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(dest.to_path_buf()),
+        Err(e) => return Err(io_error("inspect", dest)(e)),
+    };
+    let t = meta.file_type();
+    if t.is_file() {
+        return Ok(dest.to_path_buf());
+    }
+    if t.is_dir() {
         return Err(Error::IsAFolder {
             path: dest.to_path_buf(),
         });
     }
-    Ok((dir, name))
+    if t.is_symlink() {
+        let target = fs::canonicalize(dest).map_err(|e| Error::NotARegularFile {
+            path: dest.to_path_buf(),
+            what: format!("a symbolic link that leads to no file ({e})"),
+        })?;
+        let target_type = fs::metadata(&target)
+            .map_err(io_error("inspect", &target))?
+            .file_type();
+        if target_type.is_file() {
+            return Ok(target);
+        }
+        let what = if target_type.is_dir() {
+            "a folder".to_string()
+        } else {
+            kind_words(target_type).to_string()
+        };
+        return Err(Error::NotARegularFile {
+            path: dest.to_path_buf(),
+            what: format!("a symbolic link to {} ({what})", target.display()),
+        });
+    }
+    Err(Error::NotARegularFile {
+        path: dest.to_path_buf(),
+        what: kind_words(t).to_string(),
+    })
+}
+
+/// The folder and the name of a file destination, checked: the folder exists and the
+/// destination is nothing yet or a regular file (a link is followed to the file it names).
+fn file_dest(dest: &Path) -> Result<(PathBuf, String, PathBuf), Error> {
+    split(dest)?;
+    let dest = resolve_dest(dest)?;
+    let (name, dir) = split(&dest)?;
+    Ok((dir, name, dest))
+}
+
+/// Checks that `path` can be read as an input: it is a regular file (or a link to one). A FIFO,
+/// a device, a socket or a folder is refused before it is opened, since opening a FIFO waits
+/// for a writer and reading a device may never end.
+///
+/// # Errors
+///
+/// [`Error::Io`] when the path cannot be inspected (it does not exist, a link loops),
+/// [`Error::IsAFolder`] for a folder, [`Error::NotARegularFile`] for anything else.
+pub fn check_input(path: &Path) -> Result<(), Error> {
+    let meta = fs::metadata(path).map_err(io_error("read", path))?;
+    let t = meta.file_type();
+    if t.is_file() {
+        Ok(())
+    } else if t.is_dir() {
+        Err(Error::IsAFolder {
+            path: path.to_path_buf(),
+        })
+    } else {
+        Err(Error::NotARegularFile {
+            path: path.to_path_buf(),
+            what: kind_words(t).to_string(),
+        })
+    }
+}
+
+/// Reads a whole regular file ([`check_input`] first).
+///
+/// # Errors
+///
+/// As [`check_input`]; [`Error::Io`] when reading fails.
+pub fn read(path: &Path) -> Result<Vec<u8>, Error> {
+    check_input(path)?;
+    fs::read(path).map_err(io_error("read", path))
+}
+
+/// Reads a whole regular file as UTF-8 text ([`check_input`] first).
+///
+/// # Errors
+///
+/// As [`read`]; [`Error::Io`] of kind [`io::ErrorKind::InvalidData`] when the file is not
+/// UTF-8.
+pub fn read_to_string(path: &Path) -> Result<String, Error> {
+    check_input(path)?;
+    fs::read_to_string(path).map_err(io_error("read", path))
 }
 
 /// A new empty temporary file `.NAME.XXXXXX.partial` in `dir`, readable like any file the user
@@ -179,8 +311,9 @@ fn sync_dir(dir: &Path) -> Result<(), Error> {
 /// # Errors
 ///
 /// [`Error::NotAFolder`] when `path`'s folder does not exist, [`Error::IsAFolder`] when `path`
-/// is a folder, [`Error::NoFileName`] when it names no file, [`Error::Io`] when writing,
-/// syncing or renaming fails.
+/// is a folder, [`Error::NotARegularFile`] when it is a FIFO, a device, a socket or a link to
+/// none of a regular file, [`Error::NoFileName`] when it names no file, [`Error::Io`] when
+/// writing, syncing or renaming fails.
 pub fn write(path: &Path, bytes: &[u8]) -> Result<(), Error> {
     write_with(path, |w| w.write_all(bytes))
 }
@@ -194,7 +327,7 @@ pub fn write_with(
     path: &Path,
     fill: impl FnOnce(&mut dyn Write) -> io::Result<()>,
 ) -> Result<(), Error> {
-    let (dir, name) = file_dest(path)?;
+    let (dir, name, path) = file_dest(path)?;
     let tmp = temp_file_in(&dir, &name)?;
     {
         let mut w = io::BufWriter::new(tmp.as_file());
@@ -206,8 +339,8 @@ pub fn write_with(
     tmp.as_file()
         .sync_all()
         .map_err(io_error("sync", tmp.path()))?;
-    tmp.persist(path)
-        .map_err(|e| io_error("rename into", path)(e.error))?;
+    tmp.persist(&path)
+        .map_err(|e| io_error("rename into", &path)(e.error))?;
     sync_dir(&dir)
 }
 
@@ -223,20 +356,17 @@ pub struct PendingFile {
 
 impl PendingFile {
     /// Creates an empty temporary file `.NAME.XXXXXX.partial` in `dest`'s folder, which must
-    /// exist.
+    /// exist (when `dest` is a link to a regular file, in that file's folder).
     ///
     /// # Errors
     ///
-    /// [`Error::NotAFolder`], [`Error::IsAFolder`], [`Error::NoFileName`] as for [`write`];
-    /// [`Error::Io`] when the temporary cannot be created.
+    /// [`Error::NotAFolder`], [`Error::IsAFolder`], [`Error::NotARegularFile`],
+    /// [`Error::NoFileName`] as for [`write`]; [`Error::Io`] when the temporary cannot be
+    /// created.
     pub fn new(dest: &Path) -> Result<PendingFile, Error> {
-        let (dir, name) = file_dest(dest)?;
+        let (dir, name, dest) = file_dest(dest)?;
         let tmp = temp_file_in(&dir, &name)?.into_temp_path();
-        Ok(PendingFile {
-            tmp,
-            dest: dest.to_path_buf(),
-            dir,
-        })
+        Ok(PendingFile { tmp, dest, dir })
     }
 
     /// The temporary path to write to.
@@ -244,7 +374,7 @@ impl PendingFile {
         &self.tmp
     }
 
-    /// The final path.
+    /// The final path (the regular file a link given as the destination leads to).
     pub fn dest(&self) -> &Path {
         &self.dest
     }
@@ -286,10 +416,21 @@ impl PendingDir {
     ///
     /// # Errors
     ///
-    /// [`Error::NotAFolder`] and [`Error::NoFileName`] as for [`write`]; [`Error::Io`] when the
-    /// temporary cannot be created.
+    /// [`Error::NotAFolder`] and [`Error::NoFileName`] as for [`write`];
+    /// [`Error::NotARegularFile`] when `dest` is a FIFO, a device or a socket (which
+    /// [`PendingDir::persist`] would replace); [`Error::Io`] when the temporary cannot be
+    /// created.
     pub fn new(dest: &Path) -> Result<PendingDir, Error> {
         let (name, dir) = split(dest)?;
+        if let Ok(meta) = fs::symlink_metadata(dest) {
+            let t = meta.file_type();
+            if !(t.is_dir() || t.is_file() || t.is_symlink()) {
+                return Err(Error::NotARegularFile {
+                    path: dest.to_path_buf(),
+                    what: kind_words(t).to_string(),
+                });
+            }
+        }
         let prefix = format!(".{name}.");
         let tmp = tempfile::Builder::new()
             .prefix(&prefix)
@@ -524,6 +665,74 @@ mod tests {
             write(Path::new("/"), b"x").unwrap_err(),
             Error::NoFileName { .. }
         ));
+    }
+
+    #[cfg(unix)]
+    fn fifo(path: &Path) {
+        let status = std::process::Command::new("mkfifo")
+            .arg(path)
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn special_files_are_never_replaced_and_links_are_written_through() {
+        let dir = tempfile::tempdir().unwrap();
+        let pipe = dir.path().join("pipe");
+        fifo(&pipe);
+        let err = write(&pipe, b"x").unwrap_err();
+        assert!(matches!(err, Error::NotARegularFile { .. }), "{err}");
+        assert!(err.to_string().contains("a FIFO (named pipe), not a regular file"), "{err}");
+        assert!(matches!(
+            PendingFile::new(&pipe).unwrap_err(),
+            Error::NotARegularFile { .. }
+        ));
+        assert!(matches!(
+            PendingDir::new(&pipe).unwrap_err(),
+            Error::NotARegularFile { .. }
+        ));
+        let err = write(Path::new("/dev/null"), b"x").unwrap_err();
+        assert!(err.to_string().contains("a character device"), "{err}");
+        assert!(!fs::metadata("/dev/null").unwrap().file_type().is_file());
+
+        // A link to a regular file: the file is replaced whole, the link stays a link.
+        let target = dir.path().join("target.txt");
+        fs::write(&target, b"old").unwrap();
+        let link = dir.path().join("link.txt");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write(&link, b"new").unwrap();
+        assert_eq!(fs::read(&target).unwrap(), b"new");
+        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        // A link to a FIFO or to nothing is refused.
+        let to_pipe = dir.path().join("to-pipe");
+        std::os::unix::fs::symlink(&pipe, &to_pipe).unwrap();
+        let err = write(&to_pipe, b"x").unwrap_err();
+        assert!(err.to_string().contains("a symbolic link to"), "{err}");
+        let dangling = dir.path().join("dangling");
+        std::os::unix::fs::symlink(dir.path().join("nowhere"), &dangling).unwrap();
+        let err = write(&dangling, b"x").unwrap_err();
+        assert!(err.to_string().contains("leads to no file"), "{err}");
+        assert!(fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn inputs_are_read_only_from_regular_files() {
+        let dir = tempfile::tempdir().unwrap();
+        let pipe = dir.path().join("pipe");
+        fifo(&pipe);
+        // Refused at once: opening the FIFO would wait for a writer forever.
+        let err = read(&pipe).unwrap_err();
+        assert!(err.to_string().contains("a FIFO (named pipe)"), "{err}");
+        assert!(matches!(read_to_string(dir.path()).unwrap_err(), Error::IsAFolder { .. }));
+        let err = read(&dir.path().join("missing")).unwrap_err();
+        assert_eq!(err.into_io().kind(), io::ErrorKind::NotFound);
+        let file = dir.path().join("a.txt");
+        fs::write(&file, b"text").unwrap();
+        assert_eq!(read_to_string(&file).unwrap(), "text");
+        assert!(check_input(Path::new("/dev/zero")).is_err());
     }
 
     #[test]

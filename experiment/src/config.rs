@@ -1,6 +1,7 @@
 //! Every knob of the experiment, as one TOML file (`swpc experiment --print-config` prints the
 //! defaults; `--config FILE` reads one, with missing fields at their defaults).
 
+use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
@@ -127,8 +128,33 @@ pub struct BaselineConfig {
     pub llm_base_url: String,
     /// Model name sent to the chat server. Default `llava`.
     pub llm_model: String,
-    /// Limit on one chat request, seconds. Default 120.
+    /// Limit on one chat request, seconds, at most 3600. Default 120.
     pub llm_timeout_s: f64,
+    /// Failed chat requests in a row after which the run stops asking the server (a circuit
+    /// breaker: a dead server costs this many timeouts, not one per instruction); the rest of
+    /// the instructions are recorded as not asked. Default 5. (Written by `--print-config`, and
+    /// so part of the fingerprint, only when set to another value: runs from before it existed
+    /// keep their fingerprints.)
+    #[serde(skip_serializing_if = "is_default_failures")]
+    pub llm_max_failures_in_a_row: usize,
+    /// The time all chat requests of a run may take together, seconds; once it is spent, the
+    /// remaining instructions are recorded as not asked. Default 7200 (two hours). (Written
+    /// only when set to another value, as `llm_max_failures_in_a_row`.)
+    #[serde(skip_serializing_if = "is_default_budget")]
+    pub llm_budget_s: f64,
+}
+
+/// The default of [`BaselineConfig::llm_max_failures_in_a_row`].
+const LLM_MAX_FAILURES_IN_A_ROW: usize = 5;
+/// The default of [`BaselineConfig::llm_budget_s`].
+const LLM_BUDGET_S: f64 = 7200.0;
+
+fn is_default_failures(n: &usize) -> bool {
+    *n == LLM_MAX_FAILURES_IN_A_ROW
+}
+
+fn is_default_budget(s: &f64) -> bool {
+    *s == LLM_BUDGET_S
 }
 
 impl Default for BaselineConfig {
@@ -138,6 +164,8 @@ impl Default for BaselineConfig {
             llm_base_url: String::new(),
             llm_model: "llava".into(),
             llm_timeout_s: 120.0,
+            llm_max_failures_in_a_row: LLM_MAX_FAILURES_IN_A_ROW,
+            llm_budget_s: LLM_BUDGET_S,
         }
     }
 }
@@ -366,7 +394,7 @@ impl ExperimentConfig {
         base: &ExperimentConfig,
         path: &std::path::Path,
     ) -> Result<ExperimentConfig, ExperimentError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ExperimentError::io(path, e))?;
+        let text = crate::layout::read_text(path)?;
         ExperimentConfig::from_toml_over(base, &text, &path.display().to_string())
     }
 
@@ -376,24 +404,144 @@ impl ExperimentConfig {
         toml::to_string_pretty(self).unwrap_or_default()
     }
 
-    /// A stable fingerprint of every setting that changes results (hex), written to each run
-    /// folder so that resume and merge refuse to mix runs of different configurations.
-    pub fn fingerprint(&self) -> String {
+    /// The configuration with what changes no result cleared: recording and where files are
+    /// found (and, for generated data, its folder: generated data is named by its houses and
+    /// seed).
+    fn result_settings(&self) -> ExperimentConfig {
         let mut c = self.clone();
-        // Recording and where files are found do not change any result.
         c.episodes.record = 0;
         c.episodes.urdf = PathBuf::new();
         c.model.manifest = PathBuf::new();
         if c.data.generate {
-            // Generated data is named by its houses and seed, not by its folder.
             c.data.dir = PathBuf::new();
         }
-        format!("{:016x}", stable_hash(&[c.to_toml().as_bytes()]))
+        c
     }
 
-    /// Checks ranges and names.
+    /// A stable fingerprint of every setting that changes results (hex), written to each run
+    /// folder so that resume and merge refuse to mix runs of different configurations.
+    pub fn fingerprint(&self) -> String {
+        format!(
+            "{:016x}",
+            stable_hash(&[self.result_settings().to_toml().as_bytes()])
+        )
+    }
+
+    /// The settings that change results and differ between `self` and `other`, as
+    /// `key: value in self, value in other` in key order (`seed: 9 here, 0 there`); empty when
+    /// their fingerprints agree.
+    pub fn differences(&self, other: &ExperimentConfig) -> Vec<String> {
+        fn flatten(prefix: &str, value: &toml::Value, out: &mut BTreeMap<String, String>) {
+            match value {
+                toml::Value::Table(t) => {
+                    for (k, v) in t {
+                        let key = if prefix.is_empty() {
+                            k.clone()
+                        } else {
+                            format!("{prefix}.{k}")
+                        };
+                        flatten(&key, v, out);
+                    }
+                }
+                v => {
+                    out.insert(prefix.to_string(), v.to_string());
+                }
+            }
+        }
+        let table = |c: &ExperimentConfig| {
+            let mut out = BTreeMap::new();
+            if let Ok(v) = toml::Value::try_from(c.result_settings()) {
+                flatten("", &v, &mut out);
+            }
+            out
+        };
+        let (a, b) = (table(self), table(other));
+        let keys: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        let none = "(unset)".to_string();
+        keys.into_iter()
+            .filter(|k| a.get(*k) != b.get(*k))
+            .map(|k| {
+                format!(
+                    "{k}: {} here, {} there",
+                    a.get(k).unwrap_or(&none),
+                    b.get(k).unwrap_or(&none)
+                )
+            })
+            .collect()
+    }
+
+    /// Checks ranges and names: every value that sets a size, a count of work or a duration is
+    /// checked against what a run can honour ([`limits`]), under its key, before any work.
     pub fn validate(&self) -> Result<(), ExperimentError> {
         let bad = |m: String| Err(ExperimentError::Config(m));
+        for (key, p) in [
+            ("user.describe.vague_phrase_prob", self.user.describe.vague_phrase_prob),
+            ("user.describe.size_prob", self.user.describe.size_prob),
+            ("user.describe.floor_prob", self.user.describe.floor_prob),
+        ] {
+            if !(0.0..=1.0).contains(&p) {
+                return bad(format!("{key}: must be a probability in [0, 1], got {p}"));
+            }
+        }
+        for (key, n, most) in [
+            ("data.houses", self.data.houses, limits::HOUSES),
+            ("split.test_floors", self.split.test_floors, limits::FLOORS),
+            (
+                "split.calibration_floors",
+                self.split.calibration_floors,
+                limits::FLOORS,
+            ),
+            ("conformal.resplits", self.conformal.resplits, limits::RESPLITS),
+            ("conformal.raps_k_reg", self.conformal.raps_k_reg, limits::ROOMS),
+            ("baselines.top_k", self.baselines.top_k, limits::ROOMS),
+            (
+                "dialogue.max_questions",
+                self.dialogue.max_questions,
+                limits::QUESTIONS,
+            ),
+            (
+                "user.describe.max_detailed_objects",
+                self.user.describe.max_detailed_objects,
+                limits::OBJECTS,
+            ),
+            ("episodes.per_floor", self.episodes.per_floor, limits::EPISODES),
+            ("episodes.record", self.episodes.record, limits::FLOORS),
+        ] {
+            if n > most {
+                return bad(format!("{key}: must be at most {most}, got {n}"));
+            }
+        }
+        if self.baselines.top_k == 0 {
+            return bad("baselines.top_k: must be at least 1, got 0".into());
+        }
+        for (key, step) in [
+            ("conformal.alpha_step", self.conformal.alpha_step),
+            ("episodes.sweep_alpha_step", self.episodes.sweep_alpha_step),
+        ] {
+            if step.is_finite() && step > 0.0 && step < limits::ALPHA_STEP {
+                return bad(format!(
+                    "{key}: must be at least {} (a grid of {} points), got {step}",
+                    limits::ALPHA_STEP,
+                    (1.0 / limits::ALPHA_STEP).round() + 1.0
+                ));
+            }
+        }
+        if self.baselines.llm_timeout_s > limits::LLM_TIMEOUT_S {
+            return bad(format!(
+                "baselines.llm_timeout_s: must be at most {} s, got {}",
+                limits::LLM_TIMEOUT_S,
+                self.baselines.llm_timeout_s
+            ));
+        }
+        if self.baselines.llm_max_failures_in_a_row == 0 {
+            return bad("baselines.llm_max_failures_in_a_row: must be at least 1, got 0".into());
+        }
+        if !(self.baselines.llm_budget_s.is_finite() && self.baselines.llm_budget_s > 0.0) {
+            return bad(format!(
+                "baselines.llm_budget_s: must be a finite number of seconds > 0, got {}",
+                self.baselines.llm_budget_s
+            ));
+        }
         if self.settings.is_empty() {
             return bad("settings: at least one setting is needed".into());
         }
@@ -460,6 +608,19 @@ impl ExperimentConfig {
             }
             Err(other) => return bad(format!("physics: {other}")),
         }
+        // A drive that never arrives runs until this limit, step by step: bounded so that a
+        // run's length can be read off its configuration.
+        let steps = self.episodes.max_sim_time_s / self.physics.dt_s;
+        if steps.is_finite() && steps > limits::DRIVE_STEPS {
+            return bad(format!(
+                "episodes.max_sim_time_s: a drive of up to {} s at physics.dt_s = {} s takes up \
+                 to {steps:.0} steps; at most {} are allowed (the defaults take {:.0})",
+                self.episodes.max_sim_time_s,
+                self.physics.dt_s,
+                limits::DRIVE_STEPS,
+                EpisodesConfig::default().max_sim_time_s / WorldConfig::default().dt_s
+            ));
+        }
         if !(self.baselines.llm_timeout_s.is_finite() && self.baselines.llm_timeout_s > 0.0) {
             return bad(format!(
                 "baselines.llm_timeout_s: must be a finite number of seconds > 0, got {}",
@@ -483,15 +644,46 @@ impl ExperimentConfig {
                 self.user.error_rate
             ));
         }
-        // The renderer's own range ends at 16384; past it every floor would fail to render.
-        if !(16..=16384).contains(&self.model.view_px) {
+        // Every room view of a floor is held at once, and the floors of every thread: past this
+        // side the views of one large floor take gigabytes.
+        if !(16..=limits::VIEW_PX).contains(&self.model.view_px) {
             return bad(format!(
-                "model.view_px: must be 16 to 16384 pixels, got {}",
+                "model.view_px: must be 16 to {} pixels, got {}",
+                limits::VIEW_PX,
                 self.model.view_px
             ));
         }
         Ok(())
     }
+}
+
+/// The largest values a run can honour, for the knobs that set a size, a count of work or a
+/// duration: each is far above what the paper's experiment uses, and far below what would
+/// exhaust a machine's memory or run for days.
+pub mod limits {
+    /// Houses generated (`data.houses`; Matterport3D has 90).
+    pub const HOUSES: usize = 10_000;
+    /// Floors in a part of the split, and floors recorded.
+    pub const FLOORS: usize = 100_000;
+    /// Random re-splits of the coverage diagnostics (default 200).
+    pub const RESPLITS: usize = 10_000;
+    /// Rooms counted by a rule (`top_k`, RAPS's `k_reg`): more than any floor has.
+    pub const ROOMS: usize = 10_000;
+    /// Questions the agent may ask in one dialogue (default 3).
+    pub const QUESTIONS: usize = 100;
+    /// Objects a detailed description names (default 4).
+    pub const OBJECTS: usize = 100;
+    /// Episodes per test floor (default 4; 0 runs every instruction).
+    pub const EPISODES: usize = 100_000;
+    /// The finest alpha grid (1,001 points; the default step 0.01 has 101).
+    pub const ALPHA_STEP: f64 = 0.001;
+    /// One chat request, seconds.
+    pub const LLM_TIMEOUT_S: f64 = 3600.0;
+    /// Physics steps one drive may take (`episodes.max_sim_time_s / physics.dt_s`; the
+    /// defaults take 10,800).
+    pub const DRIVE_STEPS: f64 = 1_000_000.0;
+    /// Side of a room view, pixels (default 224): 2048 px is 12 MiB a view.
+    pub const VIEW_PX: u32 = 2048;
 }
 
 /// Sets every key of `top` in `base`, table by table: a table in both is merged, anything else
@@ -618,6 +810,28 @@ mod tests {
                 "physics.solver_iterations",
             ),
             ("[physics]\npgs_iterations = 0\n", "physics.pgs_iterations"),
+            ("[physics]\ndt_s = 1e-9\n", "physics.dt_s"),
+            (
+                "[physics]\nsolver_iterations = 1000000000\n",
+                "physics.solver_iterations",
+            ),
+            (
+                "[episodes]\nmax_sim_time_s = 1e9\n",
+                "episodes.max_sim_time_s",
+            ),
+            ("[data]\nhouses = 1000000000000\n", "data.houses"),
+            ("[user.describe]\nsize_prob = 1.5\n", "user.describe.size_prob"),
+            (
+                "[user.describe]\nvague_phrase_prob = -0.1\n",
+                "user.describe.vague_phrase_prob",
+            ),
+            ("[conformal]\nresplits = 1000000000\n", "conformal.resplits"),
+            ("[conformal]\nalpha_step = 0.0000001\n", "conformal.alpha_step"),
+            ("[dialogue]\nmax_questions = 1000000\n", "dialogue.max_questions"),
+            ("[baselines]\ntop_k = 0\n", "baselines.top_k"),
+            ("[baselines]\nllm_timeout_s = 1e300\n", "baselines.llm_timeout_s"),
+            ("[baselines]\nllm_budget_s = -1.0\n", "baselines.llm_budget_s"),
+            ("[model]\nview_px = 16384\n", "model.view_px"),
         ] {
             let err = ExperimentConfig::from_toml(text, "x.toml").unwrap_err();
             assert!(err.to_string().contains(key), "{text}: {err}");
@@ -647,8 +861,22 @@ mod tests {
         let err = ExperimentConfig::from_toml("[physics]\ndt_s = 0.5\n", "x.toml").unwrap_err();
         assert!(
             err.to_string()
-                .contains("physics.dt_s: expected a time step in (0, 0.1] seconds, got 0.5"),
+                .contains("physics.dt_s: expected a time step in [0.0001, 0.1] seconds, got 0.5"),
             "{err}"
+        );
+    }
+
+    #[test]
+    fn differences_name_the_settings_that_change_results() {
+        let a = ExperimentConfig::default();
+        let mut b = a.clone();
+        assert!(a.differences(&b).is_empty());
+        b.seed = 9;
+        b.episodes.alpha = 0.2;
+        b.episodes.record = 3;
+        assert_eq!(
+            a.differences(&b),
+            ["episodes.alpha: 0.1 here, 0.2 there", "seed: 0 here, 9 there"]
         );
     }
 

@@ -39,6 +39,19 @@ pub enum ExperimentError {
     /// Run folders that cannot go together (another configuration, missing shards).
     #[error("{0}")]
     Mismatch(String),
+    /// The run folder holds a run, and the command asked neither to continue it nor to start
+    /// it over.
+    #[error(
+        "{} holds {what}: continue it with --resume, start it over with --overwrite (which \
+         deletes its records and results), or choose another --out",
+        dir.display()
+    )]
+    RunExists {
+        /// The run folder.
+        dir: PathBuf,
+        /// What it holds, in words.
+        what: String,
+    },
     /// Not enough data for a step.
     #[error("no data: {0}")]
     NoData(String),
@@ -66,6 +79,35 @@ pub enum ExperimentError {
          data.generate = false (or pass --data {0} --no-generate), or choose another data.dir"
     )]
     NotGenerated(String),
+    /// The data folder is read by another run, and this one would have to change it.
+    #[error(
+        "{} is in use by another swpc run, which reads its dataset: {what}; wait for that run to \
+         end, or choose another data folder (--data, data.dir)",
+        dir.display()
+    )]
+    DataInUse {
+        /// The data folder.
+        dir: PathBuf,
+        /// What this run would do to it, in words.
+        what: String,
+    },
+    /// A generated dataset holds scans its generator did not make.
+    #[error(
+        "{} holds {count} scan(s) that swpc did not generate there ({}{}): they would enter the \
+         split unseen; remove them, or put them in a folder of their own (--data DIR \
+         --no-generate)",
+        dir.display(),
+        scans.join(", "),
+        if *count > scans.len() { ", ..." } else { "" }
+    )]
+    ForeignScans {
+        /// The data folder.
+        dir: PathBuf,
+        /// How many.
+        count: usize,
+        /// The first few of them.
+        scans: Vec<String>,
+    },
     /// The conformal core refused its input.
     #[error(transparent)]
     Conformal(#[from] agent::conformal::ConformalError),

@@ -155,6 +155,78 @@ pub struct FloorRecord {
     pub error: Option<String>,
 }
 
+impl FloorRecord {
+    /// Checks that the record fits its own floor: a label per room, and in every row a room of
+    /// the floor, one probability per room (finite, not negative) and LLM answers that name
+    /// rooms of the floor. A record of a failed floor holds no rows to check.
+    ///
+    /// # Errors
+    ///
+    /// What does not fit, in words.
+    pub fn check(&self) -> Result<(), String> {
+        let n = self.regions.len();
+        if self.labels.len() != n {
+            return Err(format!(
+                "floor {} has {n} rooms but {} labels",
+                self.floor,
+                self.labels.len()
+            ));
+        }
+        if self.error.is_some() {
+            return Ok(());
+        }
+        if n == 0 {
+            return Err(format!("floor {} has no rooms and no error", self.floor));
+        }
+        for (i, row) in self.rows.iter().enumerate() {
+            let at = || format!("floor {}, row {i} (room {})", self.floor, row.room);
+            if row.room >= n {
+                return Err(format!("{}: the floor has {n} rooms", at()));
+            }
+            if row.probs.len() != n {
+                return Err(format!(
+                    "{}: {} probabilities for the floor's {n} rooms",
+                    at(),
+                    row.probs.len()
+                ));
+            }
+            if let Some((k, p)) = row
+                .probs
+                .iter()
+                .enumerate()
+                .find(|(_, p)| !(p.is_finite() && **p >= 0.0))
+            {
+                return Err(format!(
+                    "{}: probability {k} is {p}, not a finite number >= 0",
+                    at()
+                ));
+            }
+            for answer in [&row.prompt_set, &row.binary_set].into_iter().flatten() {
+                if let LlmAnswer::Set(rooms) = answer
+                    && let Some(r) = rooms.iter().find(|&&r| r >= n)
+                {
+                    return Err(format!(
+                        "{}: an LLM answer names room {r}, but the floor has {n} rooms",
+                        at()
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Reads the floor records of `path` ([`read_jsonl`]), each checked to fit its floor
+/// ([`FloorRecord::check`]): a record that does not would change the results.
+///
+/// # Errors
+///
+/// As [`read_jsonl`]; [`ExperimentError::Format`] naming the file and line of a record that
+/// does not fit.
+pub fn read_floor_records(path: &Path) -> Result<Vec<FloorRecord>, ExperimentError> {
+    read_jsonl_checked(path, FloorRecord::check)
+}
+
 /// Appends JSON lines to a file, flushing each one.
 #[derive(Debug)]
 pub struct JsonlWriter {
@@ -167,7 +239,8 @@ impl JsonlWriter {
     /// trace of a killed run) is cut off first, so every line of the file stays whole.
     pub fn open_append(path: &Path) -> Result<JsonlWriter, ExperimentError> {
         if path.exists() {
-            let bytes = std::fs::read(path).map_err(|e| ExperimentError::io(path, e))?;
+            let bytes =
+                atomicio::read(path).map_err(|e| ExperimentError::io(path, e.into_io()))?;
             let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
             if keep != bytes.len() {
                 let f = std::fs::OpenOptions::new()
@@ -207,11 +280,25 @@ impl JsonlWriter {
 /// Reads every whole line of a JSON-lines file (a missing file reads as empty). A partial last
 /// line without its newline is ignored: it is what a killed run leaves.
 pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, ExperimentError> {
-    let file = match std::fs::File::open(path) {
-        Ok(f) => f,
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Vec::new()),
-        Err(e) => return Err(ExperimentError::io(path, e)),
-    };
+    read_jsonl_checked(path, |_: &T| Ok(()))
+}
+
+/// [`read_jsonl`], with each record passed through `check`, whose refusal is an
+/// [`ExperimentError::Format`] naming the file and line.
+fn read_jsonl_checked<T: DeserializeOwned>(
+    path: &Path,
+    check: impl Fn(&T) -> Result<(), String>,
+) -> Result<Vec<T>, ExperimentError> {
+    match atomicio::check_input(path) {
+        Ok(()) => {}
+        Err(atomicio::Error::Io { source, .. })
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            return Ok(Vec::new());
+        }
+        Err(e) => return Err(ExperimentError::io(path, e.into_io())),
+    }
+    let file = std::fs::File::open(path).map_err(|e| ExperimentError::io(path, e))?;
     let mut reader = std::io::BufReader::new(file);
     let mut out = Vec::new();
     let mut line = String::new();
@@ -233,9 +320,19 @@ pub fn read_jsonl<T: DeserializeOwned>(path: &Path) -> Result<Vec<T>, Experiment
             line: number,
             source,
         })?;
+        check(&rec).map_err(|message| ExperimentError::Format {
+            path: path.to_path_buf(),
+            message: format!("line {number}: {message}"),
+        })?;
         out.push(rec);
     }
     Ok(out)
+}
+
+/// How many whole records (lines) a JSON-lines file holds: 0 when it is missing or not a
+/// regular file. For messages only.
+pub fn count_lines(path: &Path) -> usize {
+    atomicio::read(path).map_or(0, |b| b.iter().filter(|&&c| c == b'\n').count())
 }
 
 /// Writes `bytes` to `path` whole or not at all ([`atomicio::write`]: a hidden temporary in the
@@ -294,6 +391,51 @@ mod tests {
             err.ends_with("x.jsonl:2: not a record of this file"),
             "{err}"
         );
+    }
+
+    #[test]
+    fn a_row_that_does_not_fit_its_floor_is_refused_with_its_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("floors.jsonl");
+        let row = |probs: Vec<f32>| InstructionRow {
+            room: 0,
+            setting: Setting::Brief,
+            instruction: "the kitchen".into(),
+            description: "the kitchen".into(),
+            probs,
+            prompt_set: None,
+            binary_set: None,
+        };
+        let record = |probs: Vec<f32>| FloorRecord {
+            floor: FloorKey {
+                scan: "s".into(),
+                level: 0,
+            },
+            part: SplitPart::Test,
+            regions: vec![3, 5],
+            labels: vec!["k".into(), "b".into()],
+            rows: vec![row(probs)],
+            error: None,
+        };
+        let mut w = JsonlWriter::open_append(&path).unwrap();
+        w.append(&record(vec![0.25, 0.75])).unwrap();
+        w.append(&record(vec![1.0])).unwrap();
+        drop(w);
+        let err = read_floor_records(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("floors.jsonl: line 2: floor s/level0, row 0 (room 0): 1 probabilities \
+                          for the floor's 2 rooms"),
+            "{err}"
+        );
+        std::fs::write(&path, "").unwrap();
+        let mut w = JsonlWriter::open_append(&path).unwrap();
+        w.append(&record(vec![f32::NAN, 1.0])).unwrap();
+        drop(w);
+        // NaN is written as null, which is no f32.
+        assert!(read_floor_records(&path).is_err());
+        let mut bad = record(vec![0.5, 0.5]);
+        bad.rows[0].prompt_set = Some(LlmAnswer::Set(vec![2]));
+        assert!(bad.check().unwrap_err().contains("names room 2"));
     }
 
     #[test]

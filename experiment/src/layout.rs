@@ -59,10 +59,20 @@ pub mod files {
     pub const FIG4: &str = "fig4_qualitative.png";
 }
 
+/// Reads a text file whole, only when it is a regular file ([`atomicio::read_to_string`]: a
+/// FIFO is refused before it is opened, which would block).
+///
+/// # Errors
+///
+/// [`ExperimentError::Io`] naming the file.
+pub fn read_text(path: &Path) -> Result<String, ExperimentError> {
+    atomicio::read_to_string(path).map_err(|e| ExperimentError::io(path, e.into_io()))
+}
+
 /// Reads a run folder's manifest.
 pub fn read_manifest(dir: &Path) -> Result<RunManifest, ExperimentError> {
     let path = dir.join(files::RUN);
-    let text = std::fs::read_to_string(&path).map_err(|e| ExperimentError::io(&path, e))?;
+    let text = read_text(&path)?;
     serde_json::from_str(&text).map_err(|e| ExperimentError::Format {
         path,
         message: e.to_string(),

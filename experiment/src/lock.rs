@@ -33,7 +33,8 @@ pub struct LockHolder {
 }
 
 impl LockHolder {
-    fn this_process() -> LockHolder {
+    /// This process, as a lock names its holder.
+    pub fn this_process() -> LockHolder {
         let pid = std::process::id();
         LockHolder {
             pid,
@@ -41,7 +42,12 @@ impl LockHolder {
             since_unix_s: SystemTime::now()
                 .duration_since(UNIX_EPOCH)
                 .map_or(0, |d| d.as_secs()),
-            command: std::env::args().collect::<Vec<_>>().join(" "),
+            // Arguments need not be UTF-8 (a path of another encoding): shown lossily, never a
+            // panic.
+            command: std::env::args_os()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+                .join(" "),
         }
     }
 
@@ -113,7 +119,14 @@ impl RunLock {
             match std::fs::hard_link(&tmp, &path) {
                 Ok(()) => break Ok(()),
                 Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
-                    let text = std::fs::read_to_string(&path).unwrap_or_default();
+                    // Read only when it is a regular file: a FIFO under the lock's name would
+                    // block the read forever.
+                    let text = match std::fs::symlink_metadata(&path) {
+                        Ok(m) if m.file_type().is_file() => {
+                            std::fs::read_to_string(&path).unwrap_or_default()
+                        }
+                        _ => String::new(),
+                    };
                     match serde_json::from_str::<LockHolder>(&text) {
                         Ok(other) if other.is_alive() => {
                             break Err(ExperimentError::Locked {
@@ -153,18 +166,30 @@ impl RunLock {
     pub fn path(&self) -> &Path {
         &self.path
     }
+
+    /// A function that releases this lock as dropping it would, for a caller that ends the
+    /// process without running destructors (a handler of Ctrl-C).
+    pub fn releaser(&self) -> impl Fn() + Send + Sync + 'static {
+        let (path, holder) = (self.path.clone(), self.holder.clone());
+        move || release(&path, &holder)
+    }
+}
+
+/// Removes the lock file `path` when `holder` holds it: a stale-lock takeover by another
+/// process must survive.
+fn release(path: &Path, holder: &LockHolder) {
+    let ours = atomicio::read_to_string(path)
+        .ok()
+        .and_then(|t| serde_json::from_str::<LockHolder>(&t).ok())
+        .is_some_and(|h| h == *holder);
+    if ours {
+        let _ = std::fs::remove_file(path);
+    }
 }
 
 impl Drop for RunLock {
     fn drop(&mut self) {
-        // Only our own lock is removed: a stale-lock takeover by another process must survive.
-        let ours = std::fs::read_to_string(&self.path)
-            .ok()
-            .and_then(|t| serde_json::from_str::<LockHolder>(&t).ok())
-            .is_some_and(|h| h == self.holder);
-        if ours {
-            let _ = std::fs::remove_file(&self.path);
-        }
+        release(&self.path, &self.holder);
     }
 }
 

@@ -13,6 +13,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 use scenes::{Dataset, FloorId};
 
+use agent::baselines::llm::LlmBaselines;
 use agent::scorer::Scorer;
 use benchmark::episode::sweep::{SweepRule, SweepWork};
 use benchmark::episode::{EpisodeKey, EpisodeOutcome, FloorScene};
@@ -21,9 +22,11 @@ use episode_events::{EpisodeSink, SinkError};
 
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
-use crate::dataset::ensure_dataset;
+use crate::dataset::{DataLock, ensure_dataset};
 use crate::episodes::{self, EpisodeStep, FloorRun, episode_keys, set_of, sweep_rules};
-use crate::journal::{FloorKey, FloorRecord, JsonlWriter, SweepRecord, read_jsonl};
+use crate::journal::{
+    FloorKey, FloorRecord, JsonlWriter, SweepRecord, read_floor_records, read_jsonl,
+};
 use crate::layout::{RunManifest, files, read_manifest, remove_partials, write_json};
 use crate::provenance::check_held_out;
 use crate::results::calibrate;
@@ -98,6 +101,10 @@ pub struct RunOptions {
     /// Whether to continue the records already in `out` (the configuration must match) instead
     /// of starting afresh.
     pub resume: bool,
+    /// Whether to start afresh over the records of a run already in `out`, deleting them;
+    /// without it (and without `resume`) such a folder is refused, so that no run's results are
+    /// lost to a command run twice.
+    pub overwrite: bool,
 }
 
 /// What a shard run did.
@@ -117,6 +124,16 @@ pub struct ShardReport {
     pub sweep_work: SweepWork,
 }
 
+/// A finished shard run: what it did, and the dataset, still held for reading (the merge
+/// that follows reads it too; see [`DataLock`]).
+#[derive(Debug)]
+pub struct ShardRun {
+    /// What the run did.
+    pub report: ShardReport,
+    /// The data folder's lock, released when dropped.
+    pub data_lock: DataLock,
+}
+
 /// What a test floor gave: whether it was scored in this call, whether it failed so, and
 /// what it ran.
 type TestFloorResult = Result<(bool, bool, FloorRun), ExperimentError>;
@@ -131,14 +148,15 @@ pub fn run_shard(
     config: &ExperimentConfig,
     options: &RunOptions,
     env: &RunEnv<'_>,
-) -> Result<ShardReport, ExperimentError> {
+) -> Result<ShardRun, ExperimentError> {
     config.validate()?;
-    let (dataset, split) = open_run_folder(config, options, env)?;
-    let llm = llm_baselines(config)?;
+    // A chat server that is not there is refused before any work.
+    let llm = llm_baselines(config, env.progress)?;
+    let (dataset, split, data_lock) = open_run_folder(config, options, env)?;
     let out = &options.out;
     let floors_path = out.join(files::FLOORS);
     // The records of an earlier run (resume), then this call's, in memory: the file is read once.
-    let mut records: Vec<FloorRecord> = read_jsonl(&floors_path)?;
+    let mut records: Vec<FloorRecord> = read_floor_records(&floors_path)?;
     let writer = Mutex::new(JsonlWriter::open_append(&floors_path)?);
     let view = view_config(config);
     let mut report = ShardReport::default();
@@ -254,6 +272,9 @@ pub fn run_shard(
                     .map_err(|e| e.to_string())
                     .and_then(|s| score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref()))
                     .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
+                if let Some(news) = llm.as_ref().and_then(LlmBaselines::take_stop_news) {
+                    env.progress.note(&format!("Prompt Set and Binary Set: {news}"));
+                }
                 lock(&writer)?.append(&fresh)?;
                 (&fresh, scene, true)
             }
@@ -290,7 +311,7 @@ pub fn run_shard(
         }
     }
     report.episodes_skipped = episodes_done.len();
-    Ok(report)
+    Ok(ShardRun { report, data_lock })
 }
 
 /// The positions in `floors` ordered by the floor's room count, largest first (ties in the
@@ -310,20 +331,54 @@ fn largest_first(dataset: &Dataset, floors: &[(usize, &FloorId)]) -> Vec<usize> 
     order
 }
 
-/// Prepares the run folder: refuses one of another configuration or shard when resuming
-/// (before any work), removes what a killed run left half-written, makes sure of the dataset,
-/// and writes the run's manifest. Returns the dataset and its split.
+/// The files of a run folder that hold a run's records or results.
+const RUN_FILES: [&str; 7] = [
+    files::RUN,
+    files::FLOORS,
+    files::EPISODES,
+    files::SWEEP,
+    files::RESULTS,
+    files::CURVES,
+    files::EMBODIED_CURVES,
+];
+
+/// Prepares the run folder: refuses (before any work) one of another configuration or shard
+/// when resuming, and one that holds a run when neither resuming nor overwriting; removes what
+/// a killed run left half-written, makes sure of the dataset, and writes the run's manifest.
+/// Returns the dataset, its split and the data folder's lock.
 fn open_run_folder(
     config: &ExperimentConfig,
     options: &RunOptions,
     env: &RunEnv<'_>,
-) -> Result<(Dataset, Split), ExperimentError> {
+) -> Result<(Dataset, Split, DataLock), ExperimentError> {
     let out = &options.out;
-    if options.resume && !out.join(files::RUN).exists() {
+    let run_path = out.join(files::RUN);
+    if options.resume && !run_path.exists() {
         env.progress.note(&format!(
             "--resume: {} holds no run to continue; starting afresh",
             out.display()
         ));
+    }
+    if !options.resume && !options.overwrite {
+        let held: Vec<&str> = RUN_FILES
+            .into_iter()
+            .filter(|f| out.join(f).exists())
+            .collect();
+        if !held.is_empty() {
+            let what = match read_manifest(out) {
+                Ok(m) => format!(
+                    "a run (shard {} of configuration {}, {} floor record(s))",
+                    m.shard,
+                    m.config_fingerprint,
+                    crate::journal::count_lines(&out.join(files::FLOORS))
+                ),
+                Err(_) => format!("a run's files ({})", held.join(", ")),
+            };
+            return Err(ExperimentError::RunExists {
+                dir: out.clone(),
+                what,
+            });
+        }
     }
     std::fs::create_dir_all(out).map_err(|e| ExperimentError::io(out, e))?;
     let removed = remove_partials(out)?;
@@ -334,24 +389,42 @@ fn open_run_folder(
         ));
     }
     // A folder of another configuration or shard is refused before any work.
-    let run_path = out.join(files::RUN);
     let fingerprint = config.fingerprint();
     let resuming = options.resume && run_path.exists();
     if resuming {
         let have = read_manifest(out)?;
         if have.config_fingerprint != fingerprint || have.shard != options.shard {
+            let settings = match ExperimentConfig::from_toml(&have.config, "run.json") {
+                Ok(theirs) => config.differences(&theirs),
+                Err(_) => Vec::new(),
+            };
+            let differ = if have.shard != options.shard {
+                format!("shard {} here, {} there", options.shard, have.shard)
+            } else {
+                String::new()
+            };
+            let listed: Vec<String> = (!differ.is_empty())
+                .then_some(differ)
+                .into_iter()
+                .chain(settings)
+                .collect();
             return Err(ExperimentError::Mismatch(format!(
-                "{} holds shard {} of configuration {}, not shard {} of {}: resume with the \
+                "{} holds shard {} of configuration {}, not shard {} of {} ({}): resume with the \
                  same configuration and shard, or start afresh without --resume",
                 out.display(),
                 have.shard,
                 have.config_fingerprint,
                 options.shard,
-                fingerprint
+                fingerprint,
+                if listed.is_empty() {
+                    "the settings differ".to_string()
+                } else {
+                    format!("what differs: {}", listed.join("; "))
+                }
             )));
         }
     }
-    let dataset = ensure_dataset(config, env.progress)?;
+    let (dataset, data_lock) = ensure_dataset(config, env.progress)?;
     let floors = dataset
         .floors()
         .map_err(|source| ExperimentError::Dataset {
@@ -368,14 +441,7 @@ fn open_run_folder(
         test_floors: split.test.iter().map(|f| f.to_string()).collect(),
     };
     if !resuming {
-        for name in [
-            files::FLOORS,
-            files::EPISODES,
-            files::SWEEP,
-            files::RESULTS,
-            files::CURVES,
-            files::EMBODIED_CURVES,
-        ] {
+        for name in &RUN_FILES[1..] {
             let p = out.join(name);
             if p.exists() {
                 std::fs::remove_file(&p).map_err(|e| ExperimentError::io(&p, e))?;
@@ -383,7 +449,7 @@ fn open_run_folder(
         }
     }
     write_json(&run_path, &manifest)?;
-    Ok((dataset, split))
+    Ok((dataset, split, data_lock))
 }
 
 pub(crate) fn lock<T>(m: &Mutex<T>) -> Result<std::sync::MutexGuard<'_, T>, ExperimentError> {

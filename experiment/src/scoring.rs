@@ -9,7 +9,9 @@ use rayon::prelude::*;
 use scenes::{Dataset, FloorId};
 use sim::ViewConfig;
 
-use agent::baselines::llm::{Candidate, LlmBaselines, LlmConfig, LlmOutcome};
+use agent::baselines::llm::{
+    Candidate, LlmBaselines, LlmConfig, LlmOutcome, probe_server, short_text,
+};
 use agent::conformal::Decision;
 use agent::dialogue::User;
 use agent::instruct::{InstructionParser, RuleParser};
@@ -135,8 +137,9 @@ fn llm_answer(r: Result<LlmOutcome, agent::baselines::llm::LlmError>) -> LlmAnsw
             Decision::Ask(rooms) => rooms,
             Decision::AskOpen => Vec::new(),
         }),
-        Ok(LlmOutcome::NotRun { reason }) => LlmAnswer::Failed(reason),
-        Err(e) => LlmAnswer::Failed(e.to_string()),
+        Ok(LlmOutcome::NotRun { reason }) => LlmAnswer::Failed(short_text(&reason)),
+        // Kept short: a record holds the reason, never a server's whole reply.
+        Err(e) => LlmAnswer::Failed(short_text(&agent::error_chain(&e))),
     }
 }
 
@@ -151,22 +154,33 @@ pub(crate) fn failed_record(id: &FloorId, part: SplitPart, error: String) -> Flo
     }
 }
 
-/// The multimodal-LLM baselines, when a chat server is configured.
+/// The multimodal-LLM baselines, when a chat server is configured: refused before any work
+/// when no server listens there, and announced with the bounds of their requests.
 pub(crate) fn llm_baselines(
     config: &ExperimentConfig,
+    progress: &dyn crate::runner::Progress,
 ) -> Result<Option<LlmBaselines>, ExperimentError> {
     if config.baselines.llm_base_url.is_empty() {
         return Ok(None);
     }
+    let b = &config.baselines;
     let c = LlmConfig {
-        base_url: Some(config.baselines.llm_base_url.clone()),
-        model: config.baselines.llm_model.clone(),
-        timeout_secs: config.baselines.llm_timeout_s,
+        base_url: Some(b.llm_base_url.clone()),
+        model: b.llm_model.clone(),
+        timeout_secs: b.llm_timeout_s,
+        max_failures_in_a_row: b.llm_max_failures_in_a_row,
+        budget_s: b.llm_budget_s,
         ..LlmConfig::default()
     };
-    LlmBaselines::from_config(&c)
-        .map(Some)
-        .map_err(ExperimentError::Llm)
+    let baselines = LlmBaselines::from_config(&c).map_err(ExperimentError::Llm)?;
+    probe_server(&c).map_err(ExperimentError::Llm)?;
+    progress.note(&format!(
+        "Prompt Set and Binary Set ask {}: two requests per test instruction, each up to {} s, \
+         {} s in all at most (baselines.llm_budget_s); after {} failures in a row \
+         (baselines.llm_max_failures_in_a_row) the run asks no more",
+        b.llm_base_url, b.llm_timeout_s, b.llm_budget_s, b.llm_max_failures_in_a_row
+    ));
+    Ok(Some(baselines))
 }
 
 /// Scores the calibration floors that `records` do not hold yet, in parallel, appending each

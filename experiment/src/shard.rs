@@ -18,7 +18,7 @@ use benchmark::split::SplitPart;
 use crate::ExperimentError;
 use crate::config::ExperimentConfig;
 use crate::figures::{self, MapPanel, MapRoom, QualitativeCase};
-use crate::journal::{FloorRecord, SweepRecord, read_jsonl, write_atomic};
+use crate::journal::{FloorRecord, SweepRecord, read_floor_records, read_jsonl, write_atomic};
 use crate::layout::{RunManifest, files, read_manifest, write_json};
 use crate::report::{CalibrationFile, CurveRow, Results};
 use crate::results;
@@ -85,6 +85,38 @@ pub struct MergeReport {
     pub written: Vec<PathBuf>,
     /// Problems that did not stop the merge (a figure that could not be drawn, say).
     pub warnings: Vec<String>,
+    /// Files the merge was to write and could not (a full disk while the figures were
+    /// written), each with its error: the caller reports them and fails.
+    pub failed: Vec<String>,
+}
+
+/// Refuses an output folder that holds a run of `swpc experiment` other than the one run being
+/// merged into its own folder: merging a batch into one of its shards would rewrite that
+/// shard's `episodes.jsonl` with the whole batch's, and merging into another run's folder would
+/// replace its results.
+fn check_out(dirs: &[PathBuf], out: &Path) -> Result<(), ExperimentError> {
+    let Ok(held) = read_manifest(out) else {
+        return Ok(());
+    };
+    let out_r = crate::dataset::resolved(out);
+    let is_input = dirs.iter().any(|d| crate::dataset::resolved(d) == out_r);
+    if is_input && dirs.len() == 1 {
+        return Ok(());
+    }
+    Err(ExperimentError::Mismatch(if is_input {
+        format!(
+            "--out {} is one of the shards being merged: the merge would rewrite its journal \
+             with the whole batch's records; merge into a folder of its own",
+            out.display()
+        )
+    } else {
+        format!(
+            "--out {} holds a run of swpc experiment (shard {}), whose results the merge would \
+             replace; choose another --out",
+            out.display(),
+            held.shard
+        )
+    }))
 }
 
 /// Checks that the run folders are the shards of one configuration, all of them, once each.
@@ -153,7 +185,7 @@ pub fn load_records(
     let mut episodes: Vec<EpisodeOutcome> = Vec::new();
     manifests.sort_by_key(|(_, m)| m.shard.index);
     for (i, (dir, _)) in manifests.iter().enumerate() {
-        let recs: Vec<FloorRecord> = read_jsonl(&dir.join(files::FLOORS))?;
+        let recs: Vec<FloorRecord> = read_floor_records(&dir.join(files::FLOORS))?;
         floors.extend(
             recs.into_iter()
                 .filter(|r| i == 0 || r.part != SplitPart::Calibration),
@@ -186,6 +218,7 @@ pub fn load_sweeps(dirs: &[PathBuf]) -> Result<Vec<SweepRecord>, ExperimentError
 /// Merges run folders into `out`: results, curves, calibration, sorted episodes, figures and
 /// the summary table.
 pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentError> {
+    check_out(dirs, out)?;
     let (manifest, floors, episodes) = load_records(dirs)?;
     let config = ExperimentConfig::from_toml(&manifest.config, "run.json's configuration")?;
     let (test_total, test_done) = (
@@ -278,11 +311,22 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
             Box::new(|p| figures::fig3b_embodied(p, &task_curves)),
         ));
     }
+    // A figure that cannot be drawn is a warning; one that cannot be written (a full disk) is
+    // a file the run was asked for and lacks, which fails it.
+    let mut failed = Vec::new();
+    let report = |name: &str, e: ExperimentError, warnings: &mut Vec<String>, failed: &mut Vec<String>| {
+        let text = format!("{name}: {}", agent::error_chain(&e));
+        if matches!(e, ExperimentError::Io { .. }) {
+            failed.push(text);
+        } else {
+            warnings.push(text);
+        }
+    };
     for (name, draw) in figs.into_iter().chain(embodied_figs) {
         let path = out.join(name);
         match draw(&path) {
             Ok(()) => written.push(path),
-            Err(e) => warnings.push(format!("{name}: {}", agent::error_chain(&e))),
+            Err(e) => report(name, e, &mut warnings, &mut failed),
         }
     }
     match qualitative_case(&config, &calibration, &floors) {
@@ -290,7 +334,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
             let path = out.join(files::FIG4);
             match figures::qualitative_figure(&path, &case) {
                 Ok(()) => written.push(path),
-                Err(e) => warnings.push(format!("{}: {}", files::FIG4, agent::error_chain(&e))),
+                Err(e) => report(files::FIG4, e, &mut warnings, &mut failed),
             }
         }
         Ok(None) => warnings.push(format!(
@@ -305,6 +349,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
         summary,
         written,
         warnings,
+        failed,
     })
 }
 

@@ -32,10 +32,32 @@ pub use rerun_sink::{RerunConfig, RerunSink};
 /// Opens the sinks an episode records to: a Rerun file at `rrd`, an MCAP file at `mcap`, both,
 /// or none (a [`NullSink`], which costs nothing). The files appear under these names only when
 /// the returned sink's `finish` succeeds.
+///
+/// # Errors
+///
+/// [`SinkError::Io`] when `rrd` and `mcap` name the same file (the second recording would
+/// replace the first), or a file cannot be created.
 pub fn open_sinks(
     rrd: Option<&Path>,
     mcap: Option<&Path>,
 ) -> Result<Box<dyn EpisodeSink>, SinkError> {
+    if let (Some(a), Some(b)) = (rrd, mcap)
+        && same_file(a, b)
+    {
+        return Err(SinkError::Io {
+            sink: "recordings",
+            action: "cannot write both recordings to",
+            path: b.to_path_buf(),
+            source: std::io::Error::new(
+                std::io::ErrorKind::InvalidInput,
+                format!(
+                    "the Rerun recording goes to {} too, and one file cannot hold both: give \
+                     each its own name",
+                    a.display()
+                ),
+            ),
+        });
+    }
     let mut sinks: Vec<Box<dyn EpisodeSink>> = Vec::new();
     if let Some(path) = rrd {
         sinks.push(Box::new(RerunSink::create(path, RerunConfig::default())?));
@@ -48,6 +70,28 @@ pub fn open_sinks(
         1 => sinks.remove(0),
         _ => Box::new(MultiSink::new(sinks)),
     })
+}
+
+/// Whether two paths, which may not exist yet, name one file: equal once the folder each is
+/// in is resolved (links, `..`), or, when both exist, the same file by device and inode.
+fn same_file(a: &Path, b: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    let resolve = |p: &Path| {
+        let dir = match p.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        std::fs::canonicalize(dir)
+            .map(|d| d.join(p.file_name().unwrap_or_default()))
+            .unwrap_or_else(|_| p.to_path_buf())
+    };
+    resolve(a) == resolve(b)
 }
 
 /// Simulated seconds to MCAP nanoseconds (rounded; times are checked finite and >= 0 before).
@@ -79,4 +123,27 @@ pub(crate) fn label_colour(code: &str) -> [u8; 3] {
     ];
     let sum: usize = code.bytes().map(usize::from).sum();
     PALETTE[sum % PALETTE.len()]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_file_for_both_recordings_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        let a = dir.path().join("e.rec");
+        // The same file under another spelling, before and after it exists.
+        let b = dir.path().join("sub/../e.rec");
+        for _ in 0..2 {
+            let Err(err) = open_sinks(Some(&a), Some(&b)) else {
+                panic!("one file for both recordings was accepted");
+            };
+            let text = episode_events::error_chain(&err);
+            assert!(text.contains("one file cannot hold both"), "{text}");
+            std::fs::write(&a, b"").unwrap();
+        }
+        assert!(open_sinks(Some(&a), Some(&dir.path().join("e.mcap"))).is_ok());
+    }
 }

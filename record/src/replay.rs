@@ -50,6 +50,17 @@ pub enum ReplayError {
         /// What went wrong.
         reason: String,
     },
+    /// A chunk's header does not describe its records: what it says they unpack to is not what
+    /// they do (the stock reader would wait forever for the missing bytes).
+    #[error("{} is not a valid MCAP file: the chunk at byte {offset} {reason}", path.display())]
+    BadChunk {
+        /// The file.
+        path: PathBuf,
+        /// Where the chunk record starts, bytes from the file's start.
+        offset: usize,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The file holds none of an episode's channels.
     #[error(
         "{path} holds no episode recording (none of its {messages} messages is on an episode topic)"
@@ -259,12 +270,108 @@ fn from_json<T: serde::de::DeserializeOwned>(v: &Value) -> Result<T, String> {
 /// The magic bytes that open and close an MCAP file.
 const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
+/// The largest chunk a recording may hold once unpacked, bytes: a chunk that says it holds more
+/// is refused before it is unpacked.
+const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
+/// Reads a little-endian integer of `N` bytes at `at`.
+fn le<const N: usize>(bytes: &[u8], at: usize) -> Option<u64> {
+    let b: [u8; N] = bytes.get(at..at.checked_add(N)?)?.try_into().ok()?;
+    let mut v = 0u64;
+    for (i, x) in b.iter().enumerate() {
+        v |= u64::from(*x) << (8 * i);
+    }
+    Some(v)
+}
+
+/// How many bytes `reader` gives, counting at most `limit + 1`.
+fn unpacked_len(reader: impl std::io::Read, limit: u64) -> std::io::Result<u64> {
+    std::io::copy(&mut reader.take(limit.saturating_add(1)), &mut std::io::sink())
+}
+
+/// Checks every chunk record of an MCAP file: its records unpack to exactly the size its
+/// header gives (MCAP's `Chunk` record: start and end times, `uncompressed_size`,
+/// `uncompressed_crc`, `compression`, `records`). The stock reader trusts that size and, when
+/// the records unpack to fewer bytes, waits for more forever at full CPU. Records that do not
+/// parse are left to the stock reader, which names what is wrong with them.
+fn check_chunks(bytes: &[u8]) -> Result<(), (usize, String)> {
+    const CHUNK: u8 = 0x06;
+    const FOOTER: u8 = 0x02;
+    let mut at = MCAP_MAGIC.len();
+    while let (Some(&op), Some(len)) = (bytes.get(at), le::<8>(bytes, at + 1)) {
+        let body = at + 9;
+        let Some(end) = usize::try_from(len).ok().and_then(|l| body.checked_add(l)) else {
+            return Ok(());
+        };
+        if end > bytes.len() {
+            return Ok(());
+        }
+        if op == FOOTER {
+            return Ok(());
+        }
+        if op == CHUNK {
+            let record = &bytes[body..end];
+            let bad = |reason: String| (at, reason);
+            let (Some(size), Some(name_len)) = (le::<8>(record, 16), le::<4>(record, 28)) else {
+                return Ok(());
+            };
+            let name_end = 32 + name_len as usize;
+            let (Some(name), Some(records_len)) =
+                (record.get(32..name_end), le::<8>(record, name_end))
+            else {
+                return Ok(());
+            };
+            let start = name_end + 8;
+            let Some(data) = usize::try_from(records_len)
+                .ok()
+                .and_then(|n| record.get(start..start.checked_add(n)?))
+            else {
+                return Ok(());
+            };
+            if size > MAX_CHUNK_BYTES {
+                return Err(bad(format!(
+                    "says it unpacks to {size} bytes, more than the {MAX_CHUNK_BYTES} a \
+                     recording's chunk may"
+                )));
+            }
+            let got = match name {
+                b"" => Ok(data.len() as u64),
+                b"zstd" => {
+                    zstd::stream::read::Decoder::new(data).and_then(|d| unpacked_len(d, size))
+                }
+                b"lz4" => lz4::Decoder::new(data).and_then(|d| unpacked_len(d, size)),
+                other => {
+                    return Err(bad(format!(
+                        "is compressed with {:?}, which MCAP does not name",
+                        String::from_utf8_lossy(other)
+                    )));
+                }
+            };
+            match got {
+                Ok(n) if n == size => {}
+                Ok(n) => {
+                    return Err(bad(format!(
+                        "says its records unpack to {size} bytes, but they unpack to {}{n}",
+                        if n > size { "more than " } else { "" }
+                    )));
+                }
+                Err(e) => return Err(bad(format!("does not unpack: {e}"))),
+            }
+        }
+        at = end;
+    }
+    Ok(())
+}
+
 /// Reads the episode recorded in the MCAP file at `path`, checking its CRCs.
 pub fn read_episode(path: &Path) -> Result<EpisodeSummary, ReplayError> {
-    let bytes = std::fs::read(path).map_err(|e| ReplayError::Io {
+    let io = |e| ReplayError::Io {
         path: path.to_path_buf(),
         source: e,
-    })?;
+    };
+    // A FIFO would block the read forever; a folder is said to be one.
+    atomicio::check_input(path).map_err(|e| io(e.into_io()))?;
+    let bytes = std::fs::read(path).map_err(io)?;
     // Said in words: the reader's own ("bad magic") do not tell a user that a recording was cut
     // short.
     let shape = FileShape::of(&bytes);
@@ -276,6 +383,11 @@ pub fn read_episode(path: &Path) -> Result<EpisodeSummary, ReplayError> {
     // Reading the summary first rejects a truncated file (it has no footer) before any message
     // is trusted.
     mcap::read::footer(&bytes).map_err(mcap_err)?;
+    check_chunks(&bytes).map_err(|(offset, reason)| ReplayError::BadChunk {
+        path: path.to_path_buf(),
+        offset,
+        reason,
+    })?;
     let mut summary = EpisodeSummary {
         scan_id: None,
         level: None,

@@ -779,12 +779,34 @@ const EMPTY_VIEWER_COLOURS: usize = 24;
 fn the_viewer_renders_the_rrd_file() {
     let dir = tempfile::tempdir().unwrap();
     let (rrd, _, _, _) = record_sample(dir.path());
-    let (w, h, rgba) = viewer_screenshot(&rrd, dir.path());
-    assert!(w >= 1280 && h >= 800, "{w}x{h}");
-    let n = colours(&rgba);
-    assert!(
-        n > EMPTY_VIEWER_COLOURS,
-        "the screenshot shows no recording: {n} colours"
+    assert_viewer_shows(&rrd, dir.path());
+}
+
+/// Most screenshots taken of one file before the viewer is held not to show it.
+const SCREENSHOT_ATTEMPTS: usize = 4;
+
+/// Asserts that the viewer shows the recording `file`. The viewer takes its screenshot a fixed
+/// number of frames after it starts, whether or not it has loaded the file by then, and on a
+/// loaded machine (or the first run after the Vulkan driver is installed, while it compiles its
+/// shaders) that can be before: an empty viewer then, which says nothing about the file. So
+/// the check waits for what it checks: it takes the screenshot again, up to
+/// [`SCREENSHOT_ATTEMPTS`] times, until it shows the recording, and fails only when none does.
+fn assert_viewer_shows(file: &Path, dir: &Path) {
+    let mut seen = Vec::new();
+    for attempt in 0..SCREENSHOT_ATTEMPTS {
+        let shot = dir.join(format!("attempt-{attempt}"));
+        std::fs::create_dir_all(&shot).unwrap();
+        let (w, h, rgba) = viewer_screenshot(file, &shot);
+        assert!(w >= 1280 && h >= 800, "{w}x{h}");
+        let n = colours(&rgba);
+        if n > EMPTY_VIEWER_COLOURS {
+            return;
+        }
+        seen.push(n);
+    }
+    panic!(
+        "the screenshot shows no recording in {SCREENSHOT_ATTEMPTS} attempts: {seen:?} colours \
+         (an empty viewer shows at most {EMPTY_VIEWER_COLOURS})"
     );
 }
 
@@ -792,11 +814,5 @@ fn the_viewer_renders_the_rrd_file() {
 fn the_viewer_renders_the_mcap_file() {
     let dir = tempfile::tempdir().unwrap();
     let (_, mcap, _, _) = record_sample(dir.path());
-    let (w, h, rgba) = viewer_screenshot(&mcap, dir.path());
-    assert!(w >= 1280 && h >= 800, "{w}x{h}");
-    let n = colours(&rgba);
-    assert!(
-        n > EMPTY_VIEWER_COLOURS,
-        "the screenshot shows no recording: {n} colours"
-    );
+    assert_viewer_shows(&mcap, dir.path());
 }

@@ -223,7 +223,9 @@ impl Floor {
             region: region_index,
         })?;
         let path = dir.join(crate::ply::region_mesh_file_name(region_index));
-        if !path.is_file() {
+        // Missing is what is not there; anything else (a FIFO, a folder) is read and refused
+        // by the reader, which says what it is.
+        if std::fs::symlink_metadata(&path).is_err() {
             return Err(Error::MissingMesh {
                 path,
                 region: region_index,

@@ -46,7 +46,8 @@ pub fn region_mesh_file_name(region: usize) -> String {
 /// [`Error::Io`] when the file cannot be read, [`Error::Ply`] when it is malformed.
 pub fn read_region_mesh(path: impl AsRef<Path>) -> Result<RegionMesh, Error> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    // Only a regular file is read: a FIFO would block the read forever.
+    let bytes = atomicio::read(path).map_err(|e| Error::io(path, e.into_io()))?;
     parse_region_mesh(&bytes, path)
 }
 
@@ -180,8 +181,12 @@ fn scalar_size(t: &ScalarType) -> usize {
     }
 }
 
-/// Checks the header's element counts against the bytes after the header: each element
-/// takes at least one line in ASCII and at least its fixed-size part in binary.
+/// Checks the header's element counts against the bytes after the header. Each element takes
+/// at least its smallest encoding: every value at least one byte and its separator in ASCII,
+/// its fixed-size part in binary, and a face's vertex list at least the three indices a face
+/// needs (faces of fewer are refused anyway). So a header cannot make the reader hold many
+/// more elements than the file's bytes could encode: a file of empty faces, one byte each, would
+/// otherwise be read into tens of bytes a face.
 fn check_sizes(header: &Header, payload_bytes: usize) -> Result<(), String> {
     let mut needed: usize = 0;
     for (name, def) in &header.elements {
@@ -191,13 +196,31 @@ fn check_sizes(header: &Header, payload_bytes: usize) -> Result<(), String> {
                 def.count
             ));
         }
-        let min_size = match header.encoding {
-            Encoding::Ascii => 1,
+        // Items a list must hold at least: a face's vertex indices, three.
+        let least_items = |prop: &str| {
+            if name == "face" && is_index_list(prop) {
+                3
+            } else {
+                0
+            }
+        };
+        let min_size: usize = match header.encoding {
+            Encoding::Ascii => def
+                .properties
+                .iter()
+                .map(|(prop, p)| match &p.data_type {
+                    PropertyType::Scalar(_) => 2,
+                    PropertyType::List(..) => 2 * (1 + least_items(prop)),
+                })
+                .sum(),
             Encoding::BinaryLittleEndian | Encoding::BinaryBigEndian => def
                 .properties
-                .values()
-                .map(|p| match &p.data_type {
-                    PropertyType::Scalar(t) | PropertyType::List(t, _) => scalar_size(t),
+                .iter()
+                .map(|(prop, p)| match &p.data_type {
+                    PropertyType::Scalar(t) => scalar_size(t),
+                    PropertyType::List(count, item) => {
+                        scalar_size(count) + least_items(prop) * scalar_size(item)
+                    }
                 })
                 .sum(),
         };

@@ -30,4 +30,5 @@ swpc=${SWPC:-swpc}
 run=${SWPC_RUN:-runs/slurm}
 data=${SWPC_DATA:-$run/data-$k}
 mkdir -p "$run"
-exec "$swpc" experiment "$@" --shard "$k/$n" --data "$data" --out "$run/shard-$k-of-$n"
+# --resume: a requeued task continues its shard (a fresh folder starts afresh).
+exec "$swpc" experiment "$@" --shard "$k/$n" --data "$data" --out "$run/shard-$k-of-$n" --resume

@@ -87,6 +87,24 @@ pub enum SimError {
         reason: String,
     },
 
+    /// The floor's meshes would cost too much to draw: seen from above they cover its map many
+    /// more times over than a scanned floor does (a mesh of huge overlapping faces).
+    #[error(
+        "floor {scan_id} level {level}: its meshes cover the floor {coverage:.0} times over \
+         seen from above (at most {limit} are drawn; a scanned floor's cover it a few times): \
+         drawing its views would take too long"
+    )]
+    Overdrawn {
+        /// The floor's scan.
+        scan_id: String,
+        /// The floor's level.
+        level: usize,
+        /// The faces' area seen from above over the map's area.
+        coverage: f64,
+        /// The most allowed.
+        limit: f64,
+    },
+
     /// A configuration value is out of its range.
     #[error("invalid configuration: {field} = {value} ({expected})")]
     BadConfig {

@@ -25,6 +25,11 @@ use crate::geometry::{
 };
 use crate::image::RgbImage;
 
+/// The most times a floor's triangles may cover its map seen from above: a scanned or
+/// generated floor's cover it a few times (floor, furniture tops), and each time costs a pass
+/// over every view's pixels.
+pub const MAX_COVERAGE: f64 = 1000.0;
+
 /// How views are framed and shaded.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ViewConfig {
@@ -329,6 +334,24 @@ impl TopDownScene {
             width: ((w / m_per_px).round() as u32).clamp(1, config.map_size_px),
             height: ((h / m_per_px).round() as u32).clamp(1, config.map_size_px),
         };
+        // The rasteriser's work grows with the area the triangles cover: bounded, so that a
+        // hostile mesh is refused at once instead of taking minutes a view.
+        let covered_m2: f64 = tris
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.p.map(|p| [f64::from(p[0]), f64::from(p[1])]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
+            })
+            .sum();
+        let coverage = covered_m2 / (w * h).max(1e-12);
+        if coverage > MAX_COVERAGE {
+            return Err(SimError::Overdrawn {
+                scan_id: floor.scan_id.clone(),
+                level: floor.level.index,
+                coverage,
+                limit: MAX_COVERAGE,
+            });
+        }
         Ok(TopDownScene {
             tris,
             chunks,

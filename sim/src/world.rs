@@ -100,25 +100,27 @@ impl WorldConfig {
                 "finite heights with band_min_m < band_max_m",
             ));
         }
-        if !(self.dt_s.is_finite() && self.dt_s > 0.0 && self.dt_s <= 0.1) {
+        // A step's cost is fixed, so the step and the iterations bound what simulated time
+        // costs: below 0.1 ms, or past 64 iterations, a drive would run for hours.
+        if !(self.dt_s.is_finite() && self.dt_s >= 1e-4 && self.dt_s <= 0.1) {
             return Err(SimError::config(
                 "WorldConfig::dt_s",
                 self.dt_s,
-                "a time step in (0, 0.1] seconds",
+                "a time step in [0.0001, 0.1] seconds",
             ));
         }
-        if self.solver_iterations == 0 {
+        if !(1..=64).contains(&self.solver_iterations) {
             return Err(SimError::config(
                 "WorldConfig::solver_iterations",
-                0,
-                "at least 1",
+                self.solver_iterations,
+                "1 to 64",
             ));
         }
-        if self.pgs_iterations == 0 {
+        if !(1..=64).contains(&self.pgs_iterations) {
             return Err(SimError::config(
                 "WorldConfig::pgs_iterations",
-                0,
-                "at least 1",
+                self.pgs_iterations,
+                "1 to 64",
             ));
         }
         Ok(())

@@ -122,6 +122,7 @@ fn finite_qhat(method: &Method, qhat: f64) -> f64 {
 /// Reads the score file that the option `flag` names; a file that cannot be read is named with
 /// its option.
 fn read_scores(flag: &str, path: &Path) -> Result<scorefile::ScoreRows> {
+    super::check_input(&format!("{flag} {}", path.display()), path)?;
     scorefile::read(path).map_err(|e| match e {
         scorefile::ScoreFileError::Io { path, source } => {
             anyhow::anyhow!("{flag} {}: {source}", path.display())

@@ -121,8 +121,12 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
     let config = config_of(&args)?;
     let manifest = resolve(&config.model.manifest);
     // Named first: the default calibration is found beside the manifest.
-    if !manifest.is_file() {
-        bail!("--model {}: no such file", config.model.manifest.display());
+    super::check_input(
+        &format!("--model {}", config.model.manifest.display()),
+        &manifest,
+    )?;
+    if manifest.is_dir() {
+        bail!("--model {}: a folder, not a model manifest (model.toml)", config.model.manifest.display());
     }
     // The scene first: a wrong --scene, --level or --target is named before anything else.
     let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;
@@ -143,7 +147,7 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
                 .unwrap_or(std::path::Path::new("."))
                 .join("calibration.json")
         });
-        let text = std::fs::read_to_string(&path).with_context(|| {
+        let text = experiment::layout::read_text(&path).with_context(|| {
             format!(
                 "reading the calibration {} (run `swpc experiment` and pass --calibration \
                  runs/experiment/calibration.json)",

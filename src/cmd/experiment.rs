@@ -30,8 +30,9 @@ pub struct ExperimentArgs {
     /// A small run (a few houses and floors) for CI and a first look.
     #[arg(long)]
     pub quick: bool,
-    /// The output folder. Default `runs/experiment` (`runs/experiment/shard-K-of-N` with
-    /// `--shard`).
+    /// The output folder. Default `runs/experiment` (`runs/experiment-quick` with `--quick`;
+    /// `.../shard-K-of-N` with `--shard`). A folder that holds a run is refused unless
+    /// `--resume` or `--overwrite` says what to do with it.
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Run part K of N (0-based) of the batch, e.g. `--shard 3/8` (a Slurm array or an indexed
@@ -39,8 +40,11 @@ pub struct ExperimentArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub shard: Option<String>,
     /// Continue an interrupted run in `--out` (same configuration and shard).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "overwrite")]
     pub resume: bool,
+    /// Start afresh in an `--out` that holds a run, deleting its records and results.
+    #[arg(long)]
+    pub overwrite: bool,
     /// Save Rerun (.rrd) and MCAP recordings of N episodes under `<out>/recordings/`.
     #[arg(long, value_parser = super::args::whole::<usize>)]
     pub record: Option<usize>,
@@ -213,6 +217,23 @@ pub fn open_recorders(base: &Path) -> Result<Box<dyn EpisodeSink>, SinkError> {
     record::open_sinks(Some(&rrd), Some(&mcap))
 }
 
+/// Releases what a run holds, when it is stopped before its destructors run.
+type Release = Box<dyn Fn() + Send + Sync>;
+
+/// Prints, when the run is stopped by `signal`, what its folder keeps and the command that
+/// continues it.
+fn say_what_is_kept(signal: &str, out: &Path) {
+    let count = |name: &str| experiment::journal::count_lines(&out.join(name));
+    eprintln!(
+        "\n{signal}: stopped. {} keeps what was done ({} floor record(s), {} episode(s)); \
+         work in flight is lost. Continue with:\n  {}",
+        out.display(),
+        count(files::FLOORS),
+        count(files::EPISODES),
+        super::interrupt::resume_command()
+    );
+}
+
 /// Runs `swpc experiment`.
 pub fn run(args: ExperimentArgs) -> Result<()> {
     let mut config = config_of(&args)?;
@@ -226,7 +247,12 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
     config.episodes.urdf = resolve(&config.episodes.urdf);
     config.model.manifest = resolve(&config.model.manifest);
     let out = args.out.clone().unwrap_or_else(|| {
-        let base = PathBuf::from("runs/experiment");
+        // The quick run has a folder of its own: it must not take the full run's place.
+        let base = PathBuf::from(if args.quick {
+            "runs/experiment-quick"
+        } else {
+            "runs/experiment"
+        });
         if shard.is_whole() {
             base
         } else {
@@ -240,9 +266,26 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         "data.dir"
     };
     super::check_folder(data_flag, &config.data.dir)?;
+    experiment::dataset::check_apart(&out, &config.data.dir)?;
     let started = Instant::now();
+    // Ctrl-C and SIGTERM say what is kept; set before any thread starts (see `interrupt`).
+    let stop_lock: std::sync::Arc<Mutex<Option<Release>>> = std::sync::Arc::default();
+    let stop_out = out.clone();
+    let releaser = std::sync::Arc::clone(&stop_lock);
+    super::interrupt::on_stop(move |signal| {
+        say_what_is_kept(signal, &stop_out);
+        if let Ok(guard) = releaser.lock()
+            && let Some(release) = guard.as_ref()
+        {
+            release();
+        }
+    })
+    .context("setting up Ctrl-C")?;
     // One process per run folder: a second one would interleave its records with ours.
     let lock = RunLock::acquire(&out)?;
+    if let Ok(mut guard) = stop_lock.lock() {
+        *guard = Some(Box::new(lock.releaser()));
+    }
     if let Some(stale) = &lock.replaced {
         eprintln!(
             "{} was locked by {stale}, which is no longer running: taking it over",
@@ -261,8 +304,10 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
         out: out.clone(),
         shard,
         resume: args.resume,
+        overwrite: args.overwrite,
     };
-    let report = runner::run_shard(&config, &options, &env)?;
+    let run = runner::run_shard(&config, &options, &env)?;
+    let report = &run.report;
     eprintln!(
         "shard {shard}: scored {} calibration and {} test floors ({} failed), ran {} episodes \
          ({} already done) in {:.1} s",
@@ -284,6 +329,7 @@ pub fn run(args: ExperimentArgs) -> Result<()> {
     super::merge::print_report(&merged)?;
     super::println(&format!("  {}", out.join(files::FLOORS).display()))?;
     eprintln!("total {:.1} s", started.elapsed().as_secs_f64());
+    drop(run);
     drop(lock);
     Ok(())
 }

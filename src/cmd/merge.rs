@@ -41,7 +41,8 @@ pub fn run(args: MergeArgs) -> Result<()> {
     print_report(&merged)
 }
 
-/// Prints a merge's summary table and the files it wrote on stdout, its warnings on stderr.
+/// Prints a merge's summary table and the files it wrote on stdout, its warnings on stderr;
+/// fails when a file it was to write could not be written.
 pub fn print_report(merged: &MergeReport) -> Result<()> {
     let mut text = merged.summary.clone();
     for w in &merged.warnings {
@@ -51,5 +52,13 @@ pub fn print_report(merged: &MergeReport) -> Result<()> {
     for p in &merged.written {
         text.push_str(&format!("  {}\n", p.display()));
     }
-    super::print(&text)
+    super::print(&text)?;
+    if !merged.failed.is_empty() {
+        anyhow::bail!(
+            "{} file(s) could not be written, and the results are incomplete: {}",
+            merged.failed.len(),
+            merged.failed.join("; ")
+        );
+    }
+    Ok(())
 }

@@ -5,6 +5,7 @@ pub mod conformal;
 pub mod dataset;
 pub mod episode;
 pub mod experiment;
+pub mod interrupt;
 pub mod merge;
 pub mod render;
 pub mod replay;
@@ -31,6 +32,46 @@ pub fn resolve(path: &Path) -> PathBuf {
     path.to_path_buf()
 }
 
+/// What stands at `path`, in words, when it is neither a regular file nor a folder.
+fn special_kind(t: std::fs::FileType) -> Option<&'static str> {
+    use std::os::unix::fs::FileTypeExt;
+    if t.is_file() || t.is_dir() {
+        None
+    } else if t.is_fifo() {
+        Some("a FIFO (named pipe)")
+    } else if t.is_char_device() || t.is_block_device() {
+        Some("a device")
+    } else if t.is_socket() {
+        Some("a socket")
+    } else {
+        Some("a special file")
+    }
+}
+
+/// Checks an input path (`what` names it: `--scene x`, `--calib x`) before anything opens it:
+/// the message names the real cause (no such file, a link that loops, a FIFO, which a reader
+/// would wait on forever) instead of a reader's guess.
+pub fn check_input(what: &str, path: &Path) -> Result<()> {
+    match std::fs::metadata(path) {
+        Ok(meta) => match special_kind(meta.file_type()) {
+            None => Ok(()),
+            Some(kind) => bail!("{what}: {kind}, not a regular file or folder"),
+        },
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            match std::fs::symlink_metadata(path) {
+                Ok(m) if m.file_type().is_symlink() => {
+                    bail!("{what}: a symbolic link to a file or folder that does not exist")
+                }
+                _ => bail!("{what}: no such file or folder"),
+            }
+        }
+        Err(e) if e.raw_os_error() == Some(libc::ELOOP) => {
+            bail!("{what}: a loop of symbolic links (each leads to the next, none to a file)")
+        }
+        Err(e) => Err(anyhow::Error::new(e).context(what.to_string())),
+    }
+}
+
 /// Refuses a folder that the option `flag` names (`--out`, `--data`) when it cannot be made
 /// because a file stands where it or one of its parents would go, before any work starts.
 pub fn check_folder(flag: &str, out: &Path) -> Result<()> {
@@ -39,10 +80,11 @@ pub fn check_folder(flag: &str, out: &Path) -> Result<()> {
         if p.as_os_str().is_empty() {
             break;
         }
-        if p.exists() {
-            if !p.is_dir() {
+        if let Ok(meta) = std::fs::metadata(p) {
+            if !meta.is_dir() {
+                let kind = special_kind(meta.file_type()).unwrap_or("a file");
                 anyhow::bail!(
-                    "{flag} {}: {} is a file, not a folder",
+                    "{flag} {}: {} is {kind}, not a folder",
                     out.display(),
                     p.display()
                 );
@@ -83,9 +125,7 @@ pub fn println(text: &str) -> Result<()> {
 /// Opens a folder that holds exactly one scan and names its floor at `level`; the error names
 /// the folder when it holds none or several, and the levels when `level` is not one of them.
 pub fn open_one_scan(scene: &Path, level: usize) -> Result<(Dataset, FloorId)> {
-    if !scene.exists() {
-        bail!("--scene {}: no such file or folder", scene.display());
-    }
+    check_input(&format!("--scene {}", scene.display()), scene)?;
     let dataset =
         Dataset::open(scene).with_context(|| format!("opening --scene {}", scene.display()))?;
     let [scan] = dataset.scans() else {

@@ -36,6 +36,18 @@ pub struct RenderArgs {
 
 /// Runs `swpc render`.
 pub fn run(args: RenderArgs) -> Result<()> {
+    // The bytes are PNG's whatever the name says: a name that says otherwise is refused, so
+    // that no viewer is handed PNG bytes as JPEG.
+    let png = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        bail!(
+            "--out {}: swpc render writes PNG images; name the file with .png",
+            args.out.display()
+        );
+    }
     if let Some(parent) = args.out.parent()
         && !parent.as_os_str().is_empty()
         && !parent.is_dir()

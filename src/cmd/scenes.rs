@@ -101,9 +101,7 @@ fn object_names<'a>(objects: impl Iterator<Item = &'a scenes::Object>) -> Vec<St
 /// Loads the house a path names, with the reader's warnings: a `.house` file, or a folder
 /// holding exactly one scan.
 fn load(path: &Path) -> Result<Loaded<House>> {
-    if !path.exists() {
-        bail!("{}: no such file or folder", path.display());
-    }
+    super::check_input(&path.display().to_string(), path)?;
     if path.is_file() {
         return scenes::dataset::load_house_file_with_warnings(path)
             .with_context(|| format!("reading {}", path.display()));

@@ -1,11 +1,30 @@
 //! The catalogue of bad inputs: every subcommand fed what a user gets wrong (missing paths,
-//! broken files, values out of range, names that do not exist). Each case must end with a
-//! non-zero exit that is not a panic (no exit code 101, no "panicked at") and a message that
-//! names what was wrong and where. `cargo test --test cli bad_inputs -- --nocapture` prints the
-//! table of inputs and the first line of each message.
+//! broken files, values out of range, names that do not exist) and what a careless command, a
+//! hostile file or a dead server does (work that would be lost, sizes that would abort, inputs
+//! that would hang). Each case must end within [`CASE_LIMIT`] with a non-zero exit that is not
+//! a panic (no exit code 101, no "panicked at") nor an abort (no SIGABRT, no exit code 134), and
+//! a message that names what was wrong and where. `cargo test --test cli bad_inputs --
+//! --nocapture` prints the table of inputs, the class of each and its message, then the count
+//! of cases by class, which `docs/robustness.md` states (checked here).
 
+use std::ffi::{OsStr, OsString};
+use std::os::unix::ffi::OsStrExt;
+use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
+use std::time::{Duration, Instant};
+
+/// The longest a case may take: past it, it is killed and counted a hang.
+const CASE_LIMIT: Duration = Duration::from_secs(10);
+
+/// The classes of the catalogue, in the order `docs/robustness.md` lists them.
+const CLASSES: [&str; 5] = [
+    "bad input",
+    "work lost",
+    "panic or abort",
+    "hang",
+    "what a person sees",
+];
 
 const GOLDEN: &str = include_str!("../../scenes/tests/data/golden.house");
 
@@ -80,18 +99,81 @@ fn write(dir: &Path, name: &str, bytes: &[u8]) -> String {
     p.to_str().unwrap().to_string()
 }
 
-/// An input and the words its message must hold.
+/// An input, its class and the words its message must hold.
 struct Case {
+    class: &'static str,
     input: &'static str,
-    args: Vec<String>,
+    args: Vec<OsString>,
     expect: Vec<&'static str>,
 }
 
-fn case(input: &'static str, args: &[impl AsRef<str>], expect: &[&'static str]) -> Case {
+fn case(input: &'static str, args: &[impl AsRef<OsStr>], expect: &[&'static str]) -> Case {
+    case_of("bad input", input, args, expect)
+}
+
+fn case_of(
+    class: &'static str,
+    input: &'static str,
+    args: &[impl AsRef<OsStr>],
+    expect: &[&'static str],
+) -> Case {
+    assert!(CLASSES.contains(&class), "{class}");
     Case {
+        class,
         input,
-        args: args.iter().map(|s| s.as_ref().to_string()).collect(),
+        args: args.iter().map(|s| s.as_ref().to_os_string()).collect(),
         expect: expect.to_vec(),
+    }
+}
+
+/// Makes a FIFO (named pipe) at `path`, as a hostile or careless user can put one in any slot.
+fn fifo(path: &Path) -> String {
+    let _ = std::fs::remove_file(path);
+    let status = std::process::Command::new("mkfifo")
+        .arg(path)
+        .status()
+        .expect("mkfifo runs");
+    assert!(status.success(), "mkfifo {}", path.display());
+    path.to_str().unwrap().to_string()
+}
+
+/// How a case ended: its exit status, its stderr, and whether it ran out of time (and was
+/// killed).
+struct Ended {
+    status: std::process::ExitStatus,
+    stderr: String,
+    took: Duration,
+    hung: bool,
+}
+
+/// Runs `swpc` with `args` (stdin empty, output to files), killing it at [`CASE_LIMIT`].
+fn run_case(args: &[OsString], dir: &Path) -> Ended {
+    let (out, err) = (dir.join("stdout"), dir.join("stderr"));
+    let started = Instant::now();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_swpc"))
+        .args(args)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::fs::File::create(&out).unwrap())
+        .stderr(std::fs::File::create(&err).unwrap())
+        .spawn()
+        .expect("the swpc binary runs");
+    let mut hung = false;
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("the child's status") {
+            break status;
+        }
+        if started.elapsed() > CASE_LIMIT {
+            hung = true;
+            let _ = child.kill();
+            break child.wait().expect("the killed child is reaped");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    Ended {
+        status,
+        stderr: String::from_utf8_lossy(&std::fs::read(&err).unwrap()).into_owned(),
+        took: started.elapsed(),
+        hung,
     }
 }
 
@@ -300,6 +382,177 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     let whole = std::fs::read(&whole).unwrap();
     let half_mcap = write(t, "half.mcap", &whole[..whole.len() / 2]);
 
+    // What the hostile and careless cases need. The dataset of the quick run is held for
+    // reading, as a running run holds it, for the whole catalogue.
+    let busy = std::fs::File::open(Path::new(&quick_data).join(".swpc-data.lock"))
+        .expect("the quick run's data lock file");
+    busy.lock_shared().unwrap();
+    let other_run_dir = PathBuf::from(&other_run);
+    let run_copy = |name: &OsStr| -> PathBuf {
+        let d = t.join(name);
+        copy_dir(&other_run_dir, &d);
+        d
+    };
+    let path_of = |p: &Path| p.to_str().unwrap().to_string();
+    // Work that would be lost.
+    let fresh = |name: &str| path_of(&t.join(name));
+    let data_with_extra = t.join("extra-data");
+    copy_dir(Path::new(&quick_data), &data_with_extra);
+    copy_dir(scene(), &data_with_extra.join(scene().file_name().unwrap()));
+    let foreign_data = t.join("foreign-data");
+    write(&foreign_data, "notes.txt", b"my own files");
+    let three_houses = write(t, "three-houses.toml", b"[data]\nhouses = 3\n");
+    let with_rewrite = |run: &Path, f: &dyn Fn(&mut serde_json::Value)| {
+        let path = run.join("run.json");
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        f(&mut v);
+        std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    };
+    let shard_a = run_copy(OsStr::new("shard-a"));
+    let shard_b = run_copy(OsStr::new("shard-b"));
+    with_rewrite(&shard_a, &|v| v["shard"] = serde_json::json!({"index": 0, "count": 2}));
+    with_rewrite(&shard_b, &|v| v["shard"] = serde_json::json!({"index": 1, "count": 2}));
+    let another_run = run_copy(OsStr::new("another-run"));
+    let blocked = t.join("merge-blocked");
+    std::fs::create_dir_all(blocked.join("fig3a_success_vs_set_size.png")).unwrap();
+    let short_row = run_copy(OsStr::new("short-row"));
+    {
+        let path = short_row.join("floors.jsonl");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let mut lines: Vec<serde_json::Value> =
+            text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+        let test = lines
+            .iter_mut()
+            .find(|r| r["part"] == "test" && r["error"].is_null())
+            .expect("a scored test floor");
+        test["rows"][0]["probs"].as_array_mut().unwrap().pop();
+        let text: String = lines.iter().map(|l| format!("{l}\n")).collect();
+        std::fs::write(&path, text).unwrap();
+    }
+    let a_recording = write(t, "rec/e.mcap", b"");
+    let _ = std::fs::remove_file(&a_recording);
+    // Sizes that would abort.
+    let mut shifted: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("models/roomclip/tokenizer.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    for (_, id) in shifted["model"]["vocab"].as_object_mut().unwrap() {
+        let n = id.as_u64().unwrap();
+        if n >= 3 {
+            *id = serde_json::json!(n + 100_000);
+        }
+    }
+    let far_tokens = model_with(
+        t,
+        "m8",
+        &|s| s.to_string(),
+        Some(("tokenizer.json", shifted.to_string().as_bytes())),
+    );
+    let long_context = model_with(
+        t,
+        "m9",
+        &|s| s.replace("context_length = 32", "context_length = 1000000000000"),
+        None,
+    );
+    let huge_resize = model_with(
+        t,
+        "m10",
+        &|s| s.replace("resize = 224", "resize = 4000000000"),
+        None,
+    );
+    let probability = write(t, "prob.toml", b"[user.describe]\nsize_prob = 1.5\n");
+    let forever_timeout = write(t, "timeout.toml", b"[baselines]\nllm_timeout_s = 1e300\n");
+    let many_houses = write(t, "houses.toml", b"[data]\nhouses = 1000000000000\n");
+    let many_resplits = write(t, "resplits.toml", b"[conformal]\nresplits = 1000000000000\n");
+    let many_questions = write(t, "questions.toml", b"[dialogue]\nmax_questions = 1000000000000\n");
+    let fine_grid = write(t, "grid.toml", b"[conformal]\nalpha_step = 1e-12\n");
+    let mut empty_faces = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 100000\nproperty list uchar int vertex_indices\n\
+end_header\n"
+        .to_vec();
+    empty_faces.extend_from_slice(&[0u8; 36 + 100_000]);
+    let empty_faces_scan = path_of(&scene_with_meshes(t, "empty-faces", &empty_faces));
+    let mut non_utf8 = OsString::from(t.join("run-").into_os_string());
+    non_utf8.push(OsStr::from_bytes(b"\xff"));
+    copy_dir(&other_run_dir, Path::new(&non_utf8));
+    // Inputs that would hang.
+    let fifo_config = fifo(&t.join("fifo.toml"));
+    let fifo_manifest = fifo(&t.join("fifo-model.toml"));
+    let fifo_scores = fifo(&t.join("fifo.jsonl"));
+    let fifo_calibration = fifo(&t.join("fifo-calibration.json"));
+    let fifo_mcap = fifo(&t.join("fifo.mcap"));
+    let fifo_house = fifo(&t.join("fifo.house"));
+    let fifo_out = fifo(&t.join("fifo-out.png"));
+    let fifo_onnx = model_with(t, "m11", &|s| s.to_string(), None);
+    fifo(&fifo_onnx.with_file_name("text.onnx"));
+    let fifo_tokenizer = model_with(t, "m12", &|s| s.to_string(), None);
+    fifo(&fifo_tokenizer.with_file_name("tokenizer.json"));
+    let fifo_journal = run_copy(OsStr::new("fifo-journal"));
+    fifo(&fifo_journal.join("floors.jsonl"));
+    let fifo_lock = run_copy(OsStr::new("fifo-lock"));
+    fifo(&fifo_lock.join(".swpc.lock"));
+    let fifo_meshes = scene_with_meshes(t, "fifo-meshes", b"");
+    for e in std::fs::read_dir(fifo_meshes.join("region_segmentations")).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "ply") {
+            fifo(&p);
+        }
+    }
+    let fifo_meshes = path_of(&fifo_meshes);
+    let mut lying_chunk = whole.clone();
+    {
+        // The first chunk record's `uncompressed_size` (8 bytes after its two times).
+        let mut at = 8;
+        loop {
+            let len = u64::from_le_bytes(whole[at + 1..at + 9].try_into().unwrap()) as usize;
+            if whole[at] == 0x06 {
+                let field = at + 9 + 16;
+                let size = u64::from_le_bytes(whole[field..field + 8].try_into().unwrap());
+                lying_chunk[field..field + 8].copy_from_slice(&(size * 2).to_le_bytes());
+                break;
+            }
+            at += 9 + len;
+        }
+    }
+    let lying_chunk = write(t, "lying-chunk.mcap", &lying_chunk);
+    let mut overdrawn = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 20000\nproperty list uchar int vertex_indices\n\
+end_header\n"
+        .to_vec();
+    for v in [[-100.0f32, -100.0, 0.0], [100.0, -100.0, 0.0], [0.0, 100.0, 0.0]] {
+        for c in v {
+            overdrawn.extend_from_slice(&c.to_le_bytes());
+        }
+    }
+    for _ in 0..20_000 {
+        overdrawn.push(3);
+        for i in 0..3i32 {
+            overdrawn.extend_from_slice(&i.to_le_bytes());
+        }
+    }
+    let overdrawn_scan = path_of(&scene_with_meshes(t, "overdrawn", &overdrawn));
+    let tiny_step = write(t, "dt.toml", b"[physics]\ndt_s = 1e-9\n");
+    let many_iterations = write(t, "iterations.toml", b"[physics]\nsolver_iterations = 1000000000\n");
+    let long_drive = write(t, "drive.toml", b"[episodes]\nmax_sim_time_s = 1e9\n");
+    let dead_port = std::net::TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .unwrap()
+        .port();
+    let dead_server = write(
+        t,
+        "dead-server.toml",
+        format!("[baselines]\nllm_base_url = \"http://127.0.0.1:{dead_port}\"\n").as_bytes(),
+    );
+    // What a person sees.
+    let loop_a = t.join("loop-a");
+    std::os::unix::fs::symlink(t.join("loop-b"), &loop_a).unwrap();
+    std::os::unix::fs::symlink(&loop_a, t.join("loop-b")).unwrap();
+    let loop_a = path_of(&loop_a);
+
     let cases = vec![
         case(
             "scenes info: a missing path",
@@ -309,7 +562,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "scenes info: a dangling link",
             &["scenes", "info", &dangling],
-            &["dangling.house", "no such file"],
+            &["dangling.house", "a symbolic link to a file or folder that does not exist"],
         ),
         case(
             "scenes info: a folder without scans",
@@ -458,7 +711,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "conformal: a missing score file",
             &conformal("/nonexistent/c.jsonl", &[]),
-            &["--calib /nonexistent/c.jsonl", "No such file"],
+            &["--calib /nonexistent/c.jsonl", "no such file or folder"],
         ),
         case(
             "conformal: NaN probability",
@@ -787,7 +1040,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &[
                 "views.toml",
                 "model.view_px",
-                "16 to 16384 pixels, got 20000",
+                "16 to 2048 pixels, got 20000",
             ],
         ),
         case(
@@ -838,6 +1091,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &[
                 "other-run holds shard 0/1 of configuration",
                 "resume with the same configuration and shard",
+                "what differs: seed: 9 here, 0 there",
             ],
         ),
         case(
@@ -862,7 +1116,7 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
         case(
             "replay: a folder",
             &["replay", t.to_str().unwrap()],
-            &["cannot read", "Is a directory"],
+            &["cannot read", "the path is a folder"],
         ),
         case(
             "replay: a missing file",
@@ -939,16 +1193,337 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             &["scenes", "generate", "--out", &blocker, "--houses", "1"],
             &["--out", "blocker is a file, not a folder"],
         ),
+        // Work that would be lost.
+        case_of(
+            "work lost",
+            "experiment: a rerun over a finished run, without --resume",
+            &["experiment", "--quick", "--data", &quick_data, "--out", &other_run],
+            &["other-run holds a run (shard 0/1", "--resume", "--overwrite"],
+        ),
+        case_of(
+            "work lost",
+            "experiment: --out equal to --data",
+            &["experiment", "--quick", "--data", &fresh("same"), "--out", &fresh("same")],
+            &["--out", "are the same folder", "choose another --out or --data"],
+        ),
+        case_of(
+            "work lost",
+            "experiment: --out inside --data",
+            &["experiment", "--quick", "--data", &quick_data, "--out", &format!("{quick_data}/run")],
+            &["the run folder is inside the data folder"],
+        ),
+        case_of(
+            "work lost",
+            "experiment: another [data] on a data folder a run reads",
+            &[
+                "experiment", "--quick", "--config", &three_houses, "--data", &quick_data,
+                "--out", &fresh("busy-run"),
+            ],
+            &[
+                "quick-data is in use by another swpc run",
+                "it holds 8 houses of seed 1, and generating 3 houses of seed 1",
+            ],
+        ),
+        case_of(
+            "work lost",
+            "experiment: a data folder of files swpc did not generate",
+            &[
+                "experiment", "--quick", "--data", &path_of(&foreign_data), "--out",
+                &fresh("foreign-run"),
+            ],
+            &["foreign-data holds files that swpc did not generate", "--no-generate"],
+        ),
+        case_of(
+            "work lost",
+            "episode: --rrd and --mcap the same file",
+            &[
+                "episode", "--scene", &scan, "--target", "0", "--no-drive", "--rrd", &a_recording,
+                "--mcap", &a_recording,
+            ],
+            &["e.mcap", "one file cannot hold both"],
+        ),
+        case_of(
+            "work lost",
+            "episode: --mcap /dev/null",
+            &["episode", "--scene", &scan, "--target", "0", "--no-drive", "--mcap", "/dev/null"],
+            &["/dev/null", "a character device, not a regular file"],
+        ),
+        case_of(
+            "work lost",
+            "render: --out a FIFO",
+            &["render", "--scene", &scan, "--map", "--out", &fifo_out],
+            &["fifo-out.png", "a FIFO (named pipe), not a regular file"],
+        ),
+        case_of(
+            "work lost",
+            "merge: --out one of the shards",
+            &["merge", &path_of(&shard_a), &path_of(&shard_b), "--out", &path_of(&shard_a)],
+            &["shard-a is one of the shards being merged", "a folder of its own"],
+        ),
+        case_of(
+            "work lost",
+            "merge: --out the folder of another run",
+            &["merge", &other_run, "--out", &path_of(&another_run)],
+            &["another-run holds a run of swpc experiment", "choose another --out"],
+        ),
+        case_of(
+            "work lost",
+            "merge: a figure that cannot be written",
+            &["merge", &other_run, "--out", &path_of(&blocked)],
+            &["could not be written", "fig3a_success_vs_set_size.png"],
+        ),
+        case_of(
+            "work lost",
+            "experiment --resume: a journal row with fewer probabilities than rooms",
+            &[
+                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                &path_of(&short_row),
+            ],
+            &["floors.jsonl: line", "probabilities for the floor's"],
+        ),
+        case_of(
+            "work lost",
+            "merge: a journal row with fewer probabilities than rooms",
+            &["merge", &path_of(&short_row), "--out", &fresh("short-merged")],
+            &["floors.jsonl: line", "probabilities for the floor's"],
+        ),
+        // Sizes and values that would panic or abort.
+        case_of(
+            "panic or abort",
+            "score: a tokenizer whose ids go past the text encoder's table",
+            &score_with(&far_tokens),
+            &["tokenizer.json", "embeds ids 0 to", "not one model's"],
+        ),
+        case_of(
+            "panic or abort",
+            "score: a manifest's context length of 10^12 tokens",
+            &score_with(&long_context),
+            &["model.toml", "text.context_length must be 1 to 4096"],
+        ),
+        case_of(
+            "panic or abort",
+            "score: a manifest's resize of 4 billion pixels",
+            &score_with(&huge_resize),
+            &["model.toml", "image.resize must be at most"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: a probability of 1.5",
+            &["experiment", "--config", &probability, "--print-config"],
+            &["prob.toml", "user.describe.size_prob", "[0, 1], got 1.5"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: a chat timeout of 10^300 s",
+            &["experiment", "--config", &forever_timeout, "--print-config"],
+            &["baselines.llm_timeout_s", "at most 3600 s"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: 10^12 houses",
+            &["experiment", "--config", &many_houses, "--print-config"],
+            &["data.houses", "at most 10000"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: 10^12 re-splits",
+            &["experiment", "--config", &many_resplits, "--print-config"],
+            &["conformal.resplits", "at most 10000"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: 10^12 questions",
+            &["experiment", "--config", &many_questions, "--print-config"],
+            &["dialogue.max_questions", "at most 100"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: an alpha grid of 10^12 points",
+            &["experiment", "--config", &fine_grid, "--print-config"],
+            &["conformal.alpha_step", "at least 0.001"],
+        ),
+        case_of(
+            "panic or abort",
+            "scenes generate: --houses 10^12",
+            &["scenes", "generate", "--houses", "1000000000000", "--out", &fresh("many")],
+            &["--houses 1000000000000", "at most 10000"],
+        ),
+        case_of(
+            "panic or abort",
+            "render: a PLY of 100,000 empty faces",
+            &["render", "--scene", &empty_faces_scan, "--map", "--out", &fresh("e.png")],
+            &["malformed PLY", "more data than the file holds"],
+        ),
+        case_of(
+            "panic or abort",
+            "experiment: a non-UTF-8 --out",
+            &[
+                OsStr::new("experiment"), OsStr::new("--quick"), OsStr::new("--seed"),
+                OsStr::new("9"), OsStr::new("--resume"), OsStr::new("--data"),
+                OsStr::new(&quick_data), OsStr::new("--out"), &non_utf8,
+            ],
+            &["holds shard 0/1 of configuration", "seed: 9 here, 0 there"],
+        ),
+        case_of(
+            "panic or abort",
+            "merge: a non-UTF-8 --out",
+            &[OsStr::new("merge"), OsStr::new(&other_run), OsStr::new("--out"), &non_utf8],
+            &["holds a run of swpc experiment"],
+        ),
+        // Inputs that would hang.
+        case_of(
+            "hang",
+            "experiment: --config a FIFO",
+            &["experiment", "--config", &fifo_config, "--print-config"],
+            &["fifo.toml", "a FIFO (named pipe), not a regular file"],
+        ),
+        case_of(
+            "hang",
+            "score: --model a FIFO",
+            &[
+                "score", "--scene", &scan, "--text", "the kitchen", "--model", &fifo_manifest,
+            ],
+            &["fifo-model.toml", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "score: the text encoder a FIFO",
+            &score_with(&fifo_onnx),
+            &["text.onnx", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "score: the tokenizer a FIFO",
+            &score_with(&fifo_tokenizer),
+            &["tokenizer.json", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "episode: --calibration a FIFO",
+            &[
+                "episode", "--scene", &scan, "--target", "0", "--no-drive", "--calibration",
+                &fifo_calibration,
+            ],
+            &["fifo-calibration.json", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "conformal: --calib a FIFO",
+            &conformal(&fifo_scores, &[]),
+            &["--calib", "fifo.jsonl", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "experiment --resume: floors.jsonl a FIFO",
+            &[
+                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                &path_of(&fifo_journal),
+            ],
+            &["floors.jsonl", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "experiment: the run folder's lock a FIFO",
+            &[
+                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                &path_of(&fifo_lock),
+            ],
+            &["fifo-lock is in use", "unreadable lock"],
+        ),
+        case_of(
+            "hang",
+            "replay: a FIFO",
+            &["replay", &fifo_mcap],
+            &["fifo.mcap", "a FIFO (named pipe)"],
+        ),
+        case_of(
+            "hang",
+            "scenes info: a FIFO",
+            &["scenes", "info", &fifo_house],
+            &["fifo.house", "a FIFO (named pipe), not a regular file or folder"],
+        ),
+        case_of(
+            "hang",
+            "render: region meshes that are FIFOs",
+            &["render", "--scene", &fifo_meshes, "--map", "--out", &fresh("f.png")],
+            &[".ply", "a FIFO (named pipe), not a regular file"],
+        ),
+        case_of(
+            "hang",
+            "replay: an MCAP chunk whose size field lies",
+            &["replay", &lying_chunk],
+            &["lying-chunk.mcap", "says its records unpack to", "but they unpack to"],
+        ),
+        case_of(
+            "hang",
+            "render: a PLY of 20,000 faces each covering the floor",
+            &["render", "--scene", &overdrawn_scan, "--map", "--out", &fresh("o.png")],
+            &["its meshes cover the floor", "times over", "at most 1000"],
+        ),
+        case_of(
+            "hang",
+            "experiment: dt_s = 1e-9",
+            &["experiment", "--config", &tiny_step, "--print-config"],
+            &["physics.dt_s", "[0.0001, 0.1] seconds, got 0.000000001"],
+        ),
+        case_of(
+            "hang",
+            "experiment: a billion solver iterations",
+            &["experiment", "--config", &many_iterations, "--print-config"],
+            &["physics.solver_iterations", "expected 1 to 64, got 1000000000"],
+        ),
+        case_of(
+            "hang",
+            "experiment: drives of up to 10^9 s",
+            &["experiment", "--config", &long_drive, "--print-config"],
+            &["episodes.max_sim_time_s", "at most 1000000 are allowed"],
+        ),
+        case_of(
+            "hang",
+            "episode: --max-sim-time-s 1e9",
+            &["episode", "--scene", &scan, "--target", "0", "--max-sim-time-s", "1e9"],
+            &["episodes.max_sim_time_s", "at most 1000000 are allowed"],
+        ),
+        case_of(
+            "hang",
+            "experiment: a chat server that is not there",
+            &[
+                "experiment", "--quick", "--config", &dead_server, "--data", &quick_data,
+                "--out", &fresh("dead-server-run"),
+            ],
+            &["baselines.llm_base_url", "no server answers (is it running?)"],
+        ),
+        // What a person sees.
+        case_of(
+            "what a person sees",
+            "experiment: scans added to a generated dataset",
+            &[
+                "experiment", "--quick", "--data", &path_of(&data_with_extra), "--out",
+                &fresh("extra-run"),
+            ],
+            &["extra-data holds 1 scan(s) that swpc did not generate there", "synth-s6-h0000"],
+        ),
+        case_of(
+            "what a person sees",
+            "render: --out x.jpg",
+            &["render", "--scene", &scan, "--map", "--out", &fresh("x.jpg")],
+            &["x.jpg", "writes PNG images; name the file with .png"],
+        ),
+        case_of(
+            "what a person sees",
+            "scenes info: a loop of symbolic links",
+            &["scenes", "info", &loop_a],
+            &["loop-a", "a loop of symbolic links"],
+        ),
     ];
 
     let mut failures = Vec::new();
-    println!("| input | message |\n| --- | --- |");
+    let runs = t.join("case-output");
+    std::fs::create_dir_all(&runs).unwrap();
+    println!("| input | class | message |\n| --- | --- | --- |");
     for c in &cases {
-        let out = std::process::Command::new(env!("CARGO_BIN_EXE_swpc"))
-            .args(&c.args)
-            .output()
-            .expect("the swpc binary runs");
-        let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+        let ended = run_case(&c.args, &runs);
+        let stderr = &ended.stderr;
         // The message and its causes, before clap's usage lines.
         let message = stderr
             .lines()
@@ -958,14 +1533,22 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             .collect::<Vec<_>>()
             .join(" / ")
             .replace('|', "\\|");
-        println!("| {} | {} |", c.input, message);
-        let code = out.status.code();
+        println!("| {} | {} | {} |", c.input, c.class, message);
+        let code = ended.status.code();
         let mut wrong = Vec::new();
-        if out.status.success() {
+        if ended.hung {
+            wrong.push(format!("it hung (killed after {:.0} s)", CASE_LIMIT.as_secs_f64()));
+        } else if ended.status.success() {
             wrong.push("it succeeded".to_string());
         }
         if code == Some(101) || stderr.contains("panicked at") {
             wrong.push("it panicked".to_string());
+        }
+        if code == Some(134) || ended.status.signal() == Some(6) {
+            wrong.push("it aborted".to_string());
+        }
+        if let Some(sig) = ended.status.signal().filter(|_| !ended.hung) {
+            wrong.push(format!("it died of signal {sig}"));
         }
         for e in &c.expect {
             if !stderr.contains(e) {
@@ -973,16 +1556,37 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
             }
         }
         if !wrong.is_empty() {
+            let args: Vec<String> = c
+                .args
+                .iter()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect();
             failures.push(format!(
-                "{}: {} (exit {code:?})\n  swpc {}\n{stderr}",
+                "{}: {} (exit {code:?}, {:.1} s)\n  swpc {}\n{stderr}",
                 c.input,
                 wrong.join(", "),
-                c.args.join(" ")
+                ended.took.as_secs_f64(),
+                args.join(" ")
             ));
         }
     }
-    assert!(cases.len() >= 30);
+    drop(busy);
+    let by_class: Vec<(&str, usize)> = CLASSES
+        .iter()
+        .map(|&k| (k, cases.iter().filter(|c| c.class == k).count()))
+        .collect();
+    println!("\n{} cases: {by_class:?}", cases.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+    // The note on robustness states the catalogue's size and classes: kept true here.
+    let note = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/robustness.md"))
+        .unwrap();
+    let size = format!("{} cases", cases.len());
+    assert!(note.contains(&size), "docs/robustness.md does not say {size:?}");
+    for (class, n) in by_class {
+        assert!(n > 0, "the class {class:?} has no case");
+        let line = format!("| {class} | {n} |");
+        assert!(note.contains(&line), "docs/robustness.md lacks the row {line:?}");
+    }
 }
 
 #[test]

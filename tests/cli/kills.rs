@@ -1,7 +1,11 @@
 //! Real kills: `swpc experiment --quick` and `swpc scenes generate` stopped with SIGKILL at
-//! several points and run again give byte-identical results; two runs on one folder do not
-//! interleave (the second is refused, naming the first; the lock of a killed run is stale); a
-//! closed pipe on stdout ends the program quietly.
+//! several points (the dataset's generation among them) and run again give byte-identical
+//! results; Ctrl-C says what is kept and how to resume, and releases the run's lock; two runs on
+//! one folder do not interleave (the second is refused, naming the first; the lock of a killed
+//! run is stale); the shards of a batch and a single run started together on a fresh data
+//! folder share one generation of it and merge to the single run's results; a run of another
+//! `[data]` is refused while a run reads the folder; a closed pipe on stdout ends the program
+//! quietly.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -99,16 +103,71 @@ fn assert_same_results(reference: &Path, resumed: &Path, point: &str) {
     assert!(!resumed.join(".swpc.lock").exists(), "the lock is released");
 }
 
+/// Starts `c` with its stderr in the file `log`.
+fn spawn_logged(mut c: Command, log: &Path) -> Child {
+    c.stdout(Stdio::null())
+        .stderr(std::fs::File::create(log).unwrap())
+        .spawn()
+        .expect("swpc starts")
+}
+
+/// Waits for a child started by [`spawn_logged`] and returns its log, asserting success.
+fn finish_logged(mut child: Child, log: &Path) -> String {
+    let status = child.wait().expect("the child ends");
+    let text = std::fs::read_to_string(log).unwrap();
+    assert!(status.success(), "{}: {text}", log.display());
+    text
+}
+
 #[test]
 fn killed_experiments_resume_to_identical_results() {
     let tmp = tempfile::tempdir().unwrap();
     let data = tmp.path().join("data");
     let reference = tmp.path().join("reference");
 
+    // 0. On a fresh data folder, the two shards of a batch and the uninterrupted run start
+    //    together: one of them generates the dataset while the others wait for it, and the
+    //    shards merge to the single run's results.
+    let shard_dirs: Vec<PathBuf> = (0..2)
+        .map(|k| tmp.path().join(format!("shard-{k}")))
+        .collect();
+    let shards: Vec<(Child, PathBuf)> = shard_dirs
+        .iter()
+        .enumerate()
+        .map(|(k, dir)| {
+            let log = tmp.path().join(format!("shard-{k}.log"));
+            let c = experiment_command(&data, dir, &["--shard", &format!("{k}/2")]);
+            (spawn_logged(c, &log), log)
+        })
+        .collect();
     // The uninterrupted run; `--resume` on an empty folder starts afresh, and progress goes to
     // stderr as plain lines (stderr is a pipe here).
     std::fs::create_dir_all(&reference).unwrap();
     let stderr = run_ok(experiment_command(&data, &reference, &["--resume"]));
+    let mut logs = vec![stderr.clone()];
+    for (child, log) in shards {
+        logs.push(finish_logged(child, &log));
+    }
+    let generated = logs
+        .iter()
+        .filter(|l| l.contains("generating 8 synthetic houses"))
+        .count();
+    assert_eq!(generated, 1, "one process generates the dataset: {logs:#?}");
+    assert!(
+        logs.iter().any(|l| l.contains("which is preparing the dataset")),
+        "the others say whom they wait for: {logs:#?}"
+    );
+    let merged = tmp.path().join("merged");
+    let mut merge = Command::new(env!("CARGO_BIN_EXE_swpc"));
+    merge.arg("merge").args(&shard_dirs).arg("--out").arg(&merged);
+    run_ok(merge);
+    for f in RESULTS {
+        assert_eq!(
+            std::fs::read(reference.join(f)).unwrap(),
+            std::fs::read(merged.join(f)).unwrap(),
+            "{f}: the shards started with the single run on a fresh dataset merge to its results"
+        );
+    }
     assert!(
         stderr.contains("holds no run to continue; starting afresh"),
         "{stderr}"
@@ -132,6 +191,23 @@ fn killed_experiments_resume_to_identical_results() {
     assert!(
         err.contains(&format!("is in use by process {pid}"))
             && err.contains("choose another --out"),
+        "{err}"
+    );
+    // A run of another [data] on the folder the first run reads is refused, not allowed to
+    // regenerate the dataset under it.
+    let three = tmp.path().join("three-houses.toml");
+    std::fs::write(&three, "[data]\nhouses = 3\n").unwrap();
+    let other = experiment_command(
+        &data,
+        &tmp.path().join("other-data-run"),
+        &["--config", three.to_str().unwrap()],
+    )
+    .output()
+    .unwrap();
+    let err = String::from_utf8_lossy(&other.stderr);
+    assert!(!other.status.success(), "the other [data] was not refused");
+    assert!(
+        err.contains("is in use by another swpc run, which reads its dataset"),
         "{err}"
     );
     assert!(
@@ -207,6 +283,53 @@ fn killed_experiments_resume_to_identical_results() {
             "{f}"
         );
     }
+
+    // 4. Ctrl-C while floors are scored: the run says what it keeps and how to continue,
+    //    releases its lock and exits with the shell's code for SIGINT; a rerun without
+    //    --resume is refused (the folder holds a run), and --resume finishes it.
+    let out = tmp.path().join("interrupted");
+    let log = tmp.path().join("interrupted.log");
+    let mut child = spawn_logged(experiment_command(&data, &out, &[]), &log);
+    assert!(
+        wait_for(&mut child, &|| lines(&out.join("floors.jsonl")) >= 1),
+        "the run ended before scoring a floor"
+    );
+    let sent = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let status = child.wait().unwrap();
+    let text = std::fs::read_to_string(&log).unwrap();
+    assert_eq!(status.code(), Some(130), "{text}");
+    assert!(text.contains("Ctrl-C (SIGINT): stopped."), "{text}");
+    assert!(text.contains("floor record(s)"), "{text}");
+    assert!(text.contains("--resume"), "{text}");
+    assert!(!out.join(".swpc.lock").exists(), "the lock is released");
+    let again = experiment_command(&data, &out, &[]).output().unwrap();
+    let err = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success(), "a rerun over the kept run was not refused");
+    assert!(err.contains("holds a run") && err.contains("--overwrite"), "{err}");
+    run_ok(experiment_command(&data, &out, &["--resume"]));
+    assert_same_results(&reference, &out, "by Ctrl-C");
+
+    // 5. Killed while it generates a fresh dataset: the rerun generates it again, whole, and
+    //    gives the same results.
+    let data2 = tmp.path().join("data2");
+    let out = tmp.path().join("while-generating");
+    let mut child = spawn(experiment_command(&data2, &out, &[]));
+    let caught = wait_for(&mut child, &|| {
+        data2.join(".swpc-generating").exists()
+            && std::fs::read_dir(&data2).is_ok_and(|d| {
+                d.flatten()
+                    .any(|e| e.file_name().to_string_lossy().starts_with("synth-"))
+            })
+    });
+    let killed = sigkill(&mut child);
+    assert!(caught && killed, "killed while generating");
+    assert!(!data2.join("swpc-dataset.json").exists());
+    run_ok(experiment_command(&data2, &out, &["--resume"]));
+    assert_same_results(&reference, &out, "while the dataset is generated");
 }
 
 /// Every file under `dir`, relative path and bytes, sorted.

@@ -12,6 +12,17 @@
 //!
 //! When no server is configured the baselines return [`LlmOutcome::NotRun`]: an experiment then
 //! reports them as not run instead of inventing numbers.
+//!
+//! Each request is bounded by the chat client; a run of requests is bounded too: after
+//! [`LlmConfig::max_failures_in_a_row`] failed requests in a row (a dead or stalled server), or
+//! once the requests have taken [`LlmConfig::budget_s`] in all, the baselines stop asking and
+//! fail at once with [`LlmError::Stopped`], so a run against a dead server costs a few
+//! timeouts, not one per instruction. A malformed answer is a server that answers: it resets
+//! the count. Error texts are kept short ([`STORED_TEXT_CHARS`]): a record keeps the reason, not
+//! the server's whole reply.
+
+use std::sync::Mutex;
+use std::time::Instant;
 
 use thiserror::Error;
 
@@ -41,6 +52,11 @@ pub struct LlmConfig {
     pub max_tokens: u32,
     /// Sampling temperature. Default 0 (the most likely answer, repeatable).
     pub temperature: f64,
+    /// Failed requests in a row after which no more are sent. Default 5.
+    pub max_failures_in_a_row: usize,
+    /// The time every request together may take, seconds; none is sent once it is spent.
+    /// Default 7200.
+    pub budget_s: f64,
 }
 
 impl Default for LlmConfig {
@@ -54,7 +70,20 @@ impl Default for LlmConfig {
             max_response_bytes: 4 << 20,
             max_tokens: 64,
             temperature: 0.0,
+            max_failures_in_a_row: 5,
+            budget_s: 7200.0,
         }
+    }
+}
+
+/// The most characters of a server's text (an answer, a reason) an error keeps.
+pub const STORED_TEXT_CHARS: usize = 200;
+
+/// `text` cut to [`STORED_TEXT_CHARS`] characters, saying how long it was when it is cut.
+pub fn short_text(text: &str) -> String {
+    match text.char_indices().nth(STORED_TEXT_CHARS) {
+        None => text.to_string(),
+        Some((end, _)) => format!("{}... ({} bytes in all)", &text[..end], text.len()),
     }
 }
 
@@ -71,15 +100,35 @@ pub enum LlmError {
     /// The model's answer does not have the required form.
     #[error("malformed answer ({reason}): {answer:?}")]
     MalformedAnswer {
-        /// The model's text.
+        /// The model's text, cut to [`STORED_TEXT_CHARS`] characters.
         answer: String,
         /// What is wrong with it.
         reason: String,
     },
+    /// The request was not sent: the run's requests failed too often in a row, or spent their
+    /// time budget.
+    #[error("not asked: {0}")]
+    Stopped(String),
 }
 
 pub use crate::chat::{ChatClient, ChatMessage, ContentPart, Role, request_body, response_text};
 use crate::chat::{ChatError, ChatOptions, OpenAiChatClient};
+
+/// Checks, before a run asks it anything, that a server listens at `config.base_url`
+/// ([`crate::chat::probe`] with the connect timeout); nothing to check when none is configured.
+///
+/// # Errors
+///
+/// The probe's [`ChatError`].
+pub fn probe_server(config: &LlmConfig) -> Result<(), LlmError> {
+    match &config.base_url {
+        Some(base) => Ok(crate::chat::probe(
+            base,
+            config.connect_timeout_secs.min(config.timeout_secs),
+        )?),
+        None => Ok(()),
+    }
+}
 
 /// The client of `config`, or `None` when no base URL is configured.
 fn open_client(config: &LlmConfig) -> Result<Option<OpenAiChatClient>, LlmError> {
@@ -190,8 +239,8 @@ pub fn binary_set_messages(
 
 fn malformed(answer: &str, reason: impl Into<String>) -> LlmError {
     LlmError::MalformedAnswer {
-        answer: answer.into(),
-        reason: reason.into(),
+        answer: short_text(answer),
+        reason: short_text(&reason.into()),
     }
 }
 
@@ -291,9 +340,29 @@ pub enum LlmOutcome {
     },
 }
 
+/// How a run's requests went so far: what the circuit breaker and the budget look at.
+#[derive(Debug, Default)]
+struct Tally {
+    /// Failed requests since the last that succeeded.
+    failures_in_a_row: usize,
+    /// The last failure, in short.
+    last_failure: String,
+    /// Seconds the requests took in all.
+    spent_s: f64,
+    /// Requests sent.
+    sent: usize,
+    /// Why requests stopped, once they did.
+    stopped: Option<String>,
+    /// Whether [`LlmBaselines::take_stop_news`] told it.
+    told: bool,
+}
+
 /// The two LLM baselines over one client (or none).
 pub struct LlmBaselines {
     client: Option<Box<dyn ChatClient>>,
+    max_failures_in_a_row: usize,
+    budget_s: f64,
+    tally: Mutex<Tally>,
 }
 
 impl std::fmt::Debug for LlmBaselines {
@@ -307,15 +376,33 @@ impl std::fmt::Debug for LlmBaselines {
 impl LlmBaselines {
     /// Baselines against the server of `config` (not run when it names none).
     pub fn from_config(config: &LlmConfig) -> Result<Self, LlmError> {
+        if config.max_failures_in_a_row == 0 {
+            return Err(LlmError::Config(
+                "max_failures_in_a_row must be at least 1".into(),
+            ));
+        }
+        if !(config.budget_s.is_finite() && config.budget_s > 0.0) {
+            return Err(LlmError::Config(format!(
+                "budget_s must be a positive number of seconds, got {}",
+                config.budget_s
+            )));
+        }
         Ok(Self {
             client: open_client(config)?.map(|c| Box::new(c) as Box<dyn ChatClient>),
+            max_failures_in_a_row: config.max_failures_in_a_row,
+            budget_s: config.budget_s,
+            tally: Mutex::new(Tally::default()),
         })
     }
 
-    /// Baselines over any chat client.
+    /// Baselines over any chat client, with the default bounds of a run.
     pub fn with_client(client: Box<dyn ChatClient>) -> Self {
+        let d = LlmConfig::default();
         Self {
             client: Some(client),
+            max_failures_in_a_row: d.max_failures_in_a_row,
+            budget_s: d.budget_s,
+            tally: Mutex::new(Tally::default()),
         }
     }
 
@@ -328,6 +415,61 @@ impl LlmBaselines {
         self.client.as_deref()
     }
 
+    fn tally(&self) -> std::sync::MutexGuard<'_, Tally> {
+        self.tally
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// Why the baselines stopped asking, the first time it is asked after they did; `None`
+    /// before and after. For a caller that prints news once.
+    pub fn take_stop_news(&self) -> Option<String> {
+        let mut t = self.tally();
+        if t.told {
+            return None;
+        }
+        let news = t.stopped.clone()?;
+        t.told = true;
+        Some(news)
+    }
+
+    /// Sends one request through the run's bounds: refused at once when the run's requests
+    /// have stopped, counted and timed otherwise.
+    fn ask(&self, client: &dyn ChatClient, messages: &[ChatMessage]) -> Result<String, LlmError> {
+        if let Some(why) = &self.tally().stopped {
+            return Err(LlmError::Stopped(why.clone()));
+        }
+        let started = Instant::now();
+        let result = client.complete(messages);
+        let mut t = self.tally();
+        t.sent += 1;
+        t.spent_s += started.elapsed().as_secs_f64();
+        match &result {
+            Ok(_) => t.failures_in_a_row = 0,
+            Err(e) => {
+                t.failures_in_a_row += 1;
+                t.last_failure = short_text(&crate::error_chain(e));
+            }
+        }
+        if t.stopped.is_none() {
+            if t.failures_in_a_row >= self.max_failures_in_a_row {
+                t.stopped = Some(format!(
+                    "the chat server failed {} requests in a row (the last: {}), so the run \
+                     asks it no more",
+                    t.failures_in_a_row, t.last_failure
+                ));
+            } else if t.spent_s >= self.budget_s {
+                t.stopped = Some(format!(
+                    "the run's {} requests took {:.0} s, its budget of {} s \
+                     (baselines.llm_budget_s), so the run asks no more",
+                    t.sent, t.spent_s, self.budget_s
+                ));
+            }
+        }
+        drop(t);
+        Ok(result?)
+    }
+
     /// Prompt Set: the model names the set; one room is driven to, several are asked about, none
     /// is an open question.
     pub fn prompt_set(
@@ -338,7 +480,7 @@ impl LlmBaselines {
         let Some(client) = self.client() else {
             return Ok(not_run());
         };
-        let answer = client.complete(&prompt_set_messages(instruction, candidates))?;
+        let answer = self.ask(client, &prompt_set_messages(instruction, candidates))?;
         let rooms = parse_prediction_set(&answer, candidates.len())?;
         let set = PredictionSet::new(rooms, candidates.len())
             .map_err(|e| malformed(&answer, e.to_string()))?;
@@ -365,7 +507,7 @@ impl LlmBaselines {
         let Some(client) = self.client() else {
             return Ok(not_run());
         };
-        let answer = client.complete(&binary_set_messages(instruction, candidates, proposed))?;
+        let answer = self.ask(client, &binary_set_messages(instruction, candidates, proposed))?;
         let decision = match parse_certainty(&answer)? {
             Certainty::Certain => Decision::Single(proposed),
             Certainty::Uncertain => {
@@ -502,6 +644,55 @@ mod tests {
             LlmBaselines::from_config(&bad),
             Err(LlmError::Config(_))
         ));
+    }
+
+    /// A chat client whose every request fails as a dead server's would, counting them.
+    struct Dead(std::sync::Arc<std::sync::atomic::AtomicUsize>);
+
+    impl ChatClient for Dead {
+        fn complete(&self, _messages: &[ChatMessage]) -> Result<String, ChatError> {
+            self.0.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            Err(ChatError::Timeout {
+                url: "http://127.0.0.1:9/v1/chat/completions".into(),
+                phase: "waiting for the server's next bytes",
+                timeout_s: 60.0,
+            })
+        }
+    }
+
+    /// A chat client that answers with a reply far longer than any answer.
+    struct Chatty;
+
+    impl ChatClient for Chatty {
+        fn complete(&self, _messages: &[ChatMessage]) -> Result<String, ChatError> {
+            Ok("x".repeat(1 << 20))
+        }
+    }
+
+    #[test]
+    fn a_dead_server_costs_a_few_requests_not_one_per_instruction() {
+        let calls = std::sync::Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let b = LlmBaselines::with_client(Box::new(Dead(std::sync::Arc::clone(&calls))));
+        let c = vec![Candidate::default(); 3];
+        for _ in 0..100 {
+            assert!(b.prompt_set("x", &c).is_err());
+        }
+        let n = LlmConfig::default().max_failures_in_a_row;
+        assert_eq!(calls.load(std::sync::atomic::Ordering::SeqCst), n);
+        let err = b.binary_set("x", &c, 0).unwrap_err().to_string();
+        assert!(err.starts_with("not asked: the chat server failed 5 requests in a row"), "{err}");
+        let news = b.take_stop_news().unwrap();
+        assert!(news.contains("waiting for the server's next bytes"), "{news}");
+        assert!(b.take_stop_news().is_none());
+    }
+
+    #[test]
+    fn a_long_malformed_answer_is_kept_short() {
+        let b = LlmBaselines::with_client(Box::new(Chatty));
+        let err = b.prompt_set("x", &[Candidate::default()]).unwrap_err();
+        let text = err.to_string();
+        assert!(text.len() < 600, "{} bytes", text.len());
+        assert!(text.contains("(1048576 bytes in all)"), "{text}");
     }
 
     #[test]

@@ -155,6 +155,7 @@ impl Provenance {
     pub fn read_training_floors(&self) -> Result<BTreeSet<FloorId>, ScorerError> {
         use sha2::{Digest, Sha256};
         let path = &self.training_floors;
+        check_input(path)?;
         let bytes = std::fs::read(path).map_err(|source| ScorerError::Io {
             path: path.clone(),
             source,
@@ -203,9 +204,57 @@ impl Provenance {
     }
 }
 
+/// Checks that a file the model needs is a regular file (or a link to one) before it is
+/// opened: a FIFO would block its reader forever, and "no such file" would name the wrong
+/// cause for a folder, a FIFO or a link that loops.
+///
+/// # Errors
+///
+/// [`ScorerError::Io`] naming the file, with the system's reason or what the path is instead.
+pub fn check_input(path: &Path) -> Result<(), ScorerError> {
+    let io = |source| ScorerError::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let meta = std::fs::metadata(path).map_err(io)?;
+    if meta.is_file() {
+        return Ok(());
+    }
+    let what = if meta.is_dir() {
+        "a folder"
+    } else {
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::FileTypeExt;
+            let t = meta.file_type();
+            if t.is_fifo() {
+                "a FIFO (named pipe)"
+            } else if t.is_char_device() || t.is_block_device() {
+                "a device"
+            } else {
+                "a special file"
+            }
+        }
+        #[cfg(not(unix))]
+        "a special file"
+    };
+    Err(io(std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        format!("{what}, not a regular file"),
+    )))
+}
+
+/// The largest `image.size` a manifest may give, pixels (CLIP's largest input is 336).
+pub const MAX_IMAGE_PX: u32 = 1024;
+/// The largest `image.resize`, pixels.
+pub const MAX_RESIZE_PX: u32 = 4096;
+/// The largest `text.context_length`, tokens (CLIP's is 77, LongCLIP's 248).
+pub const MAX_CONTEXT: usize = 4096;
+
 impl Manifest {
     /// Reads a manifest and resolves its file paths against the manifest's folder.
     pub fn read(path: &Path) -> Result<Manifest, ScorerError> {
+        check_input(path)?;
         let text = std::fs::read_to_string(path).map_err(|source| ScorerError::Io {
             path: path.to_path_buf(),
             source,
@@ -231,8 +280,13 @@ impl Manifest {
             path: path.to_path_buf(),
             message,
         };
-        if m.image.size == 0 {
-            return Err(bad("image.size must be positive".to_string()));
+        // Sizes are bounded before they size a buffer: every view of a floor is preprocessed
+        // at once, 12 bytes a pixel at `size`, and resized first at `resize`.
+        if !(1..=MAX_IMAGE_PX).contains(&m.image.size) {
+            return Err(bad(format!(
+                "image.size must be 1 to {MAX_IMAGE_PX} pixels, got {}",
+                m.image.size
+            )));
         }
         if m.image.resize.is_some_and(|r| r < m.image.size) {
             return Err(bad(format!(
@@ -241,14 +295,24 @@ impl Manifest {
                 m.image.size
             )));
         }
+        if let Some(r) = m.image.resize
+            && r > MAX_RESIZE_PX
+        {
+            return Err(bad(format!(
+                "image.resize must be at most {MAX_RESIZE_PX} pixels, got {r}"
+            )));
+        }
         if m.image.std.iter().any(|&s| s.is_nan() || s <= 0.0) {
             return Err(bad(format!(
                 "image.std must be positive, got {:?}",
                 m.image.std
             )));
         }
-        if m.text.context_length == 0 {
-            return Err(bad("text.context_length must be positive".to_string()));
+        if !(1..=MAX_CONTEXT).contains(&m.text.context_length) {
+            return Err(bad(format!(
+                "text.context_length must be 1 to {MAX_CONTEXT} tokens, got {}",
+                m.text.context_length
+            )));
         }
         if !(m.logit_scale.is_finite() && m.logit_scale > 0.0) {
             return Err(bad(format!(
@@ -307,6 +371,16 @@ pad_id = 0
             .unwrap_err()
             .to_string();
         assert!(e.contains("m.toml") && e.contains("image.size"), "{e}");
+        for (from, to, key) in [
+            ("size = 224", "size = 100000", "image.size"),
+            ("context_length = 248", "context_length = 1000000000", "text.context_length"),
+            ("size = 224", "size = 224\nresize = 4000000000", "image.resize"),
+        ] {
+            let e = Manifest::parse(&GOOD.replace(from, to), Path::new("m.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(key) && e.contains("must be"), "{e}");
+        }
         let e = Manifest::parse(&GOOD.replace("pad_id = 0", ""), Path::new("m.toml"))
             .unwrap_err()
             .to_string();

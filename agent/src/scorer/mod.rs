@@ -10,6 +10,7 @@
 //! [`BackendChoice`]), with a Hugging Face `tokenizer.json` through `tokenizers`. Image
 //! embeddings are cached per floor: an agent scores many instructions against one floor.
 
+mod graph;
 mod manifest;
 mod onnx;
 mod ort_dylib;

@@ -182,6 +182,9 @@ impl Sessions {
 pub struct OnnxScorer {
     manifest: Manifest,
     tokenizer: Tokenizer,
+    /// The rows of the text encoder's embedding table, when its graph shows one: no token id
+    /// may reach it.
+    token_rows: Option<u64>,
     image: Sessions,
     text: Sessions,
     backend: BackendInfo,
@@ -263,14 +266,10 @@ impl OnnxScorer {
             &manifest.text.onnx,
             &manifest.text.tokenizer,
         ] {
-            if !p.is_file() {
-                return Err(ScorerError::Io {
-                    path: p.clone(),
-                    source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"),
-                });
-            }
+            super::manifest::check_input(p)?;
         }
         let tokenizer = load_tokenizer(&manifest)?;
+        let token_rows = check_token_table(&manifest, &tokenizer)?;
         let rt = runtime(&config.backend)?;
         let image = open_session(rt, &manifest.image.onnx, &config)?;
         let text = open_session(rt, &manifest.text.onnx, &config)?;
@@ -297,6 +296,7 @@ impl OnnxScorer {
         Ok(OnnxScorer {
             manifest,
             tokenizer,
+            token_rows,
             image,
             text,
             backend: rt.info.clone(),
@@ -382,7 +382,19 @@ impl OnnxScorer {
         let l = self.manifest.text.context_length;
         let mut ids = Vec::with_capacity(texts.len() * l);
         let mut mask = Vec::with_capacity(texts.len() * l);
-        for e in &encodings {
+        for (e, text) in encodings.iter().zip(texts) {
+            if let Some(rows) = self.token_rows
+                && let Some(&id) = e.get_ids().iter().find(|&&i| u64::from(i) >= rows)
+            {
+                return Err(ScorerError::Tokenizer {
+                    path: self.manifest.text.tokenizer.clone(),
+                    message: format!(
+                        "the text {text:?} gives token id {id}, past the {rows} rows of the \
+                         embedding table of {}",
+                        self.manifest.text.onnx.display()
+                    ),
+                });
+            }
             // Padding and truncation are set to `l` on the tokenizer; guard the length anyway so
             // a tokenizer file that overrides them cannot give ragged rows.
             let pad = i64::from(self.manifest.text.pad_id);
@@ -578,6 +590,38 @@ impl Scorer for OnnxScorer {
             .map(|l| softmax(l))
             .collect())
     }
+}
+
+/// The rows of the text encoder's embedding table (when its graph shows one), checked to hold
+/// every token id the tokenizer can give and the padding id: an id past the table would be an
+/// index out of range inside the runtime, where tract aborts the process.
+fn check_token_table(
+    manifest: &Manifest,
+    tokenizer: &Tokenizer,
+) -> Result<Option<u64>, ScorerError> {
+    let spec = &manifest.text;
+    let Some((table, rows)) = super::graph::token_table(&spec.onnx, &spec.input_ids)
+        .map_err(|e| model_error(&spec.onnx, e))?
+    else {
+        return Ok(None);
+    };
+    let largest = tokenizer.get_vocab(true).into_values().max().unwrap_or(0);
+    let pad = spec.pad_id;
+    for (what, id) in [("token id", largest), ("pad_id", pad)] {
+        if u64::from(id) >= rows {
+            return Err(ScorerError::Tokenizer {
+                path: spec.tokenizer.clone(),
+                message: format!(
+                    "its largest {what} is {id}, but the text encoder {} embeds ids 0 to {} \
+                     only (its table {table:?} has {rows} rows): the tokenizer and the encoder \
+                     are not one model's",
+                    spec.onnx.display(),
+                    rows.saturating_sub(1)
+                ),
+            });
+        }
+    }
+    Ok(Some(rows))
 }
 
 fn load_tokenizer(manifest: &Manifest) -> Result<Tokenizer, ScorerError> {

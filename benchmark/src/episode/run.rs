@@ -573,13 +573,20 @@ fn record_decision(
             })?;
         }
         let regions: Vec<usize> = round.set.iter().map(|&p| region_of(p)).collect();
+        // Only the first set is the rule's, with its guarantee: a set formed again after the
+        // person added detail is labelled as such, with no alpha or q_hat to claim.
+        let (method, alpha, q_hat) = if round.calibrated {
+            (rule.name.to_string(), rule.alpha, q)
+        } else {
+            (format!("{} (re-scored, uncalibrated)", rule.name), None, None)
+        };
         sink.event(&EpisodeEvent::Set {
             t_s: t,
             set: ConformalSet {
                 regions: &regions,
-                method: rule.name,
-                alpha: rule.alpha,
-                q_hat: q,
+                method: &method,
+                alpha,
+                q_hat,
             },
         })?;
     }

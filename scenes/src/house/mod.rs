@@ -235,6 +235,7 @@ impl HouseFile {
 
 /// The text of a `.house` file.
 fn read_text(path: &Path) -> Result<String, Error> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    // Only a regular file is read: a FIFO would block the read forever.
+    let bytes = atomicio::read(path).map_err(|e| Error::io(path, e.into_io()))?;
     read::decode_utf8(bytes, path)
 }

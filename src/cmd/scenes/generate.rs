@@ -55,7 +55,16 @@ pub fn run(args: &GenerateArgs) -> Result<()> {
     if args.houses == 0 {
         anyhow::bail!("--houses 0: nothing to generate (give at least 1)");
     }
+    if args.houses > experiment::config::limits::HOUSES {
+        anyhow::bail!(
+            "--houses {}: at most {} houses are generated at once",
+            args.houses,
+            experiment::config::limits::HOUSES
+        );
+    }
     crate::cmd::check_folder("--out", &args.out)?;
+    // A data folder that a run reads is not written into under it.
+    let _writing = experiment::dataset::DataLock::for_writing(&args.out)?;
     let removed = remove_unfinished_scans(&args.out)?;
     if removed > 0 {
         eprintln!(
