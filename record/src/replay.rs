@@ -347,15 +347,15 @@ fn check_chunks(bytes: &[u8]) -> Result<(), (usize, String)> {
                     )));
                 }
             };
-            match got {
-                Ok(n) if n == size => {}
-                Ok(n) => {
-                    return Err(bad(format!(
-                        "says its records unpack to {size} bytes, but they unpack to {}{n}",
-                        if n > size { "more than " } else { "" }
-                    )));
-                }
-                Err(e) => return Err(bad(format!("does not unpack: {e}"))),
+            // Only records that unpack to fewer bytes than the header says make the stock
+            // reader wait; records that do not unpack, or unpack to more, it refuses itself,
+            // naming the damage (a CRC, the decompressor's error), so they are left to it.
+            if let Ok(n) = got
+                && n < size
+            {
+                return Err(bad(format!(
+                    "says its records unpack to {size} bytes, but they unpack to {n}"
+                )));
             }
         }
         at = end;
