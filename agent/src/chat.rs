@@ -272,16 +272,19 @@ impl OpenAiChatClient {
 /// connection is refused or the host is not found.
 pub fn probe(url: &str, timeout_s: f64) -> Result<(), ChatError> {
     use std::net::ToSocketAddrs;
-    let rest = url.strip_prefix("http://").ok_or_else(|| {
-        ChatError::Config(format!("{url:?} is not a plain http:// URL"))
-    })?;
+    let rest = url
+        .strip_prefix("http://")
+        .ok_or_else(|| ChatError::Config(format!("{url:?} is not a plain http:// URL")))?;
     let authority = rest.split(['/', '?', '#']).next().unwrap_or_default();
     // `user@host:port` is allowed by URLs; the user part plays no role in connecting.
     let host_port = authority.rsplit('@').next().unwrap_or_default();
     if host_port.is_empty() {
         return Err(ChatError::Config(format!("{url:?} names no host")));
     }
-    let with_port = if host_port.rsplit_once(':').is_some_and(|(_, p)| !p.contains(']')) {
+    let with_port = if host_port
+        .rsplit_once(':')
+        .is_some_and(|(_, p)| !p.contains(']'))
+    {
         host_port.to_string()
     } else {
         format!("{host_port}:80")

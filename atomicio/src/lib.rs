@@ -684,7 +684,11 @@ mod tests {
         fifo(&pipe);
         let err = write(&pipe, b"x").unwrap_err();
         assert!(matches!(err, Error::NotARegularFile { .. }), "{err}");
-        assert!(err.to_string().contains("a FIFO (named pipe), not a regular file"), "{err}");
+        assert!(
+            err.to_string()
+                .contains("a FIFO (named pipe), not a regular file"),
+            "{err}"
+        );
         assert!(matches!(
             PendingFile::new(&pipe).unwrap_err(),
             Error::NotARegularFile { .. }
@@ -704,7 +708,12 @@ mod tests {
         std::os::unix::fs::symlink(&target, &link).unwrap();
         write(&link, b"new").unwrap();
         assert_eq!(fs::read(&target).unwrap(), b"new");
-        assert!(fs::symlink_metadata(&link).unwrap().file_type().is_symlink());
+        assert!(
+            fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
         // A link to a FIFO or to nothing is refused.
         let to_pipe = dir.path().join("to-pipe");
         std::os::unix::fs::symlink(&pipe, &to_pipe).unwrap();
@@ -714,7 +723,12 @@ mod tests {
         std::os::unix::fs::symlink(dir.path().join("nowhere"), &dangling).unwrap();
         let err = write(&dangling, b"x").unwrap_err();
         assert!(err.to_string().contains("leads to no file"), "{err}");
-        assert!(fs::symlink_metadata(&dangling).unwrap().file_type().is_symlink());
+        assert!(
+            fs::symlink_metadata(&dangling)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
     }
 
     #[cfg(unix)]
@@ -726,7 +740,10 @@ mod tests {
         // Refused at once: opening the FIFO would wait for a writer forever.
         let err = read(&pipe).unwrap_err();
         assert!(err.to_string().contains("a FIFO (named pipe)"), "{err}");
-        assert!(matches!(read_to_string(dir.path()).unwrap_err(), Error::IsAFolder { .. }));
+        assert!(matches!(
+            read_to_string(dir.path()).unwrap_err(),
+            Error::IsAFolder { .. }
+        ));
         let err = read(&dir.path().join("missing")).unwrap_err();
         assert_eq!(err.into_io().kind(), io::ErrorKind::NotFound);
         let file = dir.path().join("a.txt");

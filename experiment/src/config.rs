@@ -475,7 +475,10 @@ impl ExperimentConfig {
     pub fn validate(&self) -> Result<(), ExperimentError> {
         let bad = |m: String| Err(ExperimentError::Config(m));
         for (key, p) in [
-            ("user.describe.vague_phrase_prob", self.user.describe.vague_phrase_prob),
+            (
+                "user.describe.vague_phrase_prob",
+                self.user.describe.vague_phrase_prob,
+            ),
             ("user.describe.size_prob", self.user.describe.size_prob),
             ("user.describe.floor_prob", self.user.describe.floor_prob),
         ] {
@@ -491,8 +494,16 @@ impl ExperimentConfig {
                 self.split.calibration_floors,
                 limits::FLOORS,
             ),
-            ("conformal.resplits", self.conformal.resplits, limits::RESPLITS),
-            ("conformal.raps_k_reg", self.conformal.raps_k_reg, limits::ROOMS),
+            (
+                "conformal.resplits",
+                self.conformal.resplits,
+                limits::RESPLITS,
+            ),
+            (
+                "conformal.raps_k_reg",
+                self.conformal.raps_k_reg,
+                limits::ROOMS,
+            ),
             ("baselines.top_k", self.baselines.top_k, limits::ROOMS),
             (
                 "dialogue.max_questions",
@@ -504,7 +515,11 @@ impl ExperimentConfig {
                 self.user.describe.max_detailed_objects,
                 limits::OBJECTS,
             ),
-            ("episodes.per_floor", self.episodes.per_floor, limits::EPISODES),
+            (
+                "episodes.per_floor",
+                self.episodes.per_floor,
+                limits::EPISODES,
+            ),
             ("episodes.record", self.episodes.record, limits::FLOORS),
         ] {
             if n > most {
@@ -820,17 +835,32 @@ mod tests {
                 "episodes.max_sim_time_s",
             ),
             ("[data]\nhouses = 1000000000000\n", "data.houses"),
-            ("[user.describe]\nsize_prob = 1.5\n", "user.describe.size_prob"),
+            (
+                "[user.describe]\nsize_prob = 1.5\n",
+                "user.describe.size_prob",
+            ),
             (
                 "[user.describe]\nvague_phrase_prob = -0.1\n",
                 "user.describe.vague_phrase_prob",
             ),
             ("[conformal]\nresplits = 1000000000\n", "conformal.resplits"),
-            ("[conformal]\nalpha_step = 0.0000001\n", "conformal.alpha_step"),
-            ("[dialogue]\nmax_questions = 1000000\n", "dialogue.max_questions"),
+            (
+                "[conformal]\nalpha_step = 0.0000001\n",
+                "conformal.alpha_step",
+            ),
+            (
+                "[dialogue]\nmax_questions = 1000000\n",
+                "dialogue.max_questions",
+            ),
             ("[baselines]\ntop_k = 0\n", "baselines.top_k"),
-            ("[baselines]\nllm_timeout_s = 1e300\n", "baselines.llm_timeout_s"),
-            ("[baselines]\nllm_budget_s = -1.0\n", "baselines.llm_budget_s"),
+            (
+                "[baselines]\nllm_timeout_s = 1e300\n",
+                "baselines.llm_timeout_s",
+            ),
+            (
+                "[baselines]\nllm_budget_s = -1.0\n",
+                "baselines.llm_budget_s",
+            ),
             ("[model]\nview_px = 16384\n", "model.view_px"),
         ] {
             let err = ExperimentConfig::from_toml(text, "x.toml").unwrap_err();
@@ -876,7 +906,10 @@ mod tests {
         b.episodes.record = 3;
         assert_eq!(
             a.differences(&b),
-            ["episodes.alpha: 0.1 here, 0.2 there", "seed: 0 here, 9 there"]
+            [
+                "episodes.alpha: 0.1 here, 0.2 there",
+                "seed: 0 here, 9 there"
+            ]
         );
     }
 

@@ -239,8 +239,7 @@ impl JsonlWriter {
     /// trace of a killed run) is cut off first, so every line of the file stays whole.
     pub fn open_append(path: &Path) -> Result<JsonlWriter, ExperimentError> {
         if path.exists() {
-            let bytes =
-                atomicio::read(path).map_err(|e| ExperimentError::io(path, e.into_io()))?;
+            let bytes = atomicio::read(path).map_err(|e| ExperimentError::io(path, e.into_io()))?;
             let keep = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
             if keep != bytes.len() {
                 let f = std::fs::OpenOptions::new()
@@ -423,8 +422,10 @@ mod tests {
         drop(w);
         let err = read_floor_records(&path).unwrap_err().to_string();
         assert!(
-            err.contains("floors.jsonl: line 2: floor s/level0, row 0 (room 0): 1 probabilities \
-                          for the floor's 2 rooms"),
+            err.contains(
+                "floors.jsonl: line 2: floor s/level0, row 0 (room 0): 1 probabilities \
+                          for the floor's 2 rooms"
+            ),
             "{err}"
         );
         std::fs::write(&path, "").unwrap();

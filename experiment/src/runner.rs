@@ -273,7 +273,8 @@ pub fn run_shard(
                     .and_then(|s| score_floor(config, s, SplitPart::Test, env.scorer, llm.as_ref()))
                     .unwrap_or_else(|e| failed_record(id, SplitPart::Test, e));
                 if let Some(news) = llm.as_ref().and_then(LlmBaselines::take_stop_news) {
-                    env.progress.note(&format!("Prompt Set and Binary Set: {news}"));
+                    env.progress
+                        .note(&format!("Prompt Set and Binary Set: {news}"));
                 }
                 lock(&writer)?.append(&fresh)?;
                 (&fresh, scene, true)

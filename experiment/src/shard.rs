@@ -314,14 +314,15 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<MergeReport, ExperimentErro
     // A figure that cannot be drawn is a warning; one that cannot be written (a full disk) is
     // a file the run was asked for and lacks, which fails it.
     let mut failed = Vec::new();
-    let report = |name: &str, e: ExperimentError, warnings: &mut Vec<String>, failed: &mut Vec<String>| {
-        let text = format!("{name}: {}", agent::error_chain(&e));
-        if matches!(e, ExperimentError::Io { .. }) {
-            failed.push(text);
-        } else {
-            warnings.push(text);
-        }
-    };
+    let report =
+        |name: &str, e: ExperimentError, warnings: &mut Vec<String>, failed: &mut Vec<String>| {
+            let text = format!("{name}: {}", agent::error_chain(&e));
+            if matches!(e, ExperimentError::Io { .. }) {
+                failed.push(text);
+            } else {
+                warnings.push(text);
+            }
+        };
     for (name, draw) in figs.into_iter().chain(embodied_figs) {
         let path = out.join(name);
         match draw(&path) {

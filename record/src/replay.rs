@@ -286,7 +286,10 @@ fn le<const N: usize>(bytes: &[u8], at: usize) -> Option<u64> {
 
 /// How many bytes `reader` gives, counting at most `limit + 1`.
 fn unpacked_len(reader: impl std::io::Read, limit: u64) -> std::io::Result<u64> {
-    std::io::copy(&mut reader.take(limit.saturating_add(1)), &mut std::io::sink())
+    std::io::copy(
+        &mut reader.take(limit.saturating_add(1)),
+        &mut std::io::sink(),
+    )
 }
 
 /// Checks every chunk record of an MCAP file: its records unpack to exactly the size its

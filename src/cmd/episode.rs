@@ -126,7 +126,10 @@ pub fn run(args: EpisodeArgs) -> Result<()> {
         &manifest,
     )?;
     if manifest.is_dir() {
-        bail!("--model {}: a folder, not a model manifest (model.toml)", config.model.manifest.display());
+        bail!(
+            "--model {}: a folder, not a model manifest (model.toml)",
+            config.model.manifest.display()
+        );
     }
     // The scene first: a wrong --scene, --level or --target is named before anything else.
     let (dataset, id) = super::open_one_scan(&args.scene.scene, args.scene.level)?;

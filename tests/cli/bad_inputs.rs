@@ -411,8 +411,12 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     };
     let shard_a = run_copy(OsStr::new("shard-a"));
     let shard_b = run_copy(OsStr::new("shard-b"));
-    with_rewrite(&shard_a, &|v| v["shard"] = serde_json::json!({"index": 0, "count": 2}));
-    with_rewrite(&shard_b, &|v| v["shard"] = serde_json::json!({"index": 1, "count": 2}));
+    with_rewrite(&shard_a, &|v| {
+        v["shard"] = serde_json::json!({"index": 0, "count": 2})
+    });
+    with_rewrite(&shard_b, &|v| {
+        v["shard"] = serde_json::json!({"index": 1, "count": 2})
+    });
     let another_run = run_copy(OsStr::new("another-run"));
     let blocked = t.join("merge-blocked");
     std::fs::create_dir_all(blocked.join("fig3a_success_vs_set_size.png")).unwrap();
@@ -420,8 +424,10 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     {
         let path = short_row.join("floors.jsonl");
         let text = std::fs::read_to_string(&path).unwrap();
-        let mut lines: Vec<serde_json::Value> =
-            text.lines().map(|l| serde_json::from_str(l).unwrap()).collect();
+        let mut lines: Vec<serde_json::Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
         let test = lines
             .iter_mut()
             .find(|r| r["part"] == "test" && r["error"].is_null())
@@ -467,13 +473,22 @@ fn every_bad_input_gets_a_clear_error_and_no_panic() {
     let probability = write(t, "prob.toml", b"[user.describe]\nsize_prob = 1.5\n");
     let forever_timeout = write(t, "timeout.toml", b"[baselines]\nllm_timeout_s = 1e300\n");
     let many_houses = write(t, "houses.toml", b"[data]\nhouses = 1000000000000\n");
-    let many_resplits = write(t, "resplits.toml", b"[conformal]\nresplits = 1000000000000\n");
-    let many_questions = write(t, "questions.toml", b"[dialogue]\nmax_questions = 1000000000000\n");
+    let many_resplits = write(
+        t,
+        "resplits.toml",
+        b"[conformal]\nresplits = 1000000000000\n",
+    );
+    let many_questions = write(
+        t,
+        "questions.toml",
+        b"[dialogue]\nmax_questions = 1000000000000\n",
+    );
     let fine_grid = write(t, "grid.toml", b"[conformal]\nalpha_step = 1e-12\n");
-    let mut empty_faces = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+    let mut empty_faces =
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
 property float y\nproperty float z\nelement face 100000\nproperty list uchar int vertex_indices\n\
 end_header\n"
-        .to_vec();
+            .to_vec();
     empty_faces.extend_from_slice(&[0u8; 36 + 100_000]);
     let empty_faces_scan = path_of(&scene_with_meshes(t, "empty-faces", &empty_faces));
     let mut non_utf8 = OsString::from(t.join("run-").into_os_string());
@@ -519,11 +534,16 @@ end_header\n"
         }
     }
     let lying_chunk = write(t, "lying-chunk.mcap", &lying_chunk);
-    let mut overdrawn = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+    let mut overdrawn =
+        b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
 property float y\nproperty float z\nelement face 20000\nproperty list uchar int vertex_indices\n\
 end_header\n"
-        .to_vec();
-    for v in [[-100.0f32, -100.0, 0.0], [100.0, -100.0, 0.0], [0.0, 100.0, 0.0]] {
+            .to_vec();
+    for v in [
+        [-100.0f32, -100.0, 0.0],
+        [100.0, -100.0, 0.0],
+        [0.0, 100.0, 0.0],
+    ] {
         for c in v {
             overdrawn.extend_from_slice(&c.to_le_bytes());
         }
@@ -536,7 +556,11 @@ end_header\n"
     }
     let overdrawn_scan = path_of(&scene_with_meshes(t, "overdrawn", &overdrawn));
     let tiny_step = write(t, "dt.toml", b"[physics]\ndt_s = 1e-9\n");
-    let many_iterations = write(t, "iterations.toml", b"[physics]\nsolver_iterations = 1000000000\n");
+    let many_iterations = write(
+        t,
+        "iterations.toml",
+        b"[physics]\nsolver_iterations = 1000000000\n",
+    );
     let long_drive = write(t, "drive.toml", b"[episodes]\nmax_sim_time_s = 1e9\n");
     let dead_port = std::net::TcpListener::bind("127.0.0.1:0")
         .and_then(|l| l.local_addr())
@@ -562,7 +586,10 @@ end_header\n"
         case(
             "scenes info: a dangling link",
             &["scenes", "info", &dangling],
-            &["dangling.house", "a symbolic link to a file or folder that does not exist"],
+            &[
+                "dangling.house",
+                "a symbolic link to a file or folder that does not exist",
+            ],
         ),
         case(
             "scenes info: a folder without scans",
@@ -1197,27 +1224,62 @@ end_header\n"
         case_of(
             "work lost",
             "experiment: a rerun over a finished run, without --resume",
-            &["experiment", "--quick", "--data", &quick_data, "--out", &other_run],
-            &["other-run holds a run (shard 0/1", "--resume", "--overwrite"],
+            &[
+                "experiment",
+                "--quick",
+                "--data",
+                &quick_data,
+                "--out",
+                &other_run,
+            ],
+            &[
+                "other-run holds a run (shard 0/1",
+                "--resume",
+                "--overwrite",
+            ],
         ),
         case_of(
             "work lost",
             "experiment: --out equal to --data",
-            &["experiment", "--quick", "--data", &fresh("same"), "--out", &fresh("same")],
-            &["--out", "are the same folder", "choose another --out or --data"],
+            &[
+                "experiment",
+                "--quick",
+                "--data",
+                &fresh("same"),
+                "--out",
+                &fresh("same"),
+            ],
+            &[
+                "--out",
+                "are the same folder",
+                "choose another --out or --data",
+            ],
         ),
         case_of(
             "work lost",
             "experiment: --out inside --data",
-            &["experiment", "--quick", "--data", &quick_data, "--out", &format!("{quick_data}/run")],
+            &[
+                "experiment",
+                "--quick",
+                "--data",
+                &quick_data,
+                "--out",
+                &format!("{quick_data}/run"),
+            ],
             &["the run folder is inside the data folder"],
         ),
         case_of(
             "work lost",
             "experiment: another [data] on a data folder a run reads",
             &[
-                "experiment", "--quick", "--config", &three_houses, "--data", &quick_data,
-                "--out", &fresh("busy-run"),
+                "experiment",
+                "--quick",
+                "--config",
+                &three_houses,
+                "--data",
+                &quick_data,
+                "--out",
+                &fresh("busy-run"),
             ],
             &[
                 "quick-data is in use by another swpc run",
@@ -1228,24 +1290,48 @@ end_header\n"
             "work lost",
             "experiment: a data folder of files swpc did not generate",
             &[
-                "experiment", "--quick", "--data", &path_of(&foreign_data), "--out",
+                "experiment",
+                "--quick",
+                "--data",
+                &path_of(&foreign_data),
+                "--out",
                 &fresh("foreign-run"),
             ],
-            &["foreign-data holds files that swpc did not generate", "--no-generate"],
+            &[
+                "foreign-data holds files that swpc did not generate",
+                "--no-generate",
+            ],
         ),
         case_of(
             "work lost",
             "episode: --rrd and --mcap the same file",
             &[
-                "episode", "--scene", &scan, "--target", "0", "--no-drive", "--rrd", &a_recording,
-                "--mcap", &a_recording,
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--no-drive",
+                "--rrd",
+                &a_recording,
+                "--mcap",
+                &a_recording,
             ],
             &["e.mcap", "one file cannot hold both"],
         ),
         case_of(
             "work lost",
             "episode: --mcap /dev/null",
-            &["episode", "--scene", &scan, "--target", "0", "--no-drive", "--mcap", "/dev/null"],
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--no-drive",
+                "--mcap",
+                "/dev/null",
+            ],
             &["/dev/null", "a character device, not a regular file"],
         ),
         case_of(
@@ -1257,14 +1343,26 @@ end_header\n"
         case_of(
             "work lost",
             "merge: --out one of the shards",
-            &["merge", &path_of(&shard_a), &path_of(&shard_b), "--out", &path_of(&shard_a)],
-            &["shard-a is one of the shards being merged", "a folder of its own"],
+            &[
+                "merge",
+                &path_of(&shard_a),
+                &path_of(&shard_b),
+                "--out",
+                &path_of(&shard_a),
+            ],
+            &[
+                "shard-a is one of the shards being merged",
+                "a folder of its own",
+            ],
         ),
         case_of(
             "work lost",
             "merge: --out the folder of another run",
             &["merge", &other_run, "--out", &path_of(&another_run)],
-            &["another-run holds a run of swpc experiment", "choose another --out"],
+            &[
+                "another-run holds a run of swpc experiment",
+                "choose another --out",
+            ],
         ),
         case_of(
             "work lost",
@@ -1276,7 +1374,12 @@ end_header\n"
             "work lost",
             "experiment --resume: a journal row with fewer probabilities than rooms",
             &[
-                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                "experiment",
+                "--quick",
+                "--resume",
+                "--data",
+                &quick_data,
+                "--out",
                 &path_of(&short_row),
             ],
             &["floors.jsonl: line", "probabilities for the floor's"],
@@ -1284,7 +1387,12 @@ end_header\n"
         case_of(
             "work lost",
             "merge: a journal row with fewer probabilities than rooms",
-            &["merge", &path_of(&short_row), "--out", &fresh("short-merged")],
+            &[
+                "merge",
+                &path_of(&short_row),
+                "--out",
+                &fresh("short-merged"),
+            ],
             &["floors.jsonl: line", "probabilities for the floor's"],
         ),
         // Sizes and values that would panic or abort.
@@ -1345,29 +1453,54 @@ end_header\n"
         case_of(
             "panic or abort",
             "scenes generate: --houses 10^12",
-            &["scenes", "generate", "--houses", "1000000000000", "--out", &fresh("many")],
+            &[
+                "scenes",
+                "generate",
+                "--houses",
+                "1000000000000",
+                "--out",
+                &fresh("many"),
+            ],
             &["--houses 1000000000000", "at most 10000"],
         ),
         case_of(
             "panic or abort",
             "render: a PLY of 100,000 empty faces",
-            &["render", "--scene", &empty_faces_scan, "--map", "--out", &fresh("e.png")],
+            &[
+                "render",
+                "--scene",
+                &empty_faces_scan,
+                "--map",
+                "--out",
+                &fresh("e.png"),
+            ],
             &["malformed PLY", "more data than the file holds"],
         ),
         case_of(
             "panic or abort",
             "experiment: a non-UTF-8 --out",
             &[
-                OsStr::new("experiment"), OsStr::new("--quick"), OsStr::new("--seed"),
-                OsStr::new("9"), OsStr::new("--resume"), OsStr::new("--data"),
-                OsStr::new(&quick_data), OsStr::new("--out"), &non_utf8,
+                OsStr::new("experiment"),
+                OsStr::new("--quick"),
+                OsStr::new("--seed"),
+                OsStr::new("9"),
+                OsStr::new("--resume"),
+                OsStr::new("--data"),
+                OsStr::new(&quick_data),
+                OsStr::new("--out"),
+                &non_utf8,
             ],
             &["holds shard 0/1 of configuration", "seed: 9 here, 0 there"],
         ),
         case_of(
             "panic or abort",
             "merge: a non-UTF-8 --out",
-            &[OsStr::new("merge"), OsStr::new(&other_run), OsStr::new("--out"), &non_utf8],
+            &[
+                OsStr::new("merge"),
+                OsStr::new(&other_run),
+                OsStr::new("--out"),
+                &non_utf8,
+            ],
             &["holds a run of swpc experiment"],
         ),
         // Inputs that would hang.
@@ -1381,7 +1514,13 @@ end_header\n"
             "hang",
             "score: --model a FIFO",
             &[
-                "score", "--scene", &scan, "--text", "the kitchen", "--model", &fifo_manifest,
+                "score",
+                "--scene",
+                &scan,
+                "--text",
+                "the kitchen",
+                "--model",
+                &fifo_manifest,
             ],
             &["fifo-model.toml", "a FIFO (named pipe)"],
         ),
@@ -1401,7 +1540,13 @@ end_header\n"
             "hang",
             "episode: --calibration a FIFO",
             &[
-                "episode", "--scene", &scan, "--target", "0", "--no-drive", "--calibration",
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--no-drive",
+                "--calibration",
                 &fifo_calibration,
             ],
             &["fifo-calibration.json", "a FIFO (named pipe)"],
@@ -1416,7 +1561,12 @@ end_header\n"
             "hang",
             "experiment --resume: floors.jsonl a FIFO",
             &[
-                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                "experiment",
+                "--quick",
+                "--resume",
+                "--data",
+                &quick_data,
+                "--out",
                 &path_of(&fifo_journal),
             ],
             &["floors.jsonl", "a FIFO (named pipe)"],
@@ -1425,7 +1575,12 @@ end_header\n"
             "hang",
             "experiment: the run folder's lock a FIFO",
             &[
-                "experiment", "--quick", "--resume", "--data", &quick_data, "--out",
+                "experiment",
+                "--quick",
+                "--resume",
+                "--data",
+                &quick_data,
+                "--out",
                 &path_of(&fifo_lock),
             ],
             &["fifo-lock is in use", "unreadable lock"],
@@ -1440,24 +1595,45 @@ end_header\n"
             "hang",
             "scenes info: a FIFO",
             &["scenes", "info", &fifo_house],
-            &["fifo.house", "a FIFO (named pipe), not a regular file or folder"],
+            &[
+                "fifo.house",
+                "a FIFO (named pipe), not a regular file or folder",
+            ],
         ),
         case_of(
             "hang",
             "render: region meshes that are FIFOs",
-            &["render", "--scene", &fifo_meshes, "--map", "--out", &fresh("f.png")],
+            &[
+                "render",
+                "--scene",
+                &fifo_meshes,
+                "--map",
+                "--out",
+                &fresh("f.png"),
+            ],
             &[".ply", "a FIFO (named pipe), not a regular file"],
         ),
         case_of(
             "hang",
             "replay: an MCAP chunk whose size field lies",
             &["replay", &lying_chunk],
-            &["lying-chunk.mcap", "says its records unpack to", "but they unpack to"],
+            &[
+                "lying-chunk.mcap",
+                "says its records unpack to",
+                "but they unpack to",
+            ],
         ),
         case_of(
             "hang",
             "render: a PLY of 20,000 faces each covering the floor",
-            &["render", "--scene", &overdrawn_scan, "--map", "--out", &fresh("o.png")],
+            &[
+                "render",
+                "--scene",
+                &overdrawn_scan,
+                "--map",
+                "--out",
+                &fresh("o.png"),
+            ],
             &["its meshes cover the floor", "times over", "at most 1000"],
         ),
         case_of(
@@ -1470,7 +1646,10 @@ end_header\n"
             "hang",
             "experiment: a billion solver iterations",
             &["experiment", "--config", &many_iterations, "--print-config"],
-            &["physics.solver_iterations", "expected 1 to 64, got 1000000000"],
+            &[
+                "physics.solver_iterations",
+                "expected 1 to 64, got 1000000000",
+            ],
         ),
         case_of(
             "hang",
@@ -1481,32 +1660,63 @@ end_header\n"
         case_of(
             "hang",
             "episode: --max-sim-time-s 1e9",
-            &["episode", "--scene", &scan, "--target", "0", "--max-sim-time-s", "1e9"],
+            &[
+                "episode",
+                "--scene",
+                &scan,
+                "--target",
+                "0",
+                "--max-sim-time-s",
+                "1e9",
+            ],
             &["episodes.max_sim_time_s", "at most 1000000 are allowed"],
         ),
         case_of(
             "hang",
             "experiment: a chat server that is not there",
             &[
-                "experiment", "--quick", "--config", &dead_server, "--data", &quick_data,
-                "--out", &fresh("dead-server-run"),
+                "experiment",
+                "--quick",
+                "--config",
+                &dead_server,
+                "--data",
+                &quick_data,
+                "--out",
+                &fresh("dead-server-run"),
             ],
-            &["baselines.llm_base_url", "no server answers (is it running?)"],
+            &[
+                "baselines.llm_base_url",
+                "no server answers (is it running?)",
+            ],
         ),
         // What a person sees.
         case_of(
             "what a person sees",
             "experiment: scans added to a generated dataset",
             &[
-                "experiment", "--quick", "--data", &path_of(&data_with_extra), "--out",
+                "experiment",
+                "--quick",
+                "--data",
+                &path_of(&data_with_extra),
+                "--out",
                 &fresh("extra-run"),
             ],
-            &["extra-data holds 1 scan(s) that swpc did not generate there", "synth-s6-h0000"],
+            &[
+                "extra-data holds 1 scan(s) that swpc did not generate there",
+                "synth-s6-h0000",
+            ],
         ),
         case_of(
             "what a person sees",
             "render: --out x.jpg",
-            &["render", "--scene", &scan, "--map", "--out", &fresh("x.jpg")],
+            &[
+                "render",
+                "--scene",
+                &scan,
+                "--map",
+                "--out",
+                &fresh("x.jpg"),
+            ],
             &["x.jpg", "writes PNG images; name the file with .png"],
         ),
         case_of(
@@ -1537,7 +1747,10 @@ end_header\n"
         let code = ended.status.code();
         let mut wrong = Vec::new();
         if ended.hung {
-            wrong.push(format!("it hung (killed after {:.0} s)", CASE_LIMIT.as_secs_f64()));
+            wrong.push(format!(
+                "it hung (killed after {:.0} s)",
+                CASE_LIMIT.as_secs_f64()
+            ));
         } else if ended.status.success() {
             wrong.push("it succeeded".to_string());
         }
@@ -1578,14 +1791,21 @@ end_header\n"
     println!("\n{} cases: {by_class:?}", cases.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
     // The note on robustness states the catalogue's size and classes: kept true here.
-    let note = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/robustness.md"))
-        .unwrap();
+    let note =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/robustness.md"))
+            .unwrap();
     let size = format!("{} cases", cases.len());
-    assert!(note.contains(&size), "docs/robustness.md does not say {size:?}");
+    assert!(
+        note.contains(&size),
+        "docs/robustness.md does not say {size:?}"
+    );
     for (class, n) in by_class {
         assert!(n > 0, "the class {class:?} has no case");
         let line = format!("| {class} | {n} |");
-        assert!(note.contains(&line), "docs/robustness.md lacks the row {line:?}");
+        assert!(
+            note.contains(&line),
+            "docs/robustness.md lacks the row {line:?}"
+        );
     }
 }
 

@@ -154,12 +154,17 @@ fn killed_experiments_resume_to_identical_results() {
         .count();
     assert_eq!(generated, 1, "one process generates the dataset: {logs:#?}");
     assert!(
-        logs.iter().any(|l| l.contains("which is preparing the dataset")),
+        logs.iter()
+            .any(|l| l.contains("which is preparing the dataset")),
         "the others say whom they wait for: {logs:#?}"
     );
     let merged = tmp.path().join("merged");
     let mut merge = Command::new(env!("CARGO_BIN_EXE_swpc"));
-    merge.arg("merge").args(&shard_dirs).arg("--out").arg(&merged);
+    merge
+        .arg("merge")
+        .args(&shard_dirs)
+        .arg("--out")
+        .arg(&merged);
     run_ok(merge);
     for f in RESULTS {
         assert_eq!(
@@ -308,8 +313,14 @@ fn killed_experiments_resume_to_identical_results() {
     assert!(!out.join(".swpc.lock").exists(), "the lock is released");
     let again = experiment_command(&data, &out, &[]).output().unwrap();
     let err = String::from_utf8_lossy(&again.stderr);
-    assert!(!again.status.success(), "a rerun over the kept run was not refused");
-    assert!(err.contains("holds a run") && err.contains("--overwrite"), "{err}");
+    assert!(
+        !again.status.success(),
+        "a rerun over the kept run was not refused"
+    );
+    assert!(
+        err.contains("holds a run") && err.contains("--overwrite"),
+        "{err}"
+    );
     run_ok(experiment_command(&data, &out, &["--resume"]));
     assert_same_results(&reference, &out, "by Ctrl-C");
 

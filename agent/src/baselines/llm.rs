@@ -507,7 +507,10 @@ impl LlmBaselines {
         let Some(client) = self.client() else {
             return Ok(not_run());
         };
-        let answer = self.ask(client, &binary_set_messages(instruction, candidates, proposed))?;
+        let answer = self.ask(
+            client,
+            &binary_set_messages(instruction, candidates, proposed),
+        )?;
         let decision = match parse_certainty(&answer)? {
             Certainty::Certain => Decision::Single(proposed),
             Certainty::Uncertain => {
@@ -680,9 +683,15 @@ mod tests {
         let n = LlmConfig::default().max_failures_in_a_row;
         assert_eq!(calls.load(std::sync::atomic::Ordering::SeqCst), n);
         let err = b.binary_set("x", &c, 0).unwrap_err().to_string();
-        assert!(err.starts_with("not asked: the chat server failed 5 requests in a row"), "{err}");
+        assert!(
+            err.starts_with("not asked: the chat server failed 5 requests in a row"),
+            "{err}"
+        );
         let news = b.take_stop_news().unwrap();
-        assert!(news.contains("waiting for the server's next bytes"), "{news}");
+        assert!(
+            news.contains("waiting for the server's next bytes"),
+            "{news}"
+        );
         assert!(b.take_stop_news().is_none());
     }
 

@@ -68,8 +68,8 @@ const PASS_IDS: [&str; 7] = [
 /// The file cannot be read or is not an ONNX model, in words.
 pub fn token_table(path: &Path, input_ids: &str) -> Result<Option<(String, u64)>, String> {
     let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    let model = ModelProto::decode(bytes.as_slice())
-        .map_err(|e| format!("not an ONNX model ({e})"))?;
+    let model =
+        ModelProto::decode(bytes.as_slice()).map_err(|e| format!("not an ONNX model ({e})"))?;
     let Some(graph) = model.graph else {
         return Ok(None);
     };

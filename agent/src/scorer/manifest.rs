@@ -373,8 +373,16 @@ pad_id = 0
         assert!(e.contains("m.toml") && e.contains("image.size"), "{e}");
         for (from, to, key) in [
             ("size = 224", "size = 100000", "image.size"),
-            ("context_length = 248", "context_length = 1000000000", "text.context_length"),
-            ("size = 224", "size = 224\nresize = 4000000000", "image.resize"),
+            (
+                "context_length = 248",
+                "context_length = 1000000000",
+                "text.context_length",
+            ),
+            (
+                "size = 224",
+                "size = 224\nresize = 4000000000",
+                "image.resize",
+            ),
         ] {
             let e = Manifest::parse(&GOOD.replace(from, to), Path::new("m.toml"))
                 .unwrap_err()

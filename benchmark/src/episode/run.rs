@@ -578,7 +578,11 @@ fn record_decision(
         let (method, alpha, q_hat) = if round.calibrated {
             (rule.name.to_string(), rule.alpha, q)
         } else {
-            (format!("{} (re-scored, uncalibrated)", rule.name), None, None)
+            (
+                format!("{} (re-scored, uncalibrated)", rule.name),
+                None,
+                None,
+            )
         };
         sink.event(&EpisodeEvent::Set {
             t_s: t,
