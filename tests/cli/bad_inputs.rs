@@ -491,7 +491,7 @@ end_header\n"
             .to_vec();
     empty_faces.extend_from_slice(&[0u8; 36 + 100_000]);
     let empty_faces_scan = path_of(&scene_with_meshes(t, "empty-faces", &empty_faces));
-    let mut non_utf8 = OsString::from(t.join("run-").into_os_string());
+    let mut non_utf8 = t.join("run-").into_os_string();
     non_utf8.push(OsStr::from_bytes(b"\xff"));
     copy_dir(&other_run_dir, Path::new(&non_utf8));
     // Inputs that would hang.
@@ -548,11 +548,12 @@ end_header\n"
             overdrawn.extend_from_slice(&c.to_le_bytes());
         }
     }
+    // Each face: its vertex count, then its three vertex indices.
+    let face: Vec<u8> = std::iter::once(3u8)
+        .chain((0..3i32).flat_map(i32::to_le_bytes))
+        .collect();
     for _ in 0..20_000 {
-        overdrawn.push(3);
-        for i in 0..3i32 {
-            overdrawn.extend_from_slice(&i.to_le_bytes());
-        }
+        overdrawn.extend_from_slice(&face);
     }
     let overdrawn_scan = path_of(&scene_with_meshes(t, "overdrawn", &overdrawn));
     let tiny_step = write(t, "dt.toml", b"[physics]\ndt_s = 1e-9\n");
