@@ -19,19 +19,32 @@
 //! floor would choose them. The agent's own captions of its options ([`caption`]) are chosen the
 //! same way, since the agent sees the whole floor.
 //!
-//! Wording comes in two families with no template shared ([`Wording`]): the bundled model was
-//! trained on texts of the training family, and the experiment's people speak the evaluation
-//! family, so the experiment measures the model on wording it never saw. Choices are drawn from
-//! the seeded RNG the caller passes, so the same room gets many phrasings across a dataset and
-//! the same seed always gives the same text.
+//! Wording comes in two families ([`Wording`]): the bundled model was trained on texts of the
+//! training family, and the experiment's people speak the evaluation family. They share the
+//! language (the nouns for room types but a few held out, the objects' names, colours and
+//! materials, the words of the vague phrases; see `vocabulary`) and no template: no brief
+//! template, no joiner of a room to its objects, no link to a neighbour, no floor noun and no
+//! vague phrase of one family is the other's, so the experiment measures the model on
+//! phrasings it never saw. The training family's templates hold of the evaluation templates'
+//! words "with", "in", "it", "where", "is", "there", "that", "has" and "containing"; only the
+//! evaluation family says "featuring", "the one", "beside", "off", "by" and "flooring".
+//! Choices are drawn from the seeded RNG the caller passes, so the same room gets many
+//! phrasings across a dataset and the same seed always gives the same text.
+//!
+//! Short phrases of one thing a room's view shows ("a green armchair") are in `phrases`.
 
 mod facts;
+mod phrases;
 mod vocabulary;
 
 pub use facts::{
     AnnotationError, Annotations, ObjectAttributes, ObjectFacts, RoomFacts, floor_facts,
 };
-pub use vocabulary::{room_noun, room_nouns, vague_phrase};
+pub use phrases::{Phrase, PhraseKind, training_phrases, vocabulary as phrase_vocabulary};
+pub use vocabulary::{
+    HELD_OUT_NOUNS, caption_noun, family_nouns, object_name, object_synonyms, room_noun,
+    room_nouns, vague_phrase,
+};
 
 use rand::seq::IndexedRandom;
 use rand::{Rng, SeedableRng};
@@ -92,8 +105,9 @@ impl Setting {
     }
 }
 
-/// A family of templates and vocabulary. The two share no template, no vague phrase and no
-/// room noun but each type's usual one ("bedroom").
+/// A family of templates and vocabulary. The two share no template and no vague phrase; the
+/// training family knows every room noun of the evaluation family but the
+/// [`HELD_OUT_NOUNS`], and more.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Wording {
@@ -198,7 +212,8 @@ impl Describer for TemplateDescriber {
             Setting::Ambiguous => ambiguous(facts, &self.config, rng),
             Setting::Brief => {
                 let objects = salient_objects(facts, rng);
-                brief(facts, &objects, templates(w).brief, w, rng)
+                let noun = room_noun(facts.label, w, rng);
+                brief(noun, &objects, templates(w).brief, Some(w), rng)
             }
             Setting::Detailed => {
                 let objects = salient_objects(facts, rng);
@@ -222,7 +237,8 @@ pub fn caption(floor: &[RoomFacts], room: usize, rng: &mut ChaCha8Rng) -> String
         return "a room".to_string();
     };
     let objects = distinctive_objects(floor, room);
-    brief(facts, &objects, CAPTION_TEMPLATES, Wording::Training, rng)
+    let noun = caption_noun(facts.label, rng);
+    brief(noun, &objects, CAPTION_TEMPLATES, None, rng)
 }
 
 const CAPTION_TEMPLATES: &[&str] = &[
@@ -241,8 +257,8 @@ struct Templates {
     joiners: &'static [&'static str],
     /// The phrases that place a room beside a neighbour; `{n}` is the neighbour's noun.
     links: &'static [&'static str],
-    /// The noun after a floor's colour and material ("light brown wood floors").
-    floor: &'static str,
+    /// The nouns after a floor's colour and material ("light brown wood floors").
+    floor: &'static [&'static str],
 }
 
 const TRAINING_TEMPLATES: Templates = Templates {
@@ -250,14 +266,28 @@ const TRAINING_TEMPLATES: Templates = Templates {
         "the {room} with the {obj}",
         "the {room} that has the {obj}",
         "{a_room} with {a_obj}",
+        "the {room} that contains {a_obj}",
+        "{a_room} which has {a_obj} in it",
+        "the {room} in which the {obj} is",
+        "{a_room} where you will find {a_obj}",
+        "the {room}: there is {a_obj} in it",
+        "the {room} equipped with {a_obj}",
     ],
-    joiners: &[" with ", " containing "],
+    joiners: &[
+        " with ",
+        " containing ",
+        " which has ",
+        " furnished with ",
+        " that includes ",
+    ],
     links: &[
         ", next to the {n}",
         ", connected to the {n}",
         " near the {n}",
+        ", opening onto the {n}",
+        ", adjoining the {n}",
     ],
-    floor: "floors",
+    floor: &["floors", "floor"],
 };
 
 const EVALUATION_TEMPLATES: Templates = Templates {
@@ -269,7 +299,7 @@ const EVALUATION_TEMPLATES: Templates = Templates {
     ],
     joiners: &[" that has ", " featuring ", " where there is "],
     links: &[", beside the {n}", ", off the {n}", ", by the {n}"],
-    floor: "flooring",
+    floor: &["flooring"],
 };
 
 fn templates(wording: Wording) -> &'static Templates {
@@ -401,8 +431,14 @@ fn distinctive_objects(floor: &[RoomFacts], room: usize) -> Vec<&ObjectFacts> {
 }
 
 /// An object phrase with a random subset of its attributes, most telling first
-/// ("green fabric armchair", "large wooden bed").
-fn object_phrase(o: &ObjectFacts, max_attributes: usize, rng: &mut ChaCha8Rng) -> String {
+/// ("green fabric armchair", "large wooden bed"), the object named as `wording` names objects
+/// (`None`: by the generator's name).
+fn object_phrase(
+    o: &ObjectFacts,
+    max_attributes: usize,
+    wording: Option<Wording>,
+    rng: &mut ChaCha8Rng,
+) -> String {
     let a = &o.attributes;
     let mut words: Vec<&str> = Vec::new();
     let candidates = [
@@ -421,25 +457,29 @@ fn object_phrase(o: &ObjectFacts, max_attributes: usize, rng: &mut ChaCha8Rng) -
             words.push(w);
         }
     }
-    words.push(&o.name);
+    let name = match wording {
+        Some(w) => object_name(&o.name, w, rng),
+        None => &o.name,
+    };
+    words.push(name);
     words.join(" ")
 }
 
-/// The type and the first of `objects` in one of `templates`.
+/// The room's `noun` and the first of `objects` in one of `templates`, the object named as
+/// `wording` names objects (`None`: by the generator's name, as the agent's captions do).
 fn brief(
-    facts: &RoomFacts,
+    noun: &str,
     objects: &[&ObjectFacts],
     templates: &[&str],
-    wording: Wording,
+    wording: Option<Wording>,
     rng: &mut ChaCha8Rng,
 ) -> String {
-    let noun = room_noun(facts.label, wording, rng);
     let Some(first) = objects.first() else {
         let art = article(rng);
         let art = if art == "a" { indefinite(noun) } else { art };
         return format!("{art} {noun}");
     };
-    let obj = object_phrase(first, 1, rng);
+    let obj = object_phrase(first, 1, wording, rng);
     fill(templates, noun, &obj, rng)
 }
 
@@ -480,7 +520,7 @@ fn detailed(
     let mut phrases: Vec<String> = objects[..n]
         .iter()
         .map(|o| {
-            let p = object_phrase(o, 2, rng);
+            let p = object_phrase(o, 2, Some(wording), rng);
             format!("{} {p}", indefinite(&p))
         })
         .collect();
@@ -488,7 +528,12 @@ fn detailed(
         && rng.random_bool(config.floor_prob)
     {
         let material = facts.floor.material.as_deref().unwrap_or("");
-        let finish = templates(wording).floor;
+        let finishes = templates(wording).floor;
+        // One finish is said without a draw, so that the family's texts stay as they were.
+        let finish = match finishes {
+            [one] => *one,
+            many => many.choose(rng).copied().unwrap_or("floor"),
+        };
         phrases.push(format!("{colour} {material} {finish}").replace("  ", " "));
     }
     let size = if rng.random_bool(config.size_prob) {
@@ -688,30 +733,85 @@ mod tests {
         assert!(firsts["lamp"] < 100, "{firsts:?}");
     }
 
+    /// The contract on templates: no brief template, joiner, link or floor noun of one family
+    /// is the other's; no brief or detailed text of the evaluation family is a training text
+    /// of any setting but a bare type ("the bathroom"); and no training text says a held-out
+    /// noun's words.
     #[test]
-    fn the_two_wordings_share_no_template() {
+    fn the_two_wordings_share_no_template_and_training_never_says_a_held_out_noun() {
         let (tr, ev) = (templates(Wording::Training), templates(Wording::Evaluation));
         for (t, e) in [
             (tr.brief, ev.brief),
             (tr.joiners, ev.joiners),
             (tr.links, ev.links),
+            (tr.floor, ev.floor),
         ] {
             for x in t {
                 assert!(!e.contains(x), "{x:?} is in both families");
             }
         }
-        // And the texts differ: the evaluation family's detailed texts of a room are never one
-        // of the training family's.
-        let f = floor();
-        let texts = |w: Wording| -> BTreeSet<String> {
-            let d = TemplateDescriber::with_wording(w);
-            (0..200)
-                .map(|i| d.describe(&f, 0, Setting::Detailed, &mut ChaCha8Rng::seed_from_u64(i)))
-                .collect()
+        let mut f = floor();
+        f[0].floor = ObjectAttributes {
+            colour: Some("light brown".into()),
+            material: Some("wood".into()),
+            size: None,
         };
-        let (t, e) = (texts(Wording::Training), texts(Wording::Evaluation));
-        assert!(t.len() > 50 && e.len() > 50);
-        assert_eq!(t.intersection(&e).count(), 0);
+        // Rooms of every type with a held-out noun, so that the evaluation family says them.
+        for &(label, _) in HELD_OUT_NOUNS {
+            f.push(RoomFacts {
+                region: f.len(),
+                label,
+                area_m2: 10.0,
+                objects: vec![obj("cabinet", "white")],
+                neighbours: vec![RegionLabel::Hallway, label],
+                floor: ObjectAttributes::default(),
+            });
+        }
+        let texts = |w: Wording, settings: &[Setting]| -> BTreeSet<String> {
+            let d = TemplateDescriber::with_wording(w);
+            let mut out = BTreeSet::new();
+            for room in 0..f.len() {
+                for &s in settings {
+                    for i in 0..300 {
+                        out.insert(d.describe(&f, room, s, &mut ChaCha8Rng::seed_from_u64(i)));
+                    }
+                }
+            }
+            out
+        };
+        let training = texts(Wording::Training, &Setting::EVERY);
+        let evaluation = texts(Wording::Evaluation, &[Setting::Detailed, Setting::Brief]);
+        assert!(training.len() > 500 && evaluation.len() > 200);
+        // Only the bare type ("the shower room", for a room with nothing else to say) is in
+        // both.
+        let bare = |t: &str| {
+            let noun = t.split_once(' ').map_or("", |(_, n)| n);
+            RegionLabel::ALL
+                .iter()
+                .any(|&l| family_nouns(l, Wording::Evaluation).contains(&noun))
+        };
+        let shared: Vec<&String> = training
+            .intersection(&evaluation)
+            .filter(|t| !bare(t))
+            .collect();
+        assert!(shared.is_empty(), "{shared:?}");
+        let held_out: Vec<String> = HELD_OUT_NOUNS
+            .iter()
+            .flat_map(|(_, h)| vocabulary::split_words(h))
+            .filter(|w| w != "room")
+            .collect();
+        for t in &training {
+            for w in vocabulary::split_words(t) {
+                assert!(!held_out.contains(&w), "{t:?} says {w}");
+            }
+        }
+        let said = |w: &str| evaluation.iter().any(|t| t.contains(w));
+        assert!(
+            said("kitchenette") && said("carport"),
+            "the fixture says them"
+        );
+        // And the training family says the evaluation family's other nouns.
+        assert!(training.iter().any(|t| t.contains("guest room")));
     }
 
     #[test]
