@@ -47,7 +47,7 @@ def main():
     ax_val.set_title("validation floors (learned logit scale)")
     ax_val.set_ylim(0, 1)
     ax_val.grid(alpha=0.3)
-    ax_val.legend(fontsize=7, loc="lower right")
+    ax_val.legend(fontsize=7, loc="upper left", ncol=2)
     fig.tight_layout()
     tmp = args.out.with_suffix(".tmp.png")
     fig.savefig(tmp, dpi=110)

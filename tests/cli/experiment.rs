@@ -270,8 +270,9 @@ fn print_config_round_trips_and_bad_flags_fail() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("run.json"));
 }
 
-/// The bundled model's files, copied to `dir` with a `[provenance]` that names `floors` as its
-/// training floors; returns the copy's manifest.
+/// The bundled model's files, copied to `dir` with a `[provenance]` of the bundled model's form
+/// (a generated dataset, no split) that names `floors` as its training floors; returns the
+/// copy's manifest.
 fn model_trained_on(dir: &Path, floors: &str) -> PathBuf {
     model_trained_on_with(dir, floors, "training")
 }
@@ -292,8 +293,8 @@ fn model_trained_on_with(dir: &Path, floors: &str, wording: &str) -> PathBuf {
     let manifest = std::fs::read_to_string(src.join("model.toml")).unwrap();
     let head = manifest.split("[provenance]").next().unwrap();
     let text = format!(
-        "{head}[provenance]\ngenerator_seed = 1\nhouses = 8\nsplit_seed = 0\ntest_floors = 5\n\
-         calibration_floors = 5\ntraining_floors = \"training_floors.txt\"\n\
+        "{head}[provenance]\ngenerator_seed = 1\nhouses = 8\n\
+         training_floors = \"training_floors.txt\"\n\
          training_floors_sha256 = \"{digest}\"\nwording = \"{wording}\"\n"
     );
     let path = dir.join("model.toml");

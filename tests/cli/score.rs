@@ -168,3 +168,106 @@ fn dataset_export_writes_views_and_pairs_of_one_split() {
         "train and test floors overlap"
     );
 }
+
+#[test]
+fn dataset_export_writes_room_facts_and_phrases_and_eval_measures_them() {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let scenes = dir.path().join("scenes");
+    generate(&scenes, "3", "7");
+    let scenes_s = scenes.to_str().expect("utf-8");
+    let out_dir = dir.path().join("export");
+    let out = swpc(&[
+        "dataset",
+        "export",
+        "--scenes",
+        scenes_s,
+        "--split",
+        "train",
+        "--test-floors",
+        "0",
+        "--calibration-floors",
+        "0",
+        "--out",
+        out_dir.to_str().expect("utf-8"),
+        "--texts-per-setting",
+        "1",
+        "--phrases",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rooms = std::fs::read_to_string(out_dir.join("rooms.jsonl")).expect("rooms.jsonl");
+    let images = std::fs::read_dir(out_dir.join("images"))
+        .expect("images")
+        .count();
+    assert_eq!(rooms.lines().count(), images);
+    let mut objects = 0;
+    for line in rooms.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        let nouns = v["nouns"].as_array().expect("nouns");
+        assert!(!nouns.is_empty() && v["label"].is_string() && v["area_m2"].is_f64());
+        for o in v["objects"].as_array().expect("objects") {
+            assert_eq!(o["names"][0], o["name"], "{o}");
+            objects += 1;
+        }
+    }
+    assert!(objects > 0);
+    let pairs = std::fs::read_to_string(out_dir.join("pairs.jsonl")).expect("pairs.jsonl");
+    let mut kinds = std::collections::BTreeSet::new();
+    for line in pairs.lines() {
+        let v: serde_json::Value = serde_json::from_str(line).expect("a JSON line");
+        if v["setting"] == "phrase" {
+            assert_eq!(v["wording"], "training");
+            kinds.insert(v["kind"].as_str().expect("kind").to_string());
+        } else {
+            assert!(v.get("kind").is_none(), "{v}");
+        }
+    }
+    let want: std::collections::BTreeSet<String> = ["type", "object", "colour", "material"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    assert_eq!(kinds, want);
+
+    let out = swpc(&[
+        "dataset",
+        "eval",
+        "--scenes",
+        scenes_s,
+        "--split",
+        "train",
+        "--test-floors",
+        "0",
+        "--calibration-floors",
+        "0",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).expect("JSON");
+    let share = |x: &serde_json::Value| x.as_f64().is_some_and(|f| (0.0..=1.0).contains(&f));
+    for wording in ["training", "evaluation"] {
+        let m = &v["wordings"][wording]["detailed"];
+        assert!(
+            share(&m["tiny"]) && share(&m["ece"]) && share(&m["top1"]),
+            "{m}"
+        );
+        assert!(m["nll"].as_f64().is_some_and(|f| f >= 0.0), "{m}");
+    }
+    for kind in ["type", "object", "colour", "material"] {
+        let m = &v["phrases"][kind];
+        assert!(m["rooms"].as_u64().is_some_and(|n| n > 0), "{kind}: {m}");
+        assert!(share(&m["top_true"]) && share(&m["chance"]), "{kind}: {m}");
+    }
+    assert!(v["phrases"]["type"]["phrases"].as_u64() > Some(20));
+    assert!(
+        v["held_out_nouns"]["usual nouns of those types"]["queries"].as_u64() > Some(0),
+        "{}",
+        v["held_out_nouns"]
+    );
+}

@@ -120,8 +120,13 @@ pub struct Manifest {
     pub provenance: Option<Provenance>,
 }
 
-/// What a model was trained on: the generated dataset, its split, and the list of training
-/// floors (a file beside the manifest, `<scan id> <level>` per line, with its SHA-256).
+/// What a model was trained on: the generated dataset, the split its training floors came
+/// from when they are one part of a split, and the list of every floor the model saw in
+/// training or validation (a file beside the manifest, `<scan id> <level>` per line, with its
+/// SHA-256). The bundled model was trained on every floor of houses of a generator seed that no
+/// experiment, test or quick run uses, so it has no split; an experiment on any split of the
+/// experiment's own houses uses only floors it never saw, and one on houses of the training
+/// seed is refused.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Provenance {
@@ -129,12 +134,15 @@ pub struct Provenance {
     pub generator_seed: u64,
     /// The houses generated.
     pub houses: usize,
-    /// The seed of the floor split.
-    pub split_seed: u64,
-    /// Test floors of the split.
-    pub test_floors: usize,
-    /// Calibration floors of the split.
-    pub calibration_floors: usize,
+    /// The seed of the floor split, when the training floors are a split's training part.
+    #[serde(default)]
+    pub split_seed: Option<u64>,
+    /// Test floors of that split.
+    #[serde(default)]
+    pub test_floors: Option<usize>,
+    /// Calibration floors of that split.
+    #[serde(default)]
+    pub calibration_floors: Option<usize>,
     /// The list of training floors (resolved against the manifest's folder).
     pub training_floors: PathBuf,
     /// The SHA-256 of that file, lower-case hex.
@@ -299,6 +307,58 @@ pad_id = 0
         assert_eq!(m.resize_px(), 224);
         assert_eq!(m.image.onnx, dir.path().join("i.onnx"));
         assert!(m.text.attention_mask.is_none());
+    }
+
+    #[test]
+    fn a_provenance_names_a_split_or_none() {
+        let head = "[provenance]\ngenerator_seed = 1000\nhouses = 1000\n";
+        let tail = "training_floors = \"f.txt\"\ntraining_floors_sha256 = \"00\"\n";
+        let whole = format!("{GOOD}{head}{tail}");
+        let p = Manifest::parse(&whole, Path::new("m.toml"))
+            .expect("a whole generated dataset")
+            .provenance
+            .expect("provenance");
+        assert_eq!(
+            (p.split_seed, p.test_floors, p.calibration_floors),
+            (None, None, None)
+        );
+        assert_eq!(p.generator_seed, 1000);
+        let split = format!(
+            "{GOOD}{head}split_seed = 0\ntest_floors = 43\ncalibration_floors = 43\n{tail}"
+        );
+        let p = Manifest::parse(&split, Path::new("m.toml"))
+            .expect("a split's training part")
+            .provenance
+            .expect("provenance");
+        assert_eq!(
+            (p.split_seed, p.test_floors, p.calibration_floors),
+            (Some(0), Some(43), Some(43))
+        );
+        // A misspelt field is an error, not a provenance without a split.
+        let bad = format!("{GOOD}{head}split_sed = 0\n{tail}");
+        let e = Manifest::parse(&bad, Path::new("m.toml")).expect_err("unknown field");
+        assert!(e.to_string().contains("split_sed"), "{e}");
+    }
+
+    #[test]
+    fn the_bundled_model_never_saw_a_floor_of_the_experiment_the_quick_run_or_a_test() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../models/roomclip/model.toml");
+        let m = Manifest::read(&path).expect("the bundled manifest");
+        let p = m.provenance.expect("its provenance");
+        let floors = p.read_training_floors().expect("its training floors");
+        assert!(floors.len() >= 1000, "{} floors", floors.len());
+        // Every floor is of its one generator seed, which is none of the experiment's (0), the
+        // quick run's (1) or those the tests generate houses of (0 to 11, 31,337, 987,654).
+        assert!(
+            p.generator_seed > 11 && ![31_337, 987_654].contains(&p.generator_seed),
+            "seed {}",
+            p.generator_seed
+        );
+        let prefix = format!("synth-s{}-h", p.generator_seed);
+        assert!(floors.iter().all(|f| f.scan_id.starts_with(&prefix)));
+        let houses: BTreeSet<&str> = floors.iter().map(|f| f.scan_id.as_str()).collect();
+        assert_eq!(houses.len(), p.houses);
+        assert_eq!(p.split_seed, None);
     }
 
     #[test]
