@@ -2,13 +2,18 @@
 //! world collides with (band triangles and furniture boxes), plus everything outside the
 //! regions' footprints and door openings, inflated by the chair's footprint radius.
 //!
-//! Inflation: a cell is free when it is not an obstacle and the distance from its centre to the
-//! nearest obstacle cell's centre is at least `inflation_radius_m`. The default radius, 0.35 m,
-//! is half the chair's 0.64 m width plus 3 cm: the planner places the chair's reference point on
-//! free cells with the chair aligned to its path, as it is in a doorway. A 0.9 m door then keeps
-//! a free gap of at least 0.9 - 2 x 0.35 - 2 x (half a cell, the rasterisation's overreach) =
-//! 0.15 m, three cells at the default 5 cm. Turning in place needs more room (the chair's
-//! corners sweep a 0.6 m radius); that is the planner's concern.
+//! Each cell also keeps its clearance: the exact distance from its centre to the nearest obstacle
+//! (the band triangles and furniture boxes seen from above, measured to the geometry itself, not
+//! to the cells it touches), or to the nearest cell outside the walkable area, capped at
+//! [`CLEARANCE_CAP_M`]. It is the distance field the planner and the controller check the
+//! chair's footprint against.
+//!
+//! Inflation: a cell is free when it is not an obstacle and its clearance is at least
+//! `inflation_radius_m`. The default radius, 0.35 m, is half the chair's 0.64 m width plus 3 cm:
+//! the planner places the chair's reference point on free cells with the chair aligned to its
+//! path, as it is in a doorway. A 0.8 m door then keeps a free gap of 0.8 - 2 x 0.35 = 0.1 m, two
+//! cells at the default 5 cm. Turning in place needs more room (the chair's corners sweep a
+//! 0.65 m radius); that is the planner's concern.
 
 use std::collections::BTreeMap;
 
@@ -43,6 +48,10 @@ impl Default for GridConfig {
 
 /// The largest grid built, cells: 400 m x 400 m at 5 cm.
 const MAX_CELLS: usize = 64_000_000;
+
+/// The largest clearance a cell records, metres: beyond it every cell is as clear (the chair's
+/// footprint reaches 0.65 m from its axle, so nothing farther matters to it).
+pub const CLEARANCE_CAP_M: f64 = 1.0;
 
 /// A 2D occupancy grid on the floor plane (x, y, metres). Cell `(ix, iy)` covers
 /// `origin + [ix, ix + 1) x [iy, iy + 1)` cells; rows are stored with `iy` major.
@@ -119,28 +128,51 @@ impl OccupancyGrid {
             origin_m,
             inflation_radius_m: config.inflation_radius_m,
             obstacle: vec![false; width * height],
-            clearance_m: Vec::new(),
+            clearance_m: vec![CLEARANCE_CAP_M as f32; width * height],
             free: Vec::new(),
         };
-        for t in geometry.all_triangles() {
-            grid.mark_triangle(&[[t[0][0], t[0][1]], [t[1][0], t[1][1]], [t[2][0], t[2][1]]]);
+        let flat = |t: &crate::geometry::Triangle| {
+            [[t[0][0], t[0][1]], [t[1][0], t[1][1]], [t[2][0], t[2][1]]]
+        };
+        for tris in geometry.region_triangles.values() {
+            for t in tris {
+                let t = flat(t);
+                grid.mark_triangle(&t);
+                grid.lower_clearance(&t);
+            }
+        }
+        for b in &geometry.boxes {
+            for t in b.triangles() {
+                grid.mark_triangle(&flat(&t));
+            }
+            grid.lower_clearance(&box_outline(b));
         }
         if !geometry.walkable.is_empty() {
             let allowed = grid.fill_polygons(&geometry.walkable);
-            for (o, a) in grid.obstacle.iter_mut().zip(allowed) {
-                *o |= !a;
+            // The walkable area's edge lies between a walkable cell's centre and the centre of
+            // the cell beyond it: half a cell closer than that cell's centre.
+            let outside: Vec<bool> = allowed.iter().map(|a| !a).collect();
+            let d2 = scenes::squared_distance_transform(&outside, width, height);
+            for (k, a) in allowed.iter().enumerate() {
+                grid.obstacle[k] |= !a;
+                let d = ((d2[k].sqrt() - 0.5) * s).max(0.0) as f32;
+                grid.clearance_m[k] = grid.clearance_m[k].min(d);
             }
         }
-        grid.clearance_m = scenes::squared_distance_transform(&grid.obstacle, width, height)
-            .into_iter()
-            .map(|d2| (d2.sqrt() * s) as f32)
-            .collect();
+        for (c, &o) in grid.clearance_m.iter_mut().zip(&grid.obstacle) {
+            // An obstacle cell's centre may lie just outside the geometry it touches: it still
+            // counts as touching.
+            if o {
+                *c = c.min(0.5 * s as f32);
+            }
+        }
         let r = grid.inflation_radius_m - 1e-9;
+        let cell_edt = scenes::squared_distance_transform(&grid.obstacle, width, height);
         grid.free = grid
             .obstacle
             .iter()
-            .zip(&grid.clearance_m)
-            .map(|(&o, &c)| !o && f64::from(c) >= r)
+            .zip(&cell_edt)
+            .map(|(&o, &d2)| !o && f64::from((d2.sqrt() * s) as f32) >= r)
             .collect();
         Ok(grid)
     }
@@ -176,6 +208,46 @@ impl OccupancyGrid {
             let row = r * self.width;
             for c in c0 as usize..=c1 as usize {
                 self.obstacle[row + c] = true;
+            }
+        }
+    }
+
+    /// Lowers the clearance of every cell within [`CLEARANCE_CAP_M`] of the convex polygon
+    /// (a triangle, a box seen from above; degenerate ones, such as a vertical wall's triangle,
+    /// are segments) to the distance from its centre to the polygon.
+    fn lower_clearance(&mut self, poly: &[[f64; 2]]) {
+        if poly.iter().flatten().any(|v| !v.is_finite()) || poly.is_empty() {
+            return;
+        }
+        let s = self.cell_size_m;
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in poly {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let range = |a: f64, b: f64, o: f64, n: usize| {
+            let i0 = ((a - CLEARANCE_CAP_M - o) / s - 0.5).ceil().max(0.0);
+            let i1 = ((b + CLEARANCE_CAP_M - o) / s - 0.5)
+                .floor()
+                .min(n as f64 - 1.0);
+            (i0 as usize, i1)
+        };
+        let (x0, x1) = range(lo[0], hi[0], self.origin_m[0], self.width);
+        let (y0, y1) = range(lo[1], hi[1], self.origin_m[1], self.height);
+        if x1 < x0 as f64 || y1 < y0 as f64 {
+            return;
+        }
+        for iy in y0..=y1 as usize {
+            let y = self.origin_m[1] + (iy as f64 + 0.5) * s;
+            let row = iy * self.width;
+            for ix in x0..=x1 as usize {
+                let x = self.origin_m[0] + (ix as f64 + 0.5) * s;
+                let d = convex_distance([x, y], poly) as f32;
+                let c = &mut self.clearance_m[row + ix];
+                if d < *c {
+                    *c = d;
+                }
             }
         }
     }
@@ -244,8 +316,8 @@ impl OccupancyGrid {
         (ix < self.width && iy < self.height).then_some(iy * self.width + ix)
     }
 
-    /// Whether the chair's reference point may stand on the cell: not an obstacle and at least
-    /// the inflation radius from every obstacle. Cells outside the grid are not free.
+    /// Whether the chair's reference point may stand on the cell: not an obstacle and its
+    /// clearance at least the inflation radius. Cells outside the grid are not free.
     #[inline]
     pub fn is_free(&self, ix: usize, iy: usize) -> bool {
         self.index(ix, iy).is_some_and(|k| self.free[k])
@@ -262,10 +334,16 @@ impl OccupancyGrid {
         self.index(ix, iy).is_none_or(|k| self.obstacle[k])
     }
 
-    /// The distance from the cell's centre to the nearest obstacle cell's centre, metres
-    /// (infinite on a grid without obstacles), or `None` outside the grid.
+    /// The distance from the cell's centre to the nearest obstacle (the geometry itself) or to
+    /// the edge of the walkable area, capped at [`CLEARANCE_CAP_M`], metres; `None` outside the
+    /// grid.
     pub fn clearance_m(&self, ix: usize, iy: usize) -> Option<f64> {
         self.index(ix, iy).map(|k| f64::from(self.clearance_m[k]))
+    }
+
+    /// Every cell's [`OccupancyGrid::clearance_m`], row by row (`iy * width + ix`).
+    pub fn clearances_m(&self) -> &[f32] {
+        &self.clearance_m
     }
 
     /// The cell holding a floor point, or `None` outside the grid.
@@ -311,6 +389,70 @@ impl OccupancyGrid {
         }
         img
     }
+}
+
+/// A box seen from above: the convex hull of its corners' projections.
+fn box_outline(b: &crate::geometry::ObstacleBox) -> Vec<[f64; 2]> {
+    let mut pts: Vec<[f64; 2]> = b.corners().iter().map(|c| [c[0], c[1]]).collect();
+    pts.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(9);
+    for pass in 0..2 {
+        let start = hull.len();
+        for i in 0..pts.len() {
+            let p = if pass == 0 {
+                pts[i]
+            } else {
+                pts[pts.len() - 1 - i]
+            };
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 0.0
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
+/// The distance from a point to a convex polygon given by its corners in either order around
+/// it (0 inside; a degenerate polygon is its segments), metres.
+fn convex_distance(p: [f64; 2], poly: &[[f64; 2]]) -> f64 {
+    let n = poly.len();
+    if n == 1 {
+        return (p[0] - poly[0][0]).hypot(p[1] - poly[0][1]);
+    }
+    let mut best = f64::INFINITY;
+    let (mut pos, mut neg) = (false, false);
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + 1) % n];
+        let (ex, ey) = (b[0] - a[0], b[1] - a[1]);
+        let (px, py) = (p[0] - a[0], p[1] - a[1]);
+        let cross = ex * py - ey * px;
+        if cross > 0.0 {
+            pos = true;
+        } else if cross < 0.0 {
+            neg = true;
+        }
+        let len2 = ex * ex + ey * ey;
+        let t = if len2 > 0.0 {
+            ((px * ex + py * ey) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d = (px - t * ex).hypot(py - t * ey);
+        best = best.min(d);
+    }
+    // Inside a proper polygon the point is on one side of every edge.
+    if n >= 3 && !(pos && neg) && (pos || neg) {
+        return 0.0;
+    }
+    best
 }
 
 /// The x range of a triangle's part inside the strip `y_lo <= y <= y_hi`.

@@ -30,6 +30,7 @@ pub use render::{
     Frame, TopDownScene, ViewConfig, render_floor_map, render_region_view, render_region_views,
 };
 pub use wheelchair::{
-    DriveCommand, DriveGeometry, DriveLimits, Pose2, WheelchairConfig, WheelchairModel,
+    ChairOutline, ChairPart, DriveCommand, DriveGeometry, DriveLimits, Pose2, WheelchairConfig,
+    WheelchairModel,
 };
 pub use world::{RayHit, SimWorld, WorldConfig, WorldSnapshot};

@@ -150,11 +150,14 @@ pub struct RayHit {
     pub normal: [f64; 3],
 }
 
-/// Counts chair-obstacle contact starts. Only obstacle colliders ask for collision events, so
-/// every event involves an obstacle; the chair's contacts with the ground raise none.
+/// Counts chair-obstacle contact starts, and notes which parts of the chair started touching
+/// during the current step. Only obstacle colliders ask for collision events, so every event
+/// involves an obstacle; the chair's contacts with the ground raise none.
 #[derive(Debug, Default)]
 struct CollisionCounter {
     started: AtomicU64,
+    /// Bit k: the chair's part k ([`WheelchairModel::parts`]) started a contact this step.
+    parts: AtomicU64,
 }
 
 impl EventHandler for CollisionCounter {
@@ -177,6 +180,12 @@ impl EventHandler for CollisionCounter {
         };
         if dynamic(event.collider1()) || dynamic(event.collider2()) {
             self.started.fetch_add(1, Ordering::Relaxed);
+            for h in [event.collider1(), event.collider2()] {
+                let part = colliders.get(h).map_or(0, |c| c.user_data);
+                if (1..=64).contains(&part) {
+                    self.parts.fetch_or(1 << (part - 1), Ordering::Relaxed);
+                }
+            }
         }
     }
 
@@ -263,6 +272,7 @@ pub struct WorldSnapshot {
     ground: ColliderHandle,
     chair: Option<Wheelchair>,
     collisions: u64,
+    contact_parts: u64,
     steps: u64,
 }
 
@@ -291,6 +301,7 @@ impl WorldSnapshot {
             chair: self.chair.clone(),
             collisions: CollisionCounter {
                 started: AtomicU64::new(self.collisions),
+                parts: AtomicU64::new(self.contact_parts),
             },
             steps: self.steps,
         }
@@ -530,6 +541,7 @@ impl SimWorld {
             ground: self.ground,
             chair: self.chair.clone(),
             collisions: self.collisions(),
+            contact_parts: self.contact_parts(),
             steps: self.steps,
         }
     }
@@ -568,6 +580,7 @@ impl SimWorld {
         if let Some(chair) = self.chair.as_mut() {
             chair.control(&mut self.physics, dt);
         }
+        self.collisions.parts.store(0, Ordering::Relaxed);
         self.physics.step_with_events(&(), &self.collisions);
         if let Some(chair) = self.chair.as_mut() {
             chair.integrate_odometry(&self.physics, dt);
@@ -622,6 +635,12 @@ impl SimWorld {
     /// How many times the chair started touching a wall or a piece of furniture.
     pub fn collisions(&self) -> u64 {
         self.collisions.started.load(Ordering::Relaxed)
+    }
+
+    /// The chair's parts that started touching a wall or furniture during the last step: bit k
+    /// is part k of [`WheelchairModel::parts`].
+    pub fn contact_parts(&self) -> u64 {
+        self.collisions.parts.load(Ordering::Relaxed)
     }
 
     /// Simulated time since the world was built, seconds.

@@ -129,6 +129,55 @@ impl TracePoint {
     }
 }
 
+/// What the drive loop was doing at a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DrivePhase {
+    /// Driving along the path.
+    Following,
+    /// Stopped, turning toward the path.
+    TurningInPlace,
+    /// Driving the last stretch of the path into the room.
+    Arriving,
+    /// Reversing away from an obstacle after a contact.
+    BackingOff,
+    /// Standing still: braking before a replan, or held by the safety stop.
+    Stopping,
+}
+
+impl DrivePhase {
+    /// The name written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            DrivePhase::Following => "following",
+            DrivePhase::TurningInPlace => "turning_in_place",
+            DrivePhase::Arriving => "arriving",
+            DrivePhase::BackingOff => "backing_off",
+            DrivePhase::Stopping => "stopping",
+        }
+    }
+}
+
+/// A step at which the chair started touching a wall or furniture.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ContactEvent {
+    /// Time since the drive began, seconds (after the step).
+    pub t_s: f64,
+    /// The chair's pose after the step.
+    pub pose: TracePoint,
+    /// The chair's forward speed before the step (from its wheels), m/s.
+    pub speed_mps: f64,
+    /// The chair's turn rate before the step (from its wheels), rad/s.
+    pub turn_radps: f64,
+    /// What the drive loop was doing.
+    pub phase: DrivePhase,
+    /// The contacts that started at this step.
+    pub starts: u64,
+    /// The chair's parts that started touching: bit k is part k of the world's chair
+    /// ([`DriveWorld::contact_parts`]).
+    pub parts: u64,
+}
+
 /// What a drive did.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DriveOutcome {
@@ -155,6 +204,9 @@ pub struct DriveOutcome {
     pub trace: Vec<TracePoint>,
     /// Every plan's polyline, metres, in the order planned.
     pub plans: Vec<Vec<[f64; 2]>>,
+    /// Every step at which a contact started, in time order.
+    #[serde(default)]
+    pub contacts: Vec<ContactEvent>,
 }
 
 impl DriveOutcome {
@@ -181,6 +233,9 @@ pub trait DriveWorld {
     fn wheel_velocity(&self) -> Option<DriveCommand>;
     /// Collisions so far ([`SimWorld::collisions`]).
     fn collisions(&self) -> u64;
+    /// The chair's parts that started touching during the last step
+    /// ([`SimWorld::contact_parts`]).
+    fn contact_parts(&self) -> u64;
     /// Simulated time, seconds ([`SimWorld::time_s`]).
     fn time_s(&self) -> f64;
     /// Sets the command of the next steps ([`SimWorld::set_command`]).
@@ -202,6 +257,10 @@ impl DriveWorld for SimWorld {
         SimWorld::collisions(self)
     }
 
+    fn contact_parts(&self) -> u64 {
+        SimWorld::contact_parts(self)
+    }
+
     fn time_s(&self) -> f64 {
         SimWorld::time_s(self)
     }
@@ -214,6 +273,9 @@ impl DriveWorld for SimWorld {
         SimWorld::step(self);
     }
 }
+
+/// The path left below which following the path counts as arriving, metres.
+const ARRIVING_M: f64 = 1.5;
 
 enum Phase {
     Following,
@@ -278,6 +340,7 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         final_pose: TracePoint::new(0.0, start),
         trace: vec![TracePoint::new(0.0, start)],
         plans: Vec::new(),
+        contacts: Vec::new(),
     };
     let mut planner = Planner::with_clearance(grid, config.planner.clone(), clearance);
     let mut follower = match plan_follower(&mut planner, start, &room, &config.follower)? {
@@ -317,8 +380,10 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         let new_collision = collisions_now > seen_collisions;
         seen_collisions = collisions_now;
 
+        let mut step_phase = DrivePhase::Stopping;
         let command = match phase {
             Phase::BackingOff { until_s } if t < until_s => {
+                step_phase = DrivePhase::BackingOff;
                 DriveCommand::new(-config.backoff_speed_mps, 0.0)
             }
             Phase::BackingOff { .. } => {
@@ -365,15 +430,34 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                     };
                     DriveCommand::default()
                 } else {
+                    step_phase = match step.mode {
+                        FollowMode::TurningInPlace => DrivePhase::TurningInPlace,
+                        _ if step.remaining_m < ARRIVING_M => DrivePhase::Arriving,
+                        _ => DrivePhase::Following,
+                    };
                     step.command
                 }
             }
         };
+        let moving = world.wheel_velocity().unwrap_or_default();
+        let before = world.collisions();
         world.set_command(command)?;
         world.step();
         let next = world.pose().ok_or(NavError::NoWheelchair)?;
         out.path_length_m += next.distance_m(&pose);
         pose = next;
+        let starts = world.collisions() - before;
+        if starts > 0 {
+            out.contacts.push(ContactEvent {
+                t_s: world.time_s() - t0,
+                pose: TracePoint::new(world.time_s() - t0, pose),
+                speed_mps: moving.linear_mps,
+                turn_radps: moving.angular_radps,
+                phase: step_phase,
+                starts,
+                parts: world.contact_parts(),
+            });
+        }
     }
     world.set_command(DriveCommand::default())?;
     out.collisions = world.collisions() - c0;

@@ -25,6 +25,13 @@ pub trait GridMap {
     fn free_mask(&self) -> Option<&[bool]> {
         None
     }
+    /// Every cell's clearance, row by row: the distance from its centre to the nearest obstacle
+    /// (not inflated), metres, when the grid knows its obstacles; the chair's footprint is
+    /// checked against it ([`super::footprint::FootprintCheck`]). `None` (the default): the
+    /// grid knows only where the reference point may stand, and the footprint goes unchecked.
+    fn clearances_m(&self) -> Option<&[f32]> {
+        None
+    }
     /// The world coordinates (x, y) of the cell's centre, metres.
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2];
     /// The cell holding a world point, or `None` when the point lies outside the grid.
@@ -198,6 +205,10 @@ impl GridMap for sim::OccupancyGrid {
 
     fn free_mask(&self) -> Option<&[bool]> {
         Some(sim::OccupancyGrid::free_cells(self))
+    }
+
+    fn clearances_m(&self) -> Option<&[f32]> {
+        Some(sim::OccupancyGrid::clearances_m(self))
     }
 
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {

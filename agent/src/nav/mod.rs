@@ -10,6 +10,7 @@ pub mod astar;
 pub mod clearance;
 pub mod drive;
 pub mod follow;
+pub mod footprint;
 pub mod grid;
 pub mod plan;
 pub mod room;
@@ -19,10 +20,11 @@ pub mod tree;
 pub use astar::{AStar, GoalSet, GridPath};
 pub use clearance::{CellPenalties, ClearanceMap};
 pub use drive::{
-    DriveConfig, DriveFailure, DriveOutcome, DriveWorld, TracePoint, drive_to_room,
-    drive_to_room_with,
+    ContactEvent, DriveConfig, DriveFailure, DriveOutcome, DrivePhase, DriveWorld, TracePoint,
+    drive_to_room, drive_to_room_with,
 };
 pub use follow::{FollowMode, FollowStep, FollowerConfig, PathFollower};
+pub use footprint::{ChairShape, FootprintCheck};
 pub use grid::{GridMap, OccupancyMap};
 pub use plan::{GridClearance, Plan, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 pub use room::{Footprint, GoalKind, RoomGoal};

@@ -40,6 +40,7 @@ struct Seen {
     pose: Option<Pose2>,
     wheels: Option<DriveCommand>,
     collisions: u64,
+    parts: u64,
 }
 
 impl Seen {
@@ -48,6 +49,7 @@ impl Seen {
             pose: world.pose(),
             wheels: world.wheel_velocity(),
             collisions: world.collisions(),
+            parts: world.contact_parts(),
         }
     }
 }
@@ -246,6 +248,10 @@ impl DriveWorld for TreeWorld<'_> {
 
     fn collisions(&self) -> u64 {
         self.seen().collisions
+    }
+
+    fn contact_parts(&self) -> u64 {
+        self.seen().parts
     }
 
     fn time_s(&self) -> f64 {

@@ -15,6 +15,8 @@ use sim::Pose2;
 
 use agent::nav::{DriveOutcome, DriveTree, GridClearance, PlannerConfig};
 
+use super::FloorScene;
+
 /// A start pose as a key: the bits of x, y and yaw.
 type StartKey = [u64; 3];
 
@@ -213,4 +215,139 @@ impl DriveCache {
         kept.drives.insert(key, Arc::clone(&d));
         Ok(d)
     }
+}
+
+/// The drive loop's configuration of an episode's drive.
+pub fn drive_config(config: &super::EpisodeConfig) -> agent::nav::DriveConfig {
+    agent::nav::DriveConfig {
+        time_limit_s: config.max_sim_time_s,
+        ..agent::nav::DriveConfig::default()
+    }
+}
+
+/// Where on the floor a contact happened.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactPlace {
+    /// Within [`DOORWAY_REACH_M`] of a door or opening.
+    Doorway,
+    /// In a hallway or entryway, away from its doors.
+    Corridor,
+    /// In the room the drive goes to, away from its doors.
+    NearGoal,
+    /// In another room.
+    Room,
+}
+
+impl ContactPlace {
+    /// The name written in files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactPlace::Doorway => "doorway",
+            ContactPlace::Corridor => "corridor",
+            ContactPlace::NearGoal => "near_goal",
+            ContactPlace::Room => "room",
+        }
+    }
+}
+
+/// How far from a door's opening (its box seen from above) a contact counts as in the doorway,
+/// metres: about the chair's length, so that a turn through the door counts.
+pub const DOORWAY_REACH_M: f64 = 0.8;
+
+/// Where the point `p` (metres) lies on the floor of `scene` for a drive into `room`.
+pub fn contact_place(scene: &FloorScene, room: usize, p: [f64; 2]) -> ContactPlace {
+    let near_door = scene.floor.portals.iter().any(|d| {
+        let (lo, hi) = (d.bbox.min, d.bbox.max);
+        let dx = (lo[0] - p[0]).max(p[0] - hi[0]).max(0.0);
+        let dy = (lo[1] - p[1]).max(p[1] - hi[1]).max(0.0);
+        dx.hypot(dy) <= DOORWAY_REACH_M
+    });
+    if near_door {
+        return ContactPlace::Doorway;
+    }
+    let region = scene
+        .floor
+        .regions
+        .iter()
+        .find(|r| r.footprint.len() >= 3 && r.contains_xy(p));
+    match region {
+        Some(r) if r.index == room => ContactPlace::NearGoal,
+        Some(r)
+            if matches!(
+                r.label,
+                scenes::RegionLabel::Hallway | scenes::RegionLabel::Entryway
+            ) =>
+        {
+            ContactPlace::Corridor
+        }
+        _ => ContactPlace::Room,
+    }
+}
+
+/// One drive of [`survey_floor`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct SurveyDrive {
+    /// The region the drive starts in.
+    pub start_region: usize,
+    /// The room it drives to.
+    pub room: usize,
+    /// The drive.
+    pub outcome: DriveOutcome,
+}
+
+/// Every drive an episode of `scene` can make: from each start an episode uses (one per target
+/// room, [`FloorScene::start_pose`]) into every room of the floor, as the episodes drive
+/// ([`drive_config`], the drives of a start sharing their steps). A diagnostic of the driving
+/// alone: no dialogue, every room a destination.
+///
+/// # Errors
+///
+/// [`super::EpisodeError`] when the grid, the world or a drive cannot be built.
+pub fn survey_floor(
+    scene: &FloorScene,
+    config: &super::EpisodeConfig,
+    chair: &sim::WheelchairModel,
+) -> Result<Vec<SurveyDrive>, super::EpisodeError> {
+    let grid = scene.grid(&config.world, &config.grid)?;
+    let drive_cfg = drive_config(config);
+    let clearance = agent::nav::grid_clearance(&grid, &drive_cfg.planner);
+    let mut starts: Vec<(usize, Pose2)> = Vec::new();
+    for r in &scene.floor.regions {
+        if let Some(s) = scene.start_pose(&grid, r.index)
+            && !starts.iter().any(|(_, p)| start_key(p) == start_key(&s.1))
+        {
+            starts.push(s);
+        }
+    }
+    let mut out = Vec::new();
+    for (start_region, start) in starts {
+        let mut world = scene.world(&config.world)?;
+        world
+            .spawn_model(chair, start)
+            .map_err(|e| scene.sim_err("placing the wheelchair", e))?;
+        let tree =
+            DriveTree::new(&world).map_err(|e| scene.sim_err("placing the wheelchair", e))?;
+        for r in &scene.floor.regions {
+            let Ok(footprint) = agent::nav::Footprint::new(&r.footprint) else {
+                continue;
+            };
+            let mut w = tree.world();
+            let outcome = agent::nav::drive_to_room_with(
+                &mut w,
+                &grid,
+                clearance.clone(),
+                &footprint,
+                &drive_cfg,
+                false,
+            )?;
+            w.finish();
+            out.push(SurveyDrive {
+                start_region,
+                room: r.index,
+                outcome,
+            });
+        }
+    }
+    Ok(out)
 }

@@ -16,7 +16,10 @@ mod scene;
 mod setup;
 pub mod sweep;
 
-pub use drives::{DriveCache, DriveStats};
+pub use drives::{
+    ContactPlace, DOORWAY_REACH_M, DriveCache, DriveStats, SurveyDrive, contact_place,
+    drive_config, survey_floor,
+};
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use rule::{SetFn, SetRule};
 pub use run::{Agent, EpisodeConfig, OptionsMap, Person};

@@ -15,8 +15,11 @@ pub enum FailureReason {
     WrongRoom,
     /// No path leads from the start into the chosen room.
     NoPath,
-    /// The chair collided and could not free itself; the drive stopped.
+    /// The chair collided after its last replan allowed; the drive stopped.
     CollisionStop,
+    /// The chair stopped making progress, without a new collision, after its last replan
+    /// allowed; the drive stopped.
+    Stuck,
     /// The drive ran out of simulated time.
     Timeout,
     /// The episode could not run (a floor, view, scorer or simulation error); see `error`.
@@ -31,6 +34,7 @@ impl FailureReason {
             FailureReason::WrongRoom => "wrong_room",
             FailureReason::NoPath => "no_path",
             FailureReason::CollisionStop => "collision_stop",
+            FailureReason::Stuck => "stuck",
             FailureReason::Timeout => "timeout",
             FailureReason::Error => "error",
         }
@@ -225,6 +229,11 @@ mod tests {
     #[test]
     fn names_and_json() {
         assert_eq!(FailureReason::CollisionStop.name(), "collision_stop");
+        assert_eq!(FailureReason::Stuck.name(), "stuck");
+        assert_eq!(
+            serde_json::to_string(&FailureReason::Stuck).unwrap(),
+            "\"stuck\""
+        );
         let key = EpisodeKey {
             scan: "a b".into(),
             level: 1,

@@ -13,8 +13,8 @@ use agent::conformal::{ConformalError, PredictionSet};
 use agent::dialogue::{DialogueConfig, DialogueModel, DialogueOutcome, User, run_dialogue};
 use agent::instruct::InstructionParser;
 use agent::nav::{
-    DriveConfig, DriveFailure, DriveOutcome, DriveTree, Footprint, RoomGoal, drive_to_room_with,
-    grid_clearance, shortest_path_m,
+    DriveFailure, DriveOutcome, DriveTree, Footprint, RoomGoal, drive_to_room_with, grid_clearance,
+    shortest_path_m,
 };
 use agent::scorer::{Scorer, ScorerError};
 
@@ -388,10 +388,7 @@ pub(crate) fn drive_episode(
             .ok_or_else(|| floor_err(format!("region {region} is not on the floor")))
             .and_then(|r| Footprint::new(&r.footprint).map_err(|e| floor_err(e.to_string())))
     };
-    let drive_cfg = DriveConfig {
-        time_limit_s: config.max_sim_time_s,
-        ..DriveConfig::default()
-    };
+    let drive_cfg = super::drives::drive_config(config);
     // The reference for SPL is the intended room, whichever room the agent chose, and it ends
     // where the arrival test declares success (the arrival depth, as the drive's own
     // reference); a failed reference plan leaves it unknown.
@@ -462,7 +459,8 @@ pub(crate) fn drive_episode(
     out.spl = spl(out.task_success, out.shortest_path_m, out.path_length_m);
     out.failure_reason = match drive.failure {
         Some(DriveFailure::NoPath) => FailureReason::NoPath,
-        Some(DriveFailure::CollisionStop | DriveFailure::Stuck) => FailureReason::CollisionStop,
+        Some(DriveFailure::CollisionStop) => FailureReason::CollisionStop,
+        Some(DriveFailure::Stuck) => FailureReason::Stuck,
         Some(DriveFailure::Timeout) => FailureReason::Timeout,
         None if chosen != target => FailureReason::WrongRoom,
         None => FailureReason::None,

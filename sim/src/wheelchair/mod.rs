@@ -213,6 +213,96 @@ pub struct DriveGeometry {
     pub mass_kg: f64,
 }
 
+/// One collision shape of the chair (a URDF collision element) and its extent in the base
+/// link's frame (x forward, y left, z up from the ground under the drive axle), at rest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChairPart {
+    /// `<link>` or `<link>/<collision name>` of the URDF, before fixed joints were merged
+    /// (`base_link/footrest`, `occupant/shins`, `front_left_caster`, `left_wheel`).
+    pub name: String,
+    /// The low corner of the shape's axis-aligned box, metres.
+    pub min_m: [f64; 3],
+    /// The high corner, metres.
+    pub max_m: [f64; 3],
+}
+
+/// The chair seen from above: the convex hull of its collision shapes' boxes, in the base
+/// link's frame (x forward, y left), counter-clockwise. The chair touches an obstacle in its
+/// height band only where this polygon, placed at its pose, does.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChairOutline {
+    /// The hull's corners, counter-clockwise, metres.
+    pub polygon_m: Vec<[f64; 2]>,
+}
+
+impl ChairOutline {
+    /// The convex hull of the parts' boxes projected on the floor.
+    fn of_parts(parts: &[ChairPart]) -> Self {
+        let mut points: Vec<[f64; 2]> = parts
+            .iter()
+            .flat_map(|p| {
+                [
+                    [p.min_m[0], p.min_m[1]],
+                    [p.max_m[0], p.min_m[1]],
+                    [p.max_m[0], p.max_m[1]],
+                    [p.min_m[0], p.max_m[1]],
+                ]
+            })
+            .collect();
+        ChairOutline {
+            polygon_m: convex_hull(&mut points),
+        }
+    }
+
+    /// The bounding rectangle `[[x_min, y_min], [x_max, y_max]]`, metres.
+    pub fn bounds_m(&self) -> [[f64; 2]; 2] {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &self.polygon_m {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        [lo, hi]
+    }
+
+    /// The farthest corner from the base frame's origin (the drive axle's middle), metres: the
+    /// radius the chair sweeps turning in place.
+    pub fn turn_radius_m(&self) -> f64 {
+        self.polygon_m
+            .iter()
+            .map(|p| p[0].hypot(p[1]))
+            .fold(0.0, f64::max)
+    }
+}
+
+/// The convex hull of points (Andrew's monotone chain), counter-clockwise, collinear points
+/// dropped.
+fn convex_hull(points: &mut [[f64; 2]]) -> Vec<[f64; 2]> {
+    points.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let cross = |o: [f64; 2], a: [f64; 2], b: [f64; 2]| {
+        (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+    };
+    let mut hull: Vec<[f64; 2]> = Vec::with_capacity(points.len() + 1);
+    for pass in 0..2 {
+        let start = hull.len();
+        let iter: Box<dyn Iterator<Item = &[f64; 2]>> = if pass == 0 {
+            Box::new(points.iter())
+        } else {
+            Box::new(points.iter().rev())
+        };
+        for &p in iter {
+            while hull.len() >= start + 2
+                && cross(hull[hull.len() - 2], hull[hull.len() - 1], p) <= 1e-12
+            {
+                hull.pop();
+            }
+            hull.push(p);
+        }
+        hull.pop();
+    }
+    hull
+}
+
 /// One drive wheel in the world.
 #[derive(Debug, Clone, Copy)]
 struct Wheel {
@@ -246,6 +336,8 @@ pub struct WheelchairModel {
     lumped: urdf::LumpedRobot,
     path: std::path::PathBuf,
     config: WheelchairConfig,
+    /// Every collision shape, in the order of [`WheelchairModel::parts`].
+    parts: Vec<urdf::PartExtent>,
 }
 
 impl WheelchairModel {
@@ -311,10 +403,18 @@ impl WheelchairModel {
                 )));
             }
         }
+        let parts = urdf::part_extents(&lumped, &config.base_link);
+        if parts.is_empty() || parts.len() > 64 {
+            return Err(invalid(format!(
+                "{} collision shapes on the base link and the drive wheels (expected 1 to 64)",
+                parts.len()
+            )));
+        }
         let model = WheelchairModel {
             lumped,
             path: path.to_path_buf(),
             config: config.clone(),
+            parts,
         };
         model.drive_geometry()?;
         Ok(model)
@@ -389,6 +489,24 @@ impl WheelchairModel {
     /// The configuration the model was checked against and is driven with.
     pub fn config(&self) -> &WheelchairConfig {
         &self.config
+    }
+
+    /// Every collision shape of the chair with its extent at rest, in a fixed order: the
+    /// index of a part is its bit in [`crate::SimWorld::contact_parts`].
+    pub fn parts(&self) -> Vec<ChairPart> {
+        self.parts
+            .iter()
+            .map(|p| ChairPart {
+                name: p.name.clone(),
+                min_m: p.min_m,
+                max_m: p.max_m,
+            })
+            .collect()
+    }
+
+    /// The chair seen from above ([`ChairOutline`]).
+    pub fn outline(&self) -> ChairOutline {
+        ChairOutline::of_parts(&self.parts())
     }
 
     /// Places the chair in a rapier world with its base link's origin at `pose` on a ground at
@@ -520,6 +638,15 @@ impl WheelchairModel {
                     continue;
                 };
                 let source = &collider_sources[i][c];
+                // The part's index, plus one, tells the collision events which part touched
+                // (obstacles keep 0).
+                if let Some(k) = self
+                    .parts
+                    .iter()
+                    .position(|p| p.link == link_names[i] && p.index == c)
+                {
+                    collider.user_data = k as u128 + 1;
+                }
                 collider.set_collision_groups(body_groups);
                 if is_wheel {
                     // The wheel's own shape meets walls and furniture; the ground is met by

@@ -354,6 +354,104 @@ pub(crate) fn lump_fixed_joints(robot: &Robot) -> LumpedRobot {
     }
 }
 
+/// One collision element of a lumped robot with its extent in the base link's frame.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PartExtent {
+    /// The link of the lumped robot the element belongs to.
+    pub link: String,
+    /// The element's index in that link's `collision` list.
+    pub index: usize,
+    /// `<source link>` or `<source link>/<collision name>`.
+    pub name: String,
+    /// The low corner of the element's axis-aligned box in the base frame, metres.
+    pub min_m: [f64; 3],
+    /// The high corner, metres.
+    pub max_m: [f64; 3],
+}
+
+/// The axis-aligned box, in the frame `frame` is expressed in, of a collision geometry placed
+/// at `frame`; `None` for a mesh (refused by [`validate`]).
+fn geometry_extent(geometry: &Geometry, frame: Xf) -> Option<([f64; 3], [f64; 3])> {
+    let c = frame.pos;
+    let reach: DVec3 = match geometry {
+        Geometry::Box { size } => {
+            let h = DVec3::from_array(size.0) * 0.5;
+            let r = DMat3::from_quat(frame.rot);
+            DVec3::new(
+                r.row(0).abs().dot(h),
+                r.row(1).abs().dot(h),
+                r.row(2).abs().dot(h),
+            )
+        }
+        Geometry::Cylinder { radius, length } | Geometry::Capsule { radius, length } => {
+            // The axis is the shape's local z. Along a world axis, the flat ends of a cylinder
+            // reach r * sqrt(1 - a^2) beyond the axis segment, a capsule's caps reach r.
+            let a = frame.rot * DVec3::Z;
+            let half = 0.5 * length;
+            let capsule = matches!(geometry, Geometry::Capsule { .. });
+            let side = |ai: f64| {
+                if capsule {
+                    *radius
+                } else {
+                    radius * (1.0 - ai * ai).max(0.0).sqrt()
+                }
+            };
+            DVec3::new(
+                a.x.abs() * half + side(a.x),
+                a.y.abs() * half + side(a.y),
+                a.z.abs() * half + side(a.z),
+            )
+        }
+        Geometry::Sphere { radius } => DVec3::splat(*radius),
+        Geometry::Mesh { .. } => return None,
+    };
+    Some(((c - reach).to_array(), (c + reach).to_array()))
+}
+
+/// Every collision element of a lumped robot whose links hang on `base` directly (the base and
+/// the drive wheels), with its box in the base frame at the joints' zero positions.
+pub(crate) fn part_extents(lumped: &LumpedRobot, base: &str) -> Vec<PartExtent> {
+    let mut out = Vec::new();
+    for (li, link) in lumped.robot.links.iter().enumerate() {
+        let to_base = if link.name == base {
+            Xf::from_urdf(&urdf_rs::Pose::default())
+        } else {
+            match lumped
+                .robot
+                .joints
+                .iter()
+                .find(|j| j.child.link == link.name && j.parent.link == base)
+            {
+                Some(j) => Xf::from_urdf(&j.origin),
+                None => continue,
+            }
+        };
+        for (k, c) in link.collision.iter().enumerate() {
+            let Some((min_m, max_m)) =
+                geometry_extent(&c.geometry, to_base.then(Xf::from_urdf(&c.origin)))
+            else {
+                continue;
+            };
+            let source = lumped.collision_sources[li]
+                .get(k)
+                .cloned()
+                .unwrap_or_else(|| link.name.clone());
+            let name = match &c.name {
+                Some(n) if !n.is_empty() => format!("{source}/{n}"),
+                _ => source,
+            };
+            out.push(PartExtent {
+                link: link.name.clone(),
+                index: k,
+                name,
+                min_m,
+                max_m,
+            });
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
