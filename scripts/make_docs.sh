@@ -37,7 +37,7 @@ variant reference 'reference: `dt_s = 1/120`, `solver_iterations = 8`' '[physics
 variant dt30 '`dt_s = 1/30`' '[physics]\ndt_s = 0.03333333333333333\n'
 variant solver2 '`solver_iterations = 2`' '[physics]\nsolver_iterations = 2\n'
 variant pgs1 '`pgs_iterations = 1`' '[physics]\npgs_iterations = 1\n'
-for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha fig4_qualitative \
+for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha coverage_by_setting fig4_qualitative \
   fig3a_embodied_task_success_vs_set_size fig3b_embodied_task_success_vs_help_rate; do
   cp "runs/experiment/$fig.png" "docs/$fig.png"
 done

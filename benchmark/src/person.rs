@@ -205,7 +205,7 @@ impl RoomKnowledge {
     /// Whether the room's type is called `noun` ("bedroom", "a guest room").
     pub fn is_a(&self, noun: &str) -> bool {
         let w = words(noun);
-        self.nouns.iter().any(|n| *n == w)
+        self.nouns.contains(&w)
     }
 
     /// Whether the room has the object `phrase` says ("a desk", "a green armchair"): an object
@@ -225,7 +225,7 @@ impl RoomKnowledge {
     /// Whether the room shares a door with a room called `noun` ("a kitchen").
     pub fn is_next_to(&self, noun: &str) -> bool {
         let w = words(noun);
-        self.neighbours.iter().any(|n| *n == w)
+        self.neighbours.contains(&w)
     }
 
     /// Whether what `description` says is true of the room, so that the agent could be

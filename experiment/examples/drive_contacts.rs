@@ -94,6 +94,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .collect();
     let view = view_config(&config);
     let shape = ChairShape::from_outline(&chair.outline())?;
+    /// One floor's contacts, drives and least clearances.
+    type FloorSurvey = (Vec<Contact>, Vec<SurveyDrive>, Vec<f64>);
     type Surveyed = (
         String,
         Result<Vec<Contact>, String>,
@@ -103,7 +105,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let surveyed: Vec<Surveyed> = floors
         .par_iter()
         .map(|id| {
-            let run = || -> Result<(Vec<Contact>, Vec<SurveyDrive>, Vec<f64>), String> {
+            let run = || -> Result<FloorSurvey, String> {
                 let scene = FloorScene::load(&dataset, id, &view).map_err(|e| e.to_string())?;
                 let drives = survey_floor(&scene, &episodes, &chair).map_err(|e| {
                     let mut s = e.to_string();

@@ -423,6 +423,7 @@ mod tests {
             regions: vec![3, 5],
             labels: vec!["k".into(), "b".into()],
             rows: vec![row(probs)],
+            perception: None,
             error: None,
         };
         let mut w = JsonlWriter::open_append(&path).unwrap();

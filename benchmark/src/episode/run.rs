@@ -244,7 +244,7 @@ fn run_with(
         .percept(agent.scorer)
         .map_err(|source| DialogueError::Score {
             description: "the agent's reading of the rooms".into(),
-            source: Box::new(source),
+            source,
         })?;
     let dialogue = run_dialogue(user, agent.parser, &mut model, &percept, &config.dialogue)?;
     let t_decided = if recording {

@@ -171,8 +171,8 @@ impl FloorScene {
     ///
     /// # Errors
     ///
-    /// The scorer's errors.
-    pub fn percept(&self, scorer: &dyn Scorer) -> Result<Arc<FloorPercept>, ScorerError> {
+    /// The scorer's errors (boxed: the error is large, the success a pointer).
+    pub fn percept(&self, scorer: &dyn Scorer) -> Result<Arc<FloorPercept>, Box<ScorerError>> {
         if let Some(p) = self.percept.get() {
             return Ok(Arc::clone(p));
         }
@@ -182,7 +182,8 @@ impl FloorScene {
             &agent_map(&self.floor),
             &Vocabulary::default(),
             &PerceptionConfig::default(),
-        )?;
+        )
+        .map_err(Box::new)?;
         // Another thread may have stored its own first; both read the same views alike.
         Ok(Arc::clone(self.percept.get_or_init(|| Arc::new(p))))
     }

@@ -609,7 +609,7 @@ pub(crate) fn sweep_floor(
         percept: scene.percept(agent.scorer).map_err(|source| {
             agent::dialogue::DialogueError::Score {
                 description: "the agent's reading of the rooms".into(),
-                source: Box::new(source),
+                source,
             }
         })?,
         texts: HashMap::new(),

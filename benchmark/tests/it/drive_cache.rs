@@ -403,6 +403,7 @@ fn a_rule_by_detail_tallies_exactly_the_episodes_run_one_by_one_and_shares_exact
     let rule = |points: &[f64]| SweepRule {
         name: "lac-plus1-by-detail".into(),
         points: points.iter().map(|&a| (Some(a), by_detail(a))).collect(),
+        strategy: None,
     };
     let together = sweep(f, &rows, &[rule(&alphas)]);
     let one_each: Vec<SweepRule> = alphas.iter().map(|&a| rule(&[a])).collect();
@@ -436,6 +437,7 @@ fn a_rule_by_detail_tallies_exactly_the_episodes_run_one_by_one_and_shares_exact
         SweepRule {
             name: "lac-plus1".into(),
             points: vec![(Some(a), SetFn::Conformal(c.predictor(a).unwrap()))],
+            strategy: None,
         }
     };
     let terse = sweep(f, &rows, &[pooled(0.3, 0.3)]);
