@@ -8,6 +8,9 @@
 # by default). Run it whenever results change (about six default runs' time):
 #
 #     scripts/make_docs.sh
+#
+# SWPC_DOCS_PHYSICS=0 leaves out the runs under other [physics] settings (five runs of the six)
+# and leaves docs/physics.md as it is.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release
@@ -24,6 +27,7 @@ fi
 
 # The drives under other physics settings, each against the same floors and instructions.
 physics=runs/physics
+if [ "${SWPC_DOCS_PHYSICS:-1}" != 0 ]; then
 rm -rf "$physics"
 variant() {
   local name=$1 label=$2 toml=$3
@@ -37,6 +41,7 @@ variant reference 'reference: `dt_s = 1/120`, `solver_iterations = 8`' '[physics
 variant dt30 '`dt_s = 1/30`' '[physics]\ndt_s = 0.03333333333333333\n'
 variant solver2 '`solver_iterations = 2`' '[physics]\nsolver_iterations = 2\n'
 variant pgs1 '`pgs_iterations = 1`' '[physics]\npgs_iterations = 1\n'
+fi
 for fig in fig3a_success_vs_set_size fig3b_success_vs_help_rate coverage_vs_alpha coverage_by_setting fig4_qualitative \
   fig3a_embodied_task_success_vs_set_size fig3b_embodied_task_success_vs_help_rate; do
   cp "runs/experiment/$fig.png" "docs/$fig.png"
@@ -65,4 +70,8 @@ scripts/setup.sh
 CALIBRATION=models/roomclip/calibration.json scripts/viewer_screenshot.sh docs/viewer_episode.png
 
 # The tables of docs/ and the README's results block, from the runs above.
-python3 scripts/docs_tables.py runs/experiment runs/experiment-time.txt "$physics"
+if [ "${SWPC_DOCS_PHYSICS:-1}" != 0 ]; then
+  python3 scripts/docs_tables.py runs/experiment runs/experiment-time.txt "$physics"
+else
+  python3 scripts/docs_tables.py runs/experiment runs/experiment-time.txt
+fi

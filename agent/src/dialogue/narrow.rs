@@ -38,6 +38,8 @@ const CONSIDERED: usize = 12;
 const SCORE_FLOOR: f64 = 1e-3;
 /// The chance that an object whose colour the agent did not read has the colour asked about.
 const UNKNOWN_COLOUR: f64 = 0.1;
+/// The share of the best question's expected gain a type question needs to be asked first.
+const KIND_FIRST: f64 = 0.6;
 /// The share of the belief the room a person picks must hold for the agent to go there at
 /// once; below it the agent asks one more question first.
 const PICK_SURE: f64 = 0.85;
@@ -440,11 +442,23 @@ fn next_ask(s: &Session<'_>, belief: &Belief, asked: &Asked) -> Ask {
         return name;
     }
     let mut best: Option<(f64, Ask)> = None;
+    let mut best_kind: Option<(f64, Ask)> = None;
     for ask in candidates(belief, floor, asked, s.config.max_options) {
         let g = ask.gain(belief, floor, types);
+        if matches!(ask, Ask::Kind { .. }) && best_kind.as_ref().is_none_or(|(b, _)| g > *b + 1e-12)
+        {
+            best_kind = Some((g, ask.clone()));
+        }
         if best.as_ref().is_none_or(|(b, _)| g > *b + 1e-12) {
             best = Some((g, ask));
         }
+    }
+    // The type first while the likely rooms span types: it is the word a person thinks of
+    // their room in, and the options after it can use their word.
+    if let (Some((gk, _)), Some((g, _))) = (&best_kind, &best)
+        && *gk >= KIND_FIRST * *g
+    {
+        best = best_kind;
     }
     match best {
         Some((g, ask)) if g >= MIN_GAIN_BITS => ask,

@@ -107,11 +107,12 @@ impl Expression {
         floor: &FloorPercept,
         stated: Option<&'static str>,
     ) -> f64 {
-        let type_fit = match stated {
-            // The person's own word: the offered room and theirs are both of it, as far as
-            // the agent can tell, so the type word rules nothing out.
-            Some(_) => 1.0,
-            None => other.type_probability(self.word),
+        // The person's own word is true of their room (they said so); another type word is as
+        // likely as the agent reads `other` to be of it.
+        let type_fit = if stated == Some(self.word) {
+            1.0
+        } else {
+            other.type_probability(self.word)
         };
         self.said
             .iter()
@@ -119,13 +120,16 @@ impl Expression {
     }
 }
 
-/// The type word of `room` when offered: the person's own word when they said one, else the
-/// agent's likeliest type, with the agent's confidence in it (1 for the person's word: if this
-/// is their room, they said so).
+/// The least probability of the person's own type word for a room that the agent calls by it.
+const STATED_FLOOR: f64 = 0.05;
+
+/// The type word of `room` when offered: the person's own word when they said one and the
+/// agent reads the room as possibly of it, else the agent's likeliest type, with the agent's
+/// confidence in it (1 for the person's word: if this is their room, they said so).
 pub(super) fn type_word(room: &RoomPercept, stated: Option<&'static str>) -> (&'static str, f64) {
     match stated {
-        Some(w) => (w, 1.0),
-        None => room
+        Some(w) if room.type_probability(w) >= STATED_FLOOR => (w, 1.0),
+        _ => room
             .top_type()
             .map_or(("room", 1.0), |t| (t.word, t.confidence)),
     }

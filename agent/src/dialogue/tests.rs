@@ -119,9 +119,23 @@ impl Truthful {
         w
     }
 
+    /// Whether every word of an option is true of the room: its type noun, its size and
+    /// objects before "next to", and a neighbour's type after it.
     fn fits(&self, text: &str) -> bool {
+        let t = &self.rooms[self.intended];
+        let (head, next) = match text.split_once(" next to the ") {
+            Some((h, n)) => (h, Some(n)),
+            None => (text, None),
+        };
         let w = self.words();
-        text.split_whitespace().all(|x| w.contains(x))
+        let neighbour_ok =
+            next.is_none_or(|n| t.neighbours.iter().any(|&r| self.rooms[r].kind == n));
+        let kind_ok = head.contains(t.kind);
+        let others: Vec<&str> = self.rooms.iter().map(|r| r.kind).collect();
+        let foreign_kind = others
+            .iter()
+            .any(|k| *k != t.kind && !t.kind.contains(k) && head.contains(k));
+        neighbour_ok && kind_ok && !foreign_kind && head.split_whitespace().all(|x| w.contains(x))
     }
 }
 
@@ -327,6 +341,15 @@ fn a_room_the_agent_misreads_is_not_ruled_out_for_good() {
     let mut misread = rooms[0].clone();
     misread.kind = "office";
     floor.rooms[0] = percept_of(&misread, 0.6);
+    // It still gives the bedroom a fair chance, as a misread view does.
+    for t in &mut floor.rooms[0].types {
+        if t.word == "bedroom" {
+            t.confidence = 0.25;
+        }
+    }
+    floor.rooms[0]
+        .types
+        .sort_by(|a, b| b.confidence.total_cmp(&a.confidence));
     let mut user = Truthful::new(rooms.clone(), 0);
     let config = DialogueConfig {
         max_questions: 10,
