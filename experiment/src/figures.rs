@@ -847,7 +847,7 @@ mod tests {
     fn the_per_setting_coverage_figure_pairs_each_rule_by_detail_with_its_pooled_rule() {
         let dir = tempfile::tempdir().unwrap();
         let mut curves = Vec::new();
-        for setting in ["detailed", "ambiguous"] {
+        for setting in ["detailed", "ambiguous", AVERAGE] {
             for i in 0..=20 {
                 let a = f64::from(i) / 20.0;
                 for m in [Contender::LacPlus1, Contender::LacPlus1ByDetail] {

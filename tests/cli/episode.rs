@@ -294,7 +294,7 @@ fn a_person_at_the_keyboard_answers_and_sees_the_lettered_map() {
     // The options worded as the agent says them, then the map on request, then the pick.
     assert!(seen.contains("Where would you like to go?"), "{seen}");
     assert!(
-        seen.contains("Which one do you mean?") && seen.contains("  A: "),
+        seen.contains("Is it A: ") && seen.contains("  A: "),
         "{seen}"
     );
     let map = tmp.path().join("maps/options-1.png");

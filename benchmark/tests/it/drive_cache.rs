@@ -54,6 +54,14 @@ impl Scorer for OneByOne {
             .map(|t| self.0.probabilities(floor, t))
             .collect()
     }
+
+    fn similarities(
+        &self,
+        floor: &FloorViews,
+        texts: &[&str],
+    ) -> Result<Vec<Vec<f32>>, ScorerError> {
+        self.0.similarities(floor, texts)
+    }
 }
 
 struct Fixture {
