@@ -505,6 +505,30 @@ impl<'a> SimulatedUser<'a> {
         from.choose(&mut self.rng).map(|c| c.letter.clone())
     }
 
+    /// Names one of `pool` (a type or a size) in its own words, or, with none to name, says
+    /// so and describes the room again, opening with one of `none`.
+    fn say_pick(
+        &mut self,
+        options: &[Choice],
+        pool: &[&Choice],
+        wrong: bool,
+        none: &[&str],
+    ) -> Answer {
+        match self.choose_letter(options, pool, wrong) {
+            Some(letter) => {
+                let words = options
+                    .iter()
+                    .find(|c| c.letter == letter)
+                    .map_or(String::new(), |c| c.description.clone());
+                Answer::Pick {
+                    text: self.phrase(KIND_PHRASES, &words),
+                    letter,
+                }
+            }
+            None => self.more_detail(none),
+        }
+    }
+
     fn yes_no(&mut self, truth: bool, yes: &[&str], no: &[&str]) -> Answer {
         if truth {
             Answer::Yes {
@@ -550,19 +574,7 @@ impl User for SimulatedUser<'_> {
                 if pool.is_empty() && !wrong {
                     return self.more_detail(NOT_LISTED);
                 }
-                match self.choose_letter(options, &pool, wrong) {
-                    Some(letter) => {
-                        let words = options
-                            .iter()
-                            .find(|c| c.letter == letter)
-                            .map_or(String::new(), |c| c.description.clone());
-                        Answer::Pick {
-                            text: self.phrase(KIND_PHRASES, &words),
-                            letter,
-                        }
-                    }
-                    None => self.more_detail(NOT_LISTED),
-                }
+                self.say_pick(options, &pool, wrong, NOT_LISTED)
             }
             Question::Size(options) => {
                 let knows = Arc::clone(&self.knows);
@@ -570,19 +582,7 @@ impl User for SimulatedUser<'_> {
                     .iter()
                     .filter(|c| knows.knowledge.size.contains(&c.description))
                     .collect();
-                match self.choose_letter(options, &pool, wrong) {
-                    Some(letter) => {
-                        let words = options
-                            .iter()
-                            .find(|c| c.letter == letter)
-                            .map_or(String::new(), |c| c.description.clone());
-                        Answer::Pick {
-                            text: self.phrase(KIND_PHRASES, &words),
-                            letter,
-                        }
-                    }
-                    None => self.more_detail(OPEN_OPENERS),
-                }
+                self.say_pick(options, &pool, wrong, OPEN_OPENERS)
             }
             Question::YesNo(Feature::Has(phrase)) => {
                 let truth = self.knows.knowledge.has(phrase);
