@@ -162,6 +162,27 @@ pub struct FloorRecord {
     /// Why the floor could not be scored, when it could not.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// What the `.house` reader warned about while loading the floor (file, line and what):
+    /// at most [`MAX_FLOOR_WARNINGS`], the last one counting the rest.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
+}
+
+/// Most reader warnings a floor's record keeps: a malformed real file can warn on every
+/// record, and the journal holds every floor.
+pub const MAX_FLOOR_WARNINGS: usize = 20;
+
+/// `warnings` cut to [`MAX_FLOOR_WARNINGS`], the last kept line saying how many were left out.
+pub fn kept_warnings(warnings: &[String]) -> Vec<String> {
+    if warnings.len() <= MAX_FLOOR_WARNINGS {
+        return warnings.to_vec();
+    }
+    let mut kept = warnings[..MAX_FLOOR_WARNINGS - 1].to_vec();
+    kept.push(format!(
+        "... and {} more warnings",
+        warnings.len() - (MAX_FLOOR_WARNINGS - 1)
+    ));
+    kept
 }
 
 impl FloorRecord {
@@ -402,6 +423,24 @@ mod tests {
     }
 
     #[test]
+    fn a_floor_keeps_its_first_warnings_and_counts_the_rest() {
+        let few: Vec<String> = (0..3).map(|i| format!("w{i}")).collect();
+        assert_eq!(kept_warnings(&few), few);
+        let many: Vec<String> = (0..50).map(|i| format!("w{i}")).collect();
+        let kept = kept_warnings(&many);
+        assert_eq!(kept.len(), MAX_FLOOR_WARNINGS);
+        assert_eq!(kept[0], "w0");
+        assert_eq!(
+            kept[MAX_FLOOR_WARNINGS - 2],
+            format!("w{}", MAX_FLOOR_WARNINGS - 2)
+        );
+        assert_eq!(
+            kept[MAX_FLOOR_WARNINGS - 1],
+            format!("... and {} more warnings", 50 - (MAX_FLOOR_WARNINGS - 1))
+        );
+    }
+
+    #[test]
     fn a_row_that_does_not_fit_its_floor_is_refused_with_its_line() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("floors.jsonl");
@@ -425,6 +464,7 @@ mod tests {
             rows: vec![row(probs)],
             perception: None,
             error: None,
+            warnings: Vec::new(),
         };
         let mut w = JsonlWriter::open_append(&path).unwrap();
         w.append(&record(vec![0.25, 0.75])).unwrap();

@@ -177,6 +177,10 @@ pub struct DataSummary {
     pub test_instructions: BTreeMap<String, usize>,
     /// Floors that failed, with their reasons.
     pub failed_floors: BTreeMap<String, String>,
+    /// What the `.house` reader warned about on each floor that it warned on (real scans'
+    /// quirks it accepted: see `docs/matterport3d.md`).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub reader_warnings: BTreeMap<String, Vec<String>>,
 }
 
 /// The summary of embodied episodes (one setting, or all).

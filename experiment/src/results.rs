@@ -247,6 +247,11 @@ pub fn evaluate(
             .iter()
             .filter_map(|r| r.error.as_ref().map(|e| (r.floor.to_string(), e.clone())))
             .collect(),
+        reader_warnings: records
+            .iter()
+            .filter(|r| !r.warnings.is_empty())
+            .map(|r| (r.floor.to_string(), r.warnings.clone()))
+            .collect(),
     };
     for &setting in &config.settings {
         let name = setting.name();

@@ -117,6 +117,7 @@ pub(crate) fn score_floor(
         rows,
         perception,
         error: None,
+        warnings: crate::journal::kept_warnings(&scene.warnings),
     })
 }
 
@@ -163,6 +164,7 @@ pub(crate) fn failed_record(id: &FloorId, part: SplitPart, error: String) -> Flo
         rows: Vec::new(),
         perception: None,
         error: Some(error),
+        warnings: Vec::new(),
     }
 }
 

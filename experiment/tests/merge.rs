@@ -61,6 +61,7 @@ fn floor(scan: &str, part: SplitPart, k: usize, rng: &mut ChaCha8Rng) -> FloorRe
         rows,
         perception: None,
         error: None,
+        warnings: Vec::new(),
     }
 }
 

@@ -32,6 +32,9 @@ pub struct FloorScene {
     pub meshes: BTreeMap<usize, RegionMesh>,
     /// The rooms' top-down views, in floor order (the scorer's candidates).
     pub views: FloorViews,
+    /// What the `.house` reader accepted but warned about (file, line and what), in the
+    /// order read: a real scan's quirks, kept so that a run can report them.
+    pub warnings: Vec<String>,
     /// The band geometry extracted with the first world configuration asked for, shared by the
     /// occupancy grid and every episode's physics world.
     geometry: OnceLock<(WorldConfig, StaticGeometry)>,
@@ -98,9 +101,13 @@ impl FloorScene {
                 source: Box::new(e),
             }
         };
-        let floor = dataset
-            .load_floor(id)
+        let scenes::Loaded {
+            value: floor,
+            warnings,
+        } = dataset
+            .load_floor_with_warnings(id)
             .map_err(scenes_err("loading the floor"))?;
+        let warnings: Vec<String> = warnings.iter().map(ToString::to_string).collect();
         if floor.regions.is_empty() {
             return Err(floor_err("the floor has no rooms".into()));
         }
@@ -150,6 +157,7 @@ impl FloorScene {
             floor,
             facts,
             meshes,
+            warnings,
             geometry: OnceLock::new(),
             world: OnceLock::new(),
             percept: OnceLock::new(),

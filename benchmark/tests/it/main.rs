@@ -8,4 +8,5 @@
 mod scorer_common;
 
 mod drive_cache;
+mod real_scan;
 mod scorer_floor;
