@@ -399,8 +399,10 @@ fn by_detail_lines(d: &Diagnostics) -> String {
             "    {what} per setting (target {target}): {} pooled -> by detail\n",
             label(&x.pooled)
         ));
-        // The setting farthest from the target: (distance, signed gap, setting).
+        // The setting farthest from the target: (distance, signed gap, setting); and the
+        // lowest coverage's shortfall, which alone breaks the guarantee.
         let mut worst: Option<(f64, f64, &str)> = None;
+        let mut shortfall = 0.0f64;
         for (setting, st) in &x.settings {
             let (pooled, by) = if risk {
                 (st.pooled_unassisted_error, st.unassisted_error)
@@ -415,6 +417,9 @@ fn by_detail_lines(d: &Diagnostics) -> String {
                 by - (1.0 - d.alpha)
             };
             let size = if risk { gap } else { gap.abs() };
+            if !risk {
+                shortfall = shortfall.max(-gap);
+            }
             if worst.is_none_or(|(w, _, _)| size > w) {
                 worst = Some((size, gap, setting));
             }
@@ -449,7 +454,11 @@ fn by_detail_lines(d: &Diagnostics) -> String {
                 (true, true) => "at most a point above alpha in every setting",
                 (true, false) => "more than a point above alpha in a setting",
                 (false, true) => "within a point of 1 - alpha in every setting",
-                (false, false) => "more than a point from 1 - alpha in a setting",
+                (false, false) if shortfall <= 0.01 => {
+                    "no setting a point below 1 - alpha, one more than a point above it \
+                     (conservative)"
+                }
+                (false, false) => "more than a point below 1 - alpha in a setting",
             };
             s.push_str(&format!(
                 "    by detail: {verdict} (the largest gap: {setting}, {}{:.1} points)\n",
@@ -585,6 +594,23 @@ pub fn summary_table(r: &Results) -> String {
         ));
         for (f, e) in &r.data.failed_floors {
             s.push_str(&format!("  {f}: {e}\n"));
+        }
+    }
+    if !r.data.reader_warnings.is_empty() {
+        let n: usize = r.data.reader_warnings.values().map(Vec::len).sum();
+        s.push_str(&format!(
+            "\nThe .house reader accepted {} floor(s) with {n} warning(s) (results.json: \
+             data.reader_warnings; docs/matterport3d.md says what each means):\n",
+            r.data.reader_warnings.len()
+        ));
+        // A few lines per floor: the summary is read, results.json holds every warning.
+        for (f, w) in &r.data.reader_warnings {
+            for line in w.iter().take(3) {
+                s.push_str(&format!("  {f}: {line}\n"));
+            }
+            if w.len() > 3 {
+                s.push_str(&format!("  {f}: ... {} more\n", w.len() - 3));
+            }
         }
     }
     s

@@ -276,14 +276,36 @@ pub struct DescriptionDetail {
     pub attribute_words: u32,
     /// Runs of content words between function words: roughly the things named.
     pub phrases: u32,
+    /// Whether the description names the place by what is done there rather than by a noun
+    /// ("where meals are made", "somewhere to take a nap", "a spot for fresh air"): it opens
+    /// with "where", "somewhere", "anywhere" or "someplace", or with "a place" or "a spot"
+    /// followed by "for", "to" or "where". Such descriptions say as few words as a bare room
+    /// noun, yet the scorer must infer the room type from an activity, so they are scored
+    /// worse than a noun of the same length.
+    pub by_activity: bool,
 }
+
+/// Words that open a description which names a place by its use.
+const ACTIVITY_OPENERS: &[&str] = &["where", "somewhere", "anywhere", "someplace"];
+/// Nouns that stand for any place ("a spot for ...").
+const ANY_PLACE: &[&str] = &["place", "spot"];
+/// Words after [`ANY_PLACE`] that say what the place is for.
+const PLACE_FOR: &[&str] = &["for", "to", "where"];
+/// Determiners before [`ANY_PLACE`].
+const PLACE_DETERMINERS: &[&str] = &["a", "an", "the", "some", "any"];
 
 impl DescriptionDetail {
     /// Counts the words of `description`.
     pub fn of(description: &str) -> Self {
         let mut out = DescriptionDetail::default();
+        let words = words(description);
+        let word = |i: usize| words.get(i).map_or("", String::as_str);
+        out.by_activity = ACTIVITY_OPENERS.contains(&word(0))
+            || (PLACE_DETERMINERS.contains(&word(0))
+                && ANY_PLACE.contains(&word(1))
+                && PLACE_FOR.contains(&word(2)));
         let mut in_phrase = false;
-        for word in words(description) {
+        for word in &words {
             if FUNCTION_WORDS.contains(&word.as_str()) {
                 in_phrase = false;
                 continue;
@@ -369,12 +391,15 @@ impl DetailMeasure {
 }
 
 /// Groups of descriptions by detail: one count, cut into contiguous bins (group i holds the
-/// descriptions whose count lies in bin i; a count never seen in calibration still has a bin).
+/// descriptions whose count lies in bin i; a count never seen in calibration still has a bin),
+/// and, when it pays, the descriptions that name a place by what is done there
+/// ([`DescriptionDetail::by_activity`]) in a group of their own after the bins.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(try_from = "GroupingFields", into = "GroupingFields")]
 pub struct DetailGrouping {
     measure: DetailMeasure,
     bins: Bins,
+    activity_group: bool,
 }
 
 /// [`DetailGrouping`] as written in files.
@@ -385,13 +410,16 @@ struct GroupingFields {
     measure: DetailMeasure,
     /// The upper bounds of every bin but the last, increasing.
     upper_bounds: Vec<u32>,
+    /// Whether descriptions by activity have a group of their own (absent: no).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    activity_group: bool,
 }
 
 impl TryFrom<GroupingFields> for DetailGrouping {
     type Error = ConformalError;
 
     fn try_from(f: GroupingFields) -> Result<Self, Self::Error> {
-        DetailGrouping::new(f.measure, f.upper_bounds)
+        Ok(DetailGrouping::new(f.measure, f.upper_bounds)?.with_activity_group(f.activity_group))
     }
 }
 
@@ -400,6 +428,7 @@ impl From<DetailGrouping> for GroupingFields {
         GroupingFields {
             measure: g.measure,
             upper_bounds: g.bins.upper_bounds().to_vec(),
+            activity_group: g.activity_group,
         }
     }
 }
@@ -415,7 +444,8 @@ pub struct DetailChoice {
 }
 
 impl DetailGrouping {
-    /// The grouping of `measure` cut after each of `upper_bounds` (increasing).
+    /// The grouping of `measure` cut after each of `upper_bounds` (increasing), with no group
+    /// of its own for descriptions by activity.
     ///
     /// # Errors
     ///
@@ -424,7 +454,20 @@ impl DetailGrouping {
         Ok(DetailGrouping {
             measure,
             bins: Bins::from_upper_bounds(upper_bounds)?,
+            activity_group: false,
         })
+    }
+
+    /// The same bins, with (`true`) or without a last group for the descriptions that name a
+    /// place by what is done there.
+    pub fn with_activity_group(mut self, on: bool) -> Self {
+        self.activity_group = on;
+        self
+    }
+
+    /// Whether descriptions by activity have a group of their own (the last).
+    pub fn has_activity_group(&self) -> bool {
+        self.activity_group
     }
 
     /// The count it cuts.
@@ -439,7 +482,7 @@ impl DetailGrouping {
 
     /// Number of groups.
     pub fn len(&self) -> usize {
-        self.bins.len()
+        self.bins.len() + usize::from(self.activity_group)
     }
 
     /// Always false: there is at least one group.
@@ -449,7 +492,11 @@ impl DetailGrouping {
 
     /// The group of a description's counts.
     pub fn group_of_detail(&self, detail: &DescriptionDetail) -> usize {
-        self.bins.bin_of(self.measure.of(detail))
+        if self.activity_group && detail.by_activity {
+            self.bins.len()
+        } else {
+            self.bins.bin_of(self.measure.of(detail))
+        }
     }
 
     /// The group of a description.
@@ -457,8 +504,12 @@ impl DetailGrouping {
         self.group_of_detail(&DescriptionDetail::of(description))
     }
 
-    /// Group `i` in words ("0-1 content words", "14 or more content words").
+    /// Group `i` in words ("0-1 content words", "14 or more content words", "named by what
+    /// is done there").
     pub fn label(&self, i: usize) -> String {
+        if self.activity_group && i == self.bins.len() {
+            return "named by what is done there".to_string();
+        }
         let unit = self.measure.words();
         match self.bins.range_of(i) {
             (None, None) => format!("any number of {unit}"),
@@ -474,10 +525,12 @@ impl DetailGrouping {
 
     /// Chooses the grouping on calibration pairs alone: for every measure, the contiguous bins
     /// of its count that keep the held-out miss rate of every kind of description (every
-    /// distinct triple of counts) closest to `alpha` ([`choose_bins`]); then the measure whose
-    /// bins cost least (ties: the first of [`DetailMeasure::ALL`]). `scores[i]` is pair i's
-    /// non-conformity score under the method to be calibrated, `folds[i]` its fold (the pairs
-    /// of one floor in one fold).
+    /// distinct [`DescriptionDetail`]) closest to `alpha` ([`choose_bins`]), and the same with
+    /// the descriptions by activity in a group of their own and the rest binned, when both
+    /// parts hold at least `config.min_group_size` pairs in at least two folds; the cheaper of
+    /// the two; then the measure whose grouping costs least (ties: the first of
+    /// [`DetailMeasure::ALL`], and no activity group). `scores[i]` is pair i's score under the
+    /// method to be calibrated, `folds[i]` its fold (the pairs of one floor in one fold).
     ///
     /// # Errors
     ///
@@ -490,17 +543,45 @@ impl DetailGrouping {
         alpha: f64,
         config: BinConfig,
     ) -> Result<DetailChoice, ConformalError> {
+        let (apart, rest): (Vec<usize>, Vec<usize>) =
+            (0..details.len()).partition(|&i| details[i].by_activity);
+        let folds_of = |idx: &[usize]| {
+            let mut f: Vec<usize> = idx.iter().map(|&i| folds[i]).collect();
+            f.sort_unstable();
+            f.dedup();
+            f.len()
+        };
+        let can_split = [&apart, &rest]
+            .iter()
+            .all(|part| part.len() >= config.min_group_size.max(1) && folds_of(part) >= 2);
         let mut candidates = Vec::with_capacity(DetailMeasure::ALL.len());
         for measure in DetailMeasure::ALL {
             let values: Vec<u32> = details.iter().map(|d| measure.of(d)).collect();
-            let choice = choose_bins(&values, details, scores, folds, alpha, config)?;
-            candidates.push((
-                DetailGrouping {
-                    measure,
-                    bins: choice.bins,
-                },
-                choice.cv_loss,
-            ));
+            let pooled = choose_bins(&values, details, scores, folds, alpha, config)?;
+            let mut best = (
+                DetailGrouping::from_bins(measure, pooled.bins),
+                pooled.cv_loss,
+            );
+            if can_split {
+                let part = |idx: &[usize], min_group_size: usize| {
+                    let v: Vec<u32> = idx.iter().map(|&i| values[i]).collect();
+                    let d: Vec<DescriptionDetail> = idx.iter().map(|&i| details[i]).collect();
+                    let s: Vec<f64> = idx.iter().map(|&i| scores[i]).collect();
+                    let f: Vec<usize> = idx.iter().map(|&i| folds[i]).collect();
+                    choose_bins(&v, &d, &s, &f, alpha, BinConfig { min_group_size })
+                };
+                // One bin of every description by activity: no bin may hold fewer than all.
+                let one = part(&apart, apart.len())?;
+                let binned = part(&rest, config.min_group_size)?;
+                let loss = one.cv_loss + binned.cv_loss;
+                if loss < best.1 {
+                    best = (
+                        DetailGrouping::from_bins(measure, binned.bins).with_activity_group(true),
+                        loss,
+                    );
+                }
+            }
+            candidates.push(best);
         }
         let mut best = 0;
         for (i, (_, loss)) in candidates.iter().enumerate() {
@@ -512,6 +593,15 @@ impl DetailGrouping {
             grouping: candidates[best].0.clone(),
             candidates,
         })
+    }
+
+    /// The grouping of `measure` by `bins`, with no activity group.
+    fn from_bins(measure: DetailMeasure, bins: Bins) -> Self {
+        DetailGrouping {
+            measure,
+            bins,
+            activity_group: false,
+        }
     }
 }
 
@@ -572,13 +662,107 @@ mod tests {
             content_words: content,
             attribute_words: attribute,
             phrases,
+            by_activity: false,
         }
+    }
+
+    fn activity(content: u32) -> DescriptionDetail {
+        DescriptionDetail {
+            by_activity: true,
+            ..d(content, 0, content)
+        }
+    }
+
+    /// 1200 pairs in 5 folds: `kind(i)` gives pair i's detail and whether it scores poorly
+    /// (scores spread over [0.6, 1]) rather than well (over [0, 0.3]).
+    fn scored_pairs(
+        kind: impl Fn(usize) -> (DescriptionDetail, bool),
+    ) -> (Vec<DescriptionDetail>, Vec<f64>, Vec<usize>) {
+        let mut out = (Vec::new(), Vec::new(), Vec::new());
+        for i in 0..1200usize {
+            let (detail, poor) = kind(i);
+            let spread = (i * 7919 % 1200) as f64 / 1200.0;
+            out.0.push(detail);
+            out.1.push(if poor {
+                0.6 + 0.4 * spread
+            } else {
+                0.3 * spread
+            });
+            out.2.push(i % 5);
+        }
+        out
+    }
+
+    /// The grouping chosen at alpha 0.1 with bins of at least 100 pairs.
+    fn choose(details: &[DescriptionDetail], scores: &[f64], folds: &[usize]) -> DetailChoice {
+        let config = BinConfig {
+            min_group_size: 100,
+        };
+        DetailGrouping::choose(details, scores, folds, 0.1, config).unwrap()
+    }
+
+    #[test]
+    fn a_place_named_by_its_use_is_told_from_a_noun() {
+        for text in [
+            "where meals are made",
+            "Somewhere to take a nap.",
+            "a spot for fresh air",
+            "a place where I can read",
+        ] {
+            assert!(DescriptionDetail::of(text).by_activity, "{text}");
+        }
+        for text in [
+            "the kitchen",
+            "a powder room",
+            "the spot by the window",
+            "the bedroom where the bed is",
+            "",
+        ] {
+            assert!(!DescriptionDetail::of(text).by_activity, "{text}");
+        }
+    }
+
+    #[test]
+    fn descriptions_by_activity_get_a_group_when_they_score_apart() {
+        // Nouns of one or two words score well; activities of the same length score poorly.
+        let activity_or_noun = |i: usize| {
+            let content = (i % 2) as u32 + 1;
+            if i.is_multiple_of(3) {
+                (activity(content), true)
+            } else {
+                (d(content, 0, 1), false)
+            }
+        };
+        let (details, scores, folds) = scored_pairs(activity_or_noun);
+        let choice = choose(&details, &scores, &folds);
+        let g = &choice.grouping;
+        assert!(g.has_activity_group(), "{g:?}");
+        let last = g.len() - 1;
+        assert_eq!(g.group_of_detail(&activity(1)), last);
+        assert_eq!(g.group_of_detail(&activity(2)), last);
+        assert_ne!(g.group_of_detail(&d(1, 0, 1)), last);
+        assert_eq!(g.label(last), "named by what is done there");
+        assert_eq!(g.group_of("somewhere to sleep"), last);
+        let json = serde_json::to_string(g).unwrap();
+        assert!(json.contains(r#""activity_group":true"#), "{json}");
+        assert_eq!(&serde_json::from_str::<DetailGrouping>(&json).unwrap(), g);
+
+        // When activities score like nouns, the group is not worth its noise.
+        let alike: Vec<f64> = (0..1200usize)
+            .map(|i| (i * 7919 % 1200) as f64 / 1200.0)
+            .collect();
+        let choice = choose(&details, &alike, &folds);
+        assert!(
+            !choice.grouping.has_activity_group(),
+            "{:?}",
+            choice.grouping
+        );
     }
 
     #[test]
     fn the_parser_counts_what_a_description_names() {
         assert_eq!(DescriptionDetail::of("the kitchen"), d(1, 0, 1));
-        assert_eq!(DescriptionDetail::of("somewhere to sleep"), d(2, 0, 2));
+        assert_eq!(DescriptionDetail::of("somewhere to sleep"), activity(2));
         assert_eq!(
             DescriptionDetail::of(
                 "A large bedroom with a green fabric armchair and a wooden bed, next to the \
@@ -625,24 +809,11 @@ mod tests {
     fn the_count_that_tells_the_scores_apart_is_chosen() {
         // Terse descriptions (few content words) score poorly, detailed ones well; the number
         // of attribute words says nothing of the scores.
-        let mut details = Vec::new();
-        let mut scores = Vec::new();
-        let mut folds = Vec::new();
-        for i in 0..1200usize {
+        let (details, scores, folds) = scored_pairs(|i| {
             let content = (i % 6) as u32 + 1;
-            details.push(d(content, (i % 5) as u32, 1 + (i % 2) as u32));
-            let spread = (i * 7919 % 1200) as f64 / 1200.0;
-            scores.push(if content <= 2 {
-                0.6 + 0.4 * spread
-            } else {
-                0.3 * spread
-            });
-            folds.push(i % 5);
-        }
-        let config = BinConfig {
-            min_group_size: 100,
-        };
-        let choice = DetailGrouping::choose(&details, &scores, &folds, 0.1, config).unwrap();
+            (d(content, (i % 5) as u32, 1 + (i % 2) as u32), content <= 2)
+        });
+        let choice = choose(&details, &scores, &folds);
         assert_eq!(choice.grouping.measure(), DetailMeasure::ContentWords);
         assert_eq!(choice.candidates.len(), 3);
         let g = &choice.grouping;
