@@ -241,10 +241,20 @@ impl OccupancyGrid {
         for iy in y0..=y1 as usize {
             let y = self.origin_m[1] + (iy as f64 + 0.5) * s;
             let row = iy * self.width;
+            let dy = (lo[1] - y).max(y - hi[1]).max(0.0);
             for ix in x0..=x1 as usize {
                 let x = self.origin_m[0] + (ix as f64 + 0.5) * s;
-                let d = convex_distance([x, y], poly) as f32;
                 let c = &mut self.clearance_m[row + ix];
+                // The polygon is no nearer than its bounding box: a cell already nearer to
+                // something else than to the box keeps its clearance, and most cells are (the
+                // exact distance is the run's costliest arithmetic). The margin keeps the skip
+                // safe from rounding, so the clearances are those of the full computation.
+                let dx = (lo[0] - x).max(x - hi[0]).max(0.0);
+                let reach = f64::from(*c) + 1e-6;
+                if dx * dx + dy * dy > reach * reach {
+                    continue;
+                }
+                let d = convex_distance([x, y], poly) as f32;
                 if d < *c {
                     *c = d;
                 }

@@ -7,7 +7,9 @@ use sim::{DriveCommand, Pose2, SimError, SimWorld};
 
 use super::NavError;
 use super::follow::{FollowMode, FollowerConfig, PathFollower};
+use super::footprint::FootprintCheck;
 use super::grid::GridMap;
+use super::guard::{Guard, GuardConfig, GuardVerdict};
 use super::plan::{GridClearance, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 use super::room::{Footprint, RoomGoal};
 
@@ -42,6 +44,12 @@ pub struct DriveConfig {
     /// How often the pose trace records the pose, Hz (the last pose is always recorded).
     /// Default 10.
     pub trace_rate_hz: f64,
+    /// The footprint guard between the follower and the wheels; it checks the planner's chair
+    /// outline ([`PlannerConfig::footprint`]), and passes every command without one.
+    pub guard: GuardConfig,
+    /// How long the guard may hold the chair stopped before the drive counts as blocked (and
+    /// backs off and replans), seconds. Default 1.0.
+    pub guard_block_s: f64,
 }
 
 impl Default for DriveConfig {
@@ -58,6 +66,8 @@ impl Default for DriveConfig {
             backoff_s: 1.0,
             backoff_speed_mps: 0.2,
             trace_rate_hz: 10.0,
+            guard: GuardConfig::default(),
+            guard_block_s: 1.0,
         }
     }
 }
@@ -66,16 +76,14 @@ impl DriveConfig {
     /// Checks every field's range.
     pub fn validate(&self) -> Result<(), NavError> {
         self.follower.validate()?;
+        self.guard.validate()?;
         let positive = [
+            ("DriveConfig::guard_block_s", self.guard_block_s),
             ("DriveConfig::time_limit_s", self.time_limit_s),
             ("DriveConfig::stall_time_s", self.stall_time_s),
             ("DriveConfig::trace_rate_hz", self.trace_rate_hz),
         ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(NavError::config(field, v, "a finite number > 0"));
-            }
-        }
+        NavError::check_positive(&positive)?;
         let non_negative = [
             ("DriveConfig::room_margin_m", self.room_margin_m),
             ("DriveConfig::arrive_depth_m", self.arrive_depth_m),
@@ -83,11 +91,7 @@ impl DriveConfig {
             ("DriveConfig::backoff_s", self.backoff_s),
             ("DriveConfig::backoff_speed_mps", self.backoff_speed_mps),
         ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(NavError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        NavError::check_non_negative(&non_negative)?;
         Ok(())
     }
 }
@@ -310,7 +314,18 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
     reference: bool,
 ) -> Result<DriveOutcome, NavError> {
     config.validate()?;
-    let room = RoomGoal::new(grid, footprint.clone(), config.room_margin_m)?;
+    // The goal cells leave the chair room to turn in place, where the room has such cells.
+    let turn_clearance_m = config
+        .planner
+        .footprint
+        .as_ref()
+        .map_or(0.0, |s| s.turn_radius_m() + config.guard.margin_m);
+    let room = RoomGoal::with_room_to_turn(
+        grid,
+        footprint.clone(),
+        config.room_margin_m,
+        turn_clearance_m,
+    )?;
     // The reference length ends where success is declared (at the arrival depth), not at the
     // deeper goal cells the plan aims for so that arrival is certain to trigger.
     let reference_room = if reference {
@@ -355,6 +370,16 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         }
     };
 
+    let guard = Guard::new(
+        config.guard.clone(),
+        config
+            .planner
+            .footprint
+            .as_ref()
+            .and_then(|shape| FootprintCheck::new(grid, shape)),
+    );
+    // Since when the guard has held the chair stopped while following, seconds.
+    let mut held_since_s: Option<f64> = None;
     let mut phase = Phase::Following;
     let mut seen_collisions = c0;
     let mut best_remaining = f64::INFINITY;
@@ -380,11 +405,19 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         let new_collision = collisions_now > seen_collisions;
         seen_collisions = collisions_now;
 
+        let moving = world.wheel_velocity().unwrap_or_default();
         let mut step_phase = DrivePhase::Stopping;
         let command = match phase {
             Phase::BackingOff { until_s } if t < until_s => {
-                step_phase = DrivePhase::BackingOff;
-                DriveCommand::new(-config.backoff_speed_mps, 0.0)
+                let (cmd, verdict) = guard.command(
+                    pose,
+                    moving,
+                    DriveCommand::new(-config.backoff_speed_mps, 0.0),
+                );
+                if verdict != GuardVerdict::Stopped {
+                    step_phase = DrivePhase::BackingOff;
+                }
+                cmd
             }
             Phase::BackingOff { .. } => {
                 // Backed away: plan again from here.
@@ -401,6 +434,7 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                 phase = Phase::Following;
                 best_remaining = f64::INFINITY;
                 best_at_s = t;
+                held_since_s = None;
                 DriveCommand::default()
             }
             Phase::Following => {
@@ -415,7 +449,8 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                     best_at_s = t;
                 }
                 let stalled = t - best_at_s > config.stall_time_s;
-                if new_collision || stalled {
+                let held = held_since_s.is_some_and(|s| t - s > config.guard_block_s);
+                if new_collision || stalled || held {
                     if out.replans >= config.max_replans {
                         out.failure = Some(if new_collision {
                             DriveFailure::CollisionStop
@@ -425,21 +460,33 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                         break;
                     }
                     out.replans += 1;
+                    held_since_s = None;
+                    // After a contact, or held by the guard facing an obstacle, the chair backs
+                    // away before it plans again; a stalled chair plans from where it stands.
                     phase = Phase::BackingOff {
-                        until_s: t + if new_collision { config.backoff_s } else { 0.0 },
+                        until_s: t + if new_collision || held {
+                            config.backoff_s
+                        } else {
+                            0.0
+                        },
                     };
                     DriveCommand::default()
                 } else {
-                    step_phase = match step.mode {
-                        FollowMode::TurningInPlace => DrivePhase::TurningInPlace,
-                        _ if step.remaining_m < ARRIVING_M => DrivePhase::Arriving,
-                        _ => DrivePhase::Following,
-                    };
-                    step.command
+                    let (cmd, verdict) = guard.command(pose, moving, step.command);
+                    if verdict == GuardVerdict::Stopped {
+                        held_since_s.get_or_insert(t);
+                    } else {
+                        held_since_s = None;
+                        step_phase = match step.mode {
+                            FollowMode::TurningInPlace => DrivePhase::TurningInPlace,
+                            _ if step.remaining_m < ARRIVING_M => DrivePhase::Arriving,
+                            _ => DrivePhase::Following,
+                        };
+                    }
+                    cmd
                 }
             }
         };
-        let moving = world.wheel_velocity().unwrap_or_default();
         let before = world.collisions();
         world.set_command(command)?;
         world.step();

@@ -80,11 +80,7 @@ impl FollowerConfig {
             ("FollowerConfig::turn_gain_per_s", self.turn_gain_per_s),
             ("FollowerConfig::goal_tolerance_m", self.goal_tolerance_m),
         ];
-        for (field, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(NavError::config(field, v, "a finite number > 0"));
-            }
-        }
+        NavError::check_positive(&positive)?;
         let non_negative = [
             ("FollowerConfig::min_speed_mps", self.min_speed_mps),
             ("FollowerConfig::corner_preview_m", self.corner_preview_m),
@@ -94,11 +90,7 @@ impl FollowerConfig {
             ),
             ("FollowerConfig::min_turn_radps", self.min_turn_radps),
         ];
-        for (field, v) in non_negative {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(NavError::config(field, v, "a finite number >= 0"));
-            }
-        }
+        NavError::check_non_negative(&non_negative)?;
         if self.min_lookahead_m > self.lookahead_m {
             return Err(NavError::config(
                 "FollowerConfig::min_lookahead_m",

@@ -214,10 +214,13 @@ impl<'g> FootprintCheck<'g> {
         let s = self.cell_m;
         let k = iy * self.width + ix;
         let d = |k: usize| f64::from(self.clearance[k]);
-        let a = d(k) - dx.hypot(dy);
-        let b = d(k + 1) - (s - dx).hypot(dy);
-        let c = d(k + self.width) - dx.hypot(s - dy);
-        let e = d(k + self.width + 1) - (s - dx).hypot(s - dy);
+        // Offsets within a cell are below a metre: the plain root is exact enough and several
+        // times cheaper than `hypot`, which the guard calls millions of times a run.
+        let norm = |x: f64, y: f64| (x * x + y * y).sqrt();
+        let a = d(k) - norm(dx, dy);
+        let b = d(k + 1) - norm(s - dx, dy);
+        let c = d(k + self.width) - norm(dx, s - dy);
+        let e = d(k + self.width + 1) - norm(s - dx, s - dy);
         a.max(b).max(c).max(e)
     }
 

@@ -53,6 +53,8 @@ pub struct OccupancyMap {
     cell_size_m: f64,
     origin_m: [f64; 2],
     free: Vec<bool>,
+    /// Each cell's distance to the nearest obstacle, metres, when known.
+    clearance_m: Option<Vec<f32>>,
 }
 
 impl OccupancyMap {
@@ -85,7 +87,36 @@ impl OccupancyMap {
             cell_size_m,
             origin_m,
             free: vec![true; width * height],
+            clearance_m: None,
         })
+    }
+
+    /// The grid with each cell's distance to the nearest obstacle ([`GridMap::clearances_m`]),
+    /// row by row, metres. Errors: not one finite, non-negative value per cell.
+    pub fn with_clearances(mut self, clearance_m: Vec<f32>) -> Result<Self, NavError> {
+        if clearance_m.len() != self.width * self.height {
+            return Err(NavError::BadGrid {
+                reason: format!(
+                    "{} clearances for {} x {} cells",
+                    clearance_m.len(),
+                    self.width,
+                    self.height
+                ),
+            });
+        }
+        if let Some(i) = clearance_m
+            .iter()
+            .position(|d| !(d.is_finite() && *d >= 0.0))
+        {
+            return Err(NavError::BadGrid {
+                reason: format!(
+                    "clearance {} at cell {i} (expected a finite distance >= 0)",
+                    clearance_m[i]
+                ),
+            });
+        }
+        self.clearance_m = Some(clearance_m);
+        Ok(self)
     }
 
     /// A grid drawn as text, top row first (the highest y): `#` is occupied, anything else free.
@@ -164,6 +195,10 @@ impl GridMap for OccupancyMap {
 
     fn free_mask(&self) -> Option<&[bool]> {
         Some(&self.free)
+    }
+
+    fn clearances_m(&self) -> Option<&[f32]> {
+        self.clearance_m.as_deref()
     }
 
     fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {

@@ -12,6 +12,7 @@ pub mod drive;
 pub mod follow;
 pub mod footprint;
 pub mod grid;
+pub mod guard;
 pub mod plan;
 pub mod room;
 pub mod smooth;
@@ -26,6 +27,7 @@ pub use drive::{
 pub use follow::{FollowMode, FollowStep, FollowerConfig, PathFollower};
 pub use footprint::{ChairShape, FootprintCheck};
 pub use grid::{GridMap, OccupancyMap};
+pub use guard::{Guard, GuardConfig, GuardVerdict};
 pub use plan::{GridClearance, Plan, Planner, PlannerConfig, grid_clearance, shortest_path_m};
 pub use room::{Footprint, GoalKind, RoomGoal};
 pub use smooth::{line_of_sight, polyline_length_m, smooth_path, smooth_path_with_clearance};
@@ -109,6 +111,22 @@ impl NavError {
             field,
             value: value.to_string(),
             expected,
+        }
+    }
+
+    /// The first of `fields` (name, value) that is not a finite number > 0, as an error.
+    pub(crate) fn check_positive(fields: &[(&'static str, f64)]) -> Result<(), NavError> {
+        match fields.iter().find(|(_, v)| !(v.is_finite() && *v > 0.0)) {
+            Some(&(field, v)) => Err(NavError::config(field, v, "a finite number > 0")),
+            None => Ok(()),
+        }
+    }
+
+    /// The first of `fields` (name, value) that is not a finite number >= 0, as an error.
+    pub(crate) fn check_non_negative(fields: &[(&'static str, f64)]) -> Result<(), NavError> {
+        match fields.iter().find(|(_, v)| !(v.is_finite() && *v >= 0.0)) {
+            Some(&(field, v)) => Err(NavError::config(field, v, "a finite number >= 0")),
+            None => Ok(()),
         }
     }
 }

@@ -6,9 +6,13 @@ use std::sync::Arc;
 use super::NavError;
 use super::astar::{AStar, GridPath, nearest_free_cell};
 use super::clearance::{CellPenalties, ClearanceMap};
+use super::footprint::{ChairShape, FootprintCheck};
 use super::grid::GridMap;
 use super::room::RoomGoal;
-use super::smooth::{polyline_length_m, smooth_path, smooth_path_with_clearance};
+use super::smooth::{
+    footprint_segment_clear, polyline_length_m, smooth_by, smooth_path, smooth_path_with_clearance,
+    smooth_path_with_clearance_and,
+};
 
 /// How the planner chooses its start and shapes its path.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,6 +29,15 @@ pub struct PlannerConfig {
     pub clearance_weight: f64,
     /// Whether to shorten the A* path by line of sight. Default true.
     pub smooth: bool,
+    /// The chair's outline from above, checked against the grid's distances
+    /// ([`GridMap::clearances_m`]): a shortcut of the smoothing must keep it `footprint_margin_m`
+    /// clear all along, oriented along the shortcut, and the goal cells must leave it room to
+    /// turn in place. `None` plans for the reference point alone. Default the bundled chair
+    /// ([`ChairShape::default`]).
+    pub footprint: Option<ChairShape>,
+    /// The footprint clearance a shortcut keeps, metres. Default 0.03 (the guard's margin,
+    /// [`super::guard::GuardConfig::margin_m`]).
+    pub footprint_margin_m: f64,
 }
 
 impl Default for PlannerConfig {
@@ -34,16 +47,20 @@ impl Default for PlannerConfig {
             preferred_clearance_m: 0.3,
             clearance_weight: 3.0,
             smooth: true,
+            footprint: Some(ChairShape::default()),
+            footprint_margin_m: 0.03,
         }
     }
 }
 
 impl PlannerConfig {
     /// The configuration of the shortest-path reference: the defaults without the clearance
-    /// penalty, so the path is the shortest over free cells, smoothed by plain line of sight.
+    /// penalty or the footprint, so the path is the shortest over free cells, smoothed by plain
+    /// line of sight.
     pub fn shortest() -> Self {
         Self {
             clearance_weight: 0.0,
+            footprint: None,
             ..Self::default()
         }
     }
@@ -183,12 +200,29 @@ impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
             // The chair already stands on a goal cell: a path of one point, its own position.
             points.push(start_m);
         }
-        let waypoints = match (&self.clearance, self.config.smooth) {
-            (_, false) => points,
-            (Some(c), true) => {
+        let check = self
+            .config
+            .footprint
+            .as_ref()
+            .and_then(|shape| FootprintCheck::new(grid, shape));
+        let margin_m = self.config.footprint_margin_m;
+        let waypoints = match (&self.clearance, self.config.smooth, &check) {
+            (_, false, _) => points,
+            (Some(c), true, None) => {
                 smooth_path_with_clearance(grid, &c.0, self.config.preferred_clearance_m, &points)
             }
-            (None, true) => smooth_path(grid, &points),
+            (Some(c), true, Some(check)) => smooth_path_with_clearance_and(
+                grid,
+                &c.0,
+                self.config.preferred_clearance_m,
+                &points,
+                |a, b| footprint_segment_clear(check, a, b, margin_m),
+            ),
+            (None, true, None) => smooth_path(grid, &points),
+            (None, true, Some(check)) => smooth_by(&points, |a, b, _| {
+                super::smooth::line_of_sight(grid, points[a], points[b])
+                    && footprint_segment_clear(check, points[a], points[b], margin_m)
+            }),
         };
         Ok(Plan {
             length_m: polyline_length_m(&waypoints),

@@ -144,6 +144,22 @@ impl RoomGoal {
         footprint: Footprint,
         margin_m: f64,
     ) -> Result<Self, NavError> {
+        Self::with_room_to_turn(grid, footprint, margin_m, 0.0)
+    }
+
+    /// [`RoomGoal::new`], keeping of the interior cells those whose distance to the nearest
+    /// obstacle ([`GridMap::clearances_m`]) is at least `turn_clearance_m` (the chair's turning
+    /// radius and a margin: there the chair fits whichever way it faces). When no interior cell
+    /// has that room, or the grid knows no distances, every interior cell stays a goal.
+    pub fn with_room_to_turn<G: GridMap + ?Sized>(
+        grid: &G,
+        footprint: Footprint,
+        margin_m: f64,
+        turn_clearance_m: f64,
+    ) -> Result<Self, NavError> {
+        let distances = grid
+            .clearances_m()
+            .filter(|d| d.len() == grid.width() * grid.height());
         let margin_m = if margin_m.is_finite() {
             margin_m.max(0.0)
         } else {
@@ -163,6 +179,7 @@ impl RoomGoal {
         let in_grid = g_hi[0] >= 0.0 && g_hi[1] >= 0.0 && g_lo[0] < w as f64 && g_lo[1] < h as f64;
 
         let mut interior = Vec::new();
+        let mut roomy = Vec::new();
         // The pole is searched at the grid's resolution over every cell centre inside the
         // footprint, free or not: it is a property of the room, not of the furniture.
         let mut pole: Option<(f64, [f64; 2])> = None;
@@ -179,11 +196,21 @@ impl RoomGoal {
                     }
                     if d >= margin_m && grid.is_free(ix, iy) {
                         interior.push((ix, iy));
+                        if turn_clearance_m > 0.0
+                            && distances.is_some_and(|dist| {
+                                f64::from(dist[iy * w + ix]) >= turn_clearance_m
+                            })
+                        {
+                            roomy.push((ix, iy));
+                        }
                     }
                 }
             }
         }
         let pole_m = pole.map_or_else(|| footprint.centroid_m(), |(_, c)| c);
+        if !roomy.is_empty() {
+            interior = roomy;
+        }
         let (goals, kind) = if interior.is_empty() {
             let cell = nearest_free_to_point(grid, pole_m).ok_or(NavError::NoGoalCell)?;
             (GoalSet::new(w, h, [cell]), GoalKind::NearestToPole)

@@ -10,7 +10,10 @@
 //! stretch of path it replaces (up to a cap, beyond which all clearance counts the same): the
 //! smoothed path keeps the centring in doorways that the clearance penalty gave the A* path.
 
+use sim::Pose2;
+
 use super::clearance::ClearanceMap;
+use super::footprint::FootprintCheck;
 use super::grid::GridMap;
 
 /// Two parameters closer than this along the segment are one crossing (a corner).
@@ -144,6 +147,18 @@ pub fn smooth_path_with_clearance<G: GridMap + ?Sized>(
     cap_m: f64,
     points: &[[f64; 2]],
 ) -> Vec<[f64; 2]> {
+    smooth_path_with_clearance_and(grid, clearance, cap_m, points, |_, _| true)
+}
+
+/// Like [`smooth_path_with_clearance`], but a shortcut between two points (metres) must also
+/// pass `also` (the planner's footprint check, [`footprint_segment_clear`]).
+pub fn smooth_path_with_clearance_and<G: GridMap + ?Sized>(
+    grid: &G,
+    clearance: &ClearanceMap,
+    cap_m: f64,
+    points: &[[f64; 2]],
+    mut also: impl FnMut([f64; 2], [f64; 2]) -> bool,
+) -> Vec<[f64; 2]> {
     let tolerance_m = grid.cell_size_m();
     let point_clearance = |p: [f64; 2]| {
         grid.world_to_cell(p[0], p[1])
@@ -158,13 +173,43 @@ pub fn smooth_path_with_clearance<G: GridMap + ?Sized>(
             .min(per_point[a]);
         segment_clearance_m(grid, clearance, cap_m, points[a], points[b])
             .is_some_and(|c| c >= required - tolerance_m)
+            && also(points[a], points[b])
+    })
+}
+
+/// The step between the footprint poses checked along a segment, metres: as fine as the
+/// footprint check's boundary sampling.
+const FOOTPRINT_STEP_M: f64 = 0.04;
+
+/// Whether the chair's footprint, oriented along the segment from `a_m` to `b_m` (metres) and
+/// slid along it, keeps at least `margin_m` from every obstacle (poses at most
+/// [`FOOTPRINT_STEP_M`] apart, both ends included).
+pub fn footprint_segment_clear(
+    check: &FootprintCheck<'_>,
+    a_m: [f64; 2],
+    b_m: [f64; 2],
+    margin_m: f64,
+) -> bool {
+    let (dx, dy) = (b_m[0] - a_m[0], b_m[1] - a_m[1]);
+    let len = dx.hypot(dy);
+    if !len.is_finite() {
+        return false;
+    }
+    if len < 1e-9 {
+        return true;
+    }
+    let yaw = dy.atan2(dx);
+    let n = (len / FOOTPRINT_STEP_M).ceil().max(1.0) as usize;
+    (0..=n).all(|k| {
+        let t = k as f64 / n as f64;
+        check.clear(Pose2::new(a_m[0] + t * dx, a_m[1] + t * dy, yaw), margin_m)
     })
 }
 
 /// The greedy shortcut walk shared by both smoothers: `ok(anchor, j, from)` says whether the
 /// segment from vertex `anchor` to vertex `j` may replace the path between them (`from` is the
 /// first replaced vertex, `anchor + 1`).
-fn smooth_by(
+pub(crate) fn smooth_by(
     points: &[[f64; 2]],
     mut ok: impl FnMut(usize, usize, usize) -> bool,
 ) -> Vec<[f64; 2]> {

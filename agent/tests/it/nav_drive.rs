@@ -348,3 +348,58 @@ fn an_obstacle_missing_from_the_grid_ends_in_bounded_replans() {
     assert_eq!(out.plans.len(), 3);
     assert!(out.final_pose.x_m < 6.0);
 }
+
+#[test]
+fn doors_of_0_85_m_and_wider_are_passed_without_touching() {
+    // The chair is 0.64 m wide (its URDF outline): a 0.85 m door leaves it 10 cm to either
+    // side, in the middle of the wall and next to a corner, facing the door or not. (0.80 m, the
+    // accessibility minimum, is not yet passed everywhere: on the 5 cm grid inflated by 0.35 m
+    // some door positions leave no free cell, and where one is left the guard's 3 cm margin
+    // holds the chair; `docs/driving.md`.)
+    let mut failures = Vec::new();
+    for door_m in [0.85, 0.9] {
+        for doors in [
+            [Some(2.0), Some(2.0)],
+            [Some(1.0), Some(3.0)],
+            [Some(3.5), Some(0.5)],
+        ] {
+            for (x, y, yaw) in [(1.0, 1.0, 0.0), (2.0, 3.0, 3.1)] {
+                let out = drive(doors, door_m, Pose2::new(x, y, yaw), 2, &sixty_seconds());
+                eprintln!(
+                    "{door_m} m {doors:?} from ({x}, {y}, {yaw}): reached {} {:?} contacts {} \
+                     replans {} travelled {:.2} time {:.1}",
+                    out.reached,
+                    out.failure,
+                    out.collisions,
+                    out.replans,
+                    out.path_length_m,
+                    out.sim_time_s
+                );
+                if !out.reached || out.collisions > 0 {
+                    failures.push((door_m, doors, x, y, yaw, out.failure, out.collisions));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+#[test]
+fn a_door_narrower_than_the_chair_is_no_path_not_a_crash() {
+    // A 0.6 m door is narrower than the chair's 0.64 m: the planner finds no way through, and the
+    // drive ends before it starts, with that reason and without touching the frame.
+    for door_m in [0.6, 0.66] {
+        let out = drive(
+            [Some(2.0), Some(2.0)],
+            door_m,
+            Pose2::new(1.5, 2.0, 0.0),
+            2,
+            &sixty_seconds(),
+        );
+        assert!(!out.reached);
+        assert_eq!(out.failure, Some(DriveFailure::NoPath), "{door_m} m");
+        assert_eq!(out.collisions, 0);
+        assert!(out.contacts.is_empty());
+        assert_eq!(out.shortest_path_m, None);
+    }
+}

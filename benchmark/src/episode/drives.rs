@@ -217,12 +217,19 @@ impl DriveCache {
     }
 }
 
-/// The drive loop's configuration of an episode's drive.
-pub fn drive_config(config: &super::EpisodeConfig) -> agent::nav::DriveConfig {
-    agent::nav::DriveConfig {
+/// The drive loop's configuration of an episode's drive with `chair`: the planner and the guard
+/// check the chair's own outline from its URDF ([`sim::WheelchairModel::outline`]), or, should
+/// the outline not be a polygon, none.
+pub fn drive_config(
+    config: &super::EpisodeConfig,
+    chair: &sim::WheelchairModel,
+) -> agent::nav::DriveConfig {
+    let mut drive = agent::nav::DriveConfig {
         time_limit_s: config.max_sim_time_s,
         ..agent::nav::DriveConfig::default()
-    }
+    };
+    drive.planner.footprint = agent::nav::ChairShape::from_outline(&chair.outline()).ok();
+    drive
 }
 
 /// Where on the floor a contact happened.
@@ -310,7 +317,7 @@ pub fn survey_floor(
     chair: &sim::WheelchairModel,
 ) -> Result<Vec<SurveyDrive>, super::EpisodeError> {
     let grid = scene.grid(&config.world, &config.grid)?;
-    let drive_cfg = drive_config(config);
+    let drive_cfg = drive_config(config, chair);
     let clearance = agent::nav::grid_clearance(&grid, &drive_cfg.planner);
     let mut starts: Vec<(usize, Pose2)> = Vec::new();
     for r in &scene.floor.regions {

@@ -389,7 +389,7 @@ pub(crate) fn drive_episode(
             .ok_or_else(|| floor_err(format!("region {region} is not on the floor")))
             .and_then(|r| Footprint::new(&r.footprint).map_err(|e| floor_err(e.to_string())))
     };
-    let drive_cfg = super::drives::drive_config(config);
+    let drive_cfg = super::drives::drive_config(config, ctx.chair);
     // The reference for SPL is the intended room, whichever room the agent chose, and it ends
     // where the arrival test declares success (the arrival depth, as the drive's own
     // reference); a failed reference plan leaves it unknown.
