@@ -115,14 +115,14 @@ fn percept(facts: &[RoomFacts]) -> FloorPercept {
                     })
                 })
                 .collect();
-            RoomPercept {
+            RoomPercept::new(
                 types,
                 objects,
-                glimpsed: Vec::new(),
-                unseen_object: 0.03,
-                size: SizeWord::of_area(f.area_m2),
-                neighbours: Vec::new(),
-            }
+                Vec::new(),
+                0.03,
+                SizeWord::of_area(f.area_m2),
+                Vec::new(),
+            )
         })
         .collect();
     FloorPercept { rooms }

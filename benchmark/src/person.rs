@@ -118,7 +118,7 @@ pub struct RoomKnowledge {
 
 /// Words that say nothing about a room ("the", "with", ...).
 const FILLER: &[&str] = &[
-    "a", "an", "the", "with", "that", "has", "have", "in", "it", "and", "of", "is", "one",
+    "a", "an", "the", "some", "with", "that", "has", "have", "in", "it", "and", "of", "is", "one",
 ];
 
 /// The lower-case words of `text` (letters, digits and hyphens), filler words dropped.
@@ -302,7 +302,13 @@ impl RoomKnowledge {
             pending.push(&tokens[i]);
             i += 1;
         }
-        Some(true_words + pending.len())
+        // Words left over that describe nothing that follows them ("with a shower" of a room
+        // without one, whose "shower" is only a word of its noun "shower room") are not true of
+        // the room.
+        if !pending.is_empty() {
+            return None;
+        }
+        Some(true_words)
     }
 }
 
@@ -698,6 +704,26 @@ mod tests {
             "a colour of another object"
         );
         assert!(k.fits("the blue bed and the brown desk"));
+    }
+
+    #[test]
+    fn a_word_of_the_room_noun_is_not_an_object_it_has() {
+        // "shower" is a word of the noun "shower room", not an object of this bathroom.
+        let bath = room(
+            3,
+            RegionLabel::Bathroom,
+            6.0,
+            &[("sink", "white")],
+            &[RegionLabel::Hallway],
+        );
+        let k = RoomKnowledge::of(&bath);
+        assert!(k.fits("the shower room"));
+        assert!(k.fits("the small bathroom with a sink"));
+        assert!(!k.fits("the small bathroom with a shower"));
+        assert!(
+            k.fits("the bathroom with some sink"),
+            "\"some\" says nothing"
+        );
     }
 
     #[test]

@@ -251,8 +251,7 @@ impl<R: BufRead, W: Write> User for TerminalUser<R, W> {
 }
 
 /// The floor map with the offered rooms filled and lettered, written as PNG files
-/// `options-<n>.png` into `dir`; the agent tells the person where (on standard error, where the
-/// dialogue runs).
+/// `options-<n>.png` into `dir`; the agent tells the person where, in the dialogue.
 pub struct LetteredMap {
     dir: PathBuf,
     drawn: Cell<usize>,
@@ -302,12 +301,12 @@ impl OptionsMap for LetteredMap {
             }],
         };
         qualitative_figure(&path, &case).map_err(|e| e.to_string())?;
-        let said = format!(
+        // The dialogue tells the person these words (the terminal prints what it hears), so
+        // they are not printed here as well.
+        Ok(format!(
             "Here they are on the floor map, lettered: {}",
             path.display()
-        );
-        eprintln!("agent: {said}");
-        Ok(said)
+        ))
     }
 }
 

@@ -4,9 +4,11 @@
 //! The belief starts from the first set: each room of the set weighted by its score, each room
 //! outside it by its score times [`super::DialogueConfig::outside_weight`]. Every question has
 //! a model of its answers: for each room, the probability that the person who means that room
-//! gives each answer, from the agent's confidence in what it perceived (a room it reads as a
-//! bedroom with probability 0.6 is the answer "a bedroom" with about that probability; a size
-//! is measured and almost certain). An answer multiplies the belief by its probabilities
+//! gives each answer, from the agent's confidence in what it perceived, each word as often as it
+//! was measured true on the calibration floors (a type word through the type confusion
+//! [`crate::perceive::TYPE_TRUE`], so that a room read as a lounge answers "a living room" about
+//! as often as it is one; an object by the precision of its rank; a size is measured and almost
+//! certain). An answer multiplies the belief by its probabilities
 //! (Bayes), so a misread room loses weight without being ruled out. The agent asks the question
 //! of greatest expected information gain over the belief, until the rooms it can name apart in
 //! one question hold [`super::DialogueConfig::name_mass`] of it; then it names them. A more
@@ -18,11 +20,11 @@ use super::{
     Answer, Choice, DialogueEnd, DialogueError, DialogueOutcome, Feature, Question, Round, Session,
     parse_room_letter, top_remaining,
 };
-use crate::perceive::{FloorPercept, SizeWord, article};
+use crate::perceive::{FloorPercept, SizeWord, type_with_article, with_article};
 
-/// The share of the agent's type probabilities spread evenly over every type: its reading of a
-/// type is never certain.
-const TYPE_NOISE: f64 = 0.15;
+/// The share of a type answer's probability spread evenly over its answers: the person may
+/// slip, and the confusion measured is an average.
+const TYPE_NOISE: f64 = 0.05;
 /// What an object or a neighbour the agent sees with confidence c counts for: a yes with
 /// probability `SEEN_FLOOR + SEEN_SPAN * c`.
 const SEEN_FLOOR: f64 = 0.1;
@@ -148,12 +150,9 @@ impl Ask {
 
     /// The probability that the person who means `room` gives answer `a` (answers in the order
     /// of the options; "something else" last; yes before no).
-    fn likelihood(&self, a: usize, room: usize, floor: &FloorPercept, types: usize) -> f64 {
+    fn likelihood(&self, a: usize, room: usize, floor: &FloorPercept) -> f64 {
         let Some(r) = floor.rooms.get(room) else {
             return 1.0 / self.answers() as f64;
-        };
-        let smooth_type = |word: &str| {
-            (1.0 - TYPE_NOISE) * r.type_probability(word) + TYPE_NOISE / types.max(1) as f64
         };
         let yes_no = |p: f64| {
             let yes = SEEN_FLOOR + SEEN_SPAN * p;
@@ -166,11 +165,24 @@ impl Ask {
                 .copied()
                 .unwrap_or(CONFUSE),
             Ask::Kind { types: ts } => {
-                if a < ts.len() {
-                    smooth_type(ts[a])
+                // The person says one of the offered words that are true of their room (a
+                // lounge may be a living room too), or something else when none is; how likely
+                // each word is true comes from the type confusion measured on the calibration
+                // floors.
+                // No vector: this runs for every answer, room and candidate question.
+                let q = |t: &&str| r.word_probability(t);
+                let none: f64 = ts.iter().map(|t| 1.0 - q(t)).product();
+                let total: f64 = ts.iter().map(q).sum();
+                let p = if a < ts.len() {
+                    if total > 0.0 {
+                        (1.0 - none) * q(&ts[a]) / total
+                    } else {
+                        0.0
+                    }
                 } else {
-                    (1.0 - ts.iter().map(|t| smooth_type(t)).sum::<f64>()).max(CONFUSE)
-                }
+                    none
+                };
+                (1.0 - TYPE_NOISE) * p + TYPE_NOISE / (ts.len() + 1) as f64
             }
             Ask::Size => {
                 if r.size == SIZES[a] {
@@ -197,7 +209,7 @@ impl Ask {
     }
 
     /// The expected information gain of asking, in bits.
-    fn gain(&self, belief: &Belief, floor: &FloorPercept, types: usize) -> f64 {
+    fn gain(&self, belief: &Belief, floor: &FloorPercept) -> f64 {
         let h0 = belief.entropy();
         let mut expected = 0.0;
         for a in 0..self.answers() {
@@ -205,7 +217,7 @@ impl Ask {
                 .0
                 .iter()
                 .enumerate()
-                .map(|(r, &b)| b * self.likelihood(a, r, floor, types))
+                .map(|(r, &b)| b * self.likelihood(a, r, floor))
                 .collect();
             let pa: f64 = joint.iter().sum();
             if pa > 0.0 {
@@ -224,9 +236,7 @@ impl Ask {
                 rooms.clone(),
             ),
             Ask::Kind { types } => (
-                Question::Kind(Choice::lettered(
-                    types.iter().map(|t| format!("{} {t}", article(t))),
-                )),
+                Question::Kind(Choice::lettered(types.iter().map(|t| type_with_article(t)))),
                 Vec::new(),
             ),
             Ask::Size => (
@@ -237,13 +247,13 @@ impl Ask {
             ),
             Ask::Has { object, colour } => {
                 let phrase = match colour {
-                    Some(c) => format!("{} {c} {object}", article(c)),
-                    None => format!("{} {object}", article(object)),
+                    Some(c) => with_article(&format!("{c} {object}")),
+                    None => with_article(object),
                 };
                 (Question::YesNo(Feature::Has(phrase)), Vec::new())
             }
             Ask::NextTo { kind } => (
-                Question::YesNo(Feature::NextTo(format!("{} {kind}", article(kind)))),
+                Question::YesNo(Feature::NextTo(type_with_article(kind))),
                 Vec::new(),
             ),
         }
@@ -257,8 +267,11 @@ struct Asked {
     stated: Option<&'static str>,
     size: bool,
     features: Vec<Ask>,
-    /// Picks the agent was not sure enough of to act on.
-    unsure_picks: usize,
+    /// The rooms the person picked that the agent was not sure enough of to act on.
+    unsure_picks: Vec<usize>,
+    /// The options read out in each question that named rooms, with the room the person
+    /// picked among them: the same options read again would get the same answer.
+    offered: Vec<(Vec<usize>, Vec<String>, Option<usize>)>,
     /// Whether the next question must narrow rather than name (after an unsure pick).
     skip_naming: bool,
     /// The options the person said were none of theirs, room and words: never offered again in
@@ -328,6 +341,11 @@ fn naming(
         if rooms.len() == most {
             break;
         }
+        // A room the answers so far have all but ruled out (a size the person denied, a type
+        // they did not say) is not read out: it costs the person words for nothing.
+        if !rooms.is_empty() && belief.0[r] < CONTEXT_MASS {
+            break;
+        }
         let mut trial = rooms.clone();
         trial.push(r);
         let trial_exprs: Vec<refer::Expression> = (0..trial.len())
@@ -370,7 +388,7 @@ fn candidates(
         for &r in &top {
             if let Some(room) = floor.rooms.get(r) {
                 for t in room.types.iter().take(3) {
-                    let m = belief.0[r] * t.confidence;
+                    let m = belief.0[r] * room.word_probability(t.word);
                     match mass.iter_mut().find(|(w, _)| *w == t.word) {
                         Some((_, x)) => *x += m,
                         None => mass.push((t.word, m)),
@@ -407,7 +425,7 @@ fn candidates(
             }
         }
         for &n in &room.neighbours {
-            if let Some(t) = floor.rooms.get(n).and_then(|n| n.top_type())
+            if let Some(t) = floor.rooms.get(n).and_then(|n| n.type_word())
                 && t.confidence >= 0.5
             {
                 features.push(Ask::NextTo { kind: t.word });
@@ -426,7 +444,6 @@ fn candidates(
 /// no other question is worth it), else the narrowing question of greatest expected gain.
 fn next_ask(s: &Session<'_>, belief: &Belief, asked: &Asked) -> Ask {
     let floor = s.percept;
-    let types = floor.rooms.first().map_or(1, |r| r.types.len());
     let name = naming(
         belief,
         floor,
@@ -444,7 +461,7 @@ fn next_ask(s: &Session<'_>, belief: &Belief, asked: &Asked) -> Ask {
     let mut best: Option<(f64, Ask)> = None;
     let mut best_kind: Option<(f64, Ask)> = None;
     for ask in candidates(belief, floor, asked, s.config.max_options) {
-        let g = ask.gain(belief, floor, types);
+        let g = ask.gain(belief, floor);
         if matches!(ask, Ask::Kind { .. }) && best_kind.as_ref().is_none_or(|(b, _)| g > *b + 1e-12)
         {
             best_kind = Some((g, ask.clone()));
@@ -484,7 +501,6 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
     }
     let mut belief = Belief::new(&round.probs, &round.set, s.config.outside_weight);
     let mut asked = Asked::default();
-    let types = s.percept.rooms.first().map_or(1, |r| r.types.len());
     loop {
         if s.questions >= s.config.max_questions {
             let chosen = belief.ranked().first().copied();
@@ -496,11 +512,23 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
         }
         let ask = next_ask(&s, &belief, &asked);
         asked.skip_naming = false;
+        // The same options read again would get the same answer: a room the person picked
+        // from them is taken (they have said it twice, in effect).
+        if let Ask::Choose { rooms, words, .. } = &ask
+            && let Some(&(_, _, Some(room))) = asked
+                .offered
+                .iter()
+                .find(|(r, w, _)| r == rooms && w == words)
+        {
+            let i = rooms.iter().position(|&r| r == room).unwrap_or(0);
+            s.tell(format!("Okay, going to {}.", words[i]));
+            return Ok(s.end(Some(room), DialogueEnd::Picked));
+        }
         let (question, offered) = ask.question();
         let answer = s.ask(&question, &offered);
         let floor = s.percept;
         let update = |a: usize, belief: &mut Belief| {
-            belief.update(|r| ask.likelihood(a, r, floor, types));
+            belief.update(|r| ask.likelihood(a, r, floor));
         };
         match (&ask, answer) {
             (Ask::Choose { rooms, words, .. }, Answer::Pick { letter, .. }) => {
@@ -510,12 +538,16 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                     // holds most of the belief, else after one more question (a second pick is
                     // taken as said).
                     update(i, &mut belief);
+                    asked
+                        .offered
+                        .push((rooms.clone(), words.clone(), Some(rooms[i])));
                     let sure = belief.0[rooms[i]] >= PICK_SURE;
-                    if sure || asked.unsure_picks >= 1 || s.questions >= s.config.max_questions {
+                    let again = asked.unsure_picks.contains(&rooms[i]);
+                    if sure || again || s.questions >= s.config.max_questions {
                         s.tell(format!("Okay, going to {}.", words[i]));
                         return Ok(s.end(Some(rooms[i]), DialogueEnd::Picked));
                     }
-                    asked.unsure_picks += 1;
+                    asked.unsure_picks.push(rooms[i]);
                     asked.skip_naming = true;
                 }
             }

@@ -7,7 +7,7 @@
 //! the room ([`crate::perceive`]) or its map (size, doors), each with the agent's confidence
 //! that it is true, so the expression carries the probability that all its words are.
 
-use crate::perceive::{FloorPercept, RoomPercept, SAY, SizeWord, article};
+use crate::perceive::{FloorPercept, RoomPercept, SAY, SizeWord, with_article};
 
 /// The most confidence at which the agent takes a word to rule a room out.
 const RULES_OUT: f64 = 0.3;
@@ -78,7 +78,7 @@ pub(super) fn next_to(room: &RoomPercept, kind: &str, floor: &FloorPercept) -> f
         .neighbours
         .iter()
         .filter_map(|&n| floor.rooms.get(n))
-        .map(|n| 1.0 - n.type_probability(kind))
+        .map(|n| 1.0 - n.word_probability(kind))
         .product::<f64>()
 }
 
@@ -112,7 +112,7 @@ impl Expression {
         let type_fit = if stated == Some(self.word) {
             1.0
         } else {
-            other.type_probability(self.word)
+            other.word_probability(self.word)
         };
         self.said
             .iter()
@@ -128,9 +128,9 @@ const STATED_FLOOR: f64 = 0.05;
 /// confidence in it (1 for the person's word: if this is their room, they said so).
 pub(super) fn type_word(room: &RoomPercept, stated: Option<&'static str>) -> (&'static str, f64) {
     match stated {
-        Some(w) if room.type_probability(w) >= STATED_FLOOR => (w, 1.0),
+        Some(w) if room.word_probability(w) >= STATED_FLOOR => (w, 1.0),
         _ => room
-            .top_type()
+            .type_word()
             .map_or(("room", 1.0), |t| (t.word, t.confidence)),
     }
 }
@@ -159,7 +159,7 @@ fn attributes(room: &RoomPercept, floor: &FloorPercept) -> Vec<Attribute> {
         }
     }
     for &n in &room.neighbours {
-        if let Some(t) = floor.rooms.get(n).and_then(RoomPercept::top_type)
+        if let Some(t) = floor.rooms.get(n).and_then(RoomPercept::type_word)
             && t.confidence >= SAY
         {
             out.push(Attribute::NextTo {
@@ -191,7 +191,7 @@ fn text_of(type_word: &str, said: &[Attribute]) -> String {
     if let Some((name, colour)) = object {
         match colour {
             Some(c) => t.push_str(&format!(" with the {c} {name}")),
-            None => t.push_str(&format!(" with {} {name}", article(name))),
+            None => t.push_str(&format!(" with {}", with_article(name))),
         }
     }
     if let Some(room) = next {
@@ -287,11 +287,7 @@ pub(super) fn caption(floor: &FloorPercept, room: usize) -> String {
     };
     let (word, _) = type_word(r, None);
     match r.objects.first().filter(|o| o.object.confidence >= SAY) {
-        Some(o) => format!(
-            "the {word} with {} {}",
-            article(o.object.word),
-            o.object.word
-        ),
+        Some(o) => format!("the {word} with {}", with_article(o.object.word)),
         None => format!("the {word}"),
     }
 }

@@ -29,10 +29,9 @@ fn percept_of(t: &Truth, confidence: f64) -> RoomPercept {
         .collect();
     types.sort_by(|a, b| b.confidence.total_cmp(&a.confidence));
     let seen = |word, confidence| Seen { word, confidence };
-    RoomPercept {
+    RoomPercept::new(
         types,
-        objects: t
-            .objects
+        t.objects
             .iter()
             .map(|&o| SeenObject {
                 object: seen(o, 0.7),
@@ -40,11 +39,11 @@ fn percept_of(t: &Truth, confidence: f64) -> RoomPercept {
                 material: seen("wood", 0.3),
             })
             .collect(),
-        glimpsed: Vec::new(),
-        unseen_object: 0.05,
-        size: t.size,
-        neighbours: t.neighbours.clone(),
-    }
+        Vec::new(),
+        0.05,
+        t.size,
+        t.neighbours.clone(),
+    )
 }
 
 fn truth(
@@ -284,7 +283,7 @@ fn every_room_of_a_large_set_is_reached_in_few_questions_of_at_most_four_options
 }
 
 #[test]
-fn a_set_that_spans_types_is_asked_its_type_first() {
+fn a_set_that_spans_types_is_asked_its_type_before_its_rooms() {
     let rooms = house();
     let floor = floor_of(&rooms, 0.8);
     let mut user = Truthful::new(rooms.clone(), 4);
@@ -294,8 +293,19 @@ fn a_set_that_spans_types_is_asked_its_type_first() {
         &floor,
         &DialogueConfig::default(),
     );
+    // A type question comes before any list of rooms (a size question may come first: the
+    // type answers are weighed through the type confusion, so on this floor the size splits
+    // the belief better).
+    let kind = user
+        .heard
+        .iter()
+        .position(|q| matches!(q, Question::Kind(_)));
+    let rooms = user
+        .heard
+        .iter()
+        .position(|q| matches!(q, Question::Choose(_)));
     assert!(
-        matches!(user.heard.first(), Some(Question::Kind(_))),
+        matches!((kind, rooms), (Some(k), Some(r)) if k < r) || (kind.is_some() && rooms.is_none()),
         "{:?}",
         user.heard
     );
@@ -432,4 +442,88 @@ fn configuration_out_of_range_names_the_field() {
     };
     assert!(bad.validate().unwrap_err().contains("dialogue.name_mass"));
     assert!(DialogueConfig::default().validate().is_ok());
+}
+
+#[test]
+fn the_same_options_are_never_read_twice() {
+    // A person who answers "A" to everything: after an unsure pick the agent asks on, and the
+    // options it would read again are taken as picked rather than read a second time.
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.6);
+    for config in [DialogueConfig::default()] {
+        let mut user = Script {
+            answers: (0..10)
+                .map(|_| Answer::Pick {
+                    letter: "A".into(),
+                    text: "A.".into(),
+                })
+                .collect(),
+            heard: Vec::new(),
+        };
+        let out = run(&mut user, &mut uniform(rooms.len()), &floor, &config);
+        let chooses: Vec<&Question> = user
+            .heard
+            .iter()
+            .filter(|q| matches!(q, Question::Choose(_)))
+            .collect();
+        for (i, q) in chooses.iter().enumerate() {
+            assert!(
+                chooses[i + 1..].iter().all(|p| p != q),
+                "{}",
+                out.transcript.to_text()
+            );
+        }
+        assert!(out.chosen.is_some());
+    }
+}
+
+#[test]
+fn type_words_and_objects_take_their_article() {
+    use crate::perceive::{article, type_with_article, with_article};
+    assert_eq!(type_with_article("stairs"), "the stairs");
+    assert_eq!(type_with_article("utility room"), "a utility room");
+    assert_eq!(type_with_article("office"), "an office");
+    assert_eq!(with_article("boxes"), "some boxes");
+    assert_eq!(
+        with_article("green hanging clothes"),
+        "some green hanging clothes"
+    );
+    assert_eq!(
+        with_article("brown chest of drawers"),
+        "a brown chest of drawers"
+    );
+    assert_eq!(article("armchair"), "an");
+}
+
+#[test]
+fn a_type_word_is_as_likely_true_as_the_confusion_says() {
+    // A room read as a lounge is more often called a living room (measured on the calibration
+    // floors), and the word the agent calls it by is the likelier one.
+    // Read as a lounge at 0.9, as a living room at 0.05, the rest shared.
+    let rest = 0.05 / (ROOM_TYPES.len() - 2) as f64;
+    let mut types: Vec<Seen> = ROOM_TYPES
+        .iter()
+        .map(|&w| Seen {
+            word: w,
+            confidence: match w {
+                "lounge" => 0.9,
+                "living room" => 0.05,
+                _ => rest,
+            },
+        })
+        .collect();
+    types.sort_by(|a, b| b.confidence.total_cmp(&a.confidence));
+    let r = RoomPercept::new(
+        types,
+        Vec::new(),
+        Vec::new(),
+        0.05,
+        SizeWord::Medium,
+        Vec::new(),
+    );
+    assert!(r.word_probability("living room") > r.word_probability("lounge"));
+    assert_eq!(r.type_word().map(|s| s.word), Some("living room"));
+    let b = percept_of(&truth("bedroom", &[], SizeWord::Medium, &[]), 0.9);
+    assert_eq!(b.type_word().map(|s| s.word), Some("bedroom"));
+    assert!(b.word_probability("bedroom") > 0.8);
 }

@@ -5,7 +5,11 @@
 //! objects, objects with a colour or a material) against every room's view with its
 //! vision-language scorer ([`Scorer::similarities`]) and keeps what it is confident of:
 //!
-//! - the room's type: the softmax, over the type phrases, of their similarities to the view;
+//! - the room's type: the softmax, over the type phrases, of their similarities to the view
+//!   (sharpened by [`PerceptionConfig::type_sharpness`]); the word it calls the room by is the
+//!   one likeliest true of it through the type confusion measured on the calibration floors
+//!   ([`TYPE_TRUE`], [`RoomPercept::word_probability`]: a room read as a lounge is more often
+//!   called a living room);
 //! - its objects: the object phrases most similar to the view, the first two, each with the
 //!   precision its rank has been measured to have ([`PerceptionConfig::object_confidence`]);
 //!   centring the similarities (against the same phrase on the floor's other views) was tried
@@ -20,9 +24,15 @@
 //! Nothing here reads a label, an object list or an attribute of the scene: the types in this
 //! module take none.
 
+mod confusion;
 mod vocabulary;
 
-pub use vocabulary::{COLOURS, MATERIALS, OBJECTS, ROOM_TYPES, Vocabulary, article, with_article};
+pub use confusion::TYPE_TRUE;
+
+pub use vocabulary::{
+    COLOURS, MATERIALS, OBJECTS, ROOM_TYPES, Vocabulary, article, is_plural, type_with_article,
+    with_article,
+};
 
 use crate::scorer::{FloorViews, Scorer, ScorerError};
 
@@ -46,7 +56,18 @@ pub struct PerceptionConfig {
     /// weighs is the precision measured, not a similarity.
     pub object_confidence: Vec<f64>,
     /// The agent's confidence that a room has an object it did not rank among the kept ones.
+    /// Default: how often a room has an object the agent names in another room it reads as of
+    /// the same type but does not rank on this room's view, on the calibration floors (9.7%,
+    /// `unseen_plausible` of `swpc dataset perceive --split calibration --json`): those are the
+    /// objects the dialogue asks about, so the share over every object of the vocabulary (about
+    /// 3%) would make a "yes" rule the room out.
     pub unseen_object: f64,
+    /// The factor by which the type phrases' similarities are multiplied before their softmax:
+    /// it sets how sure the agent is of a room's type without changing which type it reads.
+    /// Default 1.25: the factor under which the true types of the calibration floors are
+    /// likeliest (`swpc dataset perceive --split calibration --json`, `type_nll`: 0.726 nats a
+    /// room at 1, 0.709 at 1.25, 0.721 at 1.5).
+    pub type_sharpness: f64,
 }
 
 /// The least confidence at which the agent says something of a room.
@@ -55,8 +76,9 @@ pub const SAY: f64 = 0.5;
 impl Default for PerceptionConfig {
     fn default() -> Self {
         PerceptionConfig {
-            object_confidence: vec![0.73, 0.57, 0.43, 0.35, 0.25, 0.21, 0.17, 0.14],
-            unseen_object: 0.03,
+            object_confidence: vec![0.73, 0.57, 0.43, 0.35, 0.25, 0.20, 0.18, 0.13],
+            unseen_object: 0.10,
+            type_sharpness: 1.25,
         }
     }
 }
@@ -131,9 +153,64 @@ pub struct RoomPercept {
     pub size: SizeWord,
     /// The positions on the floor of the rooms that share a door with it.
     pub neighbours: Vec<usize>,
+    /// [`RoomPercept::word_probability`] of every type word of [`ROOM_TYPES`], in its order:
+    /// computed once from `types` by [`RoomPercept::new`], since the dialogue asks it for
+    /// every room, question and answer it weighs.
+    word_true: Vec<f64>,
+}
+
+/// The position of the type word `word` in [`ROOM_TYPES`] (the rows and columns of
+/// [`TYPE_TRUE`]). A hashed lookup: the dialogue asks it for every room, question and answer it
+/// weighs, and a scan of the words was most of a run's time.
+fn type_index(word: &str) -> Option<usize> {
+    static INDEX: std::sync::OnceLock<std::collections::HashMap<&'static str, usize>> =
+        std::sync::OnceLock::new();
+    INDEX
+        .get_or_init(|| {
+            ROOM_TYPES
+                .iter()
+                .enumerate()
+                .map(|(i, t)| (*t, i))
+                .collect()
+        })
+        .get(word)
+        .copied()
 }
 
 impl RoomPercept {
+    /// A room as the agent perceives it; `types` every room type with its probability,
+    /// likeliest first. The fields stay public to read; a caller that changes `types` after
+    /// this makes a new percept instead.
+    pub fn new(
+        types: Vec<Seen>,
+        objects: Vec<SeenObject>,
+        glimpsed: Vec<Seen>,
+        unseen_object: f64,
+        size: SizeWord,
+        neighbours: Vec<usize>,
+    ) -> Self {
+        let mut word_true = vec![0.0; ROOM_TYPES.len()];
+        for s in &types {
+            if let Some(t) = type_index(s.word) {
+                for (w, p) in word_true.iter_mut().enumerate() {
+                    *p += s.confidence * TYPE_TRUE[t][w];
+                }
+            }
+        }
+        for p in &mut word_true {
+            *p = p.clamp(0.0, 1.0);
+        }
+        RoomPercept {
+            types,
+            objects,
+            glimpsed,
+            unseen_object,
+            size,
+            neighbours,
+            word_true,
+        }
+    }
+
     /// The likeliest room type.
     pub fn top_type(&self) -> Option<Seen> {
         self.types.first().copied()
@@ -145,6 +222,35 @@ impl RoomPercept {
             .iter()
             .find(|s| s.word == word)
             .map_or(0.0, |s| s.confidence)
+    }
+
+    /// The agent's probability that the type word `word` is true of the room (that a person
+    /// calls it so): its type probabilities through the type confusion measured on the
+    /// calibration floors ([`TYPE_TRUE`]), which knows that a room read as a lounge is as often
+    /// called a living room. A word outside the vocabulary's types: its type probability.
+    pub fn word_probability(&self, word: &str) -> f64 {
+        match type_index(word) {
+            Some(w) => self.word_true[w],
+            None => self.type_probability(word),
+        }
+    }
+
+    /// The type word the agent calls the room by: the one likeliest to be true of it
+    /// ([`RoomPercept::word_probability`]), with that probability.
+    pub fn type_word(&self) -> Option<Seen> {
+        let mut best: Option<Seen> = None;
+        // The word likeliest true is among the likeliest types' words (each row of the
+        // confusion is largest near its own type).
+        for s in self.types.iter().take(6) {
+            let p = self.word_probability(s.word);
+            if best.is_none_or(|b| p > b.confidence) {
+                best = Some(Seen {
+                    word: s.word,
+                    confidence: p,
+                });
+            }
+        }
+        best
     }
 
     /// The agent's confidence that the room has `object`: as named, as glimpsed, or the
@@ -225,7 +331,8 @@ pub fn perceive_floor(
     let mut rooms = Vec::with_capacity(k);
     let mut kept: Vec<Vec<(usize, f32)>> = Vec::with_capacity(k);
     for (r, geometry) in map.iter().enumerate() {
-        let column: Vec<f32> = type_sims.iter().map(|row| row[r]).collect();
+        let sharpness = config.type_sharpness as f32;
+        let column: Vec<f32> = type_sims.iter().map(|row| row[r] * sharpness).collect();
         let mut types: Vec<Seen> = softmax(&column)
             .into_iter()
             .zip(&vocab.types)
@@ -258,14 +365,14 @@ pub fn perceive_floor(
             .collect();
         objects.truncate(named);
         kept.push(objects);
-        rooms.push(RoomPercept {
+        rooms.push(RoomPercept::new(
             types,
-            objects: Vec::new(),
+            Vec::new(),
             glimpsed,
-            unseen_object: config.unseen_object,
-            size: SizeWord::of_area(geometry.area_m2),
-            neighbours: geometry.neighbours.clone(),
-        });
+            config.unseen_object,
+            SizeWord::of_area(geometry.area_m2),
+            geometry.neighbours.clone(),
+        ));
     }
     // The colours and materials of the kept objects, each object's phrases in one batch.
     let mut attribute_texts: Vec<String> = Vec::new();

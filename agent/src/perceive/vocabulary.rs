@@ -153,20 +153,42 @@ impl Default for Vocabulary {
     }
 }
 
-/// "a" or "an" before `word`.
+/// "a" or "an" before `word` (a singular noun phrase): "an" before a vowel sound, so "a
+/// utility room" and "a used sofa" but "an armchair".
 pub fn article(word: &str) -> &'static str {
+    // A "u" read as "you" takes "a".
+    const YOU: &[&str] = &["uni", "use", "usu", "uti", "eu"];
+    if YOU.iter().any(|p| word.starts_with(p)) {
+        return "a";
+    }
     match word.chars().next() {
         Some('a' | 'e' | 'i' | 'o' | 'u') => "an",
         _ => "a",
     }
 }
 
+/// Whether `words` ends in a plural noun of the vocabulary ("stairs", "hanging clothes"; not
+/// "chest of drawers", one piece of furniture).
+pub fn is_plural(words: &str) -> bool {
+    const PLURALS: &[&str] = &["stairs", "steps", "boxes", "clothes", "drawers", "drapes"];
+    let last = words.rsplit(' ').next().unwrap_or(words);
+    PLURALS.contains(&last) && !words.starts_with("chest of") && !words.contains(" chest of ")
+}
+
+/// A room type as the agent names it in a question: with its article, or "the" before a
+/// plural ("a bedroom", "the stairs").
+pub fn type_with_article(room: &str) -> String {
+    if is_plural(room) {
+        format!("the {room}")
+    } else {
+        format!("{} {room}", article(room))
+    }
+}
+
 /// `words` with its article: "a"/"an", or "some" before a plural ("some boxes", "some hanging
 /// clothes").
 pub fn with_article(words: &str) -> String {
-    const PLURALS: &[&str] = &["stairs", "steps", "boxes", "clothes", "drawers", "drapes"];
-    let last = words.rsplit(' ').next().unwrap_or(words);
-    if PLURALS.contains(&last) && !words.starts_with("chest of") {
+    if is_plural(words) {
         format!("some {words}")
     } else {
         format!("{} {words}", article(words))
