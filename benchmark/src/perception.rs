@@ -10,6 +10,7 @@ use scenes::Floor;
 use serde::{Deserialize, Serialize};
 
 use crate::describe::{RoomFacts, room_nouns};
+use crate::person::names_object;
 
 /// The agent's map of `floor`, one entry per region in floor order: each room's floor area
 /// (from its footprint) and the rooms it shares a door with (from the portals). Geometry only:
@@ -258,7 +259,9 @@ pub fn tally(facts: &[RoomFacts], percept: &FloorPercept) -> PerceptionTally {
                 *nll -= (true_ / z).max(1e-12).ln();
             }
         }
-        let has = |word: &str| room.objects.iter().any(|f| f.name == word);
+        // An object word is true of the room as the person takes it: of an object it names, by its
+        // whole name or its head ("bench" of a sauna bench).
+        let has = |word: &str| room.objects.iter().any(|f| names_object(word, &f.name));
         let kept = seen.objects.iter().map(|o| o.object.word);
         for (rank, word) in kept.chain(seen.glimpsed.iter().map(|g| g.word)).enumerate() {
             if let Some(r) = t.object_by_rank.get_mut(rank) {
@@ -269,7 +272,7 @@ pub fn tally(facts: &[RoomFacts], percept: &FloorPercept) -> PerceptionTally {
             let same: Vec<_> = room
                 .objects
                 .iter()
-                .filter(|f| f.name == o.object.word)
+                .filter(|f| names_object(o.object.word, &f.name))
                 .collect();
             t.object.add(!same.is_empty());
             if same.is_empty() {

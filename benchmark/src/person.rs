@@ -138,6 +138,25 @@ fn starts_with(tokens: &[String], phrase: &[String]) -> bool {
     !phrase.is_empty() && tokens.len() >= phrase.len() && tokens[..phrase.len()] == *phrase
 }
 
+/// How many words of an object's `name` `tokens` starts with, read as a person reads a name: a
+/// compound noun is named by its head, its last words ("a bench" is said of a sauna bench and
+/// "a table" of a coffee table; "a table" is not said of a table lamp). The longest of the
+/// name's endings that `tokens` starts with, or 0.
+fn names_head(tokens: &[String], name: &[String]) -> usize {
+    (1..=name.len())
+        .rev()
+        .find(|&k| starts_with(tokens, &name[name.len() - k..]))
+        .unwrap_or(0)
+}
+
+/// Whether `said` (an object's name as someone says it: "bench") names an object called `name`
+/// ("sauna bench"): the words of `said` are the last words of `name` (see [`names_head`]).
+pub fn names_object(said: &str, name: &str) -> bool {
+    let said = words(said);
+    let name = words(name);
+    !said.is_empty() && names_head(&said, &name) == said.len()
+}
+
 /// The size words true of a room of `area_m2`: a person's idea of small, medium and large.
 fn size_words(area_m2: f64) -> &'static [&'static str] {
     if area_m2 <= 0.0 {
@@ -208,8 +227,9 @@ impl RoomKnowledge {
         self.nouns.contains(&w)
     }
 
-    /// Whether the room has the object `phrase` says ("a desk", "a green armchair"): an object
-    /// of that name whose attributes include the words before it.
+    /// Whether the room has the object `phrase` says ("a desk", "a green armchair", "a bench"
+    /// of a sauna bench): an object that name names (its whole name or its head, see
+    /// [`names_head`]) whose attributes include the words before it.
     pub fn has(&self, phrase: &str) -> bool {
         let tokens = words(phrase);
         (0..tokens.len()).any(|i| {
@@ -218,7 +238,7 @@ impl RoomKnowledge {
                 && self
                     .objects
                     .iter()
-                    .any(|(n, a)| *n == name && attrs.iter().all(|w| a.contains(w)))
+                    .any(|(n, a)| n.ends_with(name) && attrs.iter().all(|w| a.contains(w)))
         })
     }
 
@@ -257,18 +277,19 @@ impl RoomKnowledge {
                 i += 2 + noun.len();
                 continue;
             }
-            // The longest object name read here: the words before it must describe one object
-            // of that name.
+            // The longest object name (or a name's head: "bench" of a sauna bench) read here:
+            // the words before it must describe one object it names.
             let longest = self
                 .objects
                 .iter()
-                .find(|(name, _)| starts_with(rest, name))
-                .map(|(name, _)| name.len());
+                .map(|(name, _)| names_head(rest, name))
+                .max()
+                .filter(|&len| len > 0);
             if let Some(len) = longest {
                 let described = self
                     .objects
                     .iter()
-                    .filter(|(name, _)| name.len() == len && starts_with(rest, name))
+                    .filter(|(name, _)| names_head(rest, name) == len)
                     .any(|(_, attrs)| pending.iter().all(|w| attrs.contains(*w)));
                 if !described {
                     return None;
@@ -723,6 +744,34 @@ mod tests {
         assert!(
             k.fits("the bathroom with some sink"),
             "\"some\" says nothing"
+        );
+    }
+
+    #[test]
+    fn a_compound_object_is_named_by_its_head() {
+        let sauna = room(
+            4,
+            RegionLabel::Spa,
+            9.0,
+            &[("sauna bench", "white"), ("table lamp", "black")],
+            &[RegionLabel::Hallway],
+        );
+        let k = RoomKnowledge::of(&sauna);
+        assert!(k.has("a bench"), "a sauna bench is a bench");
+        assert!(k.has("a white bench"));
+        assert!(k.has("the sauna bench"));
+        assert!(!k.has("a black bench"), "the bench is white");
+        assert!(!k.has("a table"), "a table lamp is a lamp, not a table");
+        assert!(k.has("a lamp"));
+        assert!(k.fits("the spa with a bench"));
+        assert!(k.fits("the spa with a white bench and a black lamp"));
+        assert!(!k.fits("the spa with a table"));
+        assert!(names_object("bench", "sauna bench"));
+        assert!(names_object("coffee table", "coffee table"));
+        assert!(!names_object("table", "table lamp"));
+        assert!(
+            !names_object("sauna bench", "bench"),
+            "a bench need not be a sauna's"
         );
     }
 
