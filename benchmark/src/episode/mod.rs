@@ -5,7 +5,8 @@
 //! by the floor's episodes. Episodes are built in one place: an [`EpisodeSetup`] (the run's
 //! configuration and chair) gives the [`FloorEpisodes`] of a floor, which run its episodes
 //! ([`FloorEpisodes::run`]) and its sweep ([`FloorEpisodes::sweep`]). The chair starts at a deterministic free
-//! cell ([`FloorScene::start_pose`]: the entryway or hallway nearest the level's centre), so an
+//! cell ([`FloorScene::start_pose`]: in the entryway or hallway nearest the level's centre,
+//! parked where the chair's footprint can leave from), so an
 //! episode depends only on the floor, the target room, the setting and the seed.
 
 mod drives;
@@ -23,7 +24,7 @@ pub use drives::{
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use rule::{SetFn, SetRule};
 pub use run::{Agent, EpisodeConfig, OptionsMap, Person};
-pub use scene::FloorScene;
+pub use scene::{FloorScene, START_HEADINGS, START_MARGIN_M};
 pub use setup::{EpisodeSetup, FloorEpisodes};
 
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).

@@ -377,9 +377,11 @@ pub(crate) fn drive_episode(
         floor: scene.id.to_string(),
         message: m,
     };
+    let drive_cfg = super::drives::drive_config(config, ctx.chair);
+    let shape = drive_cfg.planner.footprint.as_ref();
     let start = match ctx.drives {
-        Some(cache) => cache.start(target, || scene.start_pose(grid, target)),
-        None => scene.start_pose(grid, target),
+        Some(cache) => cache.start(target, || scene.start_pose(grid, target, shape)),
+        None => scene.start_pose(grid, target, shape),
     };
     let (_, start) = start.ok_or_else(|| floor_err("no free cell to start from".into()))?;
     let footprint_of = |region: usize| {
@@ -389,7 +391,6 @@ pub(crate) fn drive_episode(
             .ok_or_else(|| floor_err(format!("region {region} is not on the floor")))
             .and_then(|r| Footprint::new(&r.footprint).map_err(|e| floor_err(e.to_string())))
     };
-    let drive_cfg = super::drives::drive_config(config, ctx.chair);
     // The reference for SPL is the intended room, whichever room the agent chose, and it ends
     // where the arrival test declares success (the arrival depth, as the drive's own
     // reference); a failed reference plan leaves it unknown.

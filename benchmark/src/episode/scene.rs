@@ -11,7 +11,7 @@ use sim::{
 };
 
 use crate::describe::{Annotations, RoomFacts, floor_facts};
-use agent::nav::GridMap;
+use agent::nav::{ChairShape, FootprintCheck, GridMap};
 use agent::perceive::{FloorPercept, PerceptionConfig, Vocabulary, perceive_floor};
 use agent::scorer::{FloorViews, RgbImage, RoomView, Scorer, ScorerError};
 
@@ -251,10 +251,20 @@ impl FloorScene {
     }
 
     /// The chair's start: in the entryway or hallway whose centre lies nearest the level's
-    /// centre (any other room when the floor has none), other than the target room, at the
-    /// free cell nearest that room's centre that lies inside it; facing +x. Deterministic:
-    /// ties go to the lower region index.
-    pub fn start_pose(&self, grid: &OccupancyGrid, target_region: usize) -> Option<(usize, Pose2)> {
+    /// centre (any other room when the floor has none), other than the target room, parked
+    /// where the chair `shape` can leave from, as a chair that drove there would stand: the
+    /// cell nearest that room's centre inside it from which the chair can turn in place (its
+    /// turning radius and [`START_MARGIN_M`] clear of every obstacle), facing +x; where the
+    /// room has no such cell, the nearest cell at which one of [`START_HEADINGS`] keeps the
+    /// footprint that margin clear, facing that way; where none does (or with no shape, or a
+    /// grid that knows no distances), the free cell nearest the centre, facing +x.
+    /// Deterministic: ties go to the lower region index.
+    pub fn start_pose(
+        &self,
+        grid: &OccupancyGrid,
+        target_region: usize,
+        shape: Option<&ChairShape>,
+    ) -> Option<(usize, Pose2)> {
         let centre = {
             let b = &self.floor.level.bbox;
             let c = b.center();
@@ -286,12 +296,34 @@ impl FloorScene {
             })
             .collect();
         candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
+        let check = shape.and_then(|shape| FootprintCheck::new(grid, shape));
+        let check_turn_m = shape.map_or(0.0, |s| s.turn_radius_m() + START_MARGIN_M);
         for (_, _, index) in candidates {
             let Some(region) = self.floor.region(index) else {
                 continue;
             };
             let c = region.centroid_xy();
-            if let Some(p) = nearest_free_inside(grid, c, |p| region.contains_xy(p)) {
+            let inside = |p: [f64; 2]| region.contains_xy(p);
+            if let Some(check) = check.as_ref() {
+                let turn_m = check_turn_m;
+                let distances = GridMap::clearances_m(grid);
+                let roomy = nearest_inside(grid, c, inside, |ix, iy, _| {
+                    let d = distances.map_or(0.0, |d| f64::from(d[iy * grid.width() + ix]));
+                    (d >= turn_m).then_some(0.0)
+                });
+                let fits = || {
+                    nearest_inside(grid, c, inside, |_, _, p| {
+                        START_HEADINGS
+                            .iter()
+                            .copied()
+                            .find(|&yaw| check.clear(Pose2::new(p[0], p[1], yaw), START_MARGIN_M))
+                    })
+                };
+                if let Some((p, yaw)) = roomy.or_else(fits) {
+                    return Some((index, Pose2::new(p[0], p[1], yaw)));
+                }
+            }
+            if let Some((p, _)) = nearest_inside(grid, c, inside, |_, _, _| Some(0.0)) {
                 return Some((index, Pose2::new(p[0], p[1], 0.0)));
             }
         }
@@ -299,16 +331,36 @@ impl FloorScene {
     }
 }
 
-/// The nearest free cell centre to `c` that satisfies `inside`, searched ring by ring.
-fn nearest_free_inside(
+/// The footprint clearance a start keeps, metres: the guard's margin
+/// ([`agent::nav::GuardConfig::margin_m`]), so that the guard lets the chair leave.
+pub const START_MARGIN_M: f64 = 0.03;
+
+/// The headings a start that leaves no room to turn may face, in the order tried: along the
+/// axes, +x first, then the diagonals.
+pub const START_HEADINGS: [f64; 8] = [
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    std::f64::consts::PI,
+    -std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+    3.0 * std::f64::consts::FRAC_PI_4,
+    -3.0 * std::f64::consts::FRAC_PI_4,
+    -std::f64::consts::FRAC_PI_4,
+];
+
+/// The free cell centre nearest to `c` that satisfies `inside` and that `accept` gives a
+/// heading for, with that heading, searched ring by ring (the nearest of the first ring that
+/// holds one; ties to the first found).
+fn nearest_inside(
     g: &impl GridMap,
     c: [f64; 2],
     inside: impl Fn([f64; 2]) -> bool,
-) -> Option<[f64; 2]> {
+    accept: impl Fn(usize, usize, [f64; 2]) -> Option<f64>,
+) -> Option<([f64; 2], f64)> {
     let (cx, cy) = g.world_to_cell(c[0], c[1])?;
     let max_r = g.width().max(g.height());
     for r in 0..max_r {
-        let mut best: Option<(f64, [f64; 2])> = None;
+        let mut best: Option<(f64, [f64; 2], f64)> = None;
         let r = r as i64;
         for dy in -r..=r {
             for dx in -r..=r {
@@ -328,13 +380,16 @@ fn nearest_free_inside(
                     continue;
                 }
                 let d = (p[0] - c[0]).powi(2) + (p[1] - c[1]).powi(2);
-                if best.is_none_or(|(bd, _)| d < bd) {
-                    best = Some((d, p));
+                if best.is_some_and(|(bd, _, _)| d >= bd) {
+                    continue;
+                }
+                if let Some(yaw) = accept(x, y, p) {
+                    best = Some((d, p, yaw));
                 }
             }
         }
-        if let Some((_, p)) = best {
-            return Some(p);
+        if let Some((_, p, yaw)) = best {
+            return Some((p, yaw));
         }
     }
     None

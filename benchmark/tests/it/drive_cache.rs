@@ -459,13 +459,16 @@ fn drives_from_one_start_through_a_tree_equal_the_drives_run_from_scratch() {
     let f = fixture();
     let world = WorldConfig::default();
     let first = f.scene.floor.regions[0].index;
-    let (_, start) = f.scene.start_pose(&f.grid, first).unwrap();
+    let config = DriveConfig::default();
+    let (_, start) = f
+        .scene
+        .start_pose(&f.grid, first, config.planner.footprint.as_ref())
+        .unwrap();
     let placed = || {
         let mut w = f.scene.world(&world).unwrap();
         w.spawn_model(&f.chair, start).unwrap();
         w
     };
-    let config = DriveConfig::default();
     let clearance = grid_clearance(&f.grid, &config.planner);
     let drive = |w: &mut dyn DriveWorld, room: usize| {
         let r = f.scene.floor.region(room).unwrap();

@@ -10,3 +10,4 @@ mod scorer_common;
 mod drive_cache;
 mod real_scan;
 mod scorer_floor;
+mod start_pose;
