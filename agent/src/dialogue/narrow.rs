@@ -277,6 +277,9 @@ struct Asked {
     /// The options the person said were none of theirs, room and words: never offered again in
     /// the same words.
     rejected: Vec<(usize, String)>,
+    /// The types the person said their room is none of: never offered again (asked again,
+    /// they would get the same answer, which is no new evidence).
+    denied_types: Vec<&'static str>,
 }
 
 /// What the person who means each room of the floor answers to the options `exprs`: an
@@ -387,7 +390,11 @@ fn candidates(
         let mut mass: Vec<(&'static str, f64)> = Vec::new();
         for &r in &top {
             if let Some(room) = floor.rooms.get(r) {
-                for t in room.types.iter().take(3) {
+                let fresh = room
+                    .types
+                    .iter()
+                    .filter(|t| !asked.denied_types.contains(&t.word));
+                for t in fresh.take(3) {
                     let m = belief.0[r] * room.word_probability(t.word);
                     match mass.iter_mut().find(|(w, _)| *w == t.word) {
                         Some((_, x)) => *x += m,
@@ -571,14 +578,23 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                 update(1, &mut belief);
                 asked.features.push(ask.clone());
             }
-            (Ask::Choose { .. } | Ask::Kind { .. }, Answer::MoreDetail { request, .. }) => {
+            (_, Answer::MoreDetail { request, .. }) => {
                 // Something else: none of the options, and a more detailed description, whose
-                // scores join the evidence.
-                update(ask.answers() - 1, &mut belief);
-                if let Ask::Choose { rooms, words, .. } = &ask {
-                    asked
-                        .rejected
-                        .extend(rooms.iter().copied().zip(words.iter().cloned()));
+                // scores join the evidence. A size or a yes-or-no question answered with a
+                // description instead is not asked again either.
+                match &ask {
+                    Ask::Choose { rooms, words, .. } => {
+                        update(ask.answers() - 1, &mut belief);
+                        asked
+                            .rejected
+                            .extend(rooms.iter().copied().zip(words.iter().cloned()));
+                    }
+                    Ask::Kind { types } => {
+                        update(ask.answers() - 1, &mut belief);
+                        asked.denied_types.extend(types.iter().copied());
+                    }
+                    Ask::Size => asked.size = true,
+                    Ask::Has { .. } | Ask::NextTo { .. } => asked.features.push(ask.clone()),
                 }
                 let scored = s.score(&request, &[])?;
                 if !scored.probs.is_empty() {

@@ -430,6 +430,39 @@ fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question
 }
 
 #[test]
+fn a_type_the_person_denied_is_never_offered_again() {
+    // A person who answers "something else" to everything: each type word is offered in at
+    // most one type question (asked again, the answer would be the same).
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Script {
+        answers: VecDeque::new(),
+        heard: Vec::new(),
+    };
+    let out = run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    let mut offered: Vec<String> = Vec::new();
+    for q in &user.heard {
+        if let Question::Kind(choice) = q {
+            for option in choice {
+                assert!(
+                    !offered.contains(&option.description),
+                    "{} offered twice:\n{}",
+                    option.description,
+                    out.transcript.to_text()
+                );
+                offered.push(option.description.clone());
+            }
+        }
+    }
+    assert!(!offered.is_empty(), "{}", out.transcript.to_text());
+}
+
+#[test]
 fn configuration_out_of_range_names_the_field() {
     let bad = DialogueConfig {
         max_options: 1,
