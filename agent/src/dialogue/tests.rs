@@ -409,8 +409,9 @@ fn read_all_reads_the_whole_set_at_once() {
     assert_eq!(out.chosen, Some(out.first_set()[2]));
 }
 
-#[test]
-fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question() {
+/// The dialogue on [`house`] with a person who answers "something else" (with no more detail)
+/// to every question, and what they heard.
+fn never_says_which() -> (Script, DialogueOutcome) {
     let rooms = house();
     let floor = floor_of(&rooms, 0.8);
     let mut user = Script {
@@ -423,6 +424,12 @@ fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question
         &floor,
         &DialogueConfig::default(),
     );
+    (user, out)
+}
+
+#[test]
+fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question() {
+    let (user, out) = never_says_which();
     assert_eq!(out.end, DialogueEnd::GaveUp);
     assert_eq!(out.questions, DialogueConfig::default().max_questions);
     assert!(out.chosen.is_some());
@@ -433,18 +440,7 @@ fn a_person_who_never_says_which_gets_the_likeliest_room_after_the_last_question
 fn a_type_the_person_denied_is_never_offered_again() {
     // A person who answers "something else" to everything: each type word is offered in at
     // most one type question (asked again, the answer would be the same).
-    let rooms = house();
-    let floor = floor_of(&rooms, 0.8);
-    let mut user = Script {
-        answers: VecDeque::new(),
-        heard: Vec::new(),
-    };
-    let out = run(
-        &mut user,
-        &mut uniform(rooms.len()),
-        &floor,
-        &DialogueConfig::default(),
-    );
+    let (user, out) = never_says_which();
     let mut offered: Vec<String> = Vec::new();
     for q in &user.heard {
         if let Question::Kind(choice) = q {
