@@ -153,8 +153,7 @@ fn names_head(tokens: &[String], name: &[String]) -> usize {
 /// ("sauna bench"): the words of `said` are the last words of `name` (see [`names_head`]).
 pub fn names_object(said: &str, name: &str) -> bool {
     let said = words(said);
-    let name = words(name);
-    !said.is_empty() && names_head(&said, &name) == said.len()
+    !said.is_empty() && words(name).ends_with(&said)
 }
 
 /// The size words true of a room of `area_m2`: a person's idea of small, medium and large.

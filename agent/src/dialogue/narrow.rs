@@ -271,7 +271,7 @@ struct Asked {
     unsure_picks: Vec<usize>,
     /// The options read out in each question that named rooms, with the room the person
     /// picked among them: the same options read again would get the same answer.
-    offered: Vec<(Vec<usize>, Vec<String>, Option<usize>)>,
+    offered: Vec<(Vec<usize>, Vec<String>, usize)>,
     /// Whether the next question must narrow rather than name (after an unsure pick).
     skip_naming: bool,
     /// The options the person said were none of theirs, room and words: never offered again in
@@ -522,7 +522,7 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
         // The same options read again would get the same answer: a room the person picked
         // from them is taken (they have said it twice, in effect).
         if let Ask::Choose { rooms, words, .. } = &ask
-            && let Some(&(_, _, Some(room))) = asked
+            && let Some(&(_, _, room)) = asked
                 .offered
                 .iter()
                 .find(|(r, w, _)| r == rooms && w == words)
@@ -545,9 +545,7 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                     // holds most of the belief, else after one more question (a second pick is
                     // taken as said).
                     update(i, &mut belief);
-                    asked
-                        .offered
-                        .push((rooms.clone(), words.clone(), Some(rooms[i])));
+                    asked.offered.push((rooms.clone(), words.clone(), rooms[i]));
                     let sure = belief.0[rooms[i]] >= PICK_SURE;
                     let again = asked.unsure_picks.contains(&rooms[i]);
                     if sure || again || s.questions >= s.config.max_questions {

@@ -94,6 +94,15 @@ impl DriveConfig {
         NavError::check_non_negative(&non_negative)?;
         Ok(())
     }
+
+    /// The clearance a cell needs for the chair to turn in place on it: the planner's chair
+    /// outline's turning radius and the guard's margin, metres (0 without an outline).
+    pub fn turn_clearance_m(&self) -> f64 {
+        self.planner
+            .footprint
+            .as_ref()
+            .map_or(0.0, |s| s.turn_radius_m() + self.guard.margin_m)
+    }
 }
 
 /// Why a drive ended without reaching the room.
@@ -315,16 +324,11 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
 ) -> Result<DriveOutcome, NavError> {
     config.validate()?;
     // The goal cells leave the chair room to turn in place, where the room has such cells.
-    let turn_clearance_m = config
-        .planner
-        .footprint
-        .as_ref()
-        .map_or(0.0, |s| s.turn_radius_m() + config.guard.margin_m);
     let room = RoomGoal::with_room_to_turn(
         grid,
         footprint.clone(),
         config.room_margin_m,
-        turn_clearance_m,
+        config.turn_clearance_m(),
     )?;
     // The reference length ends where success is declared (at the arrival depth), not at the
     // deeper goal cells the plan aims for so that arrival is certain to trigger.

@@ -321,7 +321,7 @@ pub fn survey_floor(
     let clearance = agent::nav::grid_clearance(&grid, &drive_cfg.planner);
     let mut starts: Vec<(usize, Pose2)> = Vec::new();
     for r in &scene.floor.regions {
-        if let Some(s) = scene.start_pose(&grid, r.index, drive_cfg.planner.footprint.as_ref())
+        if let Some(s) = scene.start_pose(&grid, r.index, &drive_cfg)
             && !starts.iter().any(|(_, p)| start_key(p) == start_key(&s.1))
         {
             starts.push(s);

@@ -24,7 +24,7 @@ pub use drives::{
 pub use outcome::{EpisodeKey, EpisodeOutcome, FailureReason, spl};
 pub use rule::{SetFn, SetRule};
 pub use run::{Agent, EpisodeConfig, OptionsMap, Person};
-pub use scene::{FloorScene, START_HEADINGS, START_MARGIN_M};
+pub use scene::{FloorScene, START_HEADINGS};
 pub use setup::{EpisodeSetup, FloorEpisodes};
 
 /// Why an episode could not run (as opposed to a task that failed, which is an outcome).

@@ -378,10 +378,9 @@ pub(crate) fn drive_episode(
         message: m,
     };
     let drive_cfg = super::drives::drive_config(config, ctx.chair);
-    let shape = drive_cfg.planner.footprint.as_ref();
     let start = match ctx.drives {
-        Some(cache) => cache.start(target, || scene.start_pose(grid, target, shape)),
-        None => scene.start_pose(grid, target, shape),
+        Some(cache) => cache.start(target, || scene.start_pose(grid, target, &drive_cfg)),
+        None => scene.start_pose(grid, target, &drive_cfg),
     };
     let (_, start) = start.ok_or_else(|| floor_err("no free cell to start from".into()))?;
     let footprint_of = |region: usize| {

@@ -11,7 +11,7 @@ use sim::{
 };
 
 use crate::describe::{Annotations, RoomFacts, floor_facts};
-use agent::nav::{ChairShape, FootprintCheck, GridMap};
+use agent::nav::{DriveConfig, FootprintCheck, GridMap};
 use agent::perceive::{FloorPercept, PerceptionConfig, Vocabulary, perceive_floor};
 use agent::scorer::{FloorViews, RgbImage, RoomView, Scorer, ScorerError};
 
@@ -252,18 +252,19 @@ impl FloorScene {
 
     /// The chair's start: in the entryway or hallway whose centre lies nearest the level's
     /// centre (any other room when the floor has none), other than the target room, parked
-    /// where the chair `shape` can leave from, as a chair that drove there would stand: the
-    /// cell nearest that room's centre inside it from which the chair can turn in place (its
-    /// turning radius and [`START_MARGIN_M`] clear of every obstacle), facing +x; where the
-    /// room has no such cell, the nearest cell at which one of [`START_HEADINGS`] keeps the
-    /// footprint that margin clear, facing that way; where none does (or with no shape, or a
-    /// grid that knows no distances), the free cell nearest the centre, facing +x.
+    /// where the chair of `drive` (its planner's outline) can leave from, as a chair that drove
+    /// there would stand: the cell nearest that room's centre inside it from which the chair
+    /// can turn in place ([`DriveConfig::turn_clearance_m`] clear of every obstacle), facing
+    /// +x; where the room has no such cell, the nearest cell at which one of
+    /// [`START_HEADINGS`] keeps the footprint the guard's margin clear (so that the guard lets
+    /// the chair leave), facing that way; where none does (or with no outline, or a grid that
+    /// knows no distances), the free cell nearest the centre, facing +x.
     /// Deterministic: ties go to the lower region index.
     pub fn start_pose(
         &self,
         grid: &OccupancyGrid,
         target_region: usize,
-        shape: Option<&ChairShape>,
+        drive: &DriveConfig,
     ) -> Option<(usize, Pose2)> {
         let centre = {
             let b = &self.floor.level.bbox;
@@ -296,8 +297,13 @@ impl FloorScene {
             })
             .collect();
         candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).then(a.2.cmp(&b.2)));
-        let check = shape.and_then(|shape| FootprintCheck::new(grid, shape));
-        let check_turn_m = shape.map_or(0.0, |s| s.turn_radius_m() + START_MARGIN_M);
+        let check = drive
+            .planner
+            .footprint
+            .as_ref()
+            .and_then(|shape| FootprintCheck::new(grid, shape));
+        let (turn_m, margin_m) = (drive.turn_clearance_m(), drive.guard.margin_m);
+        let distances = GridMap::clearances_m(grid);
         for (_, _, index) in candidates {
             let Some(region) = self.floor.region(index) else {
                 continue;
@@ -305,8 +311,6 @@ impl FloorScene {
             let c = region.centroid_xy();
             let inside = |p: [f64; 2]| region.contains_xy(p);
             if let Some(check) = check.as_ref() {
-                let turn_m = check_turn_m;
-                let distances = GridMap::clearances_m(grid);
                 let roomy = nearest_inside(grid, c, inside, |ix, iy, _| {
                     let d = distances.map_or(0.0, |d| f64::from(d[iy * grid.width() + ix]));
                     (d >= turn_m).then_some(0.0)
@@ -316,7 +320,7 @@ impl FloorScene {
                         START_HEADINGS
                             .iter()
                             .copied()
-                            .find(|&yaw| check.clear(Pose2::new(p[0], p[1], yaw), START_MARGIN_M))
+                            .find(|&yaw| check.clear(Pose2::new(p[0], p[1], yaw), margin_m))
                     })
                 };
                 if let Some((p, yaw)) = roomy.or_else(fits) {
@@ -330,10 +334,6 @@ impl FloorScene {
         None
     }
 }
-
-/// The footprint clearance a start keeps, metres: the guard's margin
-/// ([`agent::nav::GuardConfig::margin_m`]), so that the guard lets the chair leave.
-pub const START_MARGIN_M: f64 = 0.03;
 
 /// The headings a start that leaves no room to turn may face, in the order tried: along the
 /// axes, +x first, then the diagonals.

@@ -460,10 +460,7 @@ fn drives_from_one_start_through_a_tree_equal_the_drives_run_from_scratch() {
     let world = WorldConfig::default();
     let first = f.scene.floor.regions[0].index;
     let config = DriveConfig::default();
-    let (_, start) = f
-        .scene
-        .start_pose(&f.grid, first, config.planner.footprint.as_ref())
-        .unwrap();
+    let (_, start) = f.scene.start_pose(&f.grid, first, &config).unwrap();
     let placed = || {
         let mut w = f.scene.world(&world).unwrap();
         w.spawn_model(&f.chair, start).unwrap();

@@ -3,8 +3,8 @@
 
 use std::path::PathBuf;
 
-use agent::nav::{ChairShape, FootprintCheck, GridMap};
-use benchmark::episode::{FloorScene, START_MARGIN_M};
+use agent::nav::{ChairShape, DriveConfig, FootprintCheck, GridMap, PlannerConfig};
+use benchmark::episode::FloorScene;
 use scenes::Dataset;
 use sim::{GridConfig, ViewConfig, WheelchairConfig, WheelchairModel, WorldConfig};
 
@@ -25,7 +25,22 @@ fn every_start_leaves_the_footprint_clear_and_most_leave_room_to_turn() {
     )
     .unwrap();
     let shape = ChairShape::from_outline(&chair.outline()).unwrap();
-    let turn_m = shape.turn_radius_m() + START_MARGIN_M;
+    let drive = DriveConfig {
+        planner: PlannerConfig {
+            footprint: Some(shape.clone()),
+            ..PlannerConfig::default()
+        },
+        ..DriveConfig::default()
+    };
+    // The old start: no outline to park by.
+    let plain_drive = DriveConfig {
+        planner: PlannerConfig {
+            footprint: None,
+            ..PlannerConfig::default()
+        },
+        ..DriveConfig::default()
+    };
+    let (turn_m, margin_m) = (drive.turn_clearance_m(), drive.guard.margin_m);
     let (mut starts, mut roomy, mut facing_x_would_touch) = (0, 0, 0);
     for id in dataset.floors().unwrap() {
         let scene = FloorScene::load(&dataset, &id, &ViewConfig::default()).unwrap();
@@ -35,13 +50,13 @@ fn every_start_leaves_the_footprint_clear_and_most_leave_room_to_turn() {
         let check = FootprintCheck::new(&grid, &shape).unwrap();
         let distances = GridMap::clearances_m(&grid).unwrap();
         for r in &scene.floor.regions {
-            let Some((region, start)) = scene.start_pose(&grid, r.index, Some(&shape)) else {
+            let Some((region, start)) = scene.start_pose(&grid, r.index, &drive) else {
                 continue;
             };
             starts += 1;
             assert_ne!(region, r.index, "{id}: the start is not in the target room");
             assert!(
-                check.clear(start, START_MARGIN_M),
+                check.clear(start, margin_m),
                 "{id}: the start {start:?} for room {} leaves {:.3} m of footprint clearance",
                 r.index,
                 check.clearance_m(start)
@@ -51,8 +66,8 @@ fn every_start_leaves_the_footprint_clear_and_most_leave_room_to_turn() {
                 roomy += 1;
             }
             // Where the old start (the free cell nearest the room's centre, facing +x) stood.
-            let (_, plain) = scene.start_pose(&grid, r.index, None).unwrap();
-            if !check.clear(plain, START_MARGIN_M) {
+            let (_, plain) = scene.start_pose(&grid, r.index, &plain_drive).unwrap();
+            if !check.clear(plain, margin_m) {
                 facing_x_would_touch += 1;
             }
         }
