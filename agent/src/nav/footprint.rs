@@ -228,18 +228,26 @@ impl<'g> FootprintCheck<'g> {
     /// metres (at most the grid's clearance cap less the footprint's radius in the open;
     /// negative when it may touch).
     pub fn clearance_m(&self, pose: Pose2) -> f64 {
-        self.clearance_below(pose, f64::INFINITY)
+        self.clearance_below(pose, None)
     }
 
     /// Whether the footprint at `pose` keeps at least `margin_m` from every obstacle.
     #[inline]
     pub fn clear(&self, pose: Pose2, margin_m: f64) -> bool {
-        self.clearance_below(pose, margin_m) >= margin_m
+        self.clearance_below(pose, Some(margin_m)) >= margin_m
     }
 
-    /// The bound of [`FootprintCheck::clearance_m`], computed only as far as needed to tell
-    /// whether it reaches `need_m`: once a sample falls below it, that sample's bound.
-    fn clearance_below(&self, pose: Pose2, need_m: f64) -> f64 {
+    /// The bound of [`FootprintCheck::clearance_m`]; with `need_m`, computed only as far as
+    /// needed to tell whether it reaches `need_m` (once an edge falls below it, that edge's
+    /// bound).
+    ///
+    /// Between two neighbouring samples `a` and `b` of an edge, `h` apart, with point bounds
+    /// `Da` and `Db`, no obstacle lies in the two open discs of those radii, so the edge is at
+    /// least as far from every obstacle as the nearest point outside both discs: where the two
+    /// circles cross, `sqrt(Da^2 - t^2)` with `t = (Da^2 - Db^2 + h^2) / 2h` along the edge
+    /// when `0 < t < h`, else the smaller radius. Along a wall it loses a few millimetres where
+    /// the plain `min(Da, Db) - h / 2` loses a centimetre.
+    fn clearance_below(&self, pose: Pose2, need_m: Option<f64>) -> f64 {
         let (s, c) = pose.yaw_rad.sin_cos();
         let to_world = |p: [f64; 2]| {
             [
@@ -249,21 +257,48 @@ impl<'g> FootprintCheck<'g> {
         };
         let centre = to_world(self.centre);
         let open = self.point_m(centre[0], centre[1]) - self.radius_m;
-        if open >= need_m || open >= self.cap_m - self.radius_m - self.cell_m {
+        if need_m.is_some_and(|n| open >= n) || open >= self.cap_m - self.radius_m - self.cell_m {
             return open;
         }
+        let bound = |p: [f64; 2]| {
+            let q = to_world(p);
+            self.point_m(q[0], q[1])
+        };
+        let Some(&last) = self.samples.last() else {
+            return open;
+        };
+        let mut prev = (last, bound(last));
         let mut least = f64::INFINITY;
         for &p in &self.samples {
-            let q = to_world(p);
-            let d = self.point_m(q[0], q[1]) - 0.5 * SAMPLE_SPACING_M;
+            let here = (p, bound(p));
+            let d = edge_bound(prev, here);
+            prev = here;
             if d < least {
                 least = d;
-                if least < need_m {
+                if need_m.is_some_and(|n| least < n) {
                     return least;
                 }
             }
         }
         least.max(open)
+    }
+}
+
+/// The lower bound of an edge's distance to the obstacles from its two end samples'
+/// (point, bound) pairs ([`FootprintCheck::clearance_below`]).
+#[inline]
+fn edge_bound((a, da): ([f64; 2], f64), (b, db): ([f64; 2], f64)) -> f64 {
+    let h = (b[0] - a[0]).hypot(b[1] - a[1]);
+    if da <= 0.0 || db <= 0.0 || h <= 0.0 {
+        return da.min(db) - 0.5 * h;
+    }
+    let t = (da * da - db * db + h * h) / (2.0 * h);
+    if t <= 0.0 {
+        da
+    } else if t >= h {
+        db
+    } else {
+        (da * da - t * t).max(0.0).sqrt()
     }
 }
 
@@ -285,6 +320,48 @@ mod tests {
         let samples = s.boundary_samples(SAMPLE_SPACING_M);
         for w in samples.windows(2) {
             assert!((w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]) <= SAMPLE_SPACING_M + 1e-12);
+        }
+    }
+
+    #[test]
+    fn the_clearance_is_that_of_the_nearest_edge_and_a_tight_bound() {
+        use crate::nav::grid::OccupancyMap;
+        // A wall at x = 4 m; distances exact at the cell centres.
+        let (w, h, cell) = (120, 80, 0.05);
+        let mut m = OccupancyMap::new(w, h, cell, [0.0, 0.0]).unwrap();
+        let mut d = vec![0.0f32; w * h];
+        for iy in 0..h {
+            for ix in 0..w {
+                let x = (ix as f64 + 0.5) * cell;
+                d[iy * w + ix] = (4.0 - x).max(0.0) as f32;
+                m.set_free(ix, iy, x < 4.0);
+            }
+        }
+        let m = m.with_clearances(d).unwrap();
+        let shape = ChairShape::default();
+        let check = FootprintCheck::new(&m, &shape).unwrap();
+        // Facing the wall, the footrest (0.62 m ahead) is nearest; side on, the seat's edge
+        // (0.32 m to the side); backing onto it, the anti-tip wheels (0.48 m behind).
+        for gap in [0.02, 0.05, 0.08, 0.13] {
+            for (yaw, reach) in [
+                (0.0, 0.62),
+                (std::f64::consts::FRAC_PI_2, 0.32),
+                (-std::f64::consts::FRAC_PI_2, 0.32),
+                (std::f64::consts::PI, 0.48),
+            ] {
+                for dy in [0.0, 0.013, 0.027] {
+                    let pose = Pose2::new(4.0 - gap - reach, 2.0 + dy, yaw);
+                    let bound = check.clearance_m(pose);
+                    assert!(bound <= gap + 1e-6, "gap {gap} yaw {yaw}: bound {bound}");
+                    assert!(!check.clear(pose, gap + 0.001));
+                    // Within a cell of the wall the bound loses up to half a cell's diagonal;
+                    // beyond, a centimetre and a half at most.
+                    if gap >= 0.05 {
+                        assert!(bound >= gap - 0.015, "gap {gap} yaw {yaw}: bound {bound}");
+                        assert!(check.clear(pose, gap - 0.015));
+                    }
+                }
+            }
         }
     }
 }
