@@ -166,13 +166,16 @@ impl OccupancyGrid {
                 *c = c.min(0.5 * s as f32);
             }
         }
-        let r = grid.inflation_radius_m - 1e-9;
-        let cell_edt = scenes::squared_distance_transform(&grid.obstacle, width, height);
+        // Free by the exact clearance of the cell's centre, not by its distance to the nearest
+        // obstacle cell: obstacle cells are marked wherever geometry touches them, so the cell
+        // distance can fall up to a cell short of the geometry, and a door a few centimetres
+        // wider than twice the radius would keep no free cell.
+        let r = (grid.inflation_radius_m - 1e-6) as f32;
         grid.free = grid
             .obstacle
             .iter()
-            .zip(&cell_edt)
-            .map(|(&o, &d2)| !o && f64::from((d2.sqrt() * s) as f32) >= r)
+            .zip(&grid.clearance_m)
+            .map(|(&o, &c)| !o && c >= r)
             .collect();
         Ok(grid)
     }
