@@ -13,7 +13,8 @@
 //!   only when the chair, holding it for `hold_s` and then braking at the drive's acceleration
 //!   limits ([`sim::DriveLimits`], the same limiter the simulated chair obeys), keeps at least
 //!   `margin_m` of footprint clearance at every predicted pose, or, where the chair already
-//!   stands closer, gets no closer. Otherwise the same command at a lower speed is tried, then a
+//!   stands closer, gets no closer and never below `floor_m` (without the floor, a chair inside
+//!   the margin could close in a few millimetres a command, each within the check's noise). Otherwise the same command at a lower speed is tried, then a
 //!   stop. Since the check includes braking, a chair that stops at once after any accepted
 //!   command stays clear, whatever comes next.
 //!
@@ -34,6 +35,10 @@ pub struct GuardConfig {
     /// The footprint clearance a predicted pose must keep, metres. Default 0.03: above the
     /// footprint check's own error (about a centimetre) and the physics' contact skin.
     pub margin_m: f64,
+    /// The footprint clearance no predicted pose may go below, even from a pose inside the
+    /// margin, metres. Default 0.01: above the check's error along a wall and rapier's contact
+    /// prediction distance.
+    pub floor_m: f64,
     /// The footprint clearance below which the speed is regulated down, metres. Default 0.3.
     pub slow_clearance_m: f64,
     /// The share of the commanded speed kept at no clearance. Default 0.3.
@@ -56,6 +61,7 @@ impl Default for GuardConfig {
         Self {
             enabled: true,
             margin_m: 0.03,
+            floor_m: 0.02,
             slow_clearance_m: 0.3,
             slow_speed_fraction: 0.3,
             hold_s: 0.25,
@@ -83,6 +89,7 @@ impl GuardConfig {
         NavError::check_positive(&positive)?;
         let non_negative = [
             ("GuardConfig::margin_m", self.margin_m),
+            ("GuardConfig::floor_m", self.floor_m),
             ("GuardConfig::slow_clearance_m", self.slow_clearance_m),
             ("GuardConfig::hold_s", self.hold_s),
             ("GuardConfig::creep_back_mps", self.creep_back_mps),
@@ -126,6 +133,10 @@ const FRACTIONS: [f64; 4] = [1.0, 0.5, 0.25, 0.1];
 /// inside the margin: the check's own noise between two nearby poses.
 const NOISE_M: f64 = 0.005;
 
+/// The clearance loss allowed to a chair already below the floor: a millimetre, so that it
+/// moves away and does not creep closer a few millimetres a command.
+const FLOOR_NOISE_M: f64 = 0.001;
+
 impl<'g> Guard<'g> {
     /// A guard with the footprint check `check` (`None`: the grid knows no distances, and the
     /// guard passes every command).
@@ -159,8 +170,15 @@ impl<'g> Guard<'g> {
             wanted = DriveCommand::new(wanted.linear_mps * f, wanted.angular_radps * f);
         }
         // A predicted pose must keep the margin, or, from a pose already inside it, lose no
-        // clearance beyond the check's noise.
-        let need_m = c.margin_m.min(now_m - NOISE_M);
+        // clearance beyond the check's noise and stay above the floor; a chair already below
+        // the floor (the physics strayed from the prediction) may only move away.
+        let need_m = if now_m >= c.floor_m {
+            c.margin_m
+                .min(now_m - NOISE_M)
+                .max(c.floor_m.min(c.margin_m))
+        } else {
+            now_m - FLOOR_NOISE_M
+        };
         for (k, f) in FRACTIONS.iter().enumerate() {
             let cmd = DriveCommand::new(wanted.linear_mps * f, wanted.angular_radps * f);
             if self.safe(check, pose, current, cmd, need_m) {
