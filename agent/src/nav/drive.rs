@@ -116,6 +116,11 @@ pub enum DriveFailure {
     Stuck,
     /// The time limit ran out.
     Timeout,
+    /// The room has no pose where a drive into it ends (a goal cell, or the arrival depth)
+    /// that the chair's footprint fits with the guard's margin, whichever way it faces
+    /// ([`RoomGoal::holds_chair`]): a closet or a toilet smaller than the chair. Decided before
+    /// the chair moves.
+    RoomTooSmall,
 }
 
 /// One recorded pose.
@@ -361,6 +366,22 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         plans: Vec::new(),
         contacts: Vec::new(),
     };
+    let check = config
+        .planner
+        .footprint
+        .as_ref()
+        .and_then(|shape| FootprintCheck::new(grid, shape));
+    let room = match &check {
+        Some(check) => {
+            let room = room.fitted_to_chair(grid, check, config.guard.margin_m);
+            if !room.holds_chair(grid, check, config.arrive_depth_m, config.guard.margin_m) {
+                out.failure = Some(DriveFailure::RoomTooSmall);
+                return Ok(out);
+            }
+            room
+        }
+        None => room,
+    };
     let mut planner = Planner::with_clearance(grid, config.planner.clone(), clearance);
     let mut follower = match plan_follower(&mut planner, start, &room, &config.follower)? {
         Some((f, len)) => {
@@ -374,14 +395,7 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         }
     };
 
-    let guard = Guard::new(
-        config.guard.clone(),
-        config
-            .planner
-            .footprint
-            .as_ref()
-            .and_then(|shape| FootprintCheck::new(grid, shape)),
-    );
+    let guard = Guard::new(config.guard.clone(), check);
     // Since when the guard has held the chair stopped while following, seconds.
     let mut held_since_s: Option<f64> = None;
     let mut phase = Phase::Following;

@@ -1,7 +1,10 @@
 //! The target of a drive: a room's footprint polygon and the goal cells inside it.
 
+use sim::Pose2;
+
 use super::NavError;
 use super::astar::GoalSet;
+use super::footprint::FootprintCheck;
 use super::grid::GridMap;
 
 /// A simple polygon on the floor plane (x, y in metres), such as a region's footprint. Either
@@ -250,7 +253,103 @@ impl RoomGoal {
     pub fn pole_m(&self) -> [f64; 2] {
         self.pole_m
     }
+
+    /// The room with its fallback goal ([`GoalKind::NearestToPole`]) moved, where the chair does
+    /// not fit at it whichever way it faces, to the cell nearest the pole inside the footprint
+    /// where it does (its footprint keeping `margin_m` at one of [`FIT_HEADINGS`]): in a toilet
+    /// the chair is sent where it can stand, not to the middle of the room against the bowl.
+    /// Interior goals, and rooms with no such cell, are left as they are.
+    pub fn fitted_to_chair<G: GridMap + ?Sized>(
+        mut self,
+        grid: &G,
+        check: &FootprintCheck<'_>,
+        margin_m: f64,
+    ) -> Self {
+        if self.kind != GoalKind::NearestToPole {
+            return self;
+        }
+        let fits_at = |ix: usize, iy: usize| {
+            let c = grid.cell_to_world(ix, iy);
+            (0..FIT_HEADINGS).any(|k| {
+                let yaw = std::f64::consts::TAU * k as f64 / FIT_HEADINGS as f64;
+                check.clear(Pose2::new(c[0], c[1], yaw), margin_m)
+            })
+        };
+        if self.goals.cells().iter().any(|&(ix, iy)| fits_at(ix, iy)) {
+            return self;
+        }
+        let (x0, x1, y0, y1) = self.cell_range(grid);
+        let mut best: Option<(f64, (usize, usize))> = None;
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                let c = grid.cell_to_world(ix, iy);
+                if !grid.is_free(ix, iy) || !self.footprint.contains(c) {
+                    continue;
+                }
+                let d = (c[0] - self.pole_m[0]).hypot(c[1] - self.pole_m[1]);
+                if best.is_some_and(|(b, _)| d >= b) || !fits_at(ix, iy) {
+                    continue;
+                }
+                best = Some((d, (ix, iy)));
+            }
+        }
+        if let Some((_, cell)) = best {
+            self.goals = GoalSet::new(grid.width(), grid.height(), [cell]);
+        }
+        self
+    }
+
+    /// The cells of the footprint's bounding box, clamped to the grid: (x0, x1, y0, y1).
+    fn cell_range<G: GridMap + ?Sized>(&self, grid: &G) -> (usize, usize, usize, usize) {
+        let (lo, hi) = self.footprint.bbox_m();
+        let g_lo = grid.world_to_grid_f(lo[0], lo[1]);
+        let g_hi = grid.world_to_grid_f(hi[0], hi[1]);
+        let clamp = |v: f64, n: usize| v.floor().clamp(0.0, n as f64 - 1.0) as usize;
+        (
+            clamp(g_lo[0], grid.width()),
+            clamp(g_hi[0], grid.width()),
+            clamp(g_lo[1], grid.height()),
+            clamp(g_hi[1], grid.height()),
+        )
+    }
+
+    /// Whether the chair fits where a drive into this room ends: at some free cell that is a
+    /// goal or lies at least `arrive_depth_m` inside the footprint, facing one of
+    /// [`FIT_HEADINGS`] directions, its footprint keeps `margin_m` from every obstacle. A
+    /// closet shallower than the chair is long has no such pose: the drive's reason is then
+    /// the room, not the driving.
+    pub fn holds_chair<G: GridMap + ?Sized>(
+        &self,
+        grid: &G,
+        check: &FootprintCheck<'_>,
+        arrive_depth_m: f64,
+        margin_m: f64,
+    ) -> bool {
+        let (x0, x1, y0, y1) = self.cell_range(grid);
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                if !grid.is_free(ix, iy) {
+                    continue;
+                }
+                let c = grid.cell_to_world(ix, iy);
+                if !(self.goals.contains(ix, iy) || self.footprint.depth_m(c) >= arrive_depth_m) {
+                    continue;
+                }
+                let fits = (0..FIT_HEADINGS).any(|k| {
+                    let yaw = std::f64::consts::TAU * k as f64 / FIT_HEADINGS as f64;
+                    check.clear(Pose2::new(c[0], c[1], yaw), margin_m)
+                });
+                if fits {
+                    return true;
+                }
+            }
+        }
+        false
+    }
 }
+
+/// The headings [`RoomGoal::holds_chair`] tries at each cell.
+pub const FIT_HEADINGS: usize = 16;
 
 /// The free cell whose centre is nearest the point (ties to the lowest (iy, ix)), over the whole
 /// grid; `None` when no cell is free.
@@ -322,5 +421,49 @@ mod tests {
         assert_eq!(room.goals().len(), 1);
         let (ix, iy) = room.goals().cells()[0];
         assert!(m.is_free(ix, iy));
+    }
+
+    /// A walled box room with inner corners (0, 0) and (`w`, `h`) on a 5 cm grid, its cells'
+    /// distances to the walls exact and free where they reach 0.35 m, as the sim's grid is.
+    fn box_room(w: f64, h: f64) -> (OccupancyMap, Footprint) {
+        let cell = 0.05;
+        let (nx, ny) = ((w / cell).round() as usize, (h / cell).round() as usize);
+        let mut m = OccupancyMap::new(nx, ny, cell, [0.0, 0.0]).unwrap();
+        let mut d = vec![0.0f32; nx * ny];
+        for iy in 0..ny {
+            for ix in 0..nx {
+                let [x, y] = m.cell_to_world(ix, iy);
+                let c = x.min(w - x).min(y).min(h - y);
+                d[iy * nx + ix] = c as f32;
+                m.set_free(ix, iy, c >= 0.35);
+            }
+        }
+        let room = Footprint::new(&[[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]]).unwrap();
+        (m.with_clearances(d).unwrap(), room)
+    }
+
+    #[test]
+    fn a_room_holds_the_chair_only_where_its_footprint_fits() {
+        use crate::nav::footprint::ChairShape;
+        let shape = ChairShape::default();
+        // (width, depth, fits): the chair is 1.10 m long and 0.64 m wide, and keeps 3 cm.
+        for (w, h, fits) in [
+            (3.0, 3.0, true),
+            (1.4, 0.9, true),
+            (0.9, 1.4, true),
+            (1.0, 0.9, false),
+            (1.1, 1.1, false),
+        ] {
+            let (m, footprint) = box_room(w, h);
+            let check = FootprintCheck::new(&m, &shape).unwrap();
+            let room = RoomGoal::new(&m, footprint, 0.75)
+                .unwrap()
+                .fitted_to_chair(&m, &check, 0.03);
+            assert_eq!(
+                room.holds_chair(&m, &check, 0.6, 0.03),
+                fits,
+                "{w} m x {h} m"
+            );
+        }
     }
 }

@@ -22,6 +22,9 @@ pub enum FailureReason {
     Stuck,
     /// The drive ran out of simulated time.
     Timeout,
+    /// The chosen room has no pose at its arrival depth where the chair fits (a closet or a
+    /// toilet smaller than the chair); the chair did not set off.
+    RoomTooSmall,
     /// The episode could not run (a floor, view, scorer or simulation error); see `error`.
     Error,
 }
@@ -36,6 +39,7 @@ impl FailureReason {
             FailureReason::CollisionStop => "collision_stop",
             FailureReason::Stuck => "stuck",
             FailureReason::Timeout => "timeout",
+            FailureReason::RoomTooSmall => "room_too_small",
             FailureReason::Error => "error",
         }
     }

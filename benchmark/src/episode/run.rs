@@ -463,6 +463,7 @@ pub(crate) fn drive_episode(
         Some(DriveFailure::CollisionStop) => FailureReason::CollisionStop,
         Some(DriveFailure::Stuck) => FailureReason::Stuck,
         Some(DriveFailure::Timeout) => FailureReason::Timeout,
+        Some(DriveFailure::RoomTooSmall) => FailureReason::RoomTooSmall,
         None if chosen != target => FailureReason::WrongRoom,
         None => FailureReason::None,
     };
