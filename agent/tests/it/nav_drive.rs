@@ -349,32 +349,29 @@ fn an_obstacle_missing_from_the_grid_ends_in_bounded_replans() {
     assert!(out.final_pose.x_m < 6.0);
 }
 
+/// The door positions of the door tests: in the middle of the wall, where the chair has to turn
+/// between the doors, and next to corners, each shifted by a quarter cell at a time so that the
+/// doors fall on the 5 cm grid every way they can.
+fn door_layouts() -> Vec<[Option<f64>; 2]> {
+    let mut out = Vec::new();
+    for doors in [[2.0, 2.0], [1.0, 3.0], [3.5, 0.5]] {
+        for shift in [0.0, 0.0125, 0.025, 0.0375] {
+            out.push(doors.map(|y| Some(y + shift)));
+        }
+    }
+    out
+}
+
 #[test]
-fn doors_of_0_85_m_and_wider_are_passed_without_touching() {
-    // The chair is 0.64 m wide (its URDF outline): a 0.85 m door leaves it 10 cm to either
-    // side, in the middle of the wall and next to a corner, facing the door or not. (0.80 m, the
-    // accessibility minimum, is not yet passed everywhere: on the 5 cm grid inflated by 0.35 m
-    // some door positions leave no free cell, and where one is left the guard's 3 cm margin
-    // holds the chair; `docs/driving.md`.)
+fn doors_of_0_80_m_and_wider_are_passed_without_touching() {
+    // The chair is 0.64 m wide (its URDF outline): a 0.80 m door, the accessibility minimum,
+    // leaves it 8 cm to either side, in the middle of the wall and next to a corner, facing the
+    // door or not, wherever the door falls on the grid.
     let mut failures = Vec::new();
-    for door_m in [0.85, 0.9] {
-        for doors in [
-            [Some(2.0), Some(2.0)],
-            [Some(1.0), Some(3.0)],
-            [Some(3.5), Some(0.5)],
-        ] {
+    for door_m in [0.8, 0.85, 0.9] {
+        for doors in door_layouts() {
             for (x, y, yaw) in [(1.0, 1.0, 0.0), (2.0, 3.0, 3.1)] {
                 let out = drive(doors, door_m, Pose2::new(x, y, yaw), 2, &sixty_seconds());
-                eprintln!(
-                    "{door_m} m {doors:?} from ({x}, {y}, {yaw}): reached {} {:?} contacts {} \
-                     replans {} travelled {:.2} time {:.1}",
-                    out.reached,
-                    out.failure,
-                    out.collisions,
-                    out.replans,
-                    out.path_length_m,
-                    out.sim_time_s
-                );
                 if !out.reached || out.collisions > 0 {
                     failures.push((door_m, doors, x, y, yaw, out.failure, out.collisions));
                 }
@@ -385,10 +382,39 @@ fn doors_of_0_85_m_and_wider_are_passed_without_touching() {
 }
 
 #[test]
+fn doors_between_the_chair_and_0_80_m_are_passed_or_refused_never_touched() {
+    // Below 0.80 m the chair passes where the door falls well on the grid and its tracking
+    // allows; elsewhere the planner finds no way through, or the guard holds the chair at the
+    // frame until its replans are spent. It never touches the frame.
+    let mut touched = Vec::new();
+    let mut outcomes = BTreeMap::new();
+    for door_m in [0.7, 0.72, 0.74, 0.76, 0.78] {
+        for doors in door_layouts() {
+            let out = drive(
+                doors,
+                door_m,
+                Pose2::new(2.0, 3.0, 3.1),
+                2,
+                &sixty_seconds(),
+            );
+            *outcomes.entry(format!("{:?}", out.failure)).or_insert(0) += 1;
+            if out.collisions > 0 {
+                touched.push((door_m, doors, out.failure, out.collisions));
+            }
+        }
+    }
+    eprintln!("{outcomes:?}");
+    assert!(touched.is_empty(), "{touched:#?}");
+    // Both ends of the range are seen: some doors are passed, some refused before the start.
+    assert!(outcomes.contains_key("None"), "{outcomes:?}");
+    assert!(outcomes.contains_key("Some(NoPath)"), "{outcomes:?}");
+}
+
+#[test]
 fn a_door_narrower_than_the_chair_is_no_path_not_a_crash() {
     // A 0.6 m door is narrower than the chair's 0.64 m: the planner finds no way through, and the
     // drive ends before it starts, with that reason and without touching the frame.
-    for door_m in [0.6, 0.66] {
+    for door_m in [0.6, 0.66, 0.68] {
         let out = drive(
             [Some(2.0), Some(2.0)],
             door_m,
