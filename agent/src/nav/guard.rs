@@ -36,8 +36,10 @@ pub struct GuardConfig {
     /// footprint check's own error (about a centimetre) and the physics' contact skin.
     pub margin_m: f64,
     /// The footprint clearance no predicted pose may go below, even from a pose inside the
-    /// margin, metres. Default 0.01: above the check's error along a wall and rapier's contact
-    /// prediction distance.
+    /// margin, metres. Default 0.02: the chair's body leans a little on its tyres and casters
+    /// when it turns or brakes, and its seat, half a metre up, then reaches about 2 cm beyond the
+    /// outline the check places on the floor (seen in doors of 0.72 to 0.76 m, where it touched
+    /// the frame with the floor at 1 cm).
     pub floor_m: f64,
     /// The footprint clearance below which the speed is regulated down, metres. Default 0.3.
     pub slow_clearance_m: f64,
