@@ -138,6 +138,24 @@ impl ChairShape {
         out
     }
 
+    /// `n` discs holding the shape between them: its bounding box cut into `n` equal slabs
+    /// across its length, each slab's disc centred on it and reaching its corners.
+    fn cover(&self, n: usize) -> Vec<([f64; 2], f64)> {
+        let mut lo = [f64::INFINITY; 2];
+        let mut hi = [f64::NEG_INFINITY; 2];
+        for p in &self.polygon_m {
+            lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+            hi = [hi[0].max(p[0]), hi[1].max(p[1])];
+        }
+        let step = (hi[0] - lo[0]) / n as f64;
+        (0..n)
+            .map(|k| {
+                let c = [lo[0] + (k as f64 + 0.5) * step, 0.5 * (lo[1] + hi[1])];
+                (c, (0.5 * step).hypot(0.5 * (hi[1] - lo[1])))
+            })
+            .collect()
+    }
+
     /// The centre and radius of a circle holding the shape (the middle of its bounding box, and
     /// the farthest corner from it), metres.
     fn enclosing_circle(&self) -> ([f64; 2], f64) {
@@ -169,8 +187,18 @@ pub struct FootprintCheck<'g> {
     samples: Vec<[f64; 2]>,
     centre: [f64; 2],
     radius_m: f64,
+    turn_radius_m: f64,
+    /// Discs covering the shape, (centre in the chair's frame, radius): a pose they keep clear
+    /// is clear without a look at the boundary.
+    cover: Vec<([f64; 2], f64)>,
     cap_m: f64,
 }
+
+/// How many discs, side by side along the chair, cover it ([`ChairShape::cover`]).
+const COVER_DISCS: usize = 4;
+
+/// The headings [`FootprintCheck::fits_at`] tries.
+pub const FIT_HEADINGS: usize = 16;
 
 impl<'g> FootprintCheck<'g> {
     /// The check of `shape` on `grid`, or `None` when the grid knows no clearance
@@ -189,7 +217,22 @@ impl<'g> FootprintCheck<'g> {
             samples: shape.boundary_samples(SAMPLE_SPACING_M),
             centre,
             radius_m,
+            turn_radius_m: shape.turn_radius_m(),
+            cover: shape.cover(COVER_DISCS),
             cap_m,
+        })
+    }
+
+    /// Whether the chair standing with its axle's middle at the point keeps `margin_m` facing
+    /// one of [`FIT_HEADINGS`] directions: at once where the point is clear by the turning radius
+    /// (every heading fits), else heading by heading.
+    pub fn fits_at(&self, x_m: f64, y_m: f64, margin_m: f64) -> bool {
+        if self.point_m(x_m, y_m) >= self.turn_radius_m + margin_m {
+            return true;
+        }
+        (0..FIT_HEADINGS).any(|k| {
+            let yaw = std::f64::consts::TAU * k as f64 / FIT_HEADINGS as f64;
+            self.clear(Pose2::new(x_m, y_m, yaw), margin_m)
         })
     }
 
@@ -260,6 +303,19 @@ impl<'g> FootprintCheck<'g> {
         if need_m.is_some_and(|n| open >= n) || open >= self.cap_m - self.radius_m - self.cell_m {
             return open;
         }
+        // The covering discs bound the shape more loosely than its boundary but with a few
+        // look-ups: enough wherever the chair is clear by a few centimetres more than asked.
+        let cover = self
+            .cover
+            .iter()
+            .map(|&(c, r)| {
+                let q = to_world(c);
+                self.point_m(q[0], q[1]) - r
+            })
+            .fold(f64::INFINITY, f64::min);
+        if need_m.is_some_and(|n| cover >= n) {
+            return cover;
+        }
         let bound = |p: [f64; 2]| {
             let q = to_world(p);
             self.point_m(q[0], q[1])
@@ -280,7 +336,7 @@ impl<'g> FootprintCheck<'g> {
                 }
             }
         }
-        least.max(open)
+        least.max(open).max(cover)
     }
 }
 

@@ -1,7 +1,5 @@
 //! The target of a drive: a room's footprint polygon and the goal cells inside it.
 
-use sim::Pose2;
-
 use super::NavError;
 use super::astar::GoalSet;
 use super::footprint::FootprintCheck;
@@ -256,9 +254,9 @@ impl RoomGoal {
 
     /// The room with its fallback goal ([`GoalKind::NearestToPole`]) moved, where the chair does
     /// not fit at it whichever way it faces, to the cell nearest the pole inside the footprint
-    /// where it does (its footprint keeping `margin_m` at one of [`FIT_HEADINGS`]): in a toilet
-    /// the chair is sent where it can stand, not to the middle of the room against the bowl.
-    /// Interior goals, and rooms with no such cell, are left as they are.
+    /// where it does ([`FootprintCheck::fits_at`] with `margin_m`): in a toilet the chair is
+    /// sent where it can stand, not to the middle of the room against the bowl. Interior goals,
+    /// and rooms with no such cell, are left as they are.
     pub fn fitted_to_chair<G: GridMap + ?Sized>(
         mut self,
         grid: &G,
@@ -268,56 +266,54 @@ impl RoomGoal {
         if self.kind != GoalKind::NearestToPole {
             return self;
         }
-        let fits_at = |ix: usize, iy: usize| {
+        let fits = |&(ix, iy): &(usize, usize)| {
             let c = grid.cell_to_world(ix, iy);
-            (0..FIT_HEADINGS).any(|k| {
-                let yaw = std::f64::consts::TAU * k as f64 / FIT_HEADINGS as f64;
-                check.clear(Pose2::new(c[0], c[1], yaw), margin_m)
-            })
+            check.fits_at(c[0], c[1], margin_m)
         };
-        if self.goals.cells().iter().any(|&(ix, iy)| fits_at(ix, iy)) {
+        if self.goals.cells().iter().any(fits) {
             return self;
         }
-        let (x0, x1, y0, y1) = self.cell_range(grid);
-        let mut best: Option<(f64, (usize, usize))> = None;
-        for iy in y0..=y1 {
-            for ix in x0..=x1 {
+        let mut cells: Vec<(f64, (usize, usize))> = self
+            .room_cells(grid)
+            .into_iter()
+            .map(|(ix, iy)| {
                 let c = grid.cell_to_world(ix, iy);
-                if !grid.is_free(ix, iy) || !self.footprint.contains(c) {
-                    continue;
-                }
                 let d = (c[0] - self.pole_m[0]).hypot(c[1] - self.pole_m[1]);
-                if best.is_some_and(|(b, _)| d >= b) || !fits_at(ix, iy) {
-                    continue;
-                }
-                best = Some((d, (ix, iy)));
-            }
-        }
-        if let Some((_, cell)) = best {
+                (d, (ix, iy))
+            })
+            .collect();
+        cells.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        if let Some(&(_, cell)) = cells.iter().find(|(_, cell)| fits(cell)) {
             self.goals = GoalSet::new(grid.width(), grid.height(), [cell]);
         }
         self
     }
 
-    /// The cells of the footprint's bounding box, clamped to the grid: (x0, x1, y0, y1).
-    fn cell_range<G: GridMap + ?Sized>(&self, grid: &G) -> (usize, usize, usize, usize) {
+    /// The free cells whose centres lie inside the footprint, row by row.
+    fn room_cells<G: GridMap + ?Sized>(&self, grid: &G) -> Vec<(usize, usize)> {
         let (lo, hi) = self.footprint.bbox_m();
         let g_lo = grid.world_to_grid_f(lo[0], lo[1]);
         let g_hi = grid.world_to_grid_f(hi[0], hi[1]);
         let clamp = |v: f64, n: usize| v.floor().clamp(0.0, n as f64 - 1.0) as usize;
-        (
-            clamp(g_lo[0], grid.width()),
-            clamp(g_hi[0], grid.width()),
-            clamp(g_lo[1], grid.height()),
-            clamp(g_hi[1], grid.height()),
-        )
+        let (x0, x1) = (clamp(g_lo[0], grid.width()), clamp(g_hi[0], grid.width()));
+        let (y0, y1) = (clamp(g_lo[1], grid.height()), clamp(g_hi[1], grid.height()));
+        let mut out = Vec::new();
+        for iy in y0..=y1 {
+            for ix in x0..=x1 {
+                if grid.is_free(ix, iy) && self.footprint.contains(grid.cell_to_world(ix, iy)) {
+                    out.push((ix, iy));
+                }
+            }
+        }
+        out
     }
 
     /// Whether the chair fits where a drive into this room ends: at some free cell that is a
-    /// goal or lies at least `arrive_depth_m` inside the footprint, facing one of
-    /// [`FIT_HEADINGS`] directions, its footprint keeps `margin_m` from every obstacle. A
+    /// goal or lies at least `arrive_depth_m` inside the footprint, its footprint keeps
+    /// `margin_m` from every obstacle facing some direction ([`FootprintCheck::fits_at`]). A
     /// closet shallower than the chair is long has no such pose: the drive's reason is then
-    /// the room, not the driving.
+    /// the room, not the driving. The roomiest cells are tried first, so a room that holds the
+    /// chair answers at its first cell.
     pub fn holds_chair<G: GridMap + ?Sized>(
         &self,
         grid: &G,
@@ -325,31 +321,26 @@ impl RoomGoal {
         arrive_depth_m: f64,
         margin_m: f64,
     ) -> bool {
-        let (x0, x1, y0, y1) = self.cell_range(grid);
-        for iy in y0..=y1 {
-            for ix in x0..=x1 {
-                if !grid.is_free(ix, iy) {
-                    continue;
-                }
-                let c = grid.cell_to_world(ix, iy);
-                if !(self.goals.contains(ix, iy) || self.footprint.depth_m(c) >= arrive_depth_m) {
-                    continue;
-                }
-                let fits = (0..FIT_HEADINGS).any(|k| {
-                    let yaw = std::f64::consts::TAU * k as f64 / FIT_HEADINGS as f64;
-                    check.clear(Pose2::new(c[0], c[1], yaw), margin_m)
-                });
-                if fits {
-                    return true;
-                }
-            }
-        }
-        false
+        let clearance = grid.clearances_m();
+        let mut cells: Vec<(f32, (usize, usize))> = self
+            .room_cells(grid)
+            .into_iter()
+            .filter(|&(ix, iy)| {
+                self.goals.contains(ix, iy)
+                    || self.footprint.depth_m(grid.cell_to_world(ix, iy)) >= arrive_depth_m
+            })
+            .map(|(ix, iy)| {
+                let d = clearance.map_or(0.0, |c| c[iy * grid.width() + ix]);
+                (d, (ix, iy))
+            })
+            .collect();
+        cells.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
+        cells.iter().any(|&(_, (ix, iy))| {
+            let c = grid.cell_to_world(ix, iy);
+            check.fits_at(c[0], c[1], margin_m)
+        })
     }
 }
-
-/// The headings [`RoomGoal::holds_chair`] tries at each cell.
-pub const FIT_HEADINGS: usize = 16;
 
 /// The free cell whose centre is nearest the point (ties to the lowest (iy, ix)), over the whole
 /// grid; `None` when no cell is free.
