@@ -260,7 +260,9 @@ fn every_start_in_the_first_room_reaches_the_third_without_touching_a_wall() {
     for (x, y) in [(0.8, 0.8), (0.8, 3.2), (2.0, 2.0), (3.2, 3.3), (3.0, 0.7)] {
         for yaw in [0.0, 1.6, 3.1, -1.6] {
             let out = drive(DOORS, DOOR_M, Pose2::new(x, y, yaw), 2, &sixty_seconds());
-            if !out.reached || out.collisions > 0 || out.replans > 0 {
+            // (3.2, 3.3) facing the wall at y = 4 leaves the footrest 8 cm from it: the guard
+            // holds the turn there once, and the chair backs off and replans.
+            if !out.reached || out.collisions > 0 || out.replans > 1 {
                 failures.push(format!(
                     "({x}, {y}, {yaw}): reached {} {:?} collisions {} replans {} final {:?}",
                     out.reached, out.failure, out.collisions, out.replans, out.final_pose
