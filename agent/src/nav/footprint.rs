@@ -359,8 +359,27 @@ fn edge_bound((a, da): ([f64; 2], f64), (b, db): ([f64; 2], f64)) -> f64 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+    use crate::nav::grid::OccupancyMap;
+
+    /// A 6 m x 4 m room at 5 cm with a wall at x = 4 m (cells from x = 4 m on are occupied), its
+    /// distances exact.
+    pub(crate) fn walled() -> OccupancyMap {
+        let (w, h, cell) = (120, 80, 0.05);
+        let mut m = OccupancyMap::new(w, h, cell, [0.0, 0.0]).unwrap();
+        let mut d = vec![0.0f32; w * h];
+        for iy in 0..h {
+            for ix in 0..w {
+                let x = (ix as f64 + 0.5) * cell;
+                d[iy * w + ix] = (4.0 - x).max(0.0) as f32;
+                if x >= 4.0 {
+                    m.set_free(ix, iy, false);
+                }
+            }
+        }
+        m.with_clearances(d).unwrap()
+    }
 
     #[test]
     fn the_default_shape_is_the_bundled_chair() {
@@ -381,19 +400,7 @@ mod tests {
 
     #[test]
     fn the_clearance_is_that_of_the_nearest_edge_and_a_tight_bound() {
-        use crate::nav::grid::OccupancyMap;
-        // A wall at x = 4 m; distances exact at the cell centres.
-        let (w, h, cell) = (120, 80, 0.05);
-        let mut m = OccupancyMap::new(w, h, cell, [0.0, 0.0]).unwrap();
-        let mut d = vec![0.0f32; w * h];
-        for iy in 0..h {
-            for ix in 0..w {
-                let x = (ix as f64 + 0.5) * cell;
-                d[iy * w + ix] = (4.0 - x).max(0.0) as f32;
-                m.set_free(ix, iy, x < 4.0);
-            }
-        }
-        let m = m.with_clearances(d).unwrap();
+        let m = walled();
         let shape = ChairShape::default();
         let check = FootprintCheck::new(&m, &shape).unwrap();
         // Facing the wall, the footrest (0.62 m ahead) is nearest; side on, the seat's edge

@@ -14,9 +14,10 @@
 //!   limits ([`sim::DriveLimits`], the same limiter the simulated chair obeys), keeps at least
 //!   `margin_m` of footprint clearance at every predicted pose, or, where the chair already
 //!   stands closer, gets no closer and never below `floor_m` (without the floor, a chair inside
-//!   the margin could close in a few millimetres a command, each within the check's noise). Otherwise the same command at a lower speed is tried, then a
-//!   stop. Since the check includes braking, a chair that stops at once after any accepted
-//!   command stays clear, whatever comes next.
+//!   the margin could close in a few millimetres a command, each within the check's noise).
+//!   Otherwise the same command at a lower speed is tried, then a stop. Since the check includes
+//!   braking, a chair that stops at once after any accepted command stays clear, whatever comes
+//!   next.
 //!
 //! The prediction integrates a unicycle at `predict_step_s`, short enough (a few centimetres
 //! at the chair's top speed) that the footprint check's sampling holds between poses.
@@ -267,25 +268,8 @@ impl<'g> Guard<'g> {
 mod tests {
     use super::*;
     use crate::nav::footprint::ChairShape;
+    use crate::nav::footprint::tests::walled;
     use crate::nav::grid::OccupancyMap;
-
-    /// A 6 m x 4 m room at 5 cm with a wall at x = 4 m (cells from x = 4 m on are occupied), its
-    /// distances exact.
-    fn walled() -> OccupancyMap {
-        let (w, h, cell) = (120, 80, 0.05);
-        let mut m = OccupancyMap::new(w, h, cell, [0.0, 0.0]).unwrap();
-        let mut d = vec![0.0f32; w * h];
-        for iy in 0..h {
-            for ix in 0..w {
-                let x = (ix as f64 + 0.5) * cell;
-                d[iy * w + ix] = (4.0 - x).max(0.0) as f32;
-                if x >= 4.0 {
-                    m.set_free(ix, iy, false);
-                }
-            }
-        }
-        m.with_clearances(d).unwrap()
-    }
 
     #[test]
     fn a_chair_driving_at_a_wall_stops_short_of_it() {
