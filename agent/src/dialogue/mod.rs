@@ -25,6 +25,7 @@
 //! agent stops asking and takes its likeliest room; the outcome says so. Every turn is kept in
 //! a [`Transcript`].
 
+mod listen;
 mod narrow;
 mod refer;
 mod user;
@@ -84,6 +85,10 @@ pub struct DialogueConfig {
     /// in [0, 1]: the set may miss the room, and "something else" then moves the belief
     /// there. Default 0.05.
     pub outside_weight: f64,
+    /// Whether the agent first asks the person to say more about their room when the set
+    /// holds more rooms than one question can name (`narrow` only): their own words, heard and
+    /// scored, tell it more than a yes or no on what it may have misread. Default true.
+    pub describe_first: bool,
 }
 
 impl Default for DialogueConfig {
@@ -94,6 +99,7 @@ impl Default for DialogueConfig {
             max_options: 4,
             name_mass: 0.8,
             outside_weight: 0.05,
+            describe_first: true,
         }
     }
 }

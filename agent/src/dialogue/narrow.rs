@@ -490,6 +490,51 @@ fn next_ask(s: &Session<'_>, belief: &Belief, asked: &Asked) -> Ask {
     }
 }
 
+/// Takes what the person said of their room in `text` as answers: each fact once, as if the
+/// agent had asked it ([`Ask::likelihood`]), and never asked after.
+fn listen(text: &str, belief: &mut Belief, asked: &mut Asked, floor: &FloorPercept) {
+    let heard = super::listen::hear(text);
+    let mut facts: Vec<(Ask, usize)> = Vec::new();
+    // The type heard is not taken as said: options would then be called by it whatever the
+    // agent reads them as, and a type question weighs the answer by the type confusion.
+    if let Some(size) = heard.size
+        && !asked.size
+    {
+        asked.size = true;
+        if let Some(i) = SIZES.iter().position(|&s| s == size) {
+            facts.push((Ask::Size, i));
+        }
+    }
+    let objects = heard.objects.into_iter().map(|object| Ask::Has {
+        object,
+        colour: None,
+    });
+    let neighbours = heard
+        .neighbours
+        .into_iter()
+        .map(|kind| Ask::NextTo { kind });
+    for ask in objects.chain(neighbours) {
+        if !asked.features.contains(&ask) {
+            asked.features.push(ask.clone());
+            facts.push((ask, 0));
+        }
+    }
+    for (ask, a) in facts {
+        belief.update(|r| ask.likelihood(a, r, floor));
+    }
+}
+
+/// Joins the scores of a description the person added to the belief, as one more piece of
+/// evidence that never rules a room out alone.
+fn weigh_scores(belief: &mut Belief, probs: &[f64]) {
+    if probs.is_empty() {
+        return;
+    }
+    let k = probs.len() as f64;
+    belief
+        .update(|r| (probs.get(r).copied().unwrap_or(0.0) + SCORE_FLOOR) / (1.0 + k * SCORE_FLOOR));
+}
+
 /// Runs the strategy from the first round.
 pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, DialogueError> {
     let mut round = first;
@@ -508,6 +553,20 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
     }
     let mut belief = Belief::new(&round.probs, &round.set, s.config.outside_weight);
     let mut asked = Asked::default();
+    if let Some(d) = &round.description {
+        listen(d, &mut belief, &mut asked, s.percept);
+    }
+    // A set too large to name in one question: the person is first asked to say more, in
+    // their own words, which the agent hears and scores (one open question tells more than a
+    // yes or no on what the agent may have misread).
+    if s.config.describe_first
+        && round.set.len() >= s.config.max_options
+        && let Answer::MoreDetail { request, .. } = s.ask(&Question::Open, &[])
+    {
+        listen(&request, &mut belief, &mut asked, s.percept);
+        let scored = s.score(&request, &[])?;
+        weigh_scores(&mut belief, &scored.probs);
+    }
     loop {
         if s.questions >= s.config.max_questions {
             let chosen = belief.ranked().first().copied();
@@ -594,14 +653,9 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                     Ask::Size => asked.size = true,
                     Ask::Has { .. } | Ask::NextTo { .. } => asked.features.push(ask.clone()),
                 }
+                listen(&request, &mut belief, &mut asked, s.percept);
                 let scored = s.score(&request, &[])?;
-                if !scored.probs.is_empty() {
-                    let k = scored.probs.len() as f64;
-                    belief.update(|r| {
-                        (scored.probs.get(r).copied().unwrap_or(0.0) + SCORE_FLOOR)
-                            / (1.0 + k * SCORE_FLOOR)
-                    });
-                }
+                weigh_scores(&mut belief, &scored.probs);
             }
             // A request for the map answered too often, or an answer that does not fit the
             // question: the belief stands, and the next question is chosen again.

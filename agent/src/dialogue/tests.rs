@@ -556,3 +556,76 @@ fn a_type_word_is_as_likely_true_as_the_confusion_says() {
     assert_eq!(b.type_word().map(|s| s.word), Some("bedroom"));
     assert!(b.word_probability("bedroom") > 0.8);
 }
+
+#[test]
+fn a_set_too_large_for_one_question_first_asks_the_person_to_say_more() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Truthful::new(rooms.clone(), 4);
+    let out = run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    assert_eq!(user.heard.first(), Some(&Question::Open));
+    assert_eq!(out.chosen, Some(4), "{}", out.transcript.to_text());
+    let off = DialogueConfig {
+        describe_first: false,
+        ..DialogueConfig::default()
+    };
+    let mut user = Truthful::new(rooms.clone(), 4);
+    run(&mut user, &mut uniform(rooms.len()), &floor, &off);
+    assert!(user.heard.iter().all(|q| *q != Question::Open));
+    // A set one question can name is named at once.
+    let mut small = uniform(rooms.len());
+    small.probs = vec![0.0; rooms.len()];
+    small.probs[4] = 0.5;
+    small.probs[9] = 0.5;
+    small.qhat = 0.6;
+    let mut user = Truthful::new(rooms.clone(), 4);
+    run(&mut user, &mut small, &floor, &DialogueConfig::default());
+    assert!(matches!(user.heard.first(), Some(Question::Choose(_))));
+}
+
+#[test]
+fn what_the_person_said_of_their_room_is_never_asked() {
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut user = Truthful::new(rooms.clone(), 0);
+    user.instruction = "Take me to the bedroom with a desk, next to the hallway.".into();
+    let out = run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    assert_eq!(out.chosen, Some(0), "{}", out.transcript.to_text());
+    for q in &user.heard {
+        assert!(
+            !matches!(q, Question::YesNo(Feature::Has(o)) if o == "a desk"),
+            "{}",
+            out.transcript.to_text()
+        );
+        assert!(
+            !matches!(q, Question::YesNo(Feature::NextTo(k)) if k == "a hallway"),
+            "{}",
+            out.transcript.to_text()
+        );
+    }
+    // What was said is evidence too: without the words, the same person is asked more.
+    let mut user = Truthful::new(rooms.clone(), 0);
+    let without = run(
+        &mut user,
+        &mut uniform(rooms.len()),
+        &floor,
+        &DialogueConfig::default(),
+    );
+    assert_eq!(without.chosen, Some(0), "{}", without.transcript.to_text());
+    assert!(
+        out.questions < without.questions,
+        "{}\n\n{}",
+        out.transcript.to_text(),
+        without.transcript.to_text()
+    );
+}
