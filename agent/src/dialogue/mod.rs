@@ -16,6 +16,9 @@
 //!   words that set it apart from the others offered ([`refer`]). Answers move the belief
 //!   softly, weighted by the agent's confidence in what it perceived, so a misread room is not
 //!   ruled out for good; "something else" with more detail is scored and joins the evidence.
+//!   It listens: what the person said of their room in the agent's own words (a size, an
+//!   object, a neighbour) is taken as answered (`listen.rs`), and a set too large for one
+//!   question, or rooms no short question tells apart, make it ask the person to say more.
 //! - [`Strategy::ReadAll`]: every room of the set read out at once, each by its likeliest type
 //!   and most salient object; "none of those" with more detail is scored again with the rooms
 //!   read out removed.
@@ -73,7 +76,7 @@ impl Strategy {
 pub struct DialogueConfig {
     /// How it asks. Default `narrow`.
     pub strategy: Strategy,
-    /// The most questions the agent asks before it takes its likeliest room. Default 6.
+    /// The most questions the agent asks before it takes its likeliest room. Default 5.
     pub max_questions: usize,
     /// The most options a question reads out, "something else" counted (`narrow` only; the
     /// `read-all` strategy reads the whole set). At least 2. Default 4.
@@ -95,7 +98,7 @@ impl Default for DialogueConfig {
     fn default() -> Self {
         DialogueConfig {
             strategy: Strategy::Narrow,
-            max_questions: 6,
+            max_questions: 5,
             max_options: 4,
             name_mass: 0.8,
             outside_weight: 0.05,

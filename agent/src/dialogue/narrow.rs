@@ -11,9 +11,12 @@
 //! certain). An answer multiplies the belief by its probabilities
 //! (Bayes), so a misread room loses weight without being ruled out. The agent asks the question
 //! of greatest expected information gain over the belief, until the rooms it can name apart in
-//! one question hold [`super::DialogueConfig::name_mass`] of it; then it names them. A more
-//! detailed description ("something else: the one with the piano") is scored, and its scores
-//! join the belief as one more piece of evidence.
+//! one question hold [`super::DialogueConfig::name_mass`] of it; then it names them. When no
+//! short question is worth asking and the rooms it could name hold too little of the belief
+//! (or the person just picked one it is unsure of), it asks the person to say more, as it does
+//! first when the set is too large for one question. A more detailed description ("something
+//! else: the one with the piano") is heard ([`super::listen`]) and scored, and its scores join
+//! the belief as one more piece of evidence.
 
 use super::refer::{self, SIZE_TRUST, refer};
 use super::{
@@ -45,8 +48,12 @@ const KIND_FIRST: f64 = 0.6;
 /// The share of the belief the room a person picks must hold for the agent to go there at
 /// once; below it the agent asks one more question first.
 const PICK_SURE: f64 = 0.85;
-/// The least share of the belief that makes a room one the options' words should rule out.
+/// The least share of the belief that makes a room worth reading out beside another.
 const CONTEXT_MASS: f64 = 0.02;
+/// The least share of the belief that makes a room one the options' words should rule out
+/// where a sure word can: a room the agent all but ruled out may still be the person's, and
+/// words true of it would mislead them into picking another.
+const CONTEXT_FLOOR: f64 = 0.002;
 
 /// A probability over the floor's rooms.
 #[derive(Debug, Clone, PartialEq)]
@@ -126,6 +133,8 @@ enum Ask {
     },
     /// Is it next to a room of this type?
     NextTo { kind: &'static str },
+    /// Could you tell me more about it? (The answer is heard and scored, not modelled.)
+    Describe,
 }
 
 const SIZES: [SizeWord; 3] = [SizeWord::Small, SizeWord::Medium, SizeWord::Large];
@@ -145,6 +154,7 @@ impl Ask {
             Ask::Kind { types } => types.len() + 1,
             Ask::Size => SIZES.len(),
             Ask::Has { .. } | Ask::NextTo { .. } => 2,
+            Ask::Describe => 1,
         }
     }
 
@@ -205,6 +215,7 @@ impl Ask {
                 yes_no(p)
             }
             Ask::NextTo { kind } => yes_no(refer::next_to(r, kind, floor)),
+            Ask::Describe => 1.0,
         }
     }
 
@@ -256,6 +267,7 @@ impl Ask {
                 Question::YesNo(Feature::NextTo(type_with_article(kind))),
                 Vec::new(),
             ),
+            Ask::Describe => (Question::Open, Vec::new()),
         }
     }
 }
@@ -336,7 +348,7 @@ fn naming(
         .iter()
         .copied()
         .take(CONSIDERED)
-        .filter(|&r| belief.0[r] >= CONTEXT_MASS)
+        .filter(|&r| belief.0[r] >= CONTEXT_FLOOR)
         .collect();
     let mut rooms: Vec<usize> = Vec::new();
     let mut exprs: Vec<refer::Expression> = Vec::new();
@@ -484,8 +496,12 @@ fn next_ask(s: &Session<'_>, belief: &Belief, asked: &Asked) -> Ask {
     {
         best = best_kind;
     }
+    // No short question is worth asking: the rooms are named when they hold enough of the
+    // belief, else the person is asked to say more (after an unsure pick too: the rooms named
+    // again would get the same pick, which tells nothing).
     match best {
         Some((g, ask)) if g >= MIN_GAIN_BITS => ask,
+        _ if asked.skip_naming || named_mass < s.config.name_mass => Ask::Describe,
         _ => name,
     }
 }
@@ -652,6 +668,7 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                     }
                     Ask::Size => asked.size = true,
                     Ask::Has { .. } | Ask::NextTo { .. } => asked.features.push(ask.clone()),
+                    Ask::Describe => {}
                 }
                 listen(&request, &mut belief, &mut asked, s.percept);
                 let scored = s.score(&request, &[])?;

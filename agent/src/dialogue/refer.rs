@@ -14,6 +14,9 @@ const RULES_OUT: f64 = 0.3;
 /// How sure the agent is of a size word: areas are measured, so only a person's idea of the
 /// edges of "small" and "large" can make one wrong.
 pub(super) const SIZE_TRUST: f64 = 0.97;
+/// How likely the type word must be true of a room the person may mean for the words to have
+/// to rule it out, whatever the agent calls that room.
+const BYSTANDER_TYPE: f64 = 0.1;
 /// The least confidence at which the agent names an object's colour.
 const SAY_COLOUR: f64 = 0.6;
 
@@ -234,7 +237,11 @@ pub(super) fn refer(
     let mut bystanders: Vec<&RoomPercept> = context
         .iter()
         .filter(|&&r| r != this && !offered.contains(&r))
-        .filter_map(same_type)
+        .filter_map(|r| {
+            let other = floor.rooms.get(*r)?;
+            let called = type_word(other, stated).0 == word;
+            (called || other.word_probability(word) >= BYSTANDER_TYPE).then_some(other)
+        })
         .collect();
     let mut said: Vec<Attribute> = Vec::new();
     let mut fit = type_fit;

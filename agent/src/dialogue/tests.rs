@@ -629,3 +629,29 @@ fn what_the_person_said_of_their_room_is_never_asked() {
         without.transcript.to_text()
     );
 }
+
+#[test]
+fn rooms_no_short_question_tells_apart_make_the_agent_ask_for_more_words() {
+    // Two bedrooms the agent reads alike and a kitchen, a set of three: nothing the agent
+    // perceived tells the bedrooms apart, so it asks the person to say more rather than name
+    // one bedroom in words true of both.
+    let rooms = vec![
+        truth("bedroom", &["bed"], SizeWord::Medium, &[]),
+        truth("bedroom", &["bed"], SizeWord::Medium, &[]),
+        truth("kitchen", &["refrigerator"], SizeWord::Medium, &[]),
+    ];
+    let floor = floor_of(&rooms, 0.8);
+    let mut model = Fixed {
+        probs: vec![0.45, 0.45, 0.1],
+        qhat: 0.95,
+    };
+    let mut user = Truthful::new(rooms.clone(), 1);
+    let out = run(&mut user, &mut model, &floor, &DialogueConfig::default());
+    assert_eq!(out.first_set().len(), 3);
+    assert!(
+        user.heard.contains(&Question::Open),
+        "{}",
+        out.transcript.to_text()
+    );
+    assert!(out.questions <= DialogueConfig::default().max_questions);
+}
