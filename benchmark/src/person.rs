@@ -578,7 +578,7 @@ impl User for SimulatedUser<'_> {
     fn answer(&mut self, question: &Question) -> Answer {
         let wrong = self.error_rate > 0.0 && self.rng.random_bool(self.error_rate);
         match question {
-            Question::Open => self.more_detail(OPEN_OPENERS),
+            Question::Open | Question::More => self.more_detail(OPEN_OPENERS),
             Question::Choose(options) => {
                 let pool = self.best_fitting(options);
                 // With no option that fits, the truthful person says so; one answering wrongly

@@ -210,7 +210,7 @@ impl<R: BufRead, W: Write> User for TerminalUser<R, W> {
     fn answer(&mut self, question: &Question) -> Answer {
         self.say(&format!("agent: {}", question_text(question)));
         match question {
-            Question::Open => {
+            Question::Open | Question::More => {
                 let text = self.line();
                 Answer::MoreDetail {
                     request: text.clone(),

@@ -298,6 +298,7 @@ pub fn question_text(question: &Question) -> String {
         Question::Open => {
             "I'm not sure which room you mean. Could you tell me more about it?".to_string()
         }
+        Question::More => "What else can you tell me about it?".to_string(),
         Question::Choose(c) => format!("Is it {}; or something else?", list(c)),
         Question::Kind(c) => {
             let kinds: Vec<&str> = c.iter().map(|c| c.description.as_str()).collect();

@@ -267,7 +267,7 @@ impl Ask {
                 Question::YesNo(Feature::NextTo(type_with_article(kind))),
                 Vec::new(),
             ),
-            Ask::Describe => (Question::Open, Vec::new()),
+            Ask::Describe => (Question::More, Vec::new()),
         }
     }
 }

@@ -189,7 +189,7 @@ impl User for Truthful {
                     Answer::No { text: "No.".into() }
                 }
             }
-            Question::Open => none,
+            Question::Open | Question::More => none,
         }
     }
 }
@@ -649,7 +649,7 @@ fn rooms_no_short_question_tells_apart_make_the_agent_ask_for_more_words() {
     let out = run(&mut user, &mut model, &floor, &DialogueConfig::default());
     assert_eq!(out.first_set().len(), 3);
     assert!(
-        user.heard.contains(&Question::Open),
+        user.heard.contains(&Question::More),
         "{}",
         out.transcript.to_text()
     );

@@ -69,8 +69,11 @@ pub enum Question {
     Size(Vec<Choice>),
     /// A question answered yes or no ("Does it have a desk?", "Is it next to a kitchen?").
     YesNo(Feature),
-    /// "Which room do you mean? Tell me more." (the set was empty).
+    /// "Which room do you mean? Tell me more." (the set was empty, or too large to name).
     Open,
+    /// "What else can you tell me about it?": more of the room, once the agent has heard a
+    /// description and still cannot tell the likely rooms apart.
+    More,
 }
 
 /// What a yes-or-no question asks about the room, in the agent's words.
@@ -99,7 +102,7 @@ impl Question {
         match self {
             Question::Choose(c) | Question::Kind(c) => c.len() + 1,
             Question::Size(c) => c.len(),
-            Question::YesNo(_) | Question::Open => 0,
+            Question::YesNo(_) | Question::Open | Question::More => 0,
         }
     }
 }
