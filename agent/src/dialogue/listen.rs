@@ -9,6 +9,9 @@
 //! "office chair", not "chair") names what the room has. A word the agent does not know
 //! ("washroom", "guest room") is heard as nothing, as a deployed agent would miss it.
 
+use std::collections::HashMap;
+use std::sync::OnceLock;
+
 use crate::perceive::{OBJECTS, ROOM_TYPES, SizeWord};
 
 /// Words that say a room is small, and large: everyday English, not any benchmark's list.
@@ -50,15 +53,41 @@ fn words(text: &str) -> Vec<String> {
         .collect()
 }
 
-/// The longest phrase of `list` that starts at word `i`, with its length in words.
-fn longest(ws: &[String], i: usize, list: &[&'static str]) -> Option<(&'static str, usize)> {
-    list.iter()
-        .filter_map(|&p| {
-            let n = p.split(' ').count();
-            let fits = ws.len() >= i + n && p.split(' ').zip(&ws[i..i + n]).all(|(a, b)| a == b);
-            fits.then_some((p, n))
-        })
-        .max_by_key(|&(p, n)| (n, std::cmp::Reverse(p)))
+/// A list of phrases indexed by their first word, each with its words: built once.
+struct Phrases(HashMap<&'static str, Vec<(&'static str, Vec<&'static str>)>>);
+
+impl Phrases {
+    fn of(list: &[&'static str]) -> Phrases {
+        let mut by_first: HashMap<&'static str, Vec<(&'static str, Vec<&'static str>)>> =
+            HashMap::new();
+        for &p in list {
+            let ws: Vec<&'static str> = p.split(' ').collect();
+            by_first.entry(ws[0]).or_default().push((p, ws));
+        }
+        Phrases(by_first)
+    }
+
+    /// The longest phrase that starts at word `i`, with its length in words.
+    fn longest(&self, ws: &[String], i: usize) -> Option<(&'static str, usize)> {
+        self.0
+            .get(ws[i].as_str())?
+            .iter()
+            .filter(|(_, p)| {
+                ws.len() >= i + p.len() && p.iter().zip(&ws[i..]).all(|(a, b)| *a == b)
+            })
+            .map(|(p, w)| (*p, w.len()))
+            .max_by_key(|&(p, n)| (n, std::cmp::Reverse(p)))
+    }
+}
+
+fn rooms() -> &'static Phrases {
+    static ROOMS: OnceLock<Phrases> = OnceLock::new();
+    ROOMS.get_or_init(|| Phrases::of(ROOM_TYPES))
+}
+
+fn objects() -> &'static Phrases {
+    static OBJECTS_BY_FIRST: OnceLock<Phrases> = OnceLock::new();
+    OBJECTS_BY_FIRST.get_or_init(|| Phrases::of(OBJECTS))
 }
 
 /// Whether the words just before `i` say that a room noun at `i` is a neighbour (with "the",
@@ -93,8 +122,8 @@ pub(super) fn hear(text: &str) -> Heard {
                 heard.size = Some(SizeWord::Medium);
             }
         }
-        let room = longest(&ws, i, ROOM_TYPES);
-        let object = longest(&ws, i, OBJECTS);
+        let room = rooms().longest(&ws, i);
+        let object = objects().longest(&ws, i);
         // A word both a room and an object ("toilet") is the room until the room is named.
         let as_room = match (room, object) {
             (Some((_, rn)), Some((_, on))) => {

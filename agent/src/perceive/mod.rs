@@ -160,9 +160,17 @@ pub struct RoomPercept {
 }
 
 /// The position of the type word `word` in [`ROOM_TYPES`] (the rows and columns of
-/// [`TYPE_TRUE`]). A hashed lookup: the dialogue asks it for every room, question and answer it
-/// weighs, and a scan of the words was most of a run's time.
+/// [`TYPE_TRUE`]). The dialogue asks it for every room, question and answer it weighs, almost
+/// always with a word taken from the list itself: the list's own string is found by its address
+/// (thirty pointer comparisons), any other by a hashed lookup (a scan comparing the words was
+/// most of a run's time, and the hash a tenth of it).
 fn type_index(word: &str) -> Option<usize> {
+    if let Some(i) = ROOM_TYPES
+        .iter()
+        .position(|t| std::ptr::eq(t.as_ptr(), word.as_ptr()) && t.len() == word.len())
+    {
+        return Some(i);
+    }
     static INDEX: std::sync::OnceLock<std::collections::HashMap<&'static str, usize>> =
         std::sync::OnceLock::new();
     INDEX
