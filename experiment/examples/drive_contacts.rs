@@ -5,14 +5,16 @@
 //! what speed and in which phase of the drive, and every failed drive by its reason.
 //!
 //! ```sh
-//! cargo run --release -p experiment --example drive_contacts -- runs/experiment [contacts.jsonl]
+//! cargo run --release -p experiment --example drive_contacts -- runs/experiment \
+//!     [contacts.jsonl] [clearance.png]
 //! ```
 //!
 //! It reads the run folder's `run.json` (its configuration and test floors) and the dataset the
-//! configuration names; with a second argument it also writes one JSON line per contact. It
-//! also prints the least footprint clearance of each drive (the chair's URDF outline checked at
-//! every pose of its 10 Hz trace against the grid's distance field, `agent::nav::FootprintCheck`)
-//! as a histogram.
+//! configuration names; with an argument ending in `.jsonl` it also writes one JSON line per
+//! contact. It also prints the least footprint clearance of each drive (the chair's URDF
+//! outline checked at every pose of its 10 Hz trace against the grid's distance field,
+//! `agent::nav::FootprintCheck`) as a histogram, and draws it in 1 cm bins into an argument
+//! ending in `.png` (`docs/clearance.png`).
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -80,7 +82,24 @@ fn speed_bin(v: f64) -> String {
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1);
     let run = PathBuf::from(args.next().unwrap_or_else(|| "runs/experiment".into()));
-    let jsonl = args.next().map(PathBuf::from);
+    let rest: Vec<PathBuf> = args.map(PathBuf::from).collect();
+    let ends = |ext: &str| {
+        rest.iter()
+            .find(|p| p.extension().is_some_and(|e| e == ext))
+            .cloned()
+    };
+    let jsonl = ends("jsonl");
+    let png = ends("png");
+    if let Some(other) = rest
+        .iter()
+        .find(|p| Some(*p) != jsonl.as_ref() && Some(*p) != png.as_ref())
+    {
+        return Err(format!(
+            "{}: expected a .jsonl file for the contacts or a .png file for the figure",
+            other.display()
+        )
+        .into());
+    }
     let manifest = read_manifest(&run)?;
     let config = ExperimentConfig::from_toml(&manifest.config, "run.json")?;
     let dataset = Dataset::open(&config.data.dir)?;
@@ -219,6 +238,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             w[1],
             100.0 * n as f64 / least_all.len().max(1) as f64
         );
+    }
+    if let Some(png) = &png {
+        experiment::figures::clearance_histogram(png, &least_all)?;
+        println!("  drawn in {}", png.display());
     }
     let count = |f: &dyn Fn(&Contact) -> String| {
         let mut m: BTreeMap<String, usize> = BTreeMap::new();

@@ -746,6 +746,90 @@ pub fn coverage_by_setting_figure(
     })
 }
 
+/// The histogram's last bin, in cm: drives that kept this much or more share it.
+const CLEARANCE_TOP_CM: usize = 30;
+
+/// Counts of least clearances (metres) in the histogram's bins: bin 0 below 0 (a contact), bin
+/// k in 1..=30 from k - 1 to k cm, bin 31 from 30 cm; a clearance that is not finite (a drive
+/// with no trace) is left out.
+fn clearance_bins(least_m: &[f64]) -> Vec<usize> {
+    let mut bins = vec![0usize; CLEARANCE_TOP_CM + 2];
+    for &c in least_m.iter().filter(|c| c.is_finite()) {
+        let b = if c < 0.0 {
+            0
+        } else {
+            ((c * 100.0).floor() as usize + 1).min(CLEARANCE_TOP_CM + 1)
+        };
+        bins[b] += 1;
+    }
+    bins
+}
+
+/// The least footprint clearance of each drive, as a histogram in 1 cm bins from 0 to 30 cm
+/// (a last bin holds the drives that kept more, a first one those that touched), with the
+/// guard's floor (2 cm) and margin (3 cm) marked: written to `path` by the contact survey
+/// (`experiment/examples/drive_contacts.rs`).
+pub fn clearance_histogram(path: &Path, least_m: &[f64]) -> Result<(), ExperimentError> {
+    let bins = clearance_bins(least_m);
+    let n = least_m.len().max(1) as f64;
+    let share: Vec<f64> = bins.iter().map(|&k| 100.0 * k as f64 / n).collect();
+    let y_top = share.iter().copied().fold(1.0, f64::max) * 1.15;
+    let x = |b: usize| b as f64 - 1.0;
+    render_png(path, (960, 540), |root| {
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                format!(
+                    "Least footprint clearance along each drive ({} drives)",
+                    least_m.len()
+                ),
+                (FONT, 22),
+            )
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-1f64..(CLEARANCE_TOP_CM as f64 + 1.0), 0f64..y_top)
+            .map_err(fig_err)?;
+        chart
+            .configure_mesh()
+            .x_desc("least clearance, cm (left of 0: touched; right of 30: 30 cm or more)")
+            .y_desc("share of drives, %")
+            .label_style((FONT, 15))
+            .axis_desc_style((FONT, 17))
+            .draw()
+            .map_err(fig_err)?;
+        let blue = RGBColor(31, 119, 180);
+        chart
+            .draw_series(share.iter().enumerate().map(|(b, &s)| {
+                let colour = if b == 0 { RED } else { blue };
+                Rectangle::new([(x(b) + 0.08, 0.0), (x(b) + 0.92, s)], colour.filled())
+            }))
+            .map_err(fig_err)?;
+        for (cm, label, colour) in [
+            (2.0, "guard floor 2 cm", RGBColor(214, 39, 40)),
+            (3.0, "margin 3 cm", RGBColor(44, 160, 44)),
+        ] {
+            chart
+                .draw_series(LineSeries::new(
+                    [(cm, 0.0), (cm, y_top)],
+                    colour.stroke_width(2),
+                ))
+                .map_err(fig_err)?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
+                });
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font((FONT, 15))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(fig_err)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -911,5 +995,24 @@ mod tests {
             label_key(&case.rooms),
             vec![("b".to_owned(), "bedroom"), ("k".to_owned(), "kitchen")]
         );
+    }
+
+    #[test]
+    fn clearances_fall_in_centimetre_bins_with_contacts_and_the_far_ones_apart() {
+        let least = [-0.01, 0.0, 0.015, 0.0299, 0.03, 0.2999, 0.3, 2.0, f64::NAN];
+        let bins = clearance_bins(&least);
+        assert_eq!(bins.len(), CLEARANCE_TOP_CM + 2);
+        assert_eq!(bins[0], 1, "a contact");
+        assert_eq!(bins[1], 1, "0 to 1 cm");
+        assert_eq!(bins[2], 1, "1 to 2 cm");
+        assert_eq!(bins[3], 1, "2 to 3 cm");
+        assert_eq!(bins[4], 1, "3 to 4 cm");
+        assert_eq!(bins[30], 1, "29 to 30 cm");
+        assert_eq!(bins[31], 2, "30 cm or more");
+        assert_eq!(bins.iter().sum::<usize>(), 8, "the NaN is left out");
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("clearance.png");
+        clearance_histogram(&p, &least).unwrap();
+        assert_eq!(png_size(&std::fs::read(&p).unwrap()), (960, 540));
     }
 }
