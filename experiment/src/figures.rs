@@ -819,14 +819,7 @@ pub fn clearance_histogram(path: &Path, least_m: &[f64]) -> Result<(), Experimen
                     PathElement::new([(x, y), (x + 20, y)], colour.stroke_width(2))
                 });
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .label_font((FONT, 15))
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(fig_err)
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)
     })
 }
 

@@ -540,15 +540,23 @@ fn listen(text: &str, belief: &mut Belief, asked: &mut Asked, floor: &FloorPerce
     }
 }
 
-/// Joins the scores of a description the person added to the belief, as one more piece of
-/// evidence that never rules a room out alone.
-fn weigh_scores(belief: &mut Belief, probs: &[f64]) {
-    if probs.is_empty() {
-        return;
+/// Takes a description the person added: what the agent hears in it, then its scores, joined
+/// to the belief as one more piece of evidence that never rules a room out alone.
+fn take_description(
+    s: &mut Session<'_>,
+    request: &str,
+    belief: &mut Belief,
+    asked: &mut Asked,
+) -> Result<(), DialogueError> {
+    listen(request, belief, asked, s.percept);
+    let probs = s.score(request, &[])?.probs;
+    if !probs.is_empty() {
+        let k = probs.len() as f64;
+        belief.update(|r| {
+            (probs.get(r).copied().unwrap_or(0.0) + SCORE_FLOOR) / (1.0 + k * SCORE_FLOOR)
+        });
     }
-    let k = probs.len() as f64;
-    belief
-        .update(|r| (probs.get(r).copied().unwrap_or(0.0) + SCORE_FLOOR) / (1.0 + k * SCORE_FLOOR));
+    Ok(())
 }
 
 /// Runs the strategy from the first round.
@@ -579,9 +587,7 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
         && round.set.len() >= s.config.max_options
         && let Answer::MoreDetail { request, .. } = s.ask(&Question::Open, &[])
     {
-        listen(&request, &mut belief, &mut asked, s.percept);
-        let scored = s.score(&request, &[])?;
-        weigh_scores(&mut belief, &scored.probs);
+        take_description(&mut s, &request, &mut belief, &mut asked)?;
     }
     loop {
         if s.questions >= s.config.max_questions {
@@ -670,9 +676,7 @@ pub(super) fn run(mut s: Session<'_>, first: Round) -> Result<DialogueOutcome, D
                     Ask::Has { .. } | Ask::NextTo { .. } => asked.features.push(ask.clone()),
                     Ask::Describe => {}
                 }
-                listen(&request, &mut belief, &mut asked, s.percept);
-                let scored = s.score(&request, &[])?;
-                weigh_scores(&mut belief, &scored.probs);
+                take_description(&mut s, &request, &mut belief, &mut asked)?;
             }
             // A request for the map answered too often, or an answer that does not fit the
             // question: the belief stands, and the next question is chosen again.

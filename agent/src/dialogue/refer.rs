@@ -237,10 +237,9 @@ pub(super) fn refer(
     let mut bystanders: Vec<&RoomPercept> = context
         .iter()
         .filter(|&&r| r != this && !offered.contains(&r))
-        .filter_map(|r| {
-            let other = floor.rooms.get(*r)?;
-            let called = type_word(other, stated).0 == word;
-            (called || other.word_probability(word) >= BYSTANDER_TYPE).then_some(other)
+        .filter_map(|r| floor.rooms.get(*r))
+        .filter(|other| {
+            type_word(other, stated).0 == word || other.word_probability(word) >= BYSTANDER_TYPE
         })
         .collect();
     let mut said: Vec<Attribute> = Vec::new();
