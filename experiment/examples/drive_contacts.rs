@@ -23,9 +23,9 @@ use rayon::prelude::*;
 use scenes::Dataset;
 use sim::{WheelchairConfig, WheelchairModel};
 
-use agent::nav::{ChairShape, FootprintCheck};
+use agent::nav::{ChairShape, Footprint, FootprintCheck};
 
-use benchmark::episode::{FloorScene, SurveyDrive, contact_place, survey_floor};
+use benchmark::episode::{FloorScene, SurveyDrive, contact_place, drive_config, survey_floor};
 use experiment::ExperimentConfig;
 use experiment::episodes::episode_config;
 use experiment::layout::read_manifest;
@@ -114,13 +114,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let view = view_config(&config);
     let shape = ChairShape::from_outline(&chair.outline())?;
     /// One floor's contacts, drives and least clearances.
-    type FloorSurvey = (Vec<Contact>, Vec<SurveyDrive>, Vec<f64>);
+    type FloorSurvey = (Vec<Contact>, Vec<SurveyDrive>, Vec<f64>, usize);
     type Surveyed = (
         String,
         Result<Vec<Contact>, String>,
         Vec<SurveyDrive>,
         Vec<f64>,
+        usize,
     );
+    let arrive_depth_m = drive_config(&episodes, &chair).arrive_depth_m;
     let surveyed: Vec<Surveyed> = floors
         .par_iter()
         .map(|id| {
@@ -179,11 +181,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                             .fold(f64::INFINITY, f64::min)
                     })
                     .collect();
-                Ok((contacts, drives, least))
+                // Drives that reached the room with the whole chair in it, short of the
+                // arrival depth: as far in as the chair fits.
+                let shallow = drives
+                    .iter()
+                    .filter(|d| {
+                        let p = d.outcome.final_pose;
+                        d.outcome.reached
+                            && scene
+                                .floor
+                                .regions
+                                .iter()
+                                .find(|r| r.index == d.room)
+                                .and_then(|r| Footprint::new(&r.footprint).ok())
+                                .is_some_and(|f| f.depth_m([p.x_m, p.y_m]) < arrive_depth_m)
+                    })
+                    .count();
+                Ok((contacts, drives, least, shallow))
             };
             match run() {
-                Ok((c, d, l)) => (id.to_string(), Ok(c), d, l),
-                Err(e) => (id.to_string(), Err(e), Vec::new(), Vec::new()),
+                Ok((c, d, l, n)) => (id.to_string(), Ok(c), d, l, n),
+                Err(e) => (id.to_string(), Err(e), Vec::new(), Vec::new(), 0),
             }
         })
         .collect();
@@ -196,8 +214,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut failures: BTreeMap<String, usize> = BTreeMap::new();
     let mut failed_floors = 0;
     let mut least_all: Vec<f64> = Vec::new();
-    for (floor, contacts, ds, least) in &surveyed {
+    let mut shallow_all = 0;
+    for (floor, contacts, ds, least, shallow) in &surveyed {
         least_all.extend(least);
+        shallow_all += shallow;
         match contacts {
             Ok(c) => all.extend(c.iter().cloned()),
             Err(e) => {
@@ -228,6 +248,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for (k, n) in &failures {
         println!("  {k:<20} {n:>6}");
     }
+    println!(
+        "  of those reached, {shallow_all} with the whole chair in the room short of the \
+         arrival depth ({arrive_depth_m} m): as far in as it fits"
+    );
     println!("\nLeast footprint clearance along each drive's trace (a lower bound):");
     let edges = [f64::NEG_INFINITY, 0.0, 0.02, 0.05, 0.1, 0.2, f64::INFINITY];
     for w in edges.windows(2) {

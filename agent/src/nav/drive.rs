@@ -26,7 +26,11 @@ pub struct DriveConfig {
     pub room_margin_m: f64,
     /// The chair has reached the room when its reference point lies inside the footprint at
     /// least this far from its edges, metres (or within the follower's goal tolerance of the
-    /// path's end). Default 0.6.
+    /// path's end). Default 0.6. Where the room's furniture leaves no such pose the chair can
+    /// drive to (a closet, a small bathroom entered the only way its door allows), the chair has
+    /// also reached it when it can get no deeper, blocked by the guard or making no progress,
+    /// with its whole outline inside the footprint ([`INSIDE_MARGIN_M`]): the chair is in the
+    /// room, as far as it fits.
     pub arrive_depth_m: f64,
     /// Simulated time allowed for the drive, seconds. Default 120.
     pub time_limit_s: f64,
@@ -295,6 +299,12 @@ impl DriveWorld for SimWorld {
 /// The path left below which following the path counts as arriving, metres.
 const ARRIVING_M: f64 = 1.5;
 
+/// How far inside the room's footprint every point of the chair's sampled outline must lie
+/// for a chair that can get no deeper to count as in the room, metres: half the outline's
+/// sample spacing ([`super::footprint::SAMPLE_SPACING_M`]), so that no stretch of the outline
+/// between two samples crosses a straight edge of the room.
+pub const INSIDE_MARGIN_M: f64 = 0.02;
+
 enum Phase {
     Following,
     BackingOff { until_s: f64 },
@@ -469,6 +479,16 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                 let stalled = t - best_at_s > config.stall_time_s;
                 let held = held_since_s.is_some_and(|s| t - s > config.guard_block_s);
                 if new_collision || stalled || held {
+                    // Blocked with the whole chair in the room: as far in as it fits.
+                    let inside = || {
+                        config.planner.footprint.as_ref().is_some_and(|shape| {
+                            room.footprint().holds_outline(shape, pose, INSIDE_MARGIN_M)
+                        })
+                    };
+                    if !new_collision && inside() {
+                        out.reached = true;
+                        break;
+                    }
                     if out.replans >= config.max_replans {
                         out.failure = Some(if new_collision {
                             DriveFailure::CollisionStop

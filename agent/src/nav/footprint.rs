@@ -122,6 +122,21 @@ impl ChairShape {
         (front, back)
     }
 
+    /// Points on the outline of the chair standing at `pose`, in the world's frame, at most
+    /// [`SAMPLE_SPACING_M`] apart, corners included.
+    pub fn outline_at(&self, pose: Pose2) -> Vec<[f64; 2]> {
+        let (s, c) = pose.yaw_rad.sin_cos();
+        self.boundary_samples(SAMPLE_SPACING_M)
+            .into_iter()
+            .map(|q| {
+                [
+                    pose.x_m + c * q[0] - s * q[1],
+                    pose.y_m + s * q[0] + c * q[1],
+                ]
+            })
+            .collect()
+    }
+
     /// Points on the boundary at most `spacing_m` apart, corners included.
     fn boundary_samples(&self, spacing_m: f64) -> Vec<[f64; 2]> {
         let n = self.polygon_m.len();

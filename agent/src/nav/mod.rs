@@ -21,8 +21,8 @@ pub mod tree;
 pub use astar::{AStar, GoalSet, GridPath};
 pub use clearance::{CellPenalties, ClearanceMap};
 pub use drive::{
-    ContactEvent, DriveConfig, DriveFailure, DriveOutcome, DrivePhase, DriveWorld, TracePoint,
-    drive_to_room, drive_to_room_with,
+    ContactEvent, DriveConfig, DriveFailure, DriveOutcome, DrivePhase, DriveWorld, INSIDE_MARGIN_M,
+    TracePoint, drive_to_room, drive_to_room_with,
 };
 pub use follow::{FollowMode, FollowStep, FollowerConfig, PathFollower};
 pub use footprint::{ChairShape, FootprintCheck};

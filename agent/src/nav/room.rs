@@ -1,8 +1,10 @@
 //! The target of a drive: a room's footprint polygon and the goal cells inside it.
 
+use sim::Pose2;
+
 use super::NavError;
 use super::astar::GoalSet;
-use super::footprint::FootprintCheck;
+use super::footprint::{ChairShape, FootprintCheck};
 use super::grid::GridMap;
 
 /// A simple polygon on the floor plane (x, y in metres), such as a region's footprint. Either
@@ -101,6 +103,15 @@ impl Footprint {
     pub fn depth_m(&self, p: [f64; 2]) -> f64 {
         let d = self.boundary_distance_m(p);
         if self.contains(p) { d } else { -d }
+    }
+
+    /// Whether the whole chair standing at `pose` lies inside the polygon: every point of its
+    /// sampled outline ([`ChairShape::outline_at`], 4 cm apart) at least `margin_m` inside.
+    pub fn holds_outline(&self, shape: &ChairShape, pose: Pose2, margin_m: f64) -> bool {
+        shape
+            .outline_at(pose)
+            .into_iter()
+            .all(|p| self.depth_m(p) >= margin_m)
     }
 }
 

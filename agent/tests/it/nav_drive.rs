@@ -6,7 +6,9 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use agent::nav::{DriveConfig, DriveFailure, DriveOutcome, Footprint, drive_to_room};
+use agent::nav::{
+    DriveConfig, DriveFailure, DriveOutcome, Footprint, INSIDE_MARGIN_M, drive_to_room,
+};
 use scenes::{Floor, Mpcat40, RegionLabel, RegionMesh, fixture};
 use sim::fixture::{append_box, append_quad};
 use sim::{GridConfig, OccupancyGrid, Pose2, SimWorld, WheelchairConfig, WorldConfig};
@@ -430,4 +432,54 @@ fn a_door_narrower_than_the_chair_is_no_path_not_a_crash() {
         assert!(out.contacts.is_empty());
         assert_eq!(out.shortest_path_m, None);
     }
+}
+
+/// [`drive`] into the third room with a cabinet along its far side, leaving `free_m` of floor
+/// between the door's wall and the cabinet, from the first room.
+fn drive_into_shallow_room(free_m: f64) -> DriveOutcome {
+    let doors = [Some(2.0), Some(2.0)];
+    let (floor, mut meshes) = three_rooms(doors, DOOR_M);
+    let x0 = footprint(2)[0][0];
+    append_box(
+        meshes.get_mut(&2).unwrap(),
+        [x0 + free_m, 0.0, 0.0],
+        [12.0, 4.0, 0.9],
+        [90, 60, 40],
+        Mpcat40::Cabinet,
+    );
+    let mut world = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap();
+    let grid = OccupancyGrid::from_world(&world, &GridConfig::default()).unwrap();
+    world
+        .spawn_wheelchair(
+            &urdf(),
+            Pose2::new(2.0, 2.0, 0.0),
+            &WheelchairConfig::default(),
+        )
+        .unwrap();
+    world.run_for(0.3);
+    drive_to_room(&mut world, &grid, &room(2), &sixty_seconds()).unwrap()
+}
+
+#[test]
+fn a_chair_that_can_get_no_deeper_with_all_of_it_inside_the_room_has_arrived() {
+    // 1.22 m of floor before the cabinet: the 1.10 m chair fits in whole, but its axle, 0.62 m
+    // behind the footrest and kept off the cabinet by the guard, stays under 0.6 m from the
+    // door's wall. The chair drives in as far as it fits and has reached the room there, with
+    // every point of its outline inside it, without touching anything.
+    let out = drive_into_shallow_room(1.22);
+    let p = out.final_pose;
+    let pose = Pose2::new(p.x_m, p.y_m, p.yaw_rad);
+    assert!(out.reached, "{:?} at {p:?}", out.failure);
+    assert_eq!(out.collisions, 0);
+    assert!(room(2).depth_m([p.x_m, p.y_m]) < DriveConfig::default().arrive_depth_m);
+    let shape = DriveConfig::default().planner.footprint.unwrap();
+    assert!(room(2).holds_outline(&shape, pose, INSIDE_MARGIN_M));
+    // The same chair a little further back, its anti-tip wheels still in the door, is not in.
+    let back = Pose2::new(p.x_m - 0.1, p.y_m, p.yaw_rad);
+    assert!(!room(2).holds_outline(&shape, back, INSIDE_MARGIN_M));
+    // Deeper rooms are reached at the arrival depth, as before.
+    let deep = drive_into_shallow_room(2.5);
+    assert!(deep.reached);
+    let q = deep.final_pose;
+    assert!(room(2).depth_m([q.x_m, q.y_m]) >= DriveConfig::default().arrive_depth_m);
 }
