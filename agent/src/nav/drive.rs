@@ -112,7 +112,9 @@ impl DriveConfig {
 /// Why a drive ended without reaching the room.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum DriveFailure {
-    /// No path into the room from where the chair stood (at the start or at a replan).
+    /// No path into the room from where the chair stood (at the start or at a replan). A
+    /// replan leaves out every tight passage where the guard held the chair three times (a door
+    /// narrower than the chair can track through), so such a door ends here, not in `Stuck`.
     NoPath,
     /// The chair kept colliding: a collision came after the last replan allowed.
     CollisionStop,
@@ -405,9 +407,11 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         }
     };
 
-    let guard = Guard::new(config.guard.clone(), check);
+    let guard = Guard::new(config.guard.clone(), check.clone());
     // Since when the guard has held the chair stopped while following, seconds.
     let mut held_since_s: Option<f64> = None;
+    // The tight places ahead of the chair where the guard held it.
+    let mut held_at: Vec<[f64; 2]> = Vec::new();
     let mut phase = Phase::Following;
     let mut seen_collisions = c0;
     let mut best_remaining = f64::INFINITY;
@@ -498,6 +502,20 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
                         break;
                     }
                     out.replans += 1;
+                    if held
+                        && !new_collision
+                        && let Some(check) = &check
+                        && let Some(spot) = tight_spot_ahead(follower.points(), pose, check)
+                    {
+                        // Held a third time at the same tight passage: the chair cannot track
+                        // through it. Plan around it, or find that no way is left.
+                        let near =
+                            |p: &[f64; 2]| (p[0] - spot[0]).hypot(p[1] - spot[1]) <= BLOCK_RADIUS_M;
+                        if held_at.iter().filter(|p| near(p)).count() >= 2 {
+                            planner.block_disc(spot, BLOCK_RADIUS_M);
+                        }
+                        held_at.push(spot);
+                    }
                     held_since_s = None;
                     // After a contact, or held by the guard facing an obstacle, the chair backs
                     // away before it plans again; a stalled chair plans from where it stands.
@@ -552,6 +570,79 @@ pub fn drive_to_room_with<G: GridMap + ?Sized, W: DriveWorld + ?Sized>(
         out.trace.push(out.final_pose);
     }
     Ok(out)
+}
+
+/// How far along the path ahead of a held chair [`tight_spot_ahead`] looks, metres.
+const LOOK_AHEAD_M: f64 = 1.5;
+/// The footprint clearance below which the tightest place ahead of a held chair is taken out of
+/// later plans, metres: what a door of 0.80 m (the accessibility minimum) leaves the chair, aligned
+/// and centred, on either side, less the half cell the path may lie off its middle.
+const TIGHT_M: f64 = 0.055;
+/// The radius of the place taken out, metres: a door's frame on either side of the path.
+const BLOCK_RADIUS_M: f64 = 0.2;
+
+/// The tightest place on the path within [`LOOK_AHEAD_M`] ahead of the chair, when the chair,
+/// standing on the path facing along it, keeps less than [`TIGHT_M`] of footprint clearance
+/// somewhere there: the path's point nearest an obstacle (a door's middle), else `None`.
+fn tight_spot_ahead(
+    path: &[[f64; 2]],
+    pose: Pose2,
+    check: &FootprintCheck<'_>,
+) -> Option<[f64; 2]> {
+    if path.len() < 2 {
+        return None;
+    }
+    // The segment nearest the chair, and the point on it.
+    let at = [pose.x_m, pose.y_m];
+    let (mut seg, mut t0, mut best) = (0, 0.0, f64::INFINITY);
+    for (i, w) in path.windows(2).enumerate() {
+        let (d, t) = project(at, w[0], w[1]);
+        if d < best {
+            (seg, t0, best) = (i, t, d);
+        }
+    }
+    let mut tight = f64::INFINITY;
+    let mut worst: Option<(f64, [f64; 2])> = None;
+    let mut walked = 0.0;
+    let step = 0.05;
+    'path: for (i, w) in path.windows(2).enumerate().skip(seg) {
+        let (a, b) = (w[0], w[1]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if len <= 1e-9 {
+            continue;
+        }
+        let yaw = (b[1] - a[1]).atan2(b[0] - a[0]);
+        let mut u = if i == seg { t0 * len } else { 0.0 };
+        while u <= len {
+            let p = [
+                a[0] + (b[0] - a[0]) * u / len,
+                a[1] + (b[1] - a[1]) * u / len,
+            ];
+            tight = tight.min(check.clearance_m(Pose2::new(p[0], p[1], yaw)));
+            let c = check.point_m(p[0], p[1]);
+            if worst.is_none_or(|(w, _)| c < w) {
+                worst = Some((c, p));
+            }
+            walked += step;
+            if walked > LOOK_AHEAD_M {
+                break 'path;
+            }
+            u += step;
+        }
+    }
+    worst.filter(|_| tight < TIGHT_M).map(|(_, p)| p)
+}
+
+/// The distance from `p` to the segment `ab` and the fraction along it of the nearest point.
+fn project(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let len2 = dx * dx + dy * dy;
+    let t = if len2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ((a[0] + t * dx - p[0]).hypot(a[1] + t * dy - p[1]), t)
 }
 
 /// A follower of a new plan from `pose`, with the plan's length; `None` when there is no path

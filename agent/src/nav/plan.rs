@@ -121,6 +121,42 @@ pub struct Planner<'g, G: GridMap + ?Sized> {
     config: PlannerConfig,
     clearance: Option<GridClearance>,
     search: AStar,
+    /// The grid's free cells less those [`Planner::block_disc`] took out, once any was.
+    blocked: Option<Vec<bool>>,
+}
+
+/// A grid with some of its free cells taken out: the planner's view once it has blocked a
+/// place the chair could not pass.
+struct Blocked<'a, G: GridMap + ?Sized> {
+    grid: &'a G,
+    free: &'a [bool],
+}
+
+impl<G: GridMap + ?Sized> GridMap for Blocked<'_, G> {
+    fn width(&self) -> usize {
+        self.grid.width()
+    }
+    fn height(&self) -> usize {
+        self.grid.height()
+    }
+    fn cell_size_m(&self) -> f64 {
+        self.grid.cell_size_m()
+    }
+    fn is_free(&self, ix: usize, iy: usize) -> bool {
+        ix < self.width() && iy < self.height() && self.free[iy * self.width() + ix]
+    }
+    fn free_mask(&self) -> Option<&[bool]> {
+        Some(self.free)
+    }
+    fn clearances_m(&self) -> Option<&[f32]> {
+        self.grid.clearances_m()
+    }
+    fn cell_to_world(&self, ix: usize, iy: usize) -> [f64; 2] {
+        self.grid.cell_to_world(ix, iy)
+    }
+    fn world_to_cell(&self, x_m: f64, y_m: f64) -> Option<(usize, usize)> {
+        self.grid.world_to_cell(x_m, y_m)
+    }
 }
 
 impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
@@ -142,7 +178,40 @@ impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
             config,
             clearance,
             search: AStar::new(),
+            blocked: None,
         }
+    }
+
+    /// Takes the free cells whose centres lie within `radius_m` of `centre_m` out of every later
+    /// plan: a place the chair was held at and could not pass (a door narrower than it can
+    /// track through). Returns how many cells were free there.
+    pub fn block_disc(&mut self, centre_m: [f64; 2], radius_m: f64) -> usize {
+        let grid = self.grid;
+        let (w, h) = (grid.width(), grid.height());
+        let free = self
+            .blocked
+            .get_or_insert_with(|| (0..w * h).map(|i| grid.is_free(i % w, i / w)).collect());
+        let s = grid.cell_size_m();
+        let r = (radius_m.max(0.0) / s).ceil() as isize + 1;
+        let Some((cx, cy)) = grid.world_to_cell(centre_m[0], centre_m[1]) else {
+            return 0;
+        };
+        let mut n = 0;
+        for dy in -r..=r {
+            for dx in -r..=r {
+                let (ix, iy) = (cx as isize + dx, cy as isize + dy);
+                if ix < 0 || iy < 0 || ix as usize >= w || iy as usize >= h {
+                    continue;
+                }
+                let (ix, iy) = (ix as usize, iy as usize);
+                let c = grid.cell_to_world(ix, iy);
+                if (c[0] - centre_m[0]).hypot(c[1] - centre_m[1]) <= radius_m && free[iy * w + ix] {
+                    free[iy * w + ix] = false;
+                    n += 1;
+                }
+            }
+        }
+        n
     }
 
     /// The configuration.
@@ -161,7 +230,26 @@ impl<'g, G: GridMap + ?Sized> Planner<'g, G> {
     /// every cell within `start_search_radius_m` are occupied ([`NavError::StartBlocked`]), or
     /// no goal cell can be reached ([`NavError::NoPath`]).
     pub fn plan(&mut self, start_m: [f64; 2], room: &RoomGoal) -> Result<Plan, NavError> {
-        let grid = self.grid;
+        match self.blocked.take() {
+            None => self.plan_on(self.grid, start_m, room),
+            Some(free) => {
+                let grid = Blocked {
+                    grid: self.grid,
+                    free: &free,
+                };
+                let plan = self.plan_on(&grid, start_m, room);
+                self.blocked = Some(free);
+                plan
+            }
+        }
+    }
+
+    fn plan_on<M: GridMap + ?Sized>(
+        &mut self,
+        grid: &M,
+        start_m: [f64; 2],
+        room: &RoomGoal,
+    ) -> Result<Plan, NavError> {
         let cell =
             grid.world_to_cell(start_m[0], start_m[1])
                 .ok_or(NavError::StartOutsideGrid {

@@ -388,8 +388,8 @@ fn doors_of_0_80_m_and_wider_are_passed_without_touching() {
 #[test]
 fn doors_between_the_chair_and_0_80_m_are_passed_or_refused_never_touched() {
     // Below 0.80 m the chair passes where the door falls well on the grid and its tracking
-    // allows; elsewhere the planner finds no way through, or the guard holds the chair at the
-    // frame until its replans are spent. It never touches the frame.
+    // allows; elsewhere the planner finds no way through, at the start or once the guard has
+    // held the chair at the frame three times. It never touches the frame.
     let mut touched = Vec::new();
     let mut outcomes = BTreeMap::new();
     for door_m in [0.7, 0.72, 0.74, 0.76, 0.78] {
@@ -412,6 +412,13 @@ fn doors_between_the_chair_and_0_80_m_are_passed_or_refused_never_touched() {
     // Both ends of the range are seen: some doors are passed, some refused before the start.
     assert!(outcomes.contains_key("None"), "{outcomes:?}");
     assert!(outcomes.contains_key("Some(NoPath)"), "{outcomes:?}");
+    // A door the chair was held at three times is taken out of its plans, so a door it cannot
+    // track through ends in "no path" and seldom in being stuck at the frame (13 of these 60
+    // drives did before).
+    assert!(
+        outcomes.get("Some(Stuck)").copied().unwrap_or(0) <= 3,
+        "{outcomes:?}"
+    );
 }
 
 #[test]

@@ -100,6 +100,37 @@ fn a_walled_off_room_has_no_path() {
 }
 
 #[test]
+fn a_blocked_place_is_planned_around_and_blocking_every_way_is_no_path() {
+    // A wall across the map at x = 3 m with two doors: at y = 1 m (the short way) and y = 3 m.
+    let mut m = OccupancyMap::new(120, 80, CELL, [0.0, 0.0]).unwrap();
+    m.fill_rect_m([2.9, 0.0], [3.1, 4.0], false);
+    m.fill_rect_m([2.9, 0.7], [3.1, 1.3], true);
+    m.fill_rect_m([2.9, 2.7], [3.1, 3.3], true);
+    let room = RoomGoal::new(&m, square(4.0, 0.0, 6.0, 4.0), 0.3).unwrap();
+    let mut planner = Planner::new(&m, PlannerConfig::shortest());
+    let through = |plan: &agent::nav::Plan, y: f64| {
+        plan.grid_path.cells.iter().any(|&(ix, iy)| {
+            let c = m.cell_to_world(ix, iy);
+            (c[0] - 3.0).abs() < 0.1 && (c[1] - y).abs() < 0.35
+        })
+    };
+    let first = planner.plan([1.0, 1.0], &room).unwrap();
+    assert!(through(&first, 1.0));
+    assert!(planner.block_disc([3.0, 1.0], 0.35) > 0);
+    let second = planner.plan([1.0, 1.0], &room).unwrap();
+    assert!(!through(&second, 1.0) && through(&second, 3.0));
+    assert!(second.length_m > first.length_m);
+    // A planner of its own still sees the first door.
+    let fresh = Planner::new(&m, PlannerConfig::shortest()).plan([1.0, 1.0], &room);
+    assert_eq!(fresh.unwrap().waypoints, first.waypoints);
+    planner.block_disc([3.0, 3.0], 0.35);
+    assert!(matches!(
+        planner.plan([1.0, 1.0], &room),
+        Err(NavError::NoPath { .. })
+    ));
+}
+
+#[test]
 fn the_path_ends_at_the_nearest_interior_cell_of_the_room() {
     let m = OccupancyMap::new(200, 60, CELL, [0.0, 0.0]).unwrap();
     let room = RoomGoal::new(&m, square(6.0, 0.0, 10.0, 3.0), 0.5).unwrap();
