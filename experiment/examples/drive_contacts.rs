@@ -252,6 +252,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         "  of those reached, {shallow_all} with the whole chair in the room short of the \
          arrival depth ({arrive_depth_m} m): as far in as it fits"
     );
+    println!("\nFailed drives (floor, start region -> room: reason, replans, metres driven):");
+    for (floor, _, ds, _, _) in &surveyed {
+        for d in ds.iter().filter(|d| !d.outcome.reached) {
+            println!(
+                "  {floor} {} -> {}: {:?}, {}, {:.1}",
+                d.start_region,
+                d.room,
+                d.outcome.failure,
+                d.outcome.replans,
+                d.outcome.path_length_m
+            );
+        }
+    }
     println!("\nLeast footprint clearance along each drive's trace (a lower bound):");
     let edges = [f64::NEG_INFINITY, 0.0, 0.02, 0.05, 0.1, 0.2, f64::INFINITY];
     for w in edges.windows(2) {
