@@ -110,8 +110,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     let px = |p: [f64; 2]| -> (i32, i32) {
         (
-            ((p[0] - lo[0]) * scale) as i32,
-            ((hi[1] - p[1]) * scale) as i32,
+            ((p[0] - lo[0]) * scale).round() as i32,
+            ((hi[1] - p[1]) * scale).round() as i32,
         )
     };
     let mut buf = vec![255u8; size.0 as usize * size.1 as usize * 3];
