@@ -11,7 +11,7 @@ use super::footprint::FootprintCheck;
 use super::grid::GridMap;
 use super::guard::{Guard, GuardConfig, GuardVerdict};
 use super::plan::{GridClearance, Planner, PlannerConfig, grid_clearance, shortest_path_m};
-use super::room::{Footprint, RoomGoal};
+use super::room::{Footprint, RoomGoal, segment_projection};
 
 /// How the drive loop plans, follows and gives up.
 #[derive(Debug, Clone, PartialEq)]
@@ -596,7 +596,7 @@ fn tight_spot_ahead(
     let at = [pose.x_m, pose.y_m];
     let (mut seg, mut t0, mut best) = (0, 0.0, f64::INFINITY);
     for (i, w) in path.windows(2).enumerate() {
-        let (d, t) = project(at, w[0], w[1]);
+        let (d, t) = segment_projection(at, w[0], w[1]);
         if d < best {
             (seg, t0, best) = (i, t, d);
         }
@@ -631,18 +631,6 @@ fn tight_spot_ahead(
         }
     }
     worst.filter(|_| tight < TIGHT_M).map(|(_, p)| p)
-}
-
-/// The distance from `p` to the segment `ab` and the fraction along it of the nearest point.
-fn project(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let len2 = dx * dx + dy * dy;
-    let t = if len2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ((a[0] + t * dx - p[0]).hypot(a[1] + t * dy - p[1]), t)
 }
 
 /// A follower of a new plan from `pose`, with the plan's length; `None` when there is no path

@@ -5,6 +5,7 @@
 use sim::{DriveCommand, Pose2};
 
 use super::NavError;
+use super::room::segment_projection;
 
 /// How the follower drives.
 #[derive(Debug, Clone, PartialEq)]
@@ -250,14 +251,7 @@ impl PathFollower {
             if s1 < lo || s0 > hi {
                 continue;
             }
-            let (a, b) = (self.points[k - 1], self.points[k]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let len2 = dx * dx + dy * dy;
-            let t = if len2 > 0.0 {
-                (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
+            let t = segment_projection(p, self.points[k - 1], self.points[k]).1;
             let s = (s0 + t * (s1 - s0)).clamp(lo, hi);
             let q = self.point_at(s);
             let d = (q[0] - p[0]).hypot(q[1] - p[1]);

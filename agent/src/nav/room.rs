@@ -116,6 +116,12 @@ impl Footprint {
 }
 
 fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    segment_projection(p, a, b).0
+}
+
+/// The distance from `p` to the segment `ab`, and the fraction along it (0 at `a`, 1 at `b`) of
+/// the segment's point nearest `p`.
+pub(super) fn segment_projection(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> (f64, f64) {
     let (abx, aby) = (b[0] - a[0], b[1] - a[1]);
     let len2 = abx * abx + aby * aby;
     let t = if len2 > 0.0 {
@@ -124,7 +130,7 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
         0.0
     };
     let (dx, dy) = (a[0] + t * abx - p[0], a[1] + t * aby - p[1]);
-    (dx * dx + dy * dy).sqrt()
+    ((dx * dx + dy * dy).sqrt(), t)
 }
 
 /// How a room's goal cells were chosen.

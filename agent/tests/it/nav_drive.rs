@@ -137,7 +137,18 @@ fn drive(
     config: &DriveConfig,
 ) -> DriveOutcome {
     let (floor, meshes) = three_rooms(doors, door_m);
-    let mut world = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap();
+    drive_in(&floor, &meshes, pose, target, config)
+}
+
+/// [`drive`] on a floor of the three rooms' footprints with these meshes.
+fn drive_in(
+    floor: &Floor,
+    meshes: &BTreeMap<usize, RegionMesh>,
+    pose: Pose2,
+    target: usize,
+    config: &DriveConfig,
+) -> DriveOutcome {
+    let mut world = SimWorld::from_floor(floor, meshes, &WorldConfig::default()).unwrap();
     let grid = OccupancyGrid::from_world(&world, &GridConfig::default()).unwrap();
     world
         .spawn_wheelchair(&urdf(), pose, &WheelchairConfig::default())
@@ -454,17 +465,13 @@ fn drive_into_shallow_room(free_m: f64) -> DriveOutcome {
         [90, 60, 40],
         Mpcat40::Cabinet,
     );
-    let mut world = SimWorld::from_floor(&floor, &meshes, &WorldConfig::default()).unwrap();
-    let grid = OccupancyGrid::from_world(&world, &GridConfig::default()).unwrap();
-    world
-        .spawn_wheelchair(
-            &urdf(),
-            Pose2::new(2.0, 2.0, 0.0),
-            &WheelchairConfig::default(),
-        )
-        .unwrap();
-    world.run_for(0.3);
-    drive_to_room(&mut world, &grid, &room(2), &sixty_seconds()).unwrap()
+    drive_in(
+        &floor,
+        &meshes,
+        Pose2::new(2.0, 2.0, 0.0),
+        2,
+        &sixty_seconds(),
+    )
 }
 
 #[test]
