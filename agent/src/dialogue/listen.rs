@@ -4,7 +4,7 @@
 //!
 //! The agent understands only its own words ([`crate::perceive::vocabulary`]): the room types
 //! by their usual noun, the objects, and the everyday words for a room's size. A room noun
-//! after "off", "by", "beside", "next to", "near" or "opposite" names a neighbour; the first
+//! after one of [`NEIGHBOUR_CUES`] ("off", "by", "next to", "across from"...) names a neighbour; the first
 //! other room noun names the room's type; an object noun after it (the longest that matches:
 //! "office chair", not "chair") names what the room has. A word the agent does not know
 //! ("washroom", "guest room") is heard as nothing, as a deployed agent would miss it.
@@ -45,7 +45,7 @@ pub(super) struct Heard {
     pub neighbours: Vec<&'static str>,
 }
 
-/// The lowercased words of `text`, letters and apostrophes kept.
+/// The lowercased words of `text`: runs of letters, digits, apostrophes and hyphens.
 fn words(text: &str) -> Vec<String> {
     text.split(|c: char| !(c.is_alphanumeric() || c == '\'' || c == '-'))
         .filter(|w| !w.is_empty())
