@@ -109,7 +109,11 @@ impl Belief {
 }
 
 fn entropy(p: &[f64]) -> f64 {
-    p.iter().filter(|&&x| x > 0.0).map(|&x| -x * x.log2()).sum()
+    entropy_of(p.iter().copied())
+}
+
+fn entropy_of(p: impl Iterator<Item = f64>) -> f64 {
+    p.filter(|&x| x > 0.0).map(|x| -x * x.log2()).sum()
 }
 
 /// A question the agent may ask, with what it needs to model the answers.
@@ -161,44 +165,61 @@ impl Ask {
     /// The probability that the person who means `room` gives answer `a` (answers in the order
     /// of the options; "something else" last; yes before no).
     fn likelihood(&self, a: usize, room: usize, floor: &FloorPercept) -> f64 {
+        let mut row = vec![0.0; self.answers()];
+        self.answer_row(room, floor, &mut row);
+        row[a]
+    }
+
+    /// [`Ask::likelihood`] of every answer for the person who means `room`, into `row` (one
+    /// entry per answer): what depends on the room alone is worked out once for all its
+    /// answers, since this runs for every room and candidate question of every dialogue.
+    fn answer_row(&self, room: usize, floor: &FloorPercept, row: &mut [f64]) {
         let Some(r) = floor.rooms.get(room) else {
-            return 1.0 / self.answers() as f64;
+            row.fill(1.0 / self.answers() as f64);
+            return;
         };
-        let yes_no = |p: f64| {
+        let yes_no = |row: &mut [f64], p: f64| {
             let yes = SEEN_FLOOR + SEEN_SPAN * p;
-            if a == 0 { yes } else { 1.0 - yes }
+            row[0] = yes;
+            row[1] = 1.0 - yes;
         };
         match self {
-            Ask::Choose { answers, .. } => answers
-                .get(room)
-                .and_then(|p| p.get(a))
-                .copied()
-                .unwrap_or(CONFUSE),
+            Ask::Choose { answers, .. } => {
+                let known = answers.get(room);
+                for (a, x) in row.iter_mut().enumerate() {
+                    *x = known.and_then(|p| p.get(a)).copied().unwrap_or(CONFUSE);
+                }
+            }
             Ask::Kind { types: ts } => {
                 // The person says one of the offered words that are true of their room (a
                 // lounge may be a living room too), or something else when none is; how likely
                 // each word is true comes from the type confusion measured on the calibration
                 // floors.
-                // No vector: this runs for every answer, room and candidate question.
-                let q = |t: &&str| r.word_probability(t);
-                let none: f64 = ts.iter().map(|t| 1.0 - q(t)).product();
-                let total: f64 = ts.iter().map(q).sum();
-                let p = if a < ts.len() {
-                    if total > 0.0 {
-                        (1.0 - none) * q(&ts[a]) / total
+                let n = ts.len();
+                let (true_of, rest) = row.split_at_mut(n);
+                for (q, t) in true_of.iter_mut().zip(ts) {
+                    *q = r.word_probability(t);
+                }
+                let none: f64 = true_of.iter().map(|q| 1.0 - q).product();
+                let total: f64 = true_of.iter().sum();
+                let spread = TYPE_NOISE / (n + 1) as f64;
+                for q in true_of.iter_mut() {
+                    let p = if total > 0.0 {
+                        (1.0 - none) * *q / total
                     } else {
                         0.0
-                    }
-                } else {
-                    none
-                };
-                (1.0 - TYPE_NOISE) * p + TYPE_NOISE / (ts.len() + 1) as f64
+                    };
+                    *q = (1.0 - TYPE_NOISE) * p + spread;
+                }
+                rest[0] = (1.0 - TYPE_NOISE) * none + spread;
             }
             Ask::Size => {
-                if r.size == SIZES[a] {
-                    SIZE_TRUST
-                } else {
-                    (1.0 - SIZE_TRUST) / 2.0
+                for (x, &s) in row.iter_mut().zip(&SIZES) {
+                    *x = if r.size == s {
+                        SIZE_TRUST
+                    } else {
+                        (1.0 - SIZE_TRUST) / 2.0
+                    };
                 }
             }
             Ask::Has { object, colour } => {
@@ -212,28 +233,32 @@ impl Ask {
                     // Glimpsed or unseen: its colour is anyone's guess.
                     (None, Some(_)) => r.object_confidence(object) * UNKNOWN_COLOUR,
                 };
-                yes_no(p)
+                yes_no(row, p);
             }
-            Ask::NextTo { kind } => yes_no(refer::next_to(r, kind, floor)),
-            Ask::Describe => 1.0,
+            Ask::NextTo { kind } => yes_no(row, refer::next_to(r, kind, floor)),
+            Ask::Describe => row.fill(1.0),
         }
     }
 
     /// The expected information gain of asking, in bits.
     fn gain(&self, belief: &Belief, floor: &FloorPercept) -> f64 {
         let h0 = belief.entropy();
+        let answers = self.answers();
+        // joint[a][r]: the belief in room r times the probability of answer a from it.
+        let rooms = belief.0.len();
+        let mut joint = vec![0.0; answers * rooms];
+        let mut row = vec![0.0; answers];
+        for (r, &b) in belief.0.iter().enumerate() {
+            self.answer_row(r, floor, &mut row);
+            for (a, &l) in row.iter().enumerate() {
+                joint[a * rooms + r] = b * l;
+            }
+        }
         let mut expected = 0.0;
-        for a in 0..self.answers() {
-            let joint: Vec<f64> = belief
-                .0
-                .iter()
-                .enumerate()
-                .map(|(r, &b)| b * self.likelihood(a, r, floor))
-                .collect();
+        for joint in joint.chunks_exact(rooms.max(1)) {
             let pa: f64 = joint.iter().sum();
             if pa > 0.0 {
-                let post: Vec<f64> = joint.iter().map(|x| x / pa).collect();
-                expected += pa * entropy(&post);
+                expected += pa * entropy_of(joint.iter().map(|x| x / pa));
             }
         }
         h0 - expected
