@@ -70,6 +70,20 @@ impl Strategy {
     }
 }
 
+/// Whether a dialogue of `strategy` whose first round formed `first_set` is steered by the sets
+/// of its later rounds (those scored after the person added detail). A [`Strategy::Narrow`]
+/// dialogue with a room in its first set is not: it reads only the probabilities of its later
+/// rounds, which join its belief; their sets are formed (a rule that fails on a row fails the
+/// dialogue) and kept in the outcome's rounds, never read. Before a first set holds a room it
+/// asks open questions until one does, and [`Strategy::ReadAll`] reads every set out. A batch
+/// shares the dialogue this says false of between set rules that form the same first set.
+pub fn steered_by_later_sets(strategy: Strategy, first_set: &[usize]) -> bool {
+    match strategy {
+        Strategy::Narrow => first_set.is_empty(),
+        Strategy::ReadAll => true,
+    }
+}
+
 /// How the agent runs the dialogue.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -655,3 +655,73 @@ fn rooms_no_short_question_tells_apart_make_the_agent_ask_for_more_words() {
     );
     assert!(out.questions <= DialogueConfig::default().max_questions);
 }
+
+/// Fixed probabilities; the first set at one q_hat, every later set at another.
+struct LaterSets {
+    first: Fixed,
+    later_qhat: f64,
+    calls: usize,
+}
+
+impl DialogueModel for LaterSets {
+    fn score(&mut self, description: &str) -> Result<Vec<f64>, ScorerError> {
+        self.first.score(description)
+    }
+    fn predict(
+        &mut self,
+        description: &str,
+        probs: &[f64],
+    ) -> Result<PredictionSet, ConformalError> {
+        self.calls += 1;
+        if self.calls > 1 {
+            self.first.qhat = self.later_qhat;
+        }
+        self.first.predict(description, probs)
+    }
+}
+
+#[test]
+fn a_narrow_dialogue_with_a_room_in_its_first_set_is_not_steered_by_its_later_sets() {
+    assert!(!steered_by_later_sets(Strategy::Narrow, &[0, 1]));
+    assert!(steered_by_later_sets(Strategy::Narrow, &[]));
+    assert!(steered_by_later_sets(Strategy::ReadAll, &[0, 1]));
+    let rooms = house();
+    let floor = floor_of(&rooms, 0.8);
+    let mut rescored = 0;
+    for intended in 0..rooms.len() {
+        // Later sets of every room, and of none: the same dialogue.
+        let outcomes: Vec<DialogueOutcome> = [0.99, 0.0]
+            .into_iter()
+            .map(|later_qhat| {
+                let mut model = LaterSets {
+                    first: uniform(rooms.len()),
+                    later_qhat,
+                    calls: 0,
+                };
+                let mut user = Truthful::new(rooms.clone(), intended);
+                run_dialogue(
+                    &mut user,
+                    &RuleParser,
+                    &mut model,
+                    &floor,
+                    &DialogueConfig::default(),
+                )
+                .expect("the dialogue runs")
+            })
+            .collect();
+        let [all, none] = &outcomes[..] else {
+            unreachable!("two outcomes")
+        };
+        assert_eq!(all.first_set(), none.first_set());
+        assert_eq!(
+            (all.chosen, all.questions, all.end, &all.transcript),
+            (none.chosen, none.questions, none.end, &none.transcript)
+        );
+        assert_eq!(all.rounds.len(), none.rounds.len());
+        if all.rounds.len() > 1 {
+            assert_ne!(all.rounds[1].set, none.rounds[1].set);
+            rescored += 1;
+        }
+    }
+    assert!(rescored > 0, "no dialogue scored a later round");
+}

@@ -9,6 +9,10 @@
 //!   so when the next alpha forms the same sets on those rows, the dialogue (and its outcome)
 //!   is the one already run (and a dialogue that stopped at a text not scored yet stops there
 //!   again, so a pass runs it once for all the alphas it serves);
+//! - a narrow dialogue whose first set holds a room reads only the rows of its later rounds,
+//!   not their sets ([`agent::dialogue::steered_by_later_sets`]), so every rule and alpha that
+//!   forms the same first set (and a set on each later row) has the same dialogue: it is run
+//!   once per instruction, strategy and first set, and shared between the rules;
 //! - the person's more detailed answers are scored in batches, each text once per floor: the
 //!   dialogues run in passes, a pass collecting the texts it could not score yet, and the next
 //!   pass running again only the dialogues that stopped at one (the finished ones are kept).
@@ -187,7 +191,8 @@ pub struct FloorSweep {
 pub struct SweepWork {
     /// Episodes (instruction, rule, point).
     pub episodes: usize,
-    /// Dialogues run (the others were shared with the point before).
+    /// Dialogues run (the others were shared with the point before, or with another rule that
+    /// formed the same first set).
     pub dialogues_run: usize,
     /// More detailed answers scored.
     pub texts_scored: usize,
@@ -206,6 +211,7 @@ impl SweepWork {
 }
 
 /// One scoring round of a traced dialogue: the description, its row and the set formed.
+#[derive(Clone)]
 struct TracedRound {
     /// The description scored (a rule may read it as well as the row).
     description: String,
@@ -296,12 +302,79 @@ impl InstructionParser for MemoParser<'_> {
 }
 
 /// A dialogue and the rows and sets it formed: finished, or stopped at a text not scored yet.
+#[derive(Clone)]
 struct Traced {
     /// The dialogue, or why it could not run (its error chain).
     dialogue: Result<DialogueOutcome, String>,
     /// The description not scored yet it stopped at, if any (then `dialogue` is that error).
     stopped_at: Option<String>,
     trace: Vec<TracedRound>,
+    /// Whether the trace starts with the instruction's own round and that round's set alone
+    /// steers the dialogue ([`agent::dialogue::steered_by_later_sets`] is false): a rule that
+    /// forms the same first set, and a set without error on every later row, has the same
+    /// dialogue, whatever sets it forms on those rows (they are kept in the outcome's rounds,
+    /// and only their number is read).
+    first_set_steers: bool,
+    /// Whether it was taken from another rule's run of the same instruction ([`FirstSets`])
+    /// rather than run.
+    shared: bool,
+}
+
+/// One instruction's dialogues that their first set alone steers ([`Traced::first_set_steers`]),
+/// by strategy and first set, in the current pass, for the other rules to share.
+#[derive(Default)]
+struct FirstSets {
+    /// The instruction whose dialogues these are.
+    instruction: Option<usize>,
+    runs: HashMap<(Strategy, Vec<usize>), Traced>,
+}
+
+impl FirstSets {
+    /// Forgets the runs unless they are `instruction`'s.
+    fn keep_for(&mut self, instruction: usize) {
+        if self.instruction != Some(instruction) {
+            self.runs.clear();
+            self.instruction = Some(instruction);
+        }
+    }
+
+    /// A run of `strategy` whose first set `set` forms too on the instruction's description and
+    /// row, and whose later rows it forms a set on without error. A non-randomised rule draws
+    /// nothing from `rng`.
+    fn find(
+        &self,
+        strategy: Strategy,
+        set: &SetFn,
+        (description, first): (&str, &[f64]),
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Traced> {
+        if self.runs.is_empty() || set.is_randomized() {
+            return None;
+        }
+        let rooms = set.set(description, first, rng).ok()?.rooms().to_vec();
+        let run = self.runs.get(&(strategy, rooms))?;
+        let later_ok = run
+            .trace
+            .iter()
+            .skip(1)
+            .all(|t| set.set(&t.description, &t.probs, rng).is_ok());
+        later_ok.then(|| Traced {
+            shared: true,
+            ..run.clone()
+        })
+    }
+
+    /// Keeps `run` (of `strategy`) when its first set alone steers it.
+    fn keep(&mut self, strategy: Strategy, run: &Traced) {
+        if !run.first_set_steers || !(run.dialogue.is_ok() || run.stopped_at.is_some()) {
+            return;
+        }
+        if let Some(t) = run.trace.first() {
+            self.runs
+                .entry((strategy, t.rooms.clone()))
+                .or_insert_with(|| run.clone());
+        }
+    }
 }
 
 /// A trace's rows ranked for one kind of set rule.
@@ -367,8 +440,9 @@ impl Ranked {
 impl Traced {
     /// Whether `set` forms the same set on every row this dialogue scored (then the dialogue
     /// under `set` is this one: it asks the same questions, hears the same answers, and ends
-    /// in the same room, or stops at the same text not scored yet). A dialogue that failed
-    /// otherwise is not shared.
+    /// in the same room, or stops at the same text not scored yet); for a dialogue its first
+    /// set alone steers ([`Traced::first_set_steers`]), the same first set and a set on every
+    /// later row. A dialogue that failed otherwise is not shared.
     ///
     /// `ranked` holds this trace's rows ranked for the rule, made at the first check (a set is
     /// a prefix of its row's rank order), so that the checks at the rule's other points do not
@@ -379,15 +453,18 @@ impl Traced {
             return false;
         }
         let ranked = ranked.get_or_init(|| Ranked::of(set, &self.trace));
-        self.trace
-            .iter()
-            .enumerate()
-            .all(|(i, t)| match ranked.rooms(set, i) {
+        self.trace.iter().enumerate().all(|(i, t)| {
+            if i > 0 && self.first_set_steers {
+                // Whatever set it forms there, as long as it forms one.
+                return set.set(&t.description, &t.probs, rng).is_ok();
+            }
+            match ranked.rooms(set, i) {
                 Some(r) => r == t.rooms.as_slice(),
                 None => set
                     .set(&t.description, &t.probs, rng)
                     .is_ok_and(|s| s.rooms() == t.rooms.as_slice()),
-            })
+            }
+        })
     }
 }
 
@@ -474,10 +551,21 @@ impl Floor<'_> {
             Ok(d) => Ok(d),
             Err(e) => Err(agent::error_chain(&e)),
         };
+        // The instruction's row is served only to its own description, which is the first
+        // round's: a trace that starts with it starts with the first round.
+        let first_set_steers = model.trace.first().is_some_and(|t| {
+            Arc::ptr_eq(&t.probs, first)
+                && !agent::dialogue::steered_by_later_sets(
+                    rule_strategy.unwrap_or(self.config.dialogue.strategy),
+                    &t.rooms,
+                )
+        });
         Ok(Traced {
             dialogue,
             stopped_at: model.missed.take(),
             trace: model.trace,
+            first_set_steers,
+            shared: false,
         })
     }
 
@@ -490,7 +578,9 @@ impl Floor<'_> {
         first: &Arc<[f64]>,
         rule: &SweepRule,
         mut kept: Vec<Option<Traced>>,
+        first_sets: &mut FirstSets,
     ) -> Result<RuleRuns, EpisodeError> {
+        let strategy = rule.strategy.unwrap_or(self.config.dialogue.strategy);
         let scene = self.scene;
         let key = key_of(scene, ins.target, ins.setting);
         let room = scene
@@ -518,7 +608,16 @@ impl Floor<'_> {
             let t = match kept.get_mut(p).and_then(Option::take) {
                 Some(t) => t,
                 None => {
-                    let t = self.dialogue(ins, &person, first, set, rule.strategy)?;
+                    let shared =
+                        first_sets.find(strategy, set, (ins.description, first), &mut check_rng);
+                    let t = match shared {
+                        Some(t) => t,
+                        None => {
+                            let t = self.dialogue(ins, &person, first, set, rule.strategy)?;
+                            first_sets.keep(strategy, &t);
+                            t
+                        }
+                    };
                     out.missed.extend(t.stopped_at.clone());
                     t
                 }
@@ -630,17 +729,21 @@ pub(crate) fn sweep_floor(
     while !todo.is_empty() {
         let mut pending: BTreeSet<String> = BTreeSet::new();
         let mut again = Vec::new();
+        // The runs a pass shares between the rules of one instruction (the next pass has more
+        // texts scored, so its dialogues may go further).
+        let mut first_sets = FirstSets::default();
         for &(i, r) in &todo {
             let (ins, rule) = (&instructions[i], &rules[r]);
             let earlier = kept.remove(&(i, r)).unwrap_or_default();
-            let mut found = floor.dialogues(ins, &firsts[i], rule, earlier)?;
+            first_sets.keep_for(i);
+            let mut found = floor.dialogues(ins, &firsts[i], rule, earlier, &mut first_sets)?;
             if !found.missed.is_empty() {
                 pending.append(&mut found.missed);
                 kept.insert((i, r), found.finished_by_point(rule.points.len()));
                 again.push((i, r));
                 continue;
             }
-            work.dialogues_run += found.runs.len();
+            work.dialogues_run += found.runs.iter().filter(|(_, t)| !t.shared).count();
             let episodes = found
                 .runs
                 .iter()
