@@ -511,15 +511,15 @@ struct Floor<'a> {
 }
 
 impl Floor<'_> {
-    /// The dialogue of `ins` under `set` (stopped at the first description it could not score
-    /// yet, if any).
+    /// The dialogue of `ins` under `set`, asked by `strategy` (stopped at the first description
+    /// it could not score yet, if any).
     fn dialogue(
         &self,
         ins: &SweepInstruction<'_>,
         person: &SimulatedUser<'_>,
         first: &Arc<[f64]>,
         set: &SetFn,
-        rule_strategy: Option<Strategy>,
+        strategy: Strategy,
     ) -> Result<Traced, EpisodeError> {
         let key = key_of(self.scene, ins.target, ins.setting);
         // A copy of the person before a word is said: every dialogue starts from the same one.
@@ -533,12 +533,13 @@ impl Floor<'_> {
             last: None,
             trace: Vec::new(),
         };
-        let dialogue = match rule_strategy {
-            Some(strategy) => Cow::Owned(DialogueConfig {
+        let dialogue = if strategy == self.config.dialogue.strategy {
+            Cow::Borrowed(&self.config.dialogue)
+        } else {
+            Cow::Owned(DialogueConfig {
                 strategy,
                 ..self.config.dialogue.clone()
-            }),
-            None => Cow::Borrowed(&self.config.dialogue),
+            })
         };
         let result = run_dialogue(
             &mut user,
@@ -555,10 +556,7 @@ impl Floor<'_> {
         // round's: a trace that starts with it starts with the first round.
         let first_set_steers = model.trace.first().is_some_and(|t| {
             Arc::ptr_eq(&t.probs, first)
-                && !agent::dialogue::steered_by_later_sets(
-                    rule_strategy.unwrap_or(self.config.dialogue.strategy),
-                    &t.rooms,
-                )
+                && !agent::dialogue::steered_by_later_sets(strategy, &t.rooms)
         });
         Ok(Traced {
             dialogue,
@@ -613,7 +611,7 @@ impl Floor<'_> {
                     let t = match shared {
                         Some(t) => t,
                         None => {
-                            let t = self.dialogue(ins, &person, first, set, rule.strategy)?;
+                            let t = self.dialogue(ins, &person, first, set, strategy)?;
                             first_sets.keep(strategy, &t);
                             t
                         }
